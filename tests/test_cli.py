@@ -1,0 +1,140 @@
+"""The command line: renders, and fails on bad input in one line with the right exit code."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+import trimesh
+
+
+def run(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "wgshade", *args], capture_output=True,
+                          text=True, env=env if env is not None else os.environ.copy(),
+                          timeout=120)
+
+
+@pytest.fixture(scope="module")
+def sphere_obj(tmp_path_factory) -> str:
+    path = tmp_path_factory.mktemp("meshes") / "sphere.obj"
+    trimesh.creation.icosphere(subdivisions=3).export(str(path))
+    return str(path)
+
+
+def assert_one_line_error(result: subprocess.CompletedProcess[str], code: int, *words: str) -> None:
+    assert result.returncode == code, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("wgshade: error:")
+    for word in words:
+        assert word in lines[0]
+    assert "Traceback" not in result.stderr
+
+
+def test_render_a_mesh_file(sphere_obj, tmp_path):
+    out = tmp_path / "sphere.png"
+    env = {key: value for key, value in os.environ.items() if key != "XDG_RUNTIME_DIR"}
+    result = run("render", sphere_obj, "-o", str(out), "--mode", "gouraud", "--size", "120x80",
+                 env=env)
+    assert result.returncode == 0, result.stderr
+    assert result.stderr == ""  # no loader warning about XDG_RUNTIME_DIR, nothing else
+    image = iio.imread(out)
+    assert image.shape == (80, 120, 4)
+    centre = image[30:50, 50:70, :3].astype(int)
+    assert centre.sum(axis=-1).min() > 30  # the framed mesh fills the middle
+    assert (image[0, 0, :3] == 0).all()     # and leaves the corner as background
+
+
+def test_missing_mesh(tmp_path):
+    out = tmp_path / "x.png"
+    assert_one_line_error(run("render", str(tmp_path / "nope.obj"), "-o", str(out)), 2, "nope.obj")
+    assert not out.exists()
+
+
+def test_unknown_mode(sphere_obj, tmp_path):
+    out = tmp_path / "x.png"
+    assert_one_line_error(run("render", sphere_obj, "-o", str(out), "--mode", "toon"), 2, "toon")
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("size", ["0x10", "10x-3", "abc"])
+def test_bad_size(sphere_obj, tmp_path, size):
+    out = tmp_path / "x.png"
+    assert_one_line_error(run("render", sphere_obj, "-o", str(out), f"--size={size}"), 2)
+    assert not out.exists()
+
+
+def test_absurd_size_is_refused_before_any_work(sphere_obj, tmp_path):
+    out = tmp_path / "x.png"
+    assert_one_line_error(run("render", sphere_obj, "-o", str(out), "--size", "100000x100000"),
+                          2, "too large")
+
+
+def test_non_finite_vertices(tmp_path):
+    mesh = tmp_path / "bad.obj"
+    mesh.write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
+    out = tmp_path / "x.png"
+    assert_one_line_error(run("render", str(mesh), "-o", str(out)), 2, "finite")
+    assert not out.exists()
+
+
+def test_unreadable_mesh_file(tmp_path):
+    mesh = tmp_path / "garbage.ply"
+    mesh.write_bytes(b"ply\nformat nonsense\n\x00\x01\x02")
+    out = tmp_path / "x.png"
+    assert_one_line_error(run("render", str(mesh), "-o", str(out)), 2, "garbage.ply")
+    assert not out.exists()
+
+
+def test_failure_leaves_an_existing_output_untouched(tmp_path):
+    out = tmp_path / "keep.png"
+    out.write_bytes(b"precious")
+    result = run("render", str(tmp_path / "missing.stl"), "-o", str(out))
+    assert result.returncode == 2
+    assert out.read_bytes() == b"precious"
+    assert sorted(os.listdir(tmp_path)) == ["keep.png"]
+
+
+def test_unsupported_output_format(sphere_obj, tmp_path):
+    assert_one_line_error(run("render", sphere_obj, "-o", str(tmp_path / "x.xyz")), 2, ".xyz")
+
+
+def test_no_vulkan_driver_says_what_to_install(sphere_obj, tmp_path):
+    env = os.environ.copy()
+    env["VK_DRIVER_FILES"] = env["VK_ICD_FILENAMES"] = str(tmp_path / "no-driver.json")
+    out = tmp_path / "x.png"
+    assert_one_line_error(run("render", sphere_obj, "-o", str(out), env=env), 1,
+                          "mesa-vulkan-drivers")
+    assert not out.exists()
+
+
+def test_info_names_the_adapter():
+    result = run("info")
+    assert result.returncode == 0, result.stderr
+    assert "adapter:" in result.stdout and "wgpu: 0.32" in result.stdout
+
+
+def test_help_is_quick_to_import():
+    result = subprocess.run([sys.executable, "-X", "importtime", "-m", "wgshade", "--help"],
+                            capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0
+    imported = result.stderr
+    for heavy in ("wgpu", "trimesh", "imageio", "PIL"):
+        assert f" {heavy}\n" not in imported and f"| {heavy}\n" not in imported, heavy
+
+
+def test_demo_writes_the_figures(tmp_path):
+    folder = tmp_path / "demo"
+    result = run("demo", str(folder))
+    assert result.returncode == 0, result.stderr
+    page = (folder / "index.html").read_text()
+    for name in ("four_modes.png", "p0_triangle.png", "brass.png"):
+        assert name in page
+        image = iio.imread(folder / name)
+        assert image.ndim == 3 and image.shape[0] > 100
+    sheet = iio.imread(folder / "four_modes.png")
+    assert np.unique(sheet.reshape(-1, sheet.shape[-1]), axis=0).shape[0] > 50

@@ -1,0 +1,116 @@
+"""Normals, mesh checks and loading, against direct computations."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+import trimesh
+
+from wgshade.geometry import (GeometryWarning, averaged_vertex_normals, face_normals, is_closed,
+                              load_mesh_file)
+from wgshade.scene import Camera, InputError, Mesh
+
+
+def test_averaged_vertex_normals_are_the_normalised_sum_of_face_normals():
+    mesh = trimesh.creation.box()
+    vertices, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    computed = averaged_vertex_normals(vertices, faces)
+    for vertex in range(len(vertices)):
+        total = np.zeros(3)
+        for face in faces:
+            if vertex in face:
+                a, b, c = vertices[face]
+                n = np.cross(b - a, c - a)
+                total += n / np.linalg.norm(n)
+        np.testing.assert_allclose(computed[vertex], total / np.linalg.norm(total), atol=1e-6)
+
+
+def test_face_normals_follow_the_winding():
+    vertices = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    np.testing.assert_allclose(face_normals(vertices, np.array([[0, 1, 2]])), [[0, 0, 1]])
+    np.testing.assert_allclose(face_normals(vertices, np.array([[0, 2, 1]])), [[0, 0, -1]])
+
+
+def test_closed_meshes_are_recognised():
+    sphere = trimesh.creation.icosphere(2)
+    assert is_closed(np.asarray(sphere.faces), np.asarray(sphere.vertices))
+    open_faces = np.asarray(sphere.faces)[1:]
+    assert not is_closed(open_faces, np.asarray(sphere.vertices))
+    inside_out = np.asarray(sphere.faces)[:, ::-1]
+    assert not is_closed(inside_out, np.asarray(sphere.vertices))
+
+
+def test_degenerate_faces_are_dropped_with_a_warning():
+    vertices = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0], [2, 0, 0]])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        mesh = Mesh(vertices, np.array([[0, 1, 2], [0, 1, 3]]))
+    assert len(mesh.faces) == 1
+    assert any(issubclass(w.category, GeometryWarning) for w in caught)
+
+
+@pytest.mark.parametrize("faces", [np.array([[0, 1, 5]]), np.array([[0, -1, 2]]),
+                                   np.zeros((0, 3), int)])
+def test_bad_faces_are_refused(faces):
+    with pytest.raises(InputError):
+        Mesh(np.eye(3), faces)
+
+
+def test_zero_normals_are_repaired():
+    vertices = np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]])
+    with warnings.catch_warnings(record=True):
+        warnings.simplefilter("always")
+        mesh = Mesh(vertices, np.array([[0, 1, 2]]), np.zeros((3, 3)))
+    np.testing.assert_allclose(mesh.normals, np.tile([0, 0, 1], (3, 1)))
+
+
+def test_loading_keeps_the_file_normals(tmp_path):
+    sphere = trimesh.creation.icosphere(2)
+    path = tmp_path / "sphere.obj"
+    sphere.export(str(path), include_normals=True)
+    mesh = load_mesh_file(str(path))
+    assert mesh.normals is not None
+    np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-5)
+    bare = tmp_path / "bare.stl"
+    sphere.export(str(bare))
+    assert load_mesh_file(str(bare)).normals is None
+
+
+def test_camera_rejects_impossible_setups():
+    with pytest.raises(InputError):
+        Camera(eye=(0, 0, 0), look=(0, 0, 0))
+    with pytest.raises(InputError):
+        Camera(eye=(0, 0, 0), look=(0, 0, 1), up=(0, 0, 1))
+    with pytest.raises(InputError):
+        Camera(width=0)
+
+
+def test_view_projection_puts_pixel_centres_where_the_rays_go():
+    camera = Camera(eye=(1.0, -5.0, 2.0), look=(0.2, 0.1, -0.3), fov=50.0, width=40, height=30)
+    origin, directions = camera.pixel_rays()
+    points = origin + 3.0 * directions
+    clip = np.concatenate([points, np.ones(points.shape[:-1] + (1,))], axis=-1) @ \
+        camera.view_projection(0.1).T
+    ndc = clip[..., :2] / clip[..., 3:]
+    x = (ndc[..., 0] + 1) / 2 * camera.width
+    y = (1 - ndc[..., 1]) / 2 * camera.height
+    np.testing.assert_allclose(x, np.broadcast_to(np.arange(40)[None, :] + 0.5, x.shape), atol=1e-9)
+    np.testing.assert_allclose(y, np.broadcast_to(np.arange(30)[:, None] + 0.5, y.shape), atol=1e-9)
+    depth = clip[..., 2] / clip[..., 3]
+    assert np.all((depth > 0) & (depth < 1))
+
+
+def test_the_shaders_are_found_wherever_the_package_lives():
+    """From a wheel they come as package data (wgshade/wgsl); in a source tree from wgsl/."""
+    from importlib import resources
+
+    import wgshade.pipelines
+
+    needed = {module for modules in wgshade.pipelines.MODE_MODULES.values() for module in modules}
+    for module in needed | {"normalise"}:
+        assert "fn " in wgshade.pipelines.wgsl_source(module)
+    if "site-packages" in wgshade.pipelines.__file__:
+        names = {path.name for path in resources.files("wgshade.wgsl").iterdir()}
+        assert {f"{module}.wgsl" for module in needed} <= names

@@ -1,0 +1,168 @@
+"""Rendered pixels against the numpy reference, for every shading mode and model variant."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wgshade.scene import ATTENUATION_PRESETS, Light, RenderOptions
+from wgshade.illumination import to_pixels
+
+from scenes import (assert_matches, expected_intensity, expected_pixels, hits_for, quad_scene,
+                    sphere_scene)
+
+
+@pytest.mark.parametrize("specular", ["phong", "blinn"])
+@pytest.mark.parametrize("power", ["exact", "approx"])
+@pytest.mark.parametrize("viewer", ["local", "infinite"])
+def test_quad_phong_mode_matches_reference_per_pixel(renderer, specular, power, viewer):
+    scene = quad_scene(specular=specular, power=power, viewer=viewer, mode="phong")
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    assert_matches(image, expected_pixels(scene, hits, "phong"), hits.smooth_interior())
+
+
+def test_specular_models_differ(renderer):
+    """(R.V)^n and (N.H)^n give different pictures (the notes: alpha != beta)."""
+    phong = renderer.render(quad_scene(mode="phong", specular="phong"))
+    blinn = renderer.render(quad_scene(mode="phong", specular="blinn"))
+    assert np.abs(phong.astype(int) - blinn.astype(int)).max() > 10
+
+
+def test_flat_mode_gives_one_colour_per_face_evaluated_at_the_centroid(renderer):
+    scene = quad_scene(mode="flat")
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    interior = hits.interior(margin=1)
+    assert_matches(image, expected_pixels(scene, hits, "flat"), interior, tolerance=0)
+    for face in (0, 1):
+        colours = np.unique(image[interior & (hits.face == face)][:, :3], axis=0)
+        assert len(colours) == 1
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+def test_sphere_matches_reference(renderer, mode):
+    scene = sphere_scene(mode=mode)
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    mask = hits.interior(1) if mode == "flat" else hits.smooth_interior(1)
+    assert_matches(image, expected_pixels(scene, hits, mode), mask)
+
+
+def test_gouraud_is_interpolated_vertex_colour_and_differs_from_phong(renderer):
+    scene = sphere_scene(mode="gouraud")
+    hits = hits_for(scene)
+    gouraud = renderer.render(scene)
+    phong_expected = expected_pixels(sphere_scene(mode="phong"), hits, "phong")
+    mask = hits.smooth_interior(1)
+    # The test can tell the two apart: the sphere is coarse enough that they differ.
+    assert np.abs(gouraud[..., :3].astype(int) - phong_expected.astype(int))[mask].max() > 8
+
+
+@pytest.mark.parametrize("mode", ["gouraud", "phong"])
+def test_screen_space_interpolation_matches_its_reference(renderer, mode):
+    scene = quad_scene(mode=mode, interpolation="screen",
+                       lights=[Light.point((-0.9, -0.9, 0.3))])
+    # Distinct vertex normals make interpolation visible.
+    mesh = scene.objects[0].mesh
+    mesh.normals = np.array([[0.3, 0.2, 1.0], [-0.4, 0.3, 1.0], [0.2, -0.5, 1.0],
+                             [0.0, 0.4, 1.0]], np.float32)
+    mesh.normals /= np.linalg.norm(mesh.normals, axis=1, keepdims=True)
+    hits = hits_for(scene)
+    screen = renderer.render(scene)
+    assert_matches(screen, expected_pixels(scene, hits, mode), hits.smooth_interior())
+    perspective = renderer.render(scene, interpolation="perspective")
+    assert np.abs(screen.astype(int) - perspective.astype(int)).max() >= 3
+
+
+@pytest.mark.parametrize("preset", ["inverse-square", "soft", "inverse"])
+def test_attenuation_presets_match_reference(renderer, preset):
+    light = Light.point((0.2, 0.3, 1.6), (1.0, 1.0, 1.0), attenuation=preset)
+    scene = quad_scene(lights=[light], mode="phong")
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    assert_matches(image, expected_pixels(scene, hits, "phong"), hits.smooth_interior())
+    unattenuated = renderer.render(quad_scene(lights=[Light.point((0.2, 0.3, 1.6))],
+                                              mode="phong"))
+    mask = hits.smooth_interior()
+    assert image[mask][:, :3].astype(int).sum() < unattenuated[mask][:, :3].astype(int).sum()
+
+
+def test_light_and_viewer_at_infinity_light_a_flat_face_evenly(renderer):
+    """The notes: with light and viewer at infinity, N.L and R.V are constant over a face."""
+    scene = quad_scene(lights=[Light.directional((-0.2, 1.5, 2.0))], viewer="infinite",
+                       mode="phong")
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    mask = hits.smooth_interior()
+    assert_matches(image, expected_pixels(scene, hits, "phong"), mask)
+    assert np.ptp(image[mask][:, :3].astype(int), axis=0).max() <= 1
+    local = renderer.render(scene, viewer="local")
+    assert np.ptp(local[mask][:, :3].astype(int), axis=0).max() > 5
+
+
+def test_sixty_four_coloured_lights(renderer):
+    rng = np.random.default_rng(7)
+    lights = [Light.point(tuple(rng.uniform(-4, 4, 3) + (0, -3, 0)), tuple(rng.uniform(0, 0.04, 3)))
+              for _ in range(48)]
+    lights += [Light.directional(tuple(rng.normal(size=3)), tuple(rng.uniform(0, 0.04, 3)))
+               for _ in range(16)]
+    scene = sphere_scene(lights=lights, mode="phong")
+    hits = hits_for(scene)
+    assert_matches(renderer.render(scene), expected_pixels(scene, hits, "phong"),
+                   hits.smooth_interior())
+
+
+def test_gamma_applies_to_output(renderer):
+    scene = quad_scene(mode="phong", gamma=2.2)
+    hits = hits_for(scene)
+    assert_matches(renderer.render(scene), expected_pixels(scene, hits, "phong"),
+                   hits.smooth_interior())
+
+
+def test_back_of_an_open_face_is_lit_on_the_side_the_eye_sees(renderer):
+    scene = quad_scene(mode="phong", lights=[Light.point((0.3, -0.2, -1.5))])
+    scene.camera.eye = (0.3, -2.4, -2.2)
+    hits = hits_for(scene)
+    for mode in ("flat", "gouraud", "phong"):
+        image = renderer.render(scene, mode=mode)
+        mask = hits.interior(1) if mode == "flat" else hits.smooth_interior()
+        expected = expected_pixels(scene, hits, mode)
+        assert_matches(image, expected, mask)
+        assert expected[mask].astype(int).sum(axis=-1).mean() > 60  # lit, not just ambient
+
+
+def test_moving_the_light_reuses_the_uploaded_geometry(renderer):
+    scene = sphere_scene(mode="phong")
+    first = renderer.render(scene)
+    geometry = renderer.geometry(scene)
+    scene.lights[0] = Light.point((-2.0, -3.0, -1.0))
+    second = renderer.render(scene)
+    assert renderer.geometry(scene) is geometry
+    hits = hits_for(scene)
+    assert_matches(second, expected_pixels(scene, hits, "phong"), hits.smooth_interior())
+    assert np.abs(first.astype(int) - second.astype(int)).max() > 50
+
+
+def test_background_and_alpha(renderer):
+    scene = quad_scene(mode="phong")
+    scene.background = (0.2, 0.4, 0.6)
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    miss = hits.smooth_interior() == False  # noqa: E712
+    far = miss & (hits.face < 0)
+    background = to_pixels(np.array(scene.background))
+    assert (image[far][:, :3] == background).all()
+    assert (image[..., 3] == 255).all()
+
+
+def test_image_size_override_and_odd_sizes(renderer):
+    scene = sphere_scene(mode="gouraud")
+    for size in [(1, 1), (37, 11), (300, 7)]:
+        image = renderer.render(scene, size=size)
+        assert image.shape == (size[1], size[0], 4)
+    one = renderer.render(scene, size=(1, 1))
+    scene.camera = scene.camera.with_size(1, 1)
+    hits = hits_for(scene)
+    expected = expected_pixels(scene, hits, "gouraud")
+    assert np.abs(one[..., :3].astype(int) - expected.astype(int)).max() <= 1

@@ -1,0 +1,53 @@
+"""wgshade: the classic illumination and shading models, rendered headlessly on CPU Vulkan."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from wgshade.scene import (
+    ATTENUATION_PRESETS,
+    Camera,
+    InputError,
+    Light,
+    Material,
+    Mesh,
+    Object,
+    RenderOptions,
+    Scene,
+)
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from wgshade.renderer import Renderer
+
+__version__ = "0.1.0"
+
+__all__ = ["ATTENUATION_PRESETS", "Camera", "InputError", "Light", "Material", "Mesh", "Object",
+           "Renderer", "RenderOptions", "Scene", "render", "default_renderer", "__version__"]
+
+
+def __getattr__(name: str) -> Any:
+    if name == "Renderer":  # imported lazily: it brings in wgpu
+        from wgshade.renderer import Renderer
+
+        return Renderer
+    raise AttributeError(f"module 'wgshade' has no attribute {name!r}")
+
+_renderer: Renderer | None = None
+
+
+def default_renderer() -> Renderer:
+    """The process-wide Renderer that `render` uses."""
+    global _renderer
+    if _renderer is None:
+        from wgshade.renderer import Renderer
+
+        _renderer = Renderer()
+    return _renderer
+
+
+def render(scene: Scene, size: tuple[int, int] | None = None, **options: Any) -> np.ndarray:
+    """Render `scene` to an (H, W, 4) uint8 array. Keyword options override scene.options,
+    e.g. render(scene, mode="gouraud", specular="blinn", power="approx")."""
+    return default_renderer().render(scene, size=size, **options)

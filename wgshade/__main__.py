@@ -1,0 +1,5 @@
+import sys
+
+from wgshade.cli import main
+
+sys.exit(main())

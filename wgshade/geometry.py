@@ -1,0 +1,204 @@
+"""Mesh loading, checking and normals, in vectorised numpy. No GPU code lives here."""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+
+import numpy as np
+
+from wgshade.scene import Camera, InputError, Mesh
+
+
+class GeometryWarning(UserWarning):
+    """Something in a mesh was repaired; the picture is still rendered."""
+
+
+def _safe_normalise(vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit vectors and a mask of the rows whose length was zero (those rows stay zero)."""
+    lengths = np.linalg.norm(vectors, axis=1)
+    zero = ~(lengths > 0.0)
+    unit = vectors / np.where(zero, 1.0, lengths)[:, None]
+    unit[zero] = 0.0
+    return unit, zero
+
+
+def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Unit geometric normals by the right-hand rule on each face's winding (zero if degenerate)."""
+    corners = vertices[faces].astype(np.float64)
+    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    return _safe_normalise(cross)[0]
+
+
+def averaged_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The notes' Nv = sum(Ni) / |sum(Ni)| over the unit normals Ni of the faces sharing a vertex."""
+    unit_faces = face_normals(vertices, faces)
+    corner_vertex = faces.reshape(-1)
+    corner_normal = np.repeat(unit_faces, 3, axis=0)
+    summed = np.stack([np.bincount(corner_vertex, weights=corner_normal[:, axis],
+                                   minlength=len(vertices)) for axis in range(3)], axis=1)
+    normals, zero = _safe_normalise(summed)
+    normals[zero] = (0.0, 0.0, 1.0)
+    return normals.astype(np.float32)
+
+
+def validate_mesh(vertices: object, faces: object, normals: object | None,
+                  name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Check shapes and values; drop degenerate faces and repair bad normals, with a warning."""
+    vertices = np.ascontiguousarray(vertices, dtype=np.float32)
+    faces_array = np.asarray(faces)
+    if vertices.ndim != 2 or vertices.shape[1] != 3:
+        raise InputError(f"{name}: vertices must have shape (N, 3), got {vertices.shape}")
+    if faces_array.size == 0:
+        faces_array = faces_array.reshape(0, 3)
+    if faces_array.ndim != 2 or faces_array.shape[1] != 3:
+        raise InputError(f"{name}: faces must be triangles of shape (F, 3), got {faces_array.shape}")
+    if not np.issubdtype(faces_array.dtype, np.integer):
+        raise InputError(f"{name}: face indices must be integers")
+    if len(faces_array) == 0:
+        raise InputError(f"{name}: the mesh has no faces")
+    if faces_array.min() < 0 or faces_array.max() >= len(vertices):
+        raise InputError(f"{name}: face indices out of range (0..{len(vertices) - 1})")
+    faces_array = np.ascontiguousarray(faces_array, dtype=np.uint32)
+    used = vertices[faces_array.reshape(-1)]
+    if not np.all(np.isfinite(used)):
+        raise InputError(f"{name}: vertex coordinates must be finite (found NaN or infinity)")
+
+    corners = vertices[faces_array].astype(np.float64)
+    area2 = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
+                           axis=1)
+    degenerate = ~(area2 > 0.0)
+    if degenerate.all():
+        raise InputError(f"{name}: every face is degenerate (zero area)")
+    if degenerate.any():
+        warnings.warn(f"{name}: dropped {int(degenerate.sum())} degenerate (zero-area) faces",
+                      GeometryWarning, stacklevel=3)
+        faces_array = np.ascontiguousarray(faces_array[~degenerate])
+
+    if normals is not None:
+        normal_array = np.asarray(normals, dtype=np.float64)
+        if normal_array.shape != vertices.shape:
+            raise InputError(f"{name}: normals must have the shape of the vertices "
+                             f"{vertices.shape}, got {normal_array.shape}")
+        normal_array = np.where(np.isfinite(normal_array), normal_array, 0.0)
+        unit, zero = _safe_normalise(normal_array)
+        referenced = np.zeros(len(vertices), dtype=bool)
+        referenced[faces_array.reshape(-1)] = True
+        bad = zero & referenced
+        if bad.any():
+            warnings.warn(f"{name}: replaced {int(bad.sum())} zero-length or non-finite vertex "
+                          "normals by averaged face normals", GeometryWarning, stacklevel=3)
+            unit[bad] = averaged_vertex_normals(vertices, faces_array)[bad]
+        normals = unit.astype(np.float32)
+    return vertices, faces_array, normals
+
+
+def vertex_normals(mesh: Mesh) -> np.ndarray:
+    """The mesh's own normals where it has them, otherwise the notes' averaged normals."""
+    if mesh.normals is not None:
+        return mesh.normals
+    return averaged_vertex_normals(mesh.vertices, mesh.faces)
+
+
+def is_closed(faces: np.ndarray, vertices: np.ndarray) -> bool:
+    """True for a closed, consistently wound mesh of positive volume: back faces are then hidden."""
+    count = int(faces.max()) + 1
+    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64)
+    forward = np.sort(edges[:, 0] * count + edges[:, 1])
+    backward = np.sort(edges[:, 1] * count + edges[:, 0])
+    if np.any(forward[1:] == forward[:-1]) or not np.array_equal(forward, backward):
+        return False
+    corners = vertices[faces].astype(np.float64)
+    volume = np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])).sum()
+    return bool(volume > 0.0)
+
+
+def mesh_from_trimesh(mesh: object, name: str = "") -> Mesh:
+    """A Mesh from a trimesh.Trimesh, keeping the normals only if the source carried them."""
+    cache = getattr(getattr(mesh, "_cache", None), "cache", {})
+    normals = mesh.vertex_normals if "vertex_normals" in cache else None  # type: ignore[attr-defined]
+    return Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), normals,  # type: ignore[attr-defined]
+                name=name)
+
+
+def load_mesh_file(path: str) -> Mesh:
+    """Any mesh file trimesh reads (OBJ, PLY, STL, GLB, ...), all parts merged into one mesh."""
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: no such mesh file")
+    if not os.access(path, os.R_OK):
+        raise InputError(f"{path}: mesh file is not readable")
+    import trimesh
+
+    try:
+        loaded = trimesh.load(path, process=False)
+    except Exception as error:  # trimesh raises many kinds for broken files
+        raise InputError(f"{path}: cannot read mesh ({type(error).__name__}: {error})") from None
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]] = []
+    if isinstance(loaded, trimesh.Scene):
+        for node in loaded.graph.nodes_geometry:
+            transform, geometry_name = loaded.graph[node]
+            geometry = loaded.geometry[geometry_name]
+            if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
+                continue
+            part = mesh_from_trimesh(geometry, path)
+            parts.append(transform_mesh(part.vertices, part.faces, part.normals, transform))
+    elif isinstance(loaded, trimesh.Trimesh) and len(loaded.faces):
+        part = mesh_from_trimesh(loaded, path)
+        parts.append((part.vertices, part.faces, part.normals))
+    if not parts:
+        raise InputError(f"{path}: the file holds no triangle mesh")
+    return merge_parts(parts, path)
+
+
+def transform_mesh(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
+                   transform: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Apply a 4x4 affine transform; normals by the inverse transpose, winding kept outward."""
+    transform = np.asarray(transform, dtype=np.float64)
+    linear = transform[:3, :3]
+    moved = vertices.astype(np.float64) @ linear.T + transform[:3, 3]
+    if normals is not None:
+        normals = _safe_normalise(normals.astype(np.float64) @ np.linalg.inv(linear))[0]
+    if np.linalg.det(linear) < 0:
+        faces = faces[:, ::-1]
+    return moved.astype(np.float32), np.ascontiguousarray(faces), normals
+
+
+def merge_parts(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], name: str) -> Mesh:
+    if len(parts) == 1:
+        vertices, faces, normals = parts[0]
+        return Mesh(vertices, faces, normals, name=name)
+    offsets = np.cumsum([0] + [len(vertices) for vertices, _, _ in parts[:-1]])
+    all_normals = None
+    if all(normals is not None for _, _, normals in parts):
+        all_normals = np.concatenate([normals for _, _, normals in parts])  # type: ignore[misc]
+    return Mesh(np.concatenate([vertices for vertices, _, _ in parts]),
+                np.concatenate([faces.astype(np.int64) + offset
+                                for (_, faces, _), offset in zip(parts, offsets)]),
+                all_normals, name=name)
+
+
+def icosphere(subdivisions: int = 3, radius: float = 1.0,
+              centre: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Mesh:
+    """A sphere with normals taken from the implicit surface (the notes' exact normals)."""
+    import trimesh
+
+    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
+    directions = np.asarray(sphere.vertices, dtype=np.float64)
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    return Mesh(directions * radius + np.asarray(centre), np.asarray(sphere.faces),
+                directions, name=f"icosphere({subdivisions})")
+
+
+def framing_camera(mesh: Mesh, width: int, height: int, fov: float = 40.0) -> Camera:
+    """A camera that shows the whole mesh, looking from the front-upper-right, +y up."""
+    low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
+    centre = (low.astype(np.float64) + high) / 2.0
+    radius = max(float(np.linalg.norm(high.astype(np.float64) - low) / 2.0), 1e-6)
+    half_angle = math.radians(min(fov, fov * height / width)) / 2.0
+    distance = radius / math.sin(half_angle) * 1.05
+    direction = np.array([0.45, 0.35, 1.0])
+    direction /= np.linalg.norm(direction)
+    eye = centre + direction * distance
+    return Camera(eye=tuple(eye), look=tuple(centre), up=(0.0, 1.0, 0.0), fov=fov,
+                  width=width, height=height)

@@ -1,0 +1,124 @@
+"""The notes' illumination model in numpy: the reference that the tests trust.
+
+Its twin is wgsl/illumination.wgsl; the two must say the same thing, line for line:
+
+    I = Ia*Ka*Ca + sum_i fatt_i * Ip_i * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec_i]
+
+with spec = (R.V)^n (Phong) or (N.H)^n (Blinn), zero where N.L <= 0 or the cosine <= 0,
+and fatt = min(1 / (c1 + c2*d + c3*d^2), 1) for point lights, 1 for lights at infinity.
+N is the unit surface normal, L the unit vector from the point to the light, V the unit
+vector from the point to the eye, R = 2(N.L)N - L and H = (L + V)/|L + V|.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from wgshade.scene import Camera, Light, Material
+
+# Below this a length is taken as zero: the vector is then left at zero, never NaN.
+TINY = 1e-20
+
+
+def normalise(vectors: np.ndarray) -> np.ndarray:
+    """Unit vectors along the last axis; a zero vector stays zero."""
+    length = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    return np.where(length > TINY, vectors / np.maximum(length, TINY), 0.0)
+
+
+def cos_power(cosine: np.ndarray, n: float, power: str = "exact") -> np.ndarray:
+    """cos^n, or the notes' cheap stand-in cos / (n - n*cos + cos); zero where cos <= 0."""
+    c = np.asarray(cosine, dtype=np.float64)
+    positive = c > 0.0
+    safe = np.where(positive, c, 1.0)
+    if power == "exact":
+        value = safe ** n
+    else:
+        value = safe / (n - n * safe + safe)
+    return np.where(positive, value, 0.0)
+
+
+def attenuation(distance: np.ndarray, coefficients: Sequence[float]) -> np.ndarray:
+    """fatt = min(1 / (c1 + c2 d + c3 d^2), 1); a denominator <= 0 counts as no attenuation."""
+    c1, c2, c3 = coefficients
+    denominator = c1 + c2 * distance + c3 * distance * distance
+    return np.where(denominator > 1.0, 1.0 / np.maximum(denominator, 1.0), 1.0)
+
+
+def view_vectors(points: np.ndarray, camera: Camera, viewer: str = "local") -> np.ndarray:
+    """V per point for a local viewer, or the one direction towards the eye for one at infinity."""
+    if viewer == "infinite":
+        direction = normalise(np.subtract(camera.eye, camera.look))
+        return np.broadcast_to(direction, points.shape)
+    return normalise(np.asarray(camera.eye) - points)
+
+
+def light_vector(points: np.ndarray, light: Light) -> tuple[np.ndarray, np.ndarray]:
+    """(L, fatt) for each point."""
+    if light.position is None:
+        assert light.direction is not None
+        unit = np.broadcast_to(np.asarray(light.direction, dtype=np.float64), points.shape)
+        return unit, np.ones(points.shape[:-1])
+    offset = np.asarray(light.position) - points
+    distance = np.linalg.norm(offset, axis=-1)
+    return normalise(offset), attenuation(distance, light.attenuation)
+
+
+def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
+               material: Material, lights: Sequence[Light], ambient: Sequence[float],
+               specular: str = "phong", power: str = "exact",
+               light_limit: float | None = None) -> np.ndarray:
+    """Linear, unclamped intensity (..., 3) at each point.
+
+    `light_limit` clamps each light's contribution per channel (the notes' 1/m) before the
+    sum; the ambient term is added afterwards.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    normals = np.asarray(normals, dtype=np.float64)
+    intensity = np.broadcast_to(np.multiply(ambient, material.ambient), points.shape).copy()
+    for light in lights:
+        to_light, fatt = light_vector(points, light)
+        n_dot_l = np.sum(normals * to_light, axis=-1)
+        lit = n_dot_l > 0.0
+        if specular == "phong":
+            reflected = 2.0 * n_dot_l[..., None] * normals - to_light
+            cosine = np.sum(reflected * views, axis=-1)
+        else:
+            halfway = normalise(to_light + views)
+            cosine = np.sum(normals * halfway, axis=-1)
+        spec = np.where(lit, cos_power(cosine, material.specpow, power), 0.0)
+        diffuse = np.maximum(n_dot_l, 0.0)
+        term = (np.asarray(material.diffuse) * diffuse[..., None]
+                + np.asarray(material.specular) * spec[..., None])
+        contribution = fatt[..., None] * np.asarray(light.colour) * term
+        if light_limit is not None:
+            contribution = np.minimum(contribution, light_limit)
+        intensity += contribution
+    return intensity
+
+
+def normalise_intensity(intensity: np.ndarray, mode: str = "saturate",
+                        divisor: float = 1.0) -> np.ndarray:
+    """Bring linear intensity (..., 3) into range as the output pass does, before saturation.
+
+    `max` divides a pixel's channels by the largest where it exceeds 1 (keeping hue and
+    saturation); `frame` and `sequence` divide by one `divisor` for the image or animation.
+    `saturate` and `clamp` leave the values to saturation (clamp acts per light, earlier).
+    """
+    intensity = np.asarray(intensity, dtype=np.float64)
+    if mode == "max":
+        largest = intensity.max(axis=-1, keepdims=True)
+        return np.where(largest > 1.0, intensity / np.maximum(largest, 1.0), intensity)
+    if mode in ("frame", "sequence"):
+        return intensity / divisor
+    return intensity
+
+
+def to_pixels(intensity: np.ndarray, gamma: float = 1.0) -> np.ndarray:
+    """round(255 * saturate(I)^(1/gamma)) as uint8."""
+    value = np.clip(intensity, 0.0, 1.0)
+    if gamma != 1.0:
+        value = value ** (1.0 / gamma)
+    return np.floor(value * 255.0 + 0.5).astype(np.uint8)

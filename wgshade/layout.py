@@ -1,0 +1,81 @@
+"""GPU buffer layouts, declared once: numpy dtypes and the WGSL structs are both made from here."""
+
+from __future__ import annotations
+
+import numpy as np
+
+# WGSL type -> (numpy field shape, size in bytes, alignment in bytes)
+_TYPES: dict[str, tuple[tuple[str, tuple[int, ...]], int, int]] = {
+    "f32": (("<f4", ()), 4, 4),
+    "u32": (("<u4", ()), 4, 4),
+    "vec4f": (("<f4", (4,)), 16, 16),
+    "vec4u": (("<u4", (4,)), 16, 16),
+    "mat4x4f": (("<f4", (4, 4)), 64, 16),
+}
+
+Fields = tuple[tuple[str, str], ...]
+
+FRAME: Fields = (
+    ("view_proj", "mat4x4f"),      # column-major: store the transpose of the numpy matrix
+    ("eye", "vec4f"),
+    ("view_direction", "vec4f"),   # unit vector towards the eye, for a viewer at infinity
+    ("ambient", "vec4f"),          # Ia, the global ambient light
+    ("wire", "vec4f"),             # wire-frame colour, line width in pixels
+    ("light_count", "u32"),
+    ("specular_model", "u32"),     # 0 Phong (R.V)^n, 1 Blinn (N.H)^n
+    ("power_model", "u32"),        # 0 exact cos^n, 1 the notes' approximation
+    ("viewer_infinite", "u32"),
+    ("light_limit", "f32"),        # each light's contribution is clamped here (1/m, or huge)
+)
+
+LIGHT: Fields = (
+    ("position", "vec4f"),         # w = 1: point light at xyz; w = 0: unit xyz towards the light
+    ("colour", "vec4f"),
+    ("attenuation", "vec4f"),      # c1, c2, c3
+)
+
+MATERIAL: Fields = (
+    ("ambient", "vec4f"),
+    ("diffuse", "vec4f"),
+    ("specular", "vec4f"),         # w = specular power
+)
+
+OUTPUT: Fields = (
+    ("background", "vec4f"),
+    ("width", "u32"),
+    ("height", "u32"),
+    ("inverse_gamma", "f32"),
+    ("mode", "u32"),
+    ("divisor", "f32"),
+)
+
+RENDER_STRUCTS: dict[str, Fields] = {"Frame": FRAME, "Light": LIGHT, "Material": MATERIAL}
+OUTPUT_STRUCTS: dict[str, Fields] = {"Output": OUTPUT}
+
+
+def dtype(fields: Fields) -> np.dtype:
+    """The numpy dtype with WGSL's offsets, its size rounded up to 16 bytes."""
+    names, formats, offsets = [], [], []
+    offset = 0
+    for name, wgsl_type in fields:
+        numpy_format, size, align = _TYPES[wgsl_type]
+        offset = (offset + align - 1) // align * align
+        names.append(name)
+        formats.append(numpy_format)
+        offsets.append(offset)
+        offset += size
+    itemsize = (offset + 15) // 16 * 16
+    return np.dtype({"names": names, "formats": formats, "offsets": offsets,
+                     "itemsize": itemsize})
+
+
+def wgsl_structs(structs: dict[str, Fields]) -> str:
+    """WGSL declarations of the structs, padded to the same size as their numpy dtypes."""
+    blocks = []
+    for struct_name, fields in structs.items():
+        lines = [f"    {name}: {wgsl_type}," for name, wgsl_type in fields]
+        used = dtype(fields)
+        end = max(used.fields[name][1] + used.fields[name][0].itemsize for name, _ in fields)
+        lines += [f"    _pad{index}: u32," for index in range((used.itemsize - end) // 4)]
+        blocks.append(f"struct {struct_name} {{\n" + "\n".join(lines) + "\n}")
+    return "\n\n".join(blocks)

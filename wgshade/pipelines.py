@@ -1,0 +1,138 @@
+"""WGSL modules composed per shading mode, and the pipelines built from them, cached by key."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from wgshade import layout
+
+HDR_FORMAT = "rgba16float"
+DEPTH_FORMAT = "depth32float"
+
+# The modules each mode is made of, in order; every lit mode includes illumination.wgsl.
+MODE_MODULES: dict[str, tuple[str, ...]] = {
+    "wireframe": ("common", "wireframe"),
+    "flat": ("common", "illumination", "lit_colour", "flat"),
+    "gouraud": ("common", "illumination", "lit_colour", "gouraud"),
+    "phong": ("common", "illumination", "phong"),
+}
+
+# Modes that read positions and normals from vertex buffers (indexed draws); the others pull
+# the corners of each face from storage buffers by vertex_index.
+INDEXED_MODES = ("gouraud", "phong")
+
+
+@cache
+def wgsl_source(name: str) -> str:
+    """A shader module's text, from the installed package or, in a source tree, from wgsl/."""
+    try:
+        return (resources.files("wgshade.wgsl") / f"{name}.wgsl").read_text()
+    except (ModuleNotFoundError, FileNotFoundError):
+        return (Path(__file__).resolve().parent.parent / "wgsl" / f"{name}.wgsl").read_text()
+
+
+def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
+    text = "\n".join(wgsl_source(module) for module in modules)
+    for key, value in substitutions.items():
+        text = text.replace("{{" + key + "}}", value)
+    return text
+
+
+@dataclass(frozen=True)
+class PipelineKey:
+    mode: str
+    interpolation: str
+    cull: bool
+    all_edges: bool
+
+
+class PipelineCache:
+    """Builds each render pipeline on first use, and the output pass once."""
+
+    def __init__(self, device: Any) -> None:
+        import wgpu
+
+        self._wgpu = wgpu
+        self.device = device
+        stages = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+        storage = {"type": wgpu.BufferBindingType.read_only_storage}
+        self.scene_layout = device.create_bind_group_layout(entries=[
+            {"binding": 0, "visibility": stages, "buffer": {"type": wgpu.BufferBindingType.uniform}},
+            *({"binding": binding, "visibility": stages, "buffer": storage}
+              for binding in (1, 2, 3, 4)),
+        ])
+        self.output_layout = device.create_bind_group_layout(entries=[
+            {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE,
+             "buffer": {"type": wgpu.BufferBindingType.uniform}},
+            {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE,
+             "texture": {"sample_type": wgpu.TextureSampleType.unfilterable_float}},
+            {"binding": 2, "visibility": wgpu.ShaderStage.COMPUTE,
+             "buffer": {"type": wgpu.BufferBindingType.storage}},
+        ])
+        self._render: dict[PipelineKey, Any] = {}
+        self._output: dict[str, Any] = {}
+
+    def render(self, key: PipelineKey) -> Any:
+        if key not in self._render:
+            self._render[key] = self._build_render(key)
+        return self._render[key]
+
+    def _build_render(self, key: PipelineKey) -> Any:
+        wgpu = self._wgpu
+        if key.mode == "flat":
+            interpolate = "@interpolate(flat)"
+        else:
+            interpolate = ("@interpolate(linear)" if key.interpolation == "screen"
+                           else "@interpolate(perspective)")
+        code = compose(MODE_MODULES[key.mode], {
+            "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
+            "INTERPOLATE": interpolate,
+        })
+        module = self.device.create_shader_module(label=f"wgshade {key.mode}", code=code)
+        vertex_constants: dict[str, float] = {}
+        fragment_constants: dict[str, float] = {}
+        if key.mode in ("flat", "gouraud"):
+            vertex_constants["TWO_SIDED"] = 0 if key.cull else 1
+        if key.mode == "wireframe":
+            fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
+        buffers = []
+        if key.mode in INDEXED_MODES:
+            buffers = [
+                {"array_stride": 12, "step_mode": wgpu.VertexStepMode.vertex,
+                 "attributes": [{"format": wgpu.VertexFormat.float32x3, "offset": 0,
+                                 "shader_location": location}]}
+                for location in (0, 1)
+            ]
+        depth_tested = not (key.mode == "wireframe" and key.all_edges)
+        pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=[self.scene_layout])
+        return self.device.create_render_pipeline(
+            label=f"wgshade {key}",
+            layout=pipeline_layout,
+            vertex={"module": module, "entry_point": "vs_main", "buffers": buffers,
+                    "constants": vertex_constants},
+            primitive={"topology": wgpu.PrimitiveTopology.triangle_list,
+                       "front_face": wgpu.FrontFace.ccw,
+                       "cull_mode": wgpu.CullMode.back if key.cull else wgpu.CullMode.none},
+            depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": depth_tested,
+                           # reversed depth: 1 at the near plane, 0 at infinity
+                           "depth_compare": (wgpu.CompareFunction.greater if depth_tested
+                                             else wgpu.CompareFunction.always)},
+            multisample={"count": 1},
+            fragment={"module": module, "entry_point": "fs_main",
+                      "targets": [{"format": HDR_FORMAT}], "constants": fragment_constants},
+        )
+
+    def output(self, entry_point: str) -> Any:
+        if entry_point not in self._output:
+            code = compose(("normalise",), {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
+            module = self.device.create_shader_module(label="wgshade output", code=code)
+            self._output[entry_point] = self.device.create_compute_pipeline(
+                label=f"wgshade output {entry_point}",
+                layout=self.device.create_pipeline_layout(bind_group_layouts=[self.output_layout]),
+                compute={"module": module, "entry_point": entry_point},
+            )
+        return self._output[entry_point]

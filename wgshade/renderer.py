@@ -1,0 +1,332 @@
+"""The Renderer: owns the device, the uploaded scene, the pipelines and the frame targets."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from wgshade import layout
+from wgshade.geometry import is_closed, vertex_normals
+from wgshade.gpu import Device, get_device
+from wgshade.pipelines import DEPTH_FORMAT, HDR_FORMAT, INDEXED_MODES, PipelineCache, PipelineKey
+from wgshade.scene import InputError, Mesh, RenderOptions, Scene, check_size
+
+# The compute pass runs 64 invocations a workgroup, each over 4 neighbouring pixels of a row.
+OUTPUT_PIXELS_PER_WORKGROUP = 64 * 4
+LARGEST_TILE_SIDE = 4096
+NO_LIGHT_LIMIT = 3.0e38
+NORMALISE_MODE_IDS = {"saturate": 0, "clamp": 1, "max": 2, "frame": 3, "sequence": 4}
+
+
+@dataclass
+class Draw:
+    first_face: int
+    face_count: int
+    object_index: int
+    cull: bool
+
+
+@dataclass
+class SceneGeometry:
+    """One scene's meshes, concatenated and uploaded once."""
+
+    meshes: tuple[Mesh, ...]
+    positions: Any
+    indices: Any
+    draws: list[Draw]
+    centre: np.ndarray
+    radius: float
+    normals: Any = None
+
+
+@dataclass
+class FrameTargets:
+    """Render targets and readback buffers for one tile size."""
+
+    width: int
+    height: int
+    hdr_view: Any
+    depth_view: Any
+    pixels: Any
+    readback: Any
+    output_bind_group: Any
+
+
+@dataclass
+class Renderer:
+    """Renders Scenes on one device; the geometry of a scene is uploaded once.
+
+    A second frame of the same scene with moved lights, eye or materials rewrites only the
+    small uniform and storage buffers. Geometry is keyed by the Mesh objects themselves:
+    give a changed mesh as a new Mesh.
+    """
+
+    device: Device = field(default_factory=get_device)
+
+    def __post_init__(self) -> None:
+        import wgpu
+
+        self._wgpu = wgpu
+        self.pipelines = PipelineCache(self.device.device)
+        self._geometry: dict[tuple[int, ...], SceneGeometry] = {}
+        self._targets: dict[tuple[int, int], FrameTargets] = {}
+        usage = wgpu.BufferUsage
+        gpu = self.device.device
+        self._frame_buffer = gpu.create_buffer(size=layout.dtype(layout.FRAME).itemsize,
+                                               usage=usage.UNIFORM | usage.COPY_DST)
+        self._output_buffer = gpu.create_buffer(size=layout.dtype(layout.OUTPUT).itemsize,
+                                                usage=usage.UNIFORM | usage.COPY_DST)
+        self._lights = self._storage(1, layout.LIGHT)
+        self._materials = self._storage(1, layout.MATERIAL)
+        self._bind_groups: dict[tuple[int, ...], Any] = {}
+
+    # ----- buffers
+
+    def _storage(self, count: int, fields: layout.Fields) -> Any:
+        usage = self._wgpu.BufferUsage
+        return self.device.device.create_buffer(
+            size=max(count, 1) * layout.dtype(fields).itemsize,
+            usage=usage.STORAGE | usage.COPY_DST)
+
+    def _upload(self, data: np.ndarray, usage: int) -> Any:
+        data = np.ascontiguousarray(data)
+        buffer = self.device.device.create_buffer(size=max(data.nbytes, 16),
+                                                  usage=usage | self._wgpu.BufferUsage.COPY_DST)
+        if data.nbytes:
+            self.device.queue.write_buffer(buffer, 0, data)
+        return buffer
+
+    def geometry(self, scene: Scene) -> SceneGeometry:
+        meshes = tuple(obj.mesh for obj in scene.objects)
+        key = tuple(id(mesh) for mesh in meshes) + tuple(
+            -1 if obj.cull is None else int(obj.cull) for obj in scene.objects)
+        cached = self._geometry.get(key)
+        if cached is not None and all(a is b for a, b in zip(cached.meshes, meshes)):
+            return cached
+        usage = self._wgpu.BufferUsage
+        draws, faces, offset_vertices, offset_faces = [], [], 0, 0
+        for index, obj in enumerate(scene.objects):
+            cull = obj.cull if obj.cull is not None else is_closed(obj.mesh.faces,
+                                                                   obj.mesh.vertices)
+            draws.append(Draw(offset_faces, len(obj.mesh.faces), index, cull))
+            faces.append(obj.mesh.faces.astype(np.uint32) + np.uint32(offset_vertices))
+            offset_vertices += len(obj.mesh.vertices)
+            offset_faces += len(obj.mesh.faces)
+        if meshes:
+            positions = np.concatenate([mesh.vertices for mesh in meshes]).astype(np.float32)
+            index_data = np.concatenate(faces)
+        else:
+            positions = np.zeros((1, 3), np.float32)
+            index_data = np.zeros((1, 3), np.uint32)
+        low, high = scene.bounds()
+        geometry = SceneGeometry(
+            meshes=meshes,
+            positions=self._upload(positions, usage.VERTEX | usage.STORAGE),
+            indices=self._upload(index_data, usage.INDEX | usage.STORAGE),
+            draws=draws,
+            centre=(low + high) / 2.0,
+            radius=float(np.linalg.norm(high - low) / 2.0),
+        )
+        self._geometry = {key: geometry}  # the scene being animated is the one worth keeping
+        self._bind_groups = {}
+        return geometry
+
+    def _normals(self, geometry: SceneGeometry) -> Any:
+        if geometry.normals is None:
+            normals = np.concatenate([vertex_normals(mesh) for mesh in geometry.meshes]) \
+                if geometry.meshes else np.zeros((1, 3), np.float32)
+            geometry.normals = self._upload(normals.astype(np.float32),
+                                            self._wgpu.BufferUsage.VERTEX)
+        return geometry.normals
+
+    def _targets_for(self, width: int, height: int) -> FrameTargets:
+        targets = self._targets.get((width, height))
+        if targets is not None:
+            return targets
+        wgpu, gpu = self._wgpu, self.device.device
+        hdr = gpu.create_texture(size=(width, height, 1), format=HDR_FORMAT,
+                                 usage=wgpu.TextureUsage.RENDER_ATTACHMENT
+                                 | wgpu.TextureUsage.TEXTURE_BINDING)
+        depth = gpu.create_texture(size=(width, height, 1), format=DEPTH_FORMAT,
+                                   usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
+        size = width * height * 4
+        if self.device.mappable_storage:
+            pixels = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.STORAGE
+                                       | wgpu.BufferUsage.MAP_READ)
+            readback = pixels
+        else:
+            pixels = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.STORAGE
+                                       | wgpu.BufferUsage.COPY_SRC)
+            readback = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.MAP_READ
+                                         | wgpu.BufferUsage.COPY_DST)
+        hdr_view = hdr.create_view()
+        bind_group = gpu.create_bind_group(layout=self.pipelines.output_layout, entries=[
+            {"binding": 0, "resource": {"buffer": self._output_buffer}},
+            {"binding": 1, "resource": hdr_view},
+            {"binding": 2, "resource": {"buffer": pixels}},
+        ])
+        targets = FrameTargets(width, height, hdr_view, depth.create_view(), pixels, readback,
+                               bind_group)
+        self._targets = {(width, height): targets}
+        return targets
+
+    def _scene_bind_group(self, geometry: SceneGeometry) -> Any:
+        key = (id(self._lights), id(self._materials), id(geometry.positions))
+        group = self._bind_groups.get(key)
+        if group is None:
+            group = self.device.device.create_bind_group(
+                layout=self.pipelines.scene_layout, entries=[
+                    {"binding": 0, "resource": {"buffer": self._frame_buffer}},
+                    {"binding": 1, "resource": {"buffer": self._lights}},
+                    {"binding": 2, "resource": {"buffer": self._materials}},
+                    {"binding": 3, "resource": {"buffer": geometry.positions}},
+                    {"binding": 4, "resource": {"buffer": geometry.indices}},
+                ])
+            self._bind_groups = {key: group}
+        return group
+
+    # ----- per-frame data
+
+    def _write_scene_data(self, scene: Scene, options: RenderOptions) -> None:
+        lights = np.zeros(max(len(scene.lights), 1), layout.dtype(layout.LIGHT))
+        for row, light in zip(lights, scene.lights):
+            if light.position is not None:
+                row["position"] = (*light.position, 1.0)
+            else:
+                assert light.direction is not None
+                row["position"] = (*light.direction, 0.0)
+            row["colour"] = (*light.colour, 0.0)
+            row["attenuation"] = (*light.attenuation, 0.0)
+        if lights.nbytes > self._lights.size:
+            self._lights = self._storage(len(lights), layout.LIGHT)
+        self.device.queue.write_buffer(self._lights, 0, lights)
+
+        materials = np.zeros(max(len(scene.objects), 1), layout.dtype(layout.MATERIAL))
+        for row, obj in zip(materials, scene.objects):
+            row["ambient"] = (*obj.material.ambient, 0.0)
+            row["diffuse"] = (*obj.material.diffuse, 0.0)
+            row["specular"] = (*obj.material.specular, obj.material.specpow)
+        if materials.nbytes > self._materials.size:
+            self._materials = self._storage(len(materials), layout.MATERIAL)
+        self.device.queue.write_buffer(self._materials, 0, materials)
+
+    def _frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
+                       window: tuple[int, int, int, int]) -> np.ndarray:
+        camera = scene.camera
+        distance = float(np.linalg.norm(np.asarray(camera.eye) - geometry.centre))
+        far = distance + geometry.radius
+        near = max((distance - geometry.radius) * 0.99, far * 1e-5, 1e-6)
+        frame = np.zeros((), layout.dtype(layout.FRAME))
+        frame["view_proj"] = camera.view_projection(near, window).T
+        frame["eye"] = (*camera.eye, 1.0)
+        towards_eye = np.subtract(camera.eye, camera.look)
+        frame["view_direction"] = (*(towards_eye / np.linalg.norm(towards_eye)), 0.0)
+        frame["ambient"] = (*scene.ambient, 0.0)
+        frame["wire"] = (*options.wire_colour, options.line_width)
+        frame["light_count"] = len(scene.lights)
+        frame["specular_model"] = 0 if options.specular == "phong" else 1
+        frame["power_model"] = 0 if options.power == "exact" else 1
+        frame["viewer_infinite"] = 1 if options.viewer == "infinite" else 0
+        frame["light_limit"] = (1.0 / len(scene.lights)
+                                if options.normalise == "clamp" and scene.lights
+                                else NO_LIGHT_LIMIT)
+        return frame
+
+    def _output_uniform(self, scene: Scene, options: RenderOptions,
+                        width: int, height: int) -> np.ndarray:
+        output = np.zeros((), layout.dtype(layout.OUTPUT))
+        output["background"] = (*scene.background, 1.0)
+        output["width"] = width
+        output["height"] = height
+        output["inverse_gamma"] = 1.0 / options.gamma
+        output["mode"] = NORMALISE_MODE_IDS[options.normalise]
+        output["divisor"] = 1.0
+        return output
+
+    # ----- drawing
+
+    def _encode_tile(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
+                     window: tuple[int, int, int, int]) -> FrameTargets:
+        wgpu = self._wgpu
+        x, y, width, height = window
+        targets = self._targets_for(width, height)
+        queue = self.device.queue
+        queue.write_buffer(self._frame_buffer, 0, self._frame_uniform(scene, options, geometry,
+                                                                      window))
+        queue.write_buffer(self._output_buffer, 0,
+                           self._output_uniform(scene, options, width, height))
+        encoder = self.device.device.create_command_encoder()
+        render_pass = encoder.begin_render_pass(
+            color_attachments=[{"view": targets.hdr_view, "clear_value": (0.0, 0.0, 0.0, 0.0),
+                                "load_op": wgpu.LoadOp.clear, "store_op": wgpu.StoreOp.store}],
+            depth_stencil_attachment={"view": targets.depth_view, "depth_clear_value": 0.0,
+                                      "depth_load_op": wgpu.LoadOp.clear,
+                                      "depth_store_op": wgpu.StoreOp.discard})
+        render_pass.set_bind_group(0, self._scene_bind_group(geometry))
+        indexed = options.mode in INDEXED_MODES
+        if indexed and geometry.draws:
+            render_pass.set_vertex_buffer(0, geometry.positions)
+            render_pass.set_vertex_buffer(1, self._normals(geometry))
+            render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
+        for draw in geometry.draws:
+            cull = draw.cull and not (options.mode == "wireframe" and options.all_edges)
+            render_pass.set_pipeline(self.pipelines.render(
+                PipelineKey(options.mode, options.interpolation, cull, options.all_edges)))
+            if indexed:
+                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,
+                                         draw.object_index)
+            else:
+                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, draw.object_index)
+        render_pass.end()
+        compute_pass = encoder.begin_compute_pass()
+        compute_pass.set_pipeline(self.pipelines.output("to_pixels"))
+        compute_pass.set_bind_group(0, targets.output_bind_group)
+        compute_pass.dispatch_workgroups(math.ceil(width / OUTPUT_PIXELS_PER_WORKGROUP), height)
+        compute_pass.end()
+        if targets.readback is not targets.pixels:
+            encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
+                                          width * height * 4)
+        queue.submit([encoder.finish()])
+        return targets
+
+    def _read_tile(self, targets: FrameTargets, into: np.ndarray) -> None:
+        targets.readback.map_sync(self._wgpu.MapMode.READ)
+        try:
+            data = targets.readback.read_mapped(copy=False)
+            into[...] = np.frombuffer(data, np.uint8).reshape(targets.height, targets.width, 4)
+        finally:
+            targets.readback.unmap()
+
+    def tiles(self, width: int, height: int) -> list[tuple[int, int, int, int]]:
+        side = min(LARGEST_TILE_SIDE, self.device.max_texture_side)
+        while side * side * 4 > self.device.max_storage_bytes:
+            side //= 2
+        return [(x, y, min(side, width - x), min(side, height - y))
+                for y in range(0, height, side) for x in range(0, width, side)]
+
+    def render(self, scene: Scene, options: RenderOptions | None = None,
+               size: tuple[int, int] | None = None, **overrides: Any) -> np.ndarray:
+        """The scene as an (H, W, 4) uint8 array; row 0 is the top of the picture.
+
+        `options` (default scene.options) with any keyword `overrides`, e.g. mode="flat".
+        """
+        options = options if options is not None else scene.options
+        if overrides:
+            options = replace(options, **overrides)
+        if size is not None:
+            check_size(*size)
+            scene = replace(scene, camera=scene.camera.with_size(*size))
+        width, height = scene.camera.width, scene.camera.height
+        if options.normalise in ("frame", "sequence"):
+            raise InputError(f"normalise mode {options.normalise!r} is not available yet")
+        geometry = self.geometry(scene)
+        self._write_scene_data(scene, options)
+        image = np.empty((height, width, 4), np.uint8)
+        for window in self.tiles(width, height):
+            x, y, tile_width, tile_height = window
+            targets = self._encode_tile(scene, options, geometry, window)
+            self._read_tile(targets, image[y:y + tile_height, x:x + tile_width])
+        return image

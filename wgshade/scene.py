@@ -1,0 +1,303 @@
+"""Plain dataclasses that describe what to render. No GPU code lives here."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+
+RGB = tuple[float, float, float]
+Vec3 = tuple[float, float, float]
+
+ShadingMode = Literal["wireframe", "flat", "gouraud", "phong"]
+SpecularModel = Literal["phong", "blinn"]
+PowerModel = Literal["exact", "approx"]
+Interpolation = Literal["perspective", "screen"]
+NormaliseMode = Literal["saturate", "clamp", "max", "frame", "sequence"]
+
+SHADING_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong")
+SPECULAR_MODELS: tuple[str, ...] = ("phong", "blinn")
+POWER_MODELS: tuple[str, ...] = ("exact", "approx")
+INTERPOLATIONS: tuple[str, ...] = ("perspective", "screen")
+NORMALISE_MODES: tuple[str, ...] = ("saturate", "clamp", "max", "frame", "sequence")
+
+# The notes' three attenuation curves: (c1, c2, c3) in fatt = min(1/(c1 + c2 d + c3 d^2), 1).
+ATTENUATION_PRESETS: dict[str, Vec3] = {
+    "inverse-square": (0.0, 0.0, 1.0),
+    "soft": (0.25, 0.25, 0.5),
+    "inverse": (0.0, 1.0, 0.0),
+    "none": (1.0, 0.0, 0.0),
+}
+
+
+class InputError(ValueError):
+    """Bad input from the user: reported in one line, exit code 2."""
+
+
+def _vec3(value: object, what: str) -> Vec3:
+    array = np.asarray(value, dtype=np.float64).reshape(-1)
+    if array.shape != (3,) or not np.all(np.isfinite(array)):
+        raise InputError(f"{what} must be three finite numbers, got {value!r}")
+    return (float(array[0]), float(array[1]), float(array[2]))
+
+
+@dataclass
+class Material:
+    """Per-channel reflection coefficients, as in the notes' brass surfaces.
+
+    `ambient`, `diffuse` and `specular` are the products Ka*Ca, Kd*Cd and Ks*Cs of the notes.
+    `reflect` is stored for a future reflection pass; the rasteriser does not use it.
+    """
+
+    ambient: RGB = (0.1, 0.1, 0.1)
+    diffuse: RGB = (0.7, 0.7, 0.7)
+    specular: RGB = (0.5, 0.5, 0.5)
+    specpow: float = 15.0
+    reflect: float = 0.0
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        self.ambient = _vec3(self.ambient, "material ambient")
+        self.diffuse = _vec3(self.diffuse, "material diffuse")
+        self.specular = _vec3(self.specular, "material specular")
+        if not math.isfinite(self.specpow) or self.specpow < 0:
+            raise InputError(f"specpow must be a finite number >= 0, got {self.specpow!r}")
+
+
+@dataclass
+class Light:
+    """A point light (`position`) or a light at infinity (`direction`, pointing towards the light)."""
+
+    colour: RGB = (1.0, 1.0, 1.0)
+    position: Vec3 | None = None
+    direction: Vec3 | None = None
+    attenuation: Vec3 = (1.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if (self.position is None) == (self.direction is None):
+            raise InputError("a light needs exactly one of position (point) or direction")
+        self.colour = _vec3(self.colour, "light colour")
+        self.attenuation = _vec3(self.attenuation, "light attenuation")
+        if self.position is not None:
+            self.position = _vec3(self.position, "light position")
+        if self.direction is not None:
+            direction = np.asarray(_vec3(self.direction, "light direction"))
+            length = float(np.linalg.norm(direction))
+            if length == 0.0:
+                raise InputError("a directional light needs a non-zero direction")
+            self.direction = _vec3(direction / length, "light direction")
+
+    @classmethod
+    def point(cls, position: Vec3, colour: RGB = (1.0, 1.0, 1.0),
+              attenuation: Vec3 | str = (1.0, 0.0, 0.0)) -> Light:
+        if isinstance(attenuation, str):
+            if attenuation not in ATTENUATION_PRESETS:
+                raise InputError(f"unknown attenuation preset {attenuation!r}; "
+                                 f"choose one of {', '.join(ATTENUATION_PRESETS)}")
+            attenuation = ATTENUATION_PRESETS[attenuation]
+        return cls(colour=colour, position=position, attenuation=attenuation)
+
+    @classmethod
+    def directional(cls, direction: Vec3, colour: RGB = (1.0, 1.0, 1.0)) -> Light:
+        return cls(colour=colour, direction=direction)
+
+    @property
+    def is_point(self) -> bool:
+        return self.position is not None
+
+
+@dataclass
+class Camera:
+    """Rayshade's camera: eye point, look point, up vector and the full horizontal field of view.
+
+    With no `vfov`, the vertical angle is fov * height / width degrees (Rayshade's linear rule).
+    Image right is view direction x up; image row 0 is the top of the picture.
+    """
+
+    eye: Vec3 = (0.0, -10.0, 0.0)
+    look: Vec3 = (0.0, 0.0, 0.0)
+    up: Vec3 = (0.0, 0.0, 1.0)
+    fov: float = 45.0
+    vfov: float | None = None
+    width: int = 512
+    height: int = 512
+
+    def __post_init__(self) -> None:
+        self.eye = _vec3(self.eye, "camera eye")
+        self.look = _vec3(self.look, "camera look point")
+        self.up = _vec3(self.up, "camera up")
+        check_size(self.width, self.height)
+        if not 0.0 < self.fov < 180.0:
+            raise InputError(f"fov must be between 0 and 180 degrees, got {self.fov}")
+        forward = np.subtract(self.look, self.eye)
+        if np.linalg.norm(forward) == 0.0:
+            raise InputError("camera eye and look point coincide")
+        if np.linalg.norm(np.cross(forward, self.up)) < 1e-12 * np.linalg.norm(forward):
+            raise InputError("camera up vector is parallel to the view direction")
+
+    @property
+    def vertical_fov(self) -> float:
+        return self.vfov if self.vfov is not None else self.fov * self.height / self.width
+
+    def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Unit (right, up, forward) vectors of the view, in world space."""
+        forward = np.subtract(self.look, self.eye)
+        forward = forward / np.linalg.norm(forward)
+        right = np.cross(forward, self.up)
+        right = right / np.linalg.norm(right)
+        return right, np.cross(right, forward), forward
+
+    def with_size(self, width: int, height: int) -> Camera:
+        return replace(self, width=width, height=height)
+
+    def view_projection(self, near: float,
+                        window: tuple[int, int, int, int] | None = None) -> np.ndarray:
+        """World -> clip matrix (4x4, acts on column vectors) with reversed, infinite depth.
+
+        Depth is near / distance: 1 on the near plane, 0 at infinity. `window` = (x, y, w, h)
+        in pixels of the full image selects a tile: the tile's pixels are the image's pixels.
+        """
+        right, up, forward = self.basis()
+        eye = np.asarray(self.eye)
+        sx = 1.0 / math.tan(math.radians(self.fov) / 2.0)
+        sy = 1.0 / math.tan(math.radians(self.vertical_fov) / 2.0)
+        view_proj = np.array([
+            [*(sx * right), -sx * right @ eye],
+            [*(sy * up), -sy * up @ eye],
+            [0.0, 0.0, 0.0, near],
+            [*forward, -forward @ eye],
+        ])
+        if window is not None:
+            x, y, w, h = window
+            width, height = self.width, self.height
+            tile = np.array([
+                [width / w, 0.0, 0.0, (width - 2.0 * x) / w - 1.0],
+                [0.0, height / h, 0.0, 1.0 - height / h + 2.0 * y / h],
+                [0.0, 0.0, 1.0, 0.0],
+                [0.0, 0.0, 0.0, 1.0],
+            ])
+            view_proj = tile @ view_proj
+        return view_proj
+
+    def pixel_rays(self) -> tuple[np.ndarray, np.ndarray]:
+        """(origin, unit direction (H, W, 3)) of the ray through each pixel centre."""
+        right, up, forward = self.basis()
+        tx = math.tan(math.radians(self.fov) / 2.0)
+        ty = math.tan(math.radians(self.vertical_fov) / 2.0)
+        ndc_x = (np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0
+        ndc_y = 1.0 - (np.arange(self.height) + 0.5) / self.height * 2.0
+        directions = (forward + ndc_x[None, :, None] * tx * right
+                      + ndc_y[:, None, None] * ty * up)
+        directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
+        return np.asarray(self.eye), directions
+
+
+MAX_IMAGE_SIDE = 65536
+
+
+def check_size(width: int, height: int) -> None:
+    if not (isinstance(width, (int, np.integer)) and isinstance(height, (int, np.integer))):
+        raise InputError(f"image size must be whole numbers, got {width}x{height}")
+    if width < 1 or height < 1:
+        raise InputError(f"image size must be at least 1x1, got {width}x{height}")
+    if width > MAX_IMAGE_SIDE or height > MAX_IMAGE_SIDE:
+        raise InputError(f"image size {width}x{height} is too large (at most "
+                         f"{MAX_IMAGE_SIDE} pixels a side)")
+
+
+@dataclass
+class Mesh:
+    """A triangle mesh: world-space vertices (V, 3), faces (F, 3) and optional vertex normals."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray | None = None
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        from wgshade.geometry import validate_mesh
+
+        self.vertices, self.faces, self.normals = validate_mesh(
+            self.vertices, self.faces, self.normals, self.name or "mesh")
+
+    @classmethod
+    def from_trimesh(cls, mesh: object, name: str = "") -> Mesh:
+        from wgshade.geometry import mesh_from_trimesh
+
+        return mesh_from_trimesh(mesh, name)
+
+    @classmethod
+    def from_file(cls, path: str) -> Mesh:
+        from wgshade.geometry import load_mesh_file
+
+        return load_mesh_file(path)
+
+
+@dataclass
+class Object:
+    """A mesh with its material. `cull` drops back faces; None means: when the mesh is closed."""
+
+    mesh: Mesh
+    material: Material = field(default_factory=Material)
+    cull: bool | None = None
+
+
+@dataclass
+class RenderOptions:
+    """How to shade: every choice the notes offer, with the defaults a user expects."""
+
+    mode: ShadingMode = "phong"
+    specular: SpecularModel = "phong"
+    power: PowerModel = "exact"
+    viewer: Literal["local", "infinite"] = "local"
+    interpolation: Interpolation = "perspective"
+    normalise: NormaliseMode = "saturate"
+    gamma: float = 1.0
+    all_edges: bool = False
+    wire_colour: RGB = (1.0, 1.0, 1.0)
+    line_width: float = 1.5
+
+    def __post_init__(self) -> None:
+        for value, allowed, what in (
+            (self.mode, SHADING_MODES, "shading mode"),
+            (self.specular, SPECULAR_MODELS, "specular model"),
+            (self.power, POWER_MODELS, "power model"),
+            (self.viewer, ("local", "infinite"), "viewer"),
+            (self.interpolation, INTERPOLATIONS, "interpolation"),
+            (self.normalise, NORMALISE_MODES, "normalise mode"),
+        ):
+            if value not in allowed:
+                raise InputError(f"unknown {what} {value!r}; choose one of {', '.join(allowed)}")
+        if not (math.isfinite(self.gamma) and self.gamma > 0):
+            raise InputError(f"gamma must be a finite number > 0, got {self.gamma!r}")
+        if not (math.isfinite(self.line_width) and self.line_width > 0):
+            raise InputError(f"line width must be > 0, got {self.line_width!r}")
+        self.wire_colour = _vec3(self.wire_colour, "wire colour")
+
+
+@dataclass
+class Scene:
+    """Everything in one picture. `ambient` is the notes' Ia, the global ambient light."""
+
+    objects: list[Object] = field(default_factory=list)
+    lights: list[Light] = field(default_factory=list)
+    camera: Camera = field(default_factory=Camera)
+    ambient: RGB = (1.0, 1.0, 1.0)
+    background: RGB = (0.0, 0.0, 0.0)
+    options: RenderOptions = field(default_factory=RenderOptions)
+
+    def __post_init__(self) -> None:
+        self.ambient = _vec3(self.ambient, "ambient light")
+        self.background = _vec3(self.background, "background")
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned world bounds of every object's vertices."""
+        if not self.objects:
+            return np.zeros(3), np.zeros(3)
+        lows = [obj.mesh.vertices.min(axis=0) for obj in self.objects if len(obj.mesh.vertices)]
+        highs = [obj.mesh.vertices.max(axis=0) for obj in self.objects if len(obj.mesh.vertices)]
+        if not lows:
+            return np.zeros(3), np.zeros(3)
+        return np.min(lows, axis=0).astype(np.float64), np.max(highs, axis=0).astype(np.float64)

@@ -1,0 +1,12 @@
+// Flat and Gouraud shading: the model is evaluated in the vertex stage and the colour
+// interpolated; `back` is the colour of the face's other side for two-sided meshes.
+struct LitVertex {
+    @builtin(position) clip: vec4f,
+    @location(0) {{INTERPOLATE}} front: vec3f,
+    @location(1) {{INTERPOLATE}} back: vec3f,
+}
+
+@fragment
+fn fs_main(vertex: LitVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
+    return vec4f(select(vertex.back, vertex.front, is_front), 1.0);
+}

@@ -21,10 +21,6 @@ FRAME: Fields = (
     ("view_direction", "vec4f"),   # unit vector towards the eye, for a viewer at infinity
     ("ambient", "vec4f"),          # Ia, the global ambient light
     ("wire", "vec4f"),             # wire-frame colour, line width in pixels
-    ("light_count", "u32"),
-    ("specular_model", "u32"),     # 0 Phong (R.V)^n, 1 Blinn (N.H)^n
-    ("power_model", "u32"),        # 0 exact cos^n, 1 the notes' approximation
-    ("viewer_infinite", "u32"),
     ("light_limit", "f32"),        # each light's contribution is clamped here (1/m, or huge)
 )
 
@@ -45,7 +41,6 @@ OUTPUT: Fields = (
     ("width", "u32"),
     ("height", "u32"),
     ("inverse_gamma", "f32"),
-    ("mode", "u32"),
     ("divisor", "f32"),
 )
 

@@ -26,6 +26,28 @@ MODE_MODULES: dict[str, tuple[str, ...]] = {
 INDEXED_MODES = ("gouraud", "phong")
 
 
+# Lights live in a uniform array, which a uniform binding's 64 KiB bounds.
+MAX_LIGHTS = 65536 // 48
+# Up to this many lights, the sum over lights is unrolled with each light's kind built in.
+UNROLLED_LIGHTS = 16
+
+
+def light_capacity(light_count: int) -> int:
+    """The uniform light array's length: WGSL arrays cannot be empty."""
+    return max(light_count, 1)
+
+
+def light_sum(light_kinds: tuple[int, ...]) -> str:
+    """WGSL that adds every light's term to `intensity`, in illuminate()."""
+    if len(light_kinds) <= UNROLLED_LIGHTS:
+        return "\n    ".join(f"intensity += light_term(lights[{index}], {kind}u, point, normal, view);"
+                              for index, kind in enumerate(light_kinds))
+    return (f"for (var i = 0u; i < {len(light_kinds)}u; i++) {{\n"
+            "        let light = lights[i];\n"
+            "        intensity += light_term(light, u32(light.position.w), point, normal, view);\n"
+            "    }")
+
+
 @cache
 def wgsl_source(name: str) -> str:
     """A shader module's text, from the installed package or, in a source tree, from wgsl/."""
@@ -44,10 +66,21 @@ def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
 
 @dataclass(frozen=True)
 class PipelineKey:
+    """Everything that changes a pipeline's code. The model's choices are WGSL overrides."""
+
     mode: str
     interpolation: str
     cull: bool
     all_edges: bool
+    light_kinds: tuple[int, ...]   # per light: 0 directional, 1 point, 2 attenuated point
+    specular: str
+    power: str
+    viewer: str
+
+    def model_constants(self) -> dict[str, float]:
+        return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
+                "POWER_MODEL": 0 if self.power == "exact" else 1,
+                "VIEWER_INFINITE": 1 if self.viewer == "infinite" else 0}
 
 
 class PipelineCache:
@@ -59,11 +92,16 @@ class PipelineCache:
         self._wgpu = wgpu
         self.device = device
         stages = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+        uniform = {"type": wgpu.BufferBindingType.uniform}
         storage = {"type": wgpu.BufferBindingType.read_only_storage}
         self.scene_layout = device.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": stages, "buffer": {"type": wgpu.BufferBindingType.uniform}},
-            *({"binding": binding, "visibility": stages, "buffer": storage}
-              for binding in (1, 2, 3, 4)),
+            {"binding": 0, "visibility": stages, "buffer": uniform},
+            {"binding": 1, "visibility": stages, "buffer": uniform},
+            {"binding": 2, "visibility": stages,
+             "buffer": {**uniform, "has_dynamic_offset": True,
+                        "min_binding_size": layout.dtype(layout.MATERIAL).itemsize}},
+            {"binding": 3, "visibility": stages, "buffer": storage},
+            {"binding": 4, "visibility": stages, "buffer": storage},
         ])
         self.output_layout = device.create_bind_group_layout(entries=[
             {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE,
@@ -74,7 +112,7 @@ class PipelineCache:
              "buffer": {"type": wgpu.BufferBindingType.storage}},
         ])
         self._render: dict[PipelineKey, Any] = {}
-        self._output: dict[str, Any] = {}
+        self._output: dict[tuple[str, int, bool], Any] = {}
 
     def render(self, key: PipelineKey) -> Any:
         if key not in self._render:
@@ -91,12 +129,18 @@ class PipelineCache:
         code = compose(MODE_MODULES[key.mode], {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
             "INTERPOLATE": interpolate,
+            "LIGHT_SUM": light_sum(key.light_kinds),
+            "LIGHT_CAPACITY": str(light_capacity(len(key.light_kinds))),
         })
         module = self.device.create_shader_module(label=f"wgshade {key.mode}", code=code)
         vertex_constants: dict[str, float] = {}
         fragment_constants: dict[str, float] = {}
-        if key.mode in ("flat", "gouraud"):
+        lit_in_vertex_stage = key.mode in ("flat", "gouraud")
+        if lit_in_vertex_stage:
             vertex_constants["TWO_SIDED"] = 0 if key.cull else 1
+        if "illumination" in MODE_MODULES[key.mode]:
+            stage = vertex_constants if lit_in_vertex_stage else fragment_constants
+            stage.update(key.model_constants())
         if key.mode == "wireframe":
             fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
         buffers = []
@@ -126,13 +170,16 @@ class PipelineCache:
                       "targets": [{"format": HDR_FORMAT}], "constants": fragment_constants},
         )
 
-    def output(self, entry_point: str) -> Any:
-        if entry_point not in self._output:
+    def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool) -> Any:
+        key = (entry_point, normalise_mode, apply_gamma)
+        if key not in self._output:
             code = compose(("normalise",), {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
             module = self.device.create_shader_module(label="wgshade output", code=code)
-            self._output[entry_point] = self.device.create_compute_pipeline(
-                label=f"wgshade output {entry_point}",
+            self._output[key] = self.device.create_compute_pipeline(
+                label=f"wgshade output {key}",
                 layout=self.device.create_pipeline_layout(bind_group_layouts=[self.output_layout]),
-                compute={"module": module, "entry_point": entry_point},
+                compute={"module": module, "entry_point": entry_point,
+                         "constants": {"NORMALISE_MODE": normalise_mode,
+                                       "APPLY_GAMMA": 1 if apply_gamma else 0}},
             )
-        return self._output[entry_point]
+        return self._output[key]

@@ -11,14 +11,24 @@ import numpy as np
 from wgshade import layout
 from wgshade.geometry import is_closed, vertex_normals
 from wgshade.gpu import Device, get_device
-from wgshade.pipelines import DEPTH_FORMAT, HDR_FORMAT, INDEXED_MODES, PipelineCache, PipelineKey
+from wgshade.pipelines import (DEPTH_FORMAT, HDR_FORMAT, INDEXED_MODES, MAX_LIGHTS, PipelineCache,
+                               PipelineKey, light_capacity)
 from wgshade.scene import InputError, Mesh, RenderOptions, Scene, check_size
 
 # The compute pass runs 64 invocations a workgroup, each over 4 neighbouring pixels of a row.
 OUTPUT_PIXELS_PER_WORKGROUP = 64 * 4
 LARGEST_TILE_SIDE = 4096
 NO_LIGHT_LIMIT = 3.0e38
+# Each object's material sits at its own aligned offset of one uniform buffer.
+MATERIAL_STRIDE = 256
 NORMALISE_MODE_IDS = {"saturate": 0, "clamp": 1, "max": 2, "frame": 3, "sequence": 4}
+
+
+def light_kinds(scene: Scene) -> tuple[int, ...]:
+    """Each light's kind as illumination.wgsl numbers them."""
+    return tuple(0 if light.position is None
+                 else 1 if light.attenuation == (1.0, 0.0, 0.0) else 2
+                 for light in scene.lights)
 
 
 @dataclass
@@ -79,17 +89,15 @@ class Renderer:
                                                usage=usage.UNIFORM | usage.COPY_DST)
         self._output_buffer = gpu.create_buffer(size=layout.dtype(layout.OUTPUT).itemsize,
                                                 usage=usage.UNIFORM | usage.COPY_DST)
-        self._lights = self._storage(1, layout.LIGHT)
-        self._materials = self._storage(1, layout.MATERIAL)
+        self._lights = self._uniform(layout.dtype(layout.LIGHT).itemsize)
+        self._materials = self._uniform(MATERIAL_STRIDE)
         self._bind_groups: dict[tuple[int, ...], Any] = {}
 
     # ----- buffers
 
-    def _storage(self, count: int, fields: layout.Fields) -> Any:
+    def _uniform(self, size: int) -> Any:
         usage = self._wgpu.BufferUsage
-        return self.device.device.create_buffer(
-            size=max(count, 1) * layout.dtype(fields).itemsize,
-            usage=usage.STORAGE | usage.COPY_DST)
+        return self.device.device.create_buffer(size=size, usage=usage.UNIFORM | usage.COPY_DST)
 
     def _upload(self, data: np.ndarray, usage: int) -> Any:
         data = np.ascontiguousarray(data)
@@ -181,7 +189,8 @@ class Renderer:
                 layout=self.pipelines.scene_layout, entries=[
                     {"binding": 0, "resource": {"buffer": self._frame_buffer}},
                     {"binding": 1, "resource": {"buffer": self._lights}},
-                    {"binding": 2, "resource": {"buffer": self._materials}},
+                    {"binding": 2, "resource": {"buffer": self._materials, "offset": 0,
+                                                "size": layout.dtype(layout.MATERIAL).itemsize}},
                     {"binding": 3, "resource": {"buffer": geometry.positions}},
                     {"binding": 4, "resource": {"buffer": geometry.indices}},
                 ])
@@ -191,26 +200,30 @@ class Renderer:
     # ----- per-frame data
 
     def _write_scene_data(self, scene: Scene, options: RenderOptions) -> None:
-        lights = np.zeros(max(len(scene.lights), 1), layout.dtype(layout.LIGHT))
-        for row, light in zip(lights, scene.lights):
+        if len(scene.lights) > MAX_LIGHTS:
+            raise InputError(f"{len(scene.lights)} lights: at most {MAX_LIGHTS} in one scene")
+        lights = np.zeros(light_capacity(len(scene.lights)), layout.dtype(layout.LIGHT))
+        for row, light, kind in zip(lights, scene.lights, light_kinds(scene)):
             if light.position is not None:
-                row["position"] = (*light.position, 1.0)
+                row["position"] = (*light.position, kind)
             else:
                 assert light.direction is not None
-                row["position"] = (*light.direction, 0.0)
+                row["position"] = (*light.direction, kind)
             row["colour"] = (*light.colour, 0.0)
             row["attenuation"] = (*light.attenuation, 0.0)
         if lights.nbytes > self._lights.size:
-            self._lights = self._storage(len(lights), layout.LIGHT)
+            self._lights = self._uniform(lights.nbytes)
         self.device.queue.write_buffer(self._lights, 0, lights)
 
-        materials = np.zeros(max(len(scene.objects), 1), layout.dtype(layout.MATERIAL))
-        for row, obj in zip(materials, scene.objects):
+        material_type = layout.dtype(layout.MATERIAL)
+        materials = np.zeros((max(len(scene.objects), 1), MATERIAL_STRIDE), np.uint8)
+        for index, obj in enumerate(scene.objects):
+            row = materials[index, :material_type.itemsize].view(material_type)[0]
             row["ambient"] = (*obj.material.ambient, 0.0)
             row["diffuse"] = (*obj.material.diffuse, 0.0)
             row["specular"] = (*obj.material.specular, obj.material.specpow)
         if materials.nbytes > self._materials.size:
-            self._materials = self._storage(len(materials), layout.MATERIAL)
+            self._materials = self._uniform(materials.nbytes)
         self.device.queue.write_buffer(self._materials, 0, materials)
 
     def _frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
@@ -226,10 +239,6 @@ class Renderer:
         frame["view_direction"] = (*(towards_eye / np.linalg.norm(towards_eye)), 0.0)
         frame["ambient"] = (*scene.ambient, 0.0)
         frame["wire"] = (*options.wire_colour, options.line_width)
-        frame["light_count"] = len(scene.lights)
-        frame["specular_model"] = 0 if options.specular == "phong" else 1
-        frame["power_model"] = 0 if options.power == "exact" else 1
-        frame["viewer_infinite"] = 1 if options.viewer == "infinite" else 0
         frame["light_limit"] = (1.0 / len(scene.lights)
                                 if options.normalise == "clamp" and scene.lights
                                 else NO_LIGHT_LIMIT)
@@ -242,7 +251,6 @@ class Renderer:
         output["width"] = width
         output["height"] = height
         output["inverse_gamma"] = 1.0 / options.gamma
-        output["mode"] = NORMALISE_MODE_IDS[options.normalise]
         output["divisor"] = 1.0
         return output
 
@@ -265,7 +273,7 @@ class Renderer:
             depth_stencil_attachment={"view": targets.depth_view, "depth_clear_value": 0.0,
                                       "depth_load_op": wgpu.LoadOp.clear,
                                       "depth_store_op": wgpu.StoreOp.discard})
-        render_pass.set_bind_group(0, self._scene_bind_group(geometry))
+        scene_group = self._scene_bind_group(geometry)
         indexed = options.mode in INDEXED_MODES
         if indexed and geometry.draws:
             render_pass.set_vertex_buffer(0, geometry.positions)
@@ -273,16 +281,18 @@ class Renderer:
             render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
         for draw in geometry.draws:
             cull = draw.cull and not (options.mode == "wireframe" and options.all_edges)
-            render_pass.set_pipeline(self.pipelines.render(
-                PipelineKey(options.mode, options.interpolation, cull, options.all_edges)))
+            render_pass.set_pipeline(self.pipelines.render(PipelineKey(
+                options.mode, options.interpolation, cull, options.all_edges,
+                light_kinds(scene), options.specular, options.power, options.viewer)))
+            render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
             if indexed:
-                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,
-                                         draw.object_index)
+                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0, 0)
             else:
-                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, draw.object_index)
+                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, 0)
         render_pass.end()
         compute_pass = encoder.begin_compute_pass()
-        compute_pass.set_pipeline(self.pipelines.output("to_pixels"))
+        compute_pass.set_pipeline(self.pipelines.output(
+            "to_pixels", NORMALISE_MODE_IDS[options.normalise], options.gamma != 1.0))
         compute_pass.set_bind_group(0, targets.output_bind_group)
         compute_pass.dispatch_workgroups(math.ceil(width / OUTPUT_PIXELS_PER_WORKGROUP), height)
         compute_pass.end()

@@ -2,9 +2,11 @@
 // layouts in wgshade/layout.py, so the Python and WGSL sides cannot drift apart.
 {{STRUCTS}}
 
+// Lights and the material are uniforms (cheap loads on a CPU); the light array is sized for
+// the pipeline's light count, and the material is chosen per draw by a dynamic offset.
 @group(0) @binding(0) var<uniform> frame: Frame;
-@group(0) @binding(1) var<storage, read> lights: array<Light>;
-@group(0) @binding(2) var<storage, read> materials: array<Material>;
+@group(0) @binding(1) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
+@group(0) @binding(2) var<uniform> material: Material;
 @group(0) @binding(3) var<storage, read> positions: array<f32>;
 @group(0) @binding(4) var<storage, read> indices: array<u32>;
 

@@ -2,8 +2,7 @@
 // The draw is non-indexed, so vertex_index walks the index buffer; the first corner of each
 // face (the provoking vertex of flat interpolation) does the face's lighting.
 @vertex
-fn vs_main(@builtin(vertex_index) corner_index: u32,
-           @builtin(instance_index) object: u32) -> LitVertex {
+fn vs_main(@builtin(vertex_index) corner_index: u32) -> LitVertex {
     let corner = corner_index % 3u;
     let point = load_position(indices[corner_index]);
     var out: LitVertex;
@@ -15,10 +14,9 @@ fn vs_main(@builtin(vertex_index) corner_index: u32,
         let p2 = load_position(indices[corner_index + 2u]);
         let centroid = (point + p1 + p2) / 3.0;
         let normal = safe_normalise(cross(p1 - point, p2 - point));
-        let material = materials[object];
-        out.front = illuminate(centroid, normal, material);
+        out.front = illuminate(centroid, normal);
         if (TWO_SIDED) {
-            out.back = illuminate(centroid, -normal, material);
+            out.back = illuminate(centroid, -normal);
         }
     }
     return out;

@@ -2,25 +2,29 @@
 // reference the tests trust, is wgshade/illumination.py:
 //   I = Ia*Ka*Ca + sum_i fatt_i * Ip_i * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec_i]
 
-const SPECULAR_PHONG: u32 = 0u;  // (R.V)^n
-const POWER_EXACT: u32 = 0u;     // cos^n; otherwise cos / (n - n*cos + cos)
+// The model's choices are pipeline constants, so that each variant compiles to straight code.
+override SPECULAR_MODEL: u32 = 0u;   // 0: Phong (R.V)^n, 1: Blinn (N.H)^n
+override POWER_MODEL: u32 = 0u;      // 0: exact cos^n, 1: cos / (n - n*cos + cos)
+override VIEWER_INFINITE: bool = false;
+const SPECULAR_PHONG: u32 = 0u;
+const POWER_EXACT: u32 = 0u;
 
+// Branch-free: a zero vector stays zero (0 * 1e15), never NaN.
 fn safe_normalise(v: vec3f) -> vec3f {
-    let length_squared = dot(v, v);
-    if (length_squared > 1e-30) {
-        return v * inverseSqrt(length_squared);
-    }
-    return vec3f(0.0);
+    return v * inverseSqrt(max(dot(v, v), 1e-30));
 }
 
+// Zero where cos <= 0. The value is computed for a positive stand-in and then selected, so
+// that neither pow(0, 0) nor 0/0 is ever evaluated into the result.
 fn cos_power(cosine: f32, n: f32) -> f32 {
-    if (cosine <= 0.0) {
-        return 0.0;
+    let c = select(1.0, cosine, cosine > 0.0);
+    var value: f32;
+    if (POWER_MODEL == POWER_EXACT) {
+        value = pow(c, n);
+    } else {
+        value = c / (n - n * c + c);
     }
-    if (frame.power_model == POWER_EXACT) {
-        return pow(cosine, n);
-    }
-    return cosine / (n - n * cosine + cosine);
+    return select(0.0, value, cosine > 0.0);
 }
 
 // fatt = min(1 / (c1 + c2 d + c3 d^2), 1); a denominator <= 1 leaves the light unattenuated.
@@ -30,38 +34,46 @@ fn attenuation(distance: f32, c: vec3f) -> f32 {
 }
 
 fn view_vector(point: vec3f) -> vec3f {
-    if (frame.viewer_infinite != 0u) {
+    if (VIEWER_INFINITE) {
         return frame.view_direction.xyz;
     }
     return safe_normalise(frame.eye.xyz - point);
 }
 
-// Linear, unclamped intensity at `point` with unit normal `normal`.
-fn illuminate(point: vec3f, normal: vec3f, material: Material) -> vec3f {
-    let view = view_vector(point);
-    var intensity = frame.ambient.rgb * material.ambient.rgb;
-    for (var i = 0u; i < frame.light_count; i++) {
-        let light = lights[i];
-        var to_light = light.position.xyz;
-        var fatt = 1.0;
-        if (light.position.w != 0.0) {
-            let offset = light.position.xyz - point;
-            to_light = safe_normalise(offset);
+// Light kinds, stored in Light.position.w.
+const LIGHT_DIRECTIONAL: u32 = 0u;       // at infinity: constant L, fatt = 1
+const LIGHT_POINT: u32 = 1u;             // fatt = 1 (c1 = 1, c2 = c3 = 0)
+const LIGHT_POINT_ATTENUATED: u32 = 2u;
+
+// One light's term: fatt * Ip * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec], clamped at the light limit.
+// For a handful of lights `kind` is a constant of the pipeline and its branches fold away.
+fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f) -> vec3f {
+    var to_light = light.position.xyz;
+    var fatt = 1.0;
+    if (kind != LIGHT_DIRECTIONAL) {
+        let offset = light.position.xyz - point;
+        to_light = safe_normalise(offset);
+        if (kind == LIGHT_POINT_ATTENUATED) {
             fatt = attenuation(length(offset), light.attenuation.xyz);
         }
-        let n_dot_l = dot(normal, to_light);
-        if (n_dot_l <= 0.0) {
-            continue;
-        }
-        var cosine: f32;
-        if (frame.specular_model == SPECULAR_PHONG) {
-            cosine = dot(2.0 * n_dot_l * normal - to_light, view);
-        } else {
-            cosine = dot(normal, safe_normalise(to_light + view));
-        }
-        let term = material.diffuse.rgb * n_dot_l
-            + material.specular.rgb * cos_power(cosine, material.specular.w);
-        intensity += min(fatt * light.colour.rgb * term, vec3f(frame.light_limit));
     }
+    let n_dot_l = dot(normal, to_light);
+    var cosine: f32;
+    if (SPECULAR_MODEL == SPECULAR_PHONG) {
+        cosine = dot(2.0 * n_dot_l * normal - to_light, view);
+    } else {
+        cosine = dot(normal, safe_normalise(to_light + view));
+    }
+    // Branch-free on N.L: a light behind the surface adds nothing, diffuse or specular.
+    let specular = select(0.0, cos_power(cosine, material.specular.w), n_dot_l > 0.0);
+    let term = material.diffuse.rgb * max(n_dot_l, 0.0) + material.specular.rgb * specular;
+    return min(fatt * light.colour.rgb * term, vec3f(frame.light_limit));
+}
+
+// Linear, unclamped intensity at `point` with unit normal `normal`: ambient plus every light.
+fn illuminate(point: vec3f, normal: vec3f) -> vec3f {
+    let view = view_vector(point);
+    var intensity = frame.ambient.rgb * material.ambient.rgb;
+    {{LIGHT_SUM}}
     return intensity;
 }

@@ -8,23 +8,24 @@
 @group(0) @binding(2) var<storage, read_write> pixels: array<u32>;
 
 const PIXELS_PER_INVOCATION: u32 = 4u;
-const NORMALISE_MAX: u32 = 2u;  // see NORMALISE_MODE_IDS in wgshade/renderer.py
+
+// Pipeline constants, so that each variant compiles to straight code.
+override NORMALISE_MODE: u32 = 0u;  // NORMALISE_MODE_IDS in wgshade/renderer.py
+override APPLY_GAMMA: bool = false;
+const NORMALISE_MAX: u32 = 2u;
 
 // Linear colour brought into range before encoding (which saturates what is left over).
 fn normalised(colour: vec3f) -> vec3f {
-    if (output.mode == NORMALISE_MAX) {
+    if (NORMALISE_MODE == NORMALISE_MAX) {
         let largest = max(colour.r, max(colour.g, colour.b));
-        if (largest > 1.0) {
-            return colour / largest;
-        }
-        return colour;
+        return colour / max(largest, 1.0);
     }
     return colour / output.divisor;
 }
 
 fn encode(colour: vec3f) -> u32 {
     var value = saturate(colour);
-    if (output.inverse_gamma != 1.0) {
+    if (APPLY_GAMMA) {
         value = pow(value, vec3f(output.inverse_gamma));
     }
     return pack4x8unorm(vec4f(value, 1.0));
@@ -40,10 +41,7 @@ fn to_pixels(@builtin(global_invocation_id) id: vec3u) {
             return;
         }
         let texel = textureLoad(linear_colour, vec2u(x, y), 0);
-        var colour = output.background.rgb;
-        if (texel.a != 0.0) {
-            colour = normalised(texel.rgb);
-        }
+        let colour = select(output.background.rgb, normalised(texel.rgb), texel.a != 0.0);
         pixels[y * output.width + x] = encode(colour);
     }
 }

@@ -3,17 +3,14 @@ struct PhongVertex {
     @builtin(position) clip: vec4f,
     @location(0) {{INTERPOLATE}} world: vec3f,
     @location(1) {{INTERPOLATE}} normal: vec3f,
-    @location(2) @interpolate(flat) object: u32,
 }
 
 @vertex
-fn vs_main(@location(0) position: vec3f, @location(1) normal: vec3f,
-           @builtin(instance_index) object: u32) -> PhongVertex {
+fn vs_main(@location(0) position: vec3f, @location(1) normal: vec3f) -> PhongVertex {
     var out: PhongVertex;
     out.clip = to_clip(position);
     out.world = position;
     out.normal = normal;
-    out.object = object;
     return out;
 }
 
@@ -23,5 +20,5 @@ fn fs_main(vertex: PhongVertex, @builtin(front_facing) is_front: bool) -> @locat
     if (!is_front) {
         normal = -normal;
     }
-    return vec4f(illuminate(vertex.world, normal, materials[vertex.object]), 1.0);
+    return vec4f(illuminate(vertex.world, normal), 1.0);
 }

@@ -1,0 +1,99 @@
+"""wgshade's frame times against the raw wgpu-py floor, measured in the same run.
+
+    .venv/bin/python benchmarks/frame.py [--repeats N] [--json OUT.json]
+
+Scene: trimesh icosphere, subdivisions 6 (82k triangles), one point and one directional light,
+ambient; render, output pass and readback into numpy included. Prints medians and ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+
+import wgshade  # noqa: E402
+from floor import Floor, median_ms  # noqa: E402
+from wgshade.geometry import icosphere  # noqa: E402
+from wgshade.renderer import Renderer  # noqa: E402
+
+
+def bench_scene(size: int, lights: int = 2) -> wgshade.Scene:
+    extra = [wgshade.Light.point((np.cos(k) * 4, -4.0, np.sin(k) * 4), (0.1, 0.1, 0.1))
+             for k in range(max(lights - 2, 0))]
+    return wgshade.Scene(
+        objects=[wgshade.Object(icosphere(6), wgshade.Material(specpow=30.0))],
+        lights=[wgshade.Light.point((3.0, 4.0, 5.0)),
+                wgshade.Light.directional((-1.0, 1.0, 0.5))] + extra,
+        camera=wgshade.Camera(eye=(0.0, -3.2, 0.0), look=(0.0, 0.0, 0.0), fov=40.0,
+                              width=size, height=size),
+    )
+
+
+def cold_render_seconds(repeats: int = 3) -> float:
+    """Process start to PNG on disk for `wgshade render` of an 82k-triangle mesh file."""
+    import trimesh
+
+    folder = tempfile.mkdtemp()
+    mesh = os.path.join(folder, "sphere.ply")
+    trimesh.creation.icosphere(subdivisions=6).export(mesh)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "wgshade", "render", mesh, "-o",
+                        os.path.join(folder, "out.png"), "--size", "1024x1024"], check=True)
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--repeats", type=int, default=30)
+    parser.add_argument("--json")
+    args = parser.parse_args()
+    renderer = Renderer()
+    device = renderer.device.device
+    results: dict[str, float] = {}
+    rows = []
+    for size in (512, 1024):
+        scene = bench_scene(size)
+        right, up, forward = scene.camera.basis()
+        mesh = scene.objects[0].mesh
+        # The floor uses a standard (not reversed) depth range: near 0.1, far 100.
+        view_proj = scene.camera.view_projection(0.1)
+        near, far = 0.1, 100.0
+        view_proj[2] = (far / (far - near)) * view_proj[3] - np.array([0, 0, 0, far * near / (far - near)])
+        floor = Floor(device, mesh.vertices, mesh.faces, mesh.normals, view_proj,
+                      np.asarray(scene.camera.eye), size, size)
+        full = median_ms(floor.fullscreen_frame, args.repeats)
+        raw = median_ms(floor.blinn_frame, args.repeats)
+        for mode in ("phong", "gouraud", "flat", "wireframe"):
+            ms = median_ms(lambda: renderer.render(scene, mode=mode), args.repeats)
+            results[f"{mode}_{size}_ms"] = ms
+            rows.append((f"{mode} {size}x{size}", ms, ms / raw))
+        raw_again = median_ms(floor.blinn_frame, args.repeats)
+        results[f"floor_blinn_{size}_ms"] = (raw + raw_again) / 2
+        results[f"floor_fullscreen_{size}_ms"] = full
+        rows.insert(len(rows) - 4, (f"floor: raw Blinn-Phong {size}x{size}", raw, 1.0))
+        rows.insert(len(rows) - 4, (f"floor: full-screen triangle {size}x{size}", full, full / raw))
+        rows.append((f"floor again: raw Blinn-Phong {size}x{size}", raw_again, raw_again / raw))
+    results["cold_render_1024_s"] = cold_render_seconds()
+    print(f"{'what':44s} {'median ms':>10s} {'x floor':>8s}")
+    for name, ms, ratio in rows:
+        print(f"{name:44s} {ms:10.2f} {ratio:8.2f}")
+    print(f"{'cold wgshade render 1024x1024 (s)':44s} {results['cold_render_1024_s']:10.2f}")
+    if args.json:
+        with open(args.json, "w") as stream:
+            json.dump(results, stream, indent=2)
+
+
+if __name__ == "__main__":
+    main()

@@ -132,7 +132,7 @@ def test_demo_writes_the_figures(tmp_path):
     result = run("demo", str(folder))
     assert result.returncode == 0, result.stderr
     page = (folder / "index.html").read_text()
-    for name in ("four_modes.png", "p0_triangle.png", "brass.png"):
+    for name in ("four_modes.png", "p0_triangle.png", "brass.png", "normalise.png"):
         assert name in page
         image = iio.imread(folder / name)
         assert image.ndim == 3 and image.shape[0] > 100

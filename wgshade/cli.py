@@ -38,8 +38,10 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--interpolation", choices=("perspective", "screen"),
                         help="perspective-correct or screen-space interpolation (default "
                              "perspective)")
-    parser.add_argument("--normalise", choices=("saturate", "clamp", "max"),
-                        help="keeping several lights in range (default saturate)")
+    parser.add_argument("--normalise", choices=("saturate", "clamp", "max", "frame"),
+                        help="keeping several lights in range: clip each channel, clamp each "
+                             "light at 1/m, divide a pixel by its largest channel, or the "
+                             "picture by its largest value (default saturate)")
     parser.add_argument("--gamma", type=float, help="output gamma (default 1: none)")
     parser.add_argument("--all-edges", action="store_true", default=None,
                         help="wire frame: show hidden edges too")

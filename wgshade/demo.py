@@ -7,7 +7,8 @@ import os
 
 import numpy as np
 
-from wgshade.figures import MODE_TITLES, brass_scene, four_modes_scene, p0_triangle_scene
+from wgshade.figures import (MODE_TITLES, NORMALISE_TITLES, brass_scene, four_modes_scene,
+                             overexposed_scene, p0_triangle_scene)
 from wgshade.materials import BRASS, BRASS_CAPTIONS
 from wgshade.output import encode_image, write_bytes_atomically
 from wgshade.renderer import Renderer
@@ -20,6 +21,8 @@ def _figures(renderer: Renderer) -> list[tuple[str, np.ndarray, str]]:
     p0 = p0_triangle_scene()
     p0_panels = [renderer.render(p0, mode=mode) for mode in ("gouraud", "phong")]
     brass = [renderer.render(brass_scene(name)) for name in BRASS]
+    bright = overexposed_scene()
+    normalised = [renderer.render(bright, normalise=mode) for mode in NORMALISE_TITLES]
     return [
         ("four_modes.png", labelled_row(modes, list(MODE_TITLES.values())),
          "Polygon mesh shading: the same coarse sphere in wire frame, constant, Gouraud and "
@@ -32,6 +35,12 @@ def _figures(renderer: Renderer) -> list[tuple[str, np.ndarray, str]]:
          "The five brass surfaces: " + "; ".join(f"{name}: {caption}"
                                                  for name, caption in BRASS_CAPTIONS.items())
          + ". (reflect is stored, not rendered.)"),
+        ("normalise.png", labelled_row(normalised, list(NORMALISE_TITLES.values())),
+         "Multiple light sources: three coloured lights overexpose a white sphere. Saturating "
+         "each channel bleaches the highlights to white; clamping each light at 1/m keeps the "
+         "sum in range but dims everything; dividing by the largest channel keeps hue and "
+         "saturation at the expense of value; dividing the picture by its peak keeps the "
+         "relative brightness of all pixels."),
     ]
 
 

@@ -59,3 +59,23 @@ def p0_triangle_scene(size: int = 256) -> Scene:
                       fov=38.0, width=size, height=size),
         options=RenderOptions(viewer="infinite"),
     )
+
+
+NORMALISE_TITLES = {
+    "saturate": "saturate each channel",
+    "clamp": "clamp each light at 1/m",
+    "max": "divide by the largest channel",
+    "frame": "divide the picture by its peak",
+}
+
+
+def overexposed_scene(size: int = 240) -> Scene:
+    """Three coloured lights whose sum overexposes a white sphere."""
+    return Scene(
+        objects=[Object(icosphere(5), Material(ambient=(0.05,) * 3, diffuse=(0.8,) * 3,
+                                               specular=(0.6,) * 3, specpow=25.0))],
+        lights=[Light.point((3.0, -5.0, 4.0), (1.4, 0.5, 0.3)),
+                Light.point((-3.0, -5.0, 2.0), (0.3, 1.3, 0.5)),
+                Light.point((0.0, -5.0, -3.0), (0.4, 0.5, 1.5))],
+        camera=Camera(eye=(0.0, -5.0, 0.0), fov=30.0, width=size, height=size),
+    )

@@ -41,7 +41,6 @@ OUTPUT: Fields = (
     ("width", "u32"),
     ("height", "u32"),
     ("inverse_gamma", "f32"),
-    ("divisor", "f32"),
 )
 
 RENDER_STRUCTS: dict[str, Fields] = {"Frame": FRAME, "Light": LIGHT, "Material": MATERIAL}

@@ -110,6 +110,8 @@ class PipelineCache:
              "texture": {"sample_type": wgpu.TextureSampleType.unfilterable_float}},
             {"binding": 2, "visibility": wgpu.ShaderStage.COMPUTE,
              "buffer": {"type": wgpu.BufferBindingType.storage}},
+            {"binding": 3, "visibility": wgpu.ShaderStage.COMPUTE,
+             "buffer": {"type": wgpu.BufferBindingType.storage}},
         ])
         self._render: dict[PipelineKey, Any] = {}
         self._output: dict[tuple[str, int, bool], Any] = {}

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -17,6 +18,7 @@ from wgshade.scene import InputError, Mesh, RenderOptions, Scene, check_size
 
 # The compute pass runs 64 invocations a workgroup, each over 4 neighbouring pixels of a row.
 OUTPUT_PIXELS_PER_WORKGROUP = 64 * 4
+REDUCE_PIXELS_PER_WORKGROUP = 64 * 16
 LARGEST_TILE_SIDE = 4096
 NO_LIGHT_LIMIT = 3.0e38
 # Each object's material sits at its own aligned offset of one uniform buffer.
@@ -75,6 +77,7 @@ class Renderer:
     """
 
     device: Device = field(default_factory=get_device)
+    tile_side: int = LARGEST_TILE_SIDE
 
     def __post_init__(self) -> None:
         import wgpu
@@ -89,6 +92,7 @@ class Renderer:
                                                usage=usage.UNIFORM | usage.COPY_DST)
         self._output_buffer = gpu.create_buffer(size=layout.dtype(layout.OUTPUT).itemsize,
                                                 usage=usage.UNIFORM | usage.COPY_DST)
+        self._peak = gpu.create_buffer(size=16, usage=usage.STORAGE | usage.COPY_DST)
         self._lights = self._uniform(layout.dtype(layout.LIGHT).itemsize)
         self._materials = self._uniform(MATERIAL_STRIDE)
         self._bind_groups: dict[tuple[int, ...], Any] = {}
@@ -175,6 +179,7 @@ class Renderer:
             {"binding": 0, "resource": {"buffer": self._output_buffer}},
             {"binding": 1, "resource": hdr_view},
             {"binding": 2, "resource": {"buffer": pixels}},
+            {"binding": 3, "resource": {"buffer": self._peak, "offset": 0, "size": 4}},
         ])
         targets = FrameTargets(width, height, hdr_view, depth.create_view(), pixels, readback,
                                bind_group)
@@ -251,13 +256,18 @@ class Renderer:
         output["width"] = width
         output["height"] = height
         output["inverse_gamma"] = 1.0 / options.gamma
-        output["divisor"] = 1.0
         return output
 
     # ----- drawing
 
     def _encode_tile(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
-                     window: tuple[int, int, int, int]) -> FrameTargets:
+                     window: tuple[int, int, int, int], *, reset_peak: bool, reduce: bool,
+                     to_pixels: bool) -> FrameTargets:
+        """One submit: the render pass, then the output passes asked for.
+
+        `reduce` folds the tile's largest channel into the peak (zeroed first with
+        `reset_peak`); `to_pixels` normalises into the pixel buffer.
+        """
         wgpu = self._wgpu
         x, y, width, height = window
         targets = self._targets_for(width, height)
@@ -266,6 +276,8 @@ class Renderer:
                                                                       window))
         queue.write_buffer(self._output_buffer, 0,
                            self._output_uniform(scene, options, width, height))
+        if reset_peak:
+            queue.write_buffer(self._peak, 0, np.zeros(4, np.uint32))
         encoder = self.device.device.create_command_encoder()
         render_pass = encoder.begin_render_pass(
             color_attachments=[{"view": targets.hdr_view, "clear_value": (0.0, 0.0, 0.0, 0.0),
@@ -290,13 +302,18 @@ class Renderer:
             else:
                 render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, 0)
         render_pass.end()
-        compute_pass = encoder.begin_compute_pass()
-        compute_pass.set_pipeline(self.pipelines.output(
-            "to_pixels", NORMALISE_MODE_IDS[options.normalise], options.gamma != 1.0))
-        compute_pass.set_bind_group(0, targets.output_bind_group)
-        compute_pass.dispatch_workgroups(math.ceil(width / OUTPUT_PIXELS_PER_WORKGROUP), height)
-        compute_pass.end()
-        if targets.readback is not targets.pixels:
+        mode_id = NORMALISE_MODE_IDS[options.normalise]
+        entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
+        for entry_point in entry_points:
+            compute_pass = encoder.begin_compute_pass()
+            compute_pass.set_pipeline(self.pipelines.output(entry_point, mode_id,
+                                                            options.gamma != 1.0))
+            compute_pass.set_bind_group(0, targets.output_bind_group)
+            per_workgroup = (REDUCE_PIXELS_PER_WORKGROUP if entry_point == "reduce_peak"
+                             else OUTPUT_PIXELS_PER_WORKGROUP)
+            compute_pass.dispatch_workgroups(math.ceil(width / per_workgroup), height)
+            compute_pass.end()
+        if to_pixels and targets.readback is not targets.pixels:
             encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
                                           width * height * 4)
         queue.submit([encoder.finish()])
@@ -311,7 +328,8 @@ class Renderer:
             targets.readback.unmap()
 
     def tiles(self, width: int, height: int) -> list[tuple[int, int, int, int]]:
-        side = min(LARGEST_TILE_SIDE, self.device.max_texture_side)
+        """(x, y, w, h) windows that cover the picture, each within the device's limits."""
+        side = min(self.tile_side, self.device.max_texture_side)
         while side * side * 4 > self.device.max_storage_bytes:
             side //= 2
         return [(x, y, min(side, width - x), min(side, height - y))
@@ -323,20 +341,55 @@ class Renderer:
 
         `options` (default scene.options) with any keyword `overrides`, e.g. mode="flat".
         """
-        options = options if options is not None else scene.options
+        return next(self.frames([scene], options, size, **overrides))
+
+    def frames(self, scenes: Sequence[Scene], options: RenderOptions | None = None,
+               size: tuple[int, int] | None = None, **overrides: Any) -> Iterator[np.ndarray]:
+        """Each scene's picture in turn, on this one device (meshes uploaded once).
+
+        With normalise="sequence" every frame is first rendered to linear colour to find the
+        largest value over the whole sequence, then rendered again and divided by it: one
+        divisor for all frames, so nothing pulses as the lights move.
+        """
+        if not scenes:
+            return
+        options = options if options is not None else scenes[0].options
         if overrides:
             options = replace(options, **overrides)
         if size is not None:
             check_size(*size)
-            scene = replace(scene, camera=scene.camera.with_size(*size))
+            scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]
+        if options.normalise == "sequence":
+            self._reduce_peak(scenes, options)
+        for scene in scenes:
+            yield self._render_frame(scene, options)
+
+    def _reduce_peak(self, scenes: Sequence[Scene], options: RenderOptions) -> None:
+        """The largest channel over every tile of every scene, left in the peak buffer."""
+        first = True
+        for scene in scenes:
+            geometry = self.geometry(scene)
+            self._write_scene_data(scene, options)
+            for window in self.tiles(scene.camera.width, scene.camera.height):
+                self._encode_tile(scene, options, geometry, window, reset_peak=first,
+                                  reduce=True, to_pixels=False)
+                first = False
+
+    def _render_frame(self, scene: Scene, options: RenderOptions) -> np.ndarray:
         width, height = scene.camera.width, scene.camera.height
-        if options.normalise in ("frame", "sequence"):
-            raise InputError(f"normalise mode {options.normalise!r} is not available yet")
+        windows = self.tiles(width, height)
+        # `frame` needs the peak of the whole picture before any tile is normalised: in one
+        # submit when the picture is one tile, otherwise in a first pass over the tiles.
+        reduce_in_place = options.normalise == "frame" and len(windows) == 1
+        if options.normalise == "frame" and not reduce_in_place:
+            self._reduce_peak([scene], options)
         geometry = self.geometry(scene)
         self._write_scene_data(scene, options)
         image = np.empty((height, width, 4), np.uint8)
-        for window in self.tiles(width, height):
+        for window in windows:
             x, y, tile_width, tile_height = window
-            targets = self._encode_tile(scene, options, geometry, window)
+            targets = self._encode_tile(scene, options, geometry, window,
+                                        reset_peak=reduce_in_place, reduce=reduce_in_place,
+                                        to_pixels=True)
             self._read_tile(targets, image[y:y + tile_height, x:x + tile_width])
         return image

@@ -6,6 +6,9 @@
 @group(0) @binding(0) var<uniform> output: Output;
 @group(0) @binding(1) var linear_colour: texture_2d<f32>;
 @group(0) @binding(2) var<storage, read_write> pixels: array<u32>;
+// The largest channel value seen (as the bits of a non-negative f32, which order like u32),
+// over one image (`frame`) or over every frame of an animation (`sequence`).
+@group(0) @binding(3) var<storage, read_write> peak: atomic<u32>;
 
 const PIXELS_PER_INVOCATION: u32 = 4u;
 
@@ -13,14 +16,23 @@ const PIXELS_PER_INVOCATION: u32 = 4u;
 override NORMALISE_MODE: u32 = 0u;  // NORMALISE_MODE_IDS in wgshade/renderer.py
 override APPLY_GAMMA: bool = false;
 const NORMALISE_MAX: u32 = 2u;
+const NORMALISE_FRAME: u32 = 3u;
+const NORMALISE_SEQUENCE: u32 = 4u;
+const WORKGROUP_SIZE: u32 = 64u;
+
+fn largest_channel(colour: vec3f) -> f32 {
+    return max(colour.r, max(colour.g, colour.b));
+}
 
 // Linear colour brought into range before encoding (which saturates what is left over).
-fn normalised(colour: vec3f) -> vec3f {
+fn normalised(colour: vec3f, divisor: f32) -> vec3f {
     if (NORMALISE_MODE == NORMALISE_MAX) {
-        let largest = max(colour.r, max(colour.g, colour.b));
-        return colour / max(largest, 1.0);
+        return colour / max(largest_channel(colour), 1.0);
     }
-    return colour / output.divisor;
+    if (NORMALISE_MODE == NORMALISE_FRAME || NORMALISE_MODE == NORMALISE_SEQUENCE) {
+        return colour / divisor;
+    }
+    return colour;
 }
 
 fn encode(colour: vec3f) -> u32 {
@@ -31,8 +43,13 @@ fn encode(colour: vec3f) -> u32 {
     return pack4x8unorm(vec4f(value, 1.0));
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP_SIZE)
 fn to_pixels(@builtin(global_invocation_id) id: vec3u) {
+    var divisor = 1.0;
+    if (NORMALISE_MODE == NORMALISE_FRAME || NORMALISE_MODE == NORMALISE_SEQUENCE) {
+        // An all-black picture has peak 0: any positive divisor leaves it black.
+        divisor = max(bitcast<f32>(atomicLoad(&peak)), 1e-30);
+    }
     let y = id.y;
     let first_x = id.x * PIXELS_PER_INVOCATION;
     for (var k = 0u; k < PIXELS_PER_INVOCATION; k++) {
@@ -41,7 +58,27 @@ fn to_pixels(@builtin(global_invocation_id) id: vec3u) {
             return;
         }
         let texel = textureLoad(linear_colour, vec2u(x, y), 0);
-        let colour = select(output.background.rgb, normalised(texel.rgb), texel.a != 0.0);
+        let colour = select(output.background.rgb, normalised(texel.rgb, divisor), texel.a != 0.0);
         pixels[y * output.width + x] = encode(colour);
+    }
+}
+
+const PIXELS_PER_REDUCTION: u32 = 16u;
+
+// The largest channel over the covered pixels. Each invocation scans a run of a row and
+// folds it in with one atomicMax: no workgroup barriers, which are dear on a CPU.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn reduce_peak(@builtin(global_invocation_id) id: vec3u) {
+    var largest = 0.0;
+    let first_x = id.x * PIXELS_PER_REDUCTION;
+    for (var k = 0u; k < PIXELS_PER_REDUCTION; k++) {
+        let x = first_x + k;
+        if (x < output.width && id.y < output.height) {
+            let texel = textureLoad(linear_colour, vec2u(x, id.y), 0);
+            largest = max(largest, select(0.0, largest_channel(texel.rgb), texel.a != 0.0));
+        }
+    }
+    if (largest > 0.0) {
+        atomicMax(&peak, bitcast<u32>(largest));
     }
 }

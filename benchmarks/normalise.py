@@ -1,0 +1,60 @@
+"""What the output (normalisation) pass costs, against the whole frame, measured in one run.
+
+    .venv/bin/python benchmarks/normalise.py [--size 1024] [--repeats N]
+
+Scene: 82k-triangle sphere, phong mode, 8 lights. For each normalise mode: the median frame
+(render, output passes, readback) and the median of the output passes alone, dispatched on the
+frame's own targets in a submit of their own (so the figure includes a submit and a map).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(__file__))
+
+from floor import median_ms  # noqa: E402
+from frame import bench_scene  # noqa: E402
+from wgshade.renderer import (NORMALISE_MODE_IDS, OUTPUT_PIXELS_PER_WORKGROUP,  # noqa: E402
+                              REDUCE_PIXELS_PER_WORKGROUP, Renderer)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--size", type=int, default=1024)
+    parser.add_argument("--repeats", type=int, default=20)
+    args = parser.parse_args()
+    renderer = Renderer()
+    scene = bench_scene(args.size, lights=8)
+    print(f"{'normalise':10s} {'frame ms':>9s} {'pass ms':>8s} {'share':>6s}")
+    for mode in ("saturate", "clamp", "max", "frame"):
+        frame_ms = median_ms(lambda: renderer.render(scene, mode="phong", normalise=mode),
+                             args.repeats)
+        targets = renderer._targets_for(args.size, args.size)
+        entry_points = (["reduce_peak"] if mode == "frame" else []) + ["to_pixels"]
+        gpu = renderer.device.device
+
+        def output_passes() -> None:
+            encoder = gpu.create_command_encoder()
+            for entry_point in entry_points:
+                compute = encoder.begin_compute_pass()
+                compute.set_pipeline(renderer.pipelines.output(
+                    entry_point, NORMALISE_MODE_IDS[mode], False))
+                compute.set_bind_group(0, targets.output_bind_group)
+                per_workgroup = (REDUCE_PIXELS_PER_WORKGROUP if entry_point == "reduce_peak"
+                                 else OUTPUT_PIXELS_PER_WORKGROUP)
+                compute.dispatch_workgroups(math.ceil(args.size / per_workgroup), args.size)
+                compute.end()
+            gpu.queue.submit([encoder.finish()])
+            targets.readback.map_sync(renderer._wgpu.MapMode.READ)
+            targets.readback.unmap()
+
+        pass_ms = median_ms(output_passes, args.repeats)
+        print(f"{mode:10s} {frame_ms:9.2f} {pass_ms:8.2f} {pass_ms / frame_ms:6.1%}")
+
+
+if __name__ == "__main__":
+    main()

@@ -138,3 +138,32 @@ def test_demo_writes_the_figures(tmp_path):
         assert image.ndim == 3 and image.shape[0] > 100
     sheet = iio.imread(folder / "four_modes.png")
     assert np.unique(sheet.reshape(-1, sheet.shape[-1]), axis=0).shape[0] > 50
+
+
+SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
+
+
+@pytest.mark.parametrize("name", sorted(n for n in os.listdir(SCENES) if n.endswith(".ray")))
+def test_every_scene_in_scenes_renders(name, tmp_path):
+    out = tmp_path / "scene.png"
+    result = run("render", os.path.join(SCENES, name), "-o", str(out), "--size", "96x64")
+    assert result.returncode == 0, result.stderr
+    image = iio.imread(out)
+    assert image.shape == (64, 96, 4) and image[..., :3].max() > 0
+
+
+def test_flags_override_the_scene_file(tmp_path):
+    scene = os.path.join(SCENES, "p0_triangle.ray")
+    phong, gouraud = tmp_path / "phong.png", tmp_path / "gouraud.png"
+    assert run("render", scene, "-o", str(phong)).returncode == 0
+    assert run("render", scene, "-o", str(gouraud), "--mode", "gouraud").returncode == 0
+    assert not np.array_equal(iio.imread(phong), iio.imread(gouraud))
+
+
+def test_a_broken_scene_file_names_file_line_and_column(tmp_path):
+    scene = tmp_path / "broken.ray"
+    scene.write_text("eyep 0 -5 0\nsphere 1 0 0 0\nsphere 1 0 oops 0\n")
+    out = tmp_path / "x.png"
+    assert_one_line_error(run("render", str(scene), "-o", str(out)), 2,
+                          f"{scene}:3:12:", "oops")
+    assert not out.exists()

@@ -27,6 +27,16 @@ def _size(text: str) -> tuple[int, int]:
     return width, height
 
 
+def _tessellation(text: str) -> tuple[int, int]:
+    try:
+        subdivisions, segments = (int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected S,N such as 4,64, got {text!r}") from None
+    if not (0 <= subdivisions <= 8 and 3 <= segments <= 4096):
+        raise argparse.ArgumentTypeError("S must be 0..8 and N 3..4096")
+    return subdivisions, segments
+
+
 def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mode", choices=MODES, help="shading mode (default phong)")
     parser.add_argument("--specular", choices=("phong", "blinn"),
@@ -71,8 +81,12 @@ def build_parser() -> argparse.ArgumentParser:
                     "(wire frame, constant, Gouraud, Phong) on CPU Vulkan.")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
-    render = commands.add_parser("render", help="render a mesh file to a picture")
-    render.add_argument("input", help="a mesh file (OBJ, PLY, STL, GLB, ... through trimesh)")
+    render = commands.add_parser("render", help="render a scene or mesh file to a picture")
+    render.add_argument("input", help="a Rayshade scene file (.ray), or a mesh file (OBJ, PLY, "
+                                      "STL, GLB, ... through trimesh)")
+    render.add_argument("--tessellation", type=_tessellation, metavar="S,N",
+                        help="scene files: sphere subdivisions S and N segments around "
+                             "cylinders, cones, discs and tori (default 4,64)")
     render.add_argument("-o", "--output", required=True, help="picture to write (.png, .jpg, ...)")
     _add_shading_options(render)
 
@@ -110,7 +124,15 @@ def command_render(args: argparse.Namespace) -> int:
     from wgshade.renderer import Renderer
 
     check_output_path(args.output)
-    scene = scene_for_mesh_file(args.input, args.size)
+    if args.input.lower().endswith(".ray"):
+        from wgshade.rayfile import Tessellation, load_scene
+
+        tessellation = Tessellation()
+        if args.tessellation is not None:
+            tessellation.sphere_subdivisions, tessellation.segments = args.tessellation
+        scene = load_scene(args.input, tessellation)
+    else:
+        scene = scene_for_mesh_file(args.input, args.size)
     options = _chosen_options(args, scene.options)
     image = Renderer().render(scene, options, size=args.size)
     write_image(args.output, image)

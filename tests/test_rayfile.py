@@ -1,0 +1,224 @@
+"""The scene language: each construct, each error class, and a rendered sphere against an
+analytic ray cast of the true sphere."""
+
+from __future__ import annotations
+
+import os
+import warnings
+
+import numpy as np
+import pytest
+
+from wgshade.illumination import illuminate, to_pixels, view_vectors
+from wgshade.rayfile import ParseError, SceneFileWarning, Tessellation, load_scene, parse_scene
+from wgshade.materials import BRASS
+
+SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
+
+NOTES_BLOCK = """surface abrass
+ambient 0.17 0.10 0.01
+diffuse 0.45 0.29 0.04
+specular .9 .9 0.2
+specpow 35
+reflect 0.1
+"""
+
+
+def test_the_notes_surface_block_parses_verbatim():
+    scene = parse_scene(NOTES_BLOCK + "sphere abrass 1 0 0 0\n")
+    material = scene.objects[0].material
+    assert material.ambient == (0.17, 0.10, 0.01)
+    assert material.diffuse == (0.45, 0.29, 0.04)
+    assert material.specular == (0.9, 0.9, 0.2)
+    assert material.specpow == 35 and material.reflect == 0.1
+
+
+def test_brass_scene_file_holds_the_five_surfaces():
+    scene = load_scene(os.path.join(SCENES, "brass.ray"))
+    by_name = {obj.material.name: obj.material for obj in scene.objects}
+    for name, material in BRASS.items():
+        assert by_name[name] == material
+
+
+def test_camera_lights_and_defaults():
+    scene = parse_scene("eyep 1 2 3 lookp 0 0 1 up 0 1 0 fov 50 30 screen 64 48 "
+                        "background .1 .2 .3 light 0.5 ambient light 1 .5 .25 point 1 1 1 "
+                        "attenuate 0 0 1 light 2 directional 0 0 1 sphere 1 0 0 0")
+    camera = scene.camera
+    assert (camera.eye, camera.look, camera.up) == ((1, 2, 3), (0, 0, 1), (0, 1, 0))
+    assert (camera.fov, camera.vfov, camera.width, camera.height) == (50, 30, 64, 48)
+    assert scene.background == (.1, .2, .3) and scene.ambient == (.5, .5, .5)
+    point, sun = scene.lights
+    assert point.colour == (1, .5, .25) and point.attenuation == (0, 0, 1)
+    assert sun.direction == (0, 0, 1) and sun.colour == (2, 2, 2)
+    empty = parse_scene("sphere 1 0 0 0")
+    assert empty.camera.eye == (0, -10, 0) and empty.camera.fov == 45
+    assert empty.camera.vertical_fov == 45  # 45 * 512 / 512, Rayshade's linear rule
+    assert empty.lights[0].direction == pytest.approx(tuple(np.array([1, -1, 1]) / np.sqrt(3)))
+
+
+def test_expressions_defines_and_comments():
+    scene = parse_scene("""
+        /* a comment
+           over lines */
+        # a line comment
+        #define R 2
+        define OFFSET (1 + 2 * 3 - 4 / 2)
+        sphere R OFFSET (2 ^ 3) (-OFFSET % 4)
+    """)
+    vertices = scene.objects[0].mesh.vertices
+    centre = (vertices.max(axis=0) + vertices.min(axis=0)) / 2
+    np.testing.assert_allclose(centre, [5, 8, -1], atol=1e-5)
+    np.testing.assert_allclose(np.ptp(vertices, axis=0), [4, 4, 4], atol=1e-5)
+
+
+def test_primitives_and_transforms():
+    scene = parse_scene("""
+        box 0 0 0 1 1 1 translate 2 0 0
+        cylinder 1 0 0 0 0 0 2
+        cone 1 0 0 0 0.5 0 0 1
+        disc 1 0 0 0 0 0 1
+        torus 2 0.5 0 0 0 0 0 1
+        poly 0 0 0 1 0 0 1 1 0 0 1 0
+        triangle 0 0 0 1 0 0 0 1 0
+        triangle 0 0 0 0 0 1 1 0 0 0 0 1 0 1 0 0 0 1
+        sphere 1 0 0 0 scale 2 1 1 rotate 0 0 1 90
+        plane 0 0 -1 0 0 1
+    """)
+    assert len(scene.objects) == 10
+    box = scene.objects[0].mesh.vertices
+    np.testing.assert_allclose(box.min(axis=0), [2, 0, 0], atol=1e-6)
+    sphere = scene.objects[8].mesh.vertices
+    np.testing.assert_allclose(np.ptp(sphere, axis=0), [2, 4, 2], atol=1e-5)  # x2 then turned
+    torus_normals = scene.objects[4].mesh.normals
+    np.testing.assert_allclose(np.linalg.norm(torus_normals, axis=1), 1, atol=1e-5)
+    assert np.ptp(scene.objects[9].mesh.vertices[:, 0]) > 1000  # the plane fills the view
+
+
+def test_named_objects_lists_and_surface_inheritance():
+    scene = parse_scene("""
+        surface red diffuse 1 0 0
+        surface blue diffuse 0 0 1
+        name pair list sphere 1 0 0 0 sphere blue 1 3 0 0 end
+        object red pair translate 0 5 0
+        applysurf blue
+        sphere 1 9 9 9
+        grid 2 2 2 sphere red 1 0 0 0 end
+    """)
+    colours = [obj.material.diffuse for obj in scene.objects]
+    assert colours == [(1, 0, 0), (0, 0, 1), (0, 0, 1), (1, 0, 0)]
+    assert scene.objects[0].mesh.vertices[:, 1].min() == pytest.approx(4.0, abs=1e-5)
+
+
+def test_the_notes_triangle_list_and_options():
+    scene = load_scene(os.path.join(SCENES, "p0_triangle.ray"))
+    mesh = scene.objects[0].mesh
+    np.testing.assert_allclose(mesh.vertices, [[0, 0, 0], [-1, 0, 1], [1, 0, 1]])
+    np.testing.assert_allclose(mesh.normals[1], np.array([1, 1, 1]) / np.sqrt(3), atol=1e-6)
+    assert scene.options.viewer == "infinite" and scene.options.mode == "phong"
+    options = parse_scene("shading flat specular blinn specpower approx normalise max "
+                          "sphere 1 0 0 0").options
+    assert (options.mode, options.specular, options.power, options.normalise) == \
+        ("flat", "blinn", "approx", "max")
+
+
+def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = parse_scene("maxdepth 4\nsample 3\nsurface glass transp 0.9 index 1.5\n"
+                            "light 1 spot 0 0 5 0 0 0 10\nlight 1 extended 0.5 1 1 1\n"
+                            "difference sphere glass 1 0 0 0 sphere 0.5 0 0 1 end\n"
+                            "intersect sphere 1 0 0 0 end\n"
+                            "sphere 1 0 0 0 texture checker glass\n", "w.ray")
+    messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
+    for word in ("maxdepth", "sample", "refraction", "spot", "extended", "CSG", "texture"):
+        assert sum(word in message for message in messages) == 1, (word, messages)
+    assert all(message.startswith("w.ray:") for message in messages)
+    assert len(scene.objects) == 4 and len(scene.lights) == 2
+
+
+@pytest.mark.parametrize("text,line,column,words", [
+    ("sphere 1 0 0 0\nbogus 1 2", 2, 1, ["unknown keyword", "bogus"]),
+    ("sphere 1 0 0", 1, None, ["end of file"]),
+    ("eyep 0 0 zz", 1, 10, ["expected"]),
+    ("sphere nosuch 1 0 0 0", 1, 8, ["unknown surface", "nosuch"]),
+    ("object nosuch", 1, 8, ["unknown object"]),
+    ("list sphere 1 0 0 0", 1, 1, ["end"]),
+    ("/* never closed", 1, 1, ["unterminated comment"]),
+    ("screen 0 10", 1, 1, ["screen size"]),
+    ("sphere 1 (1 / 0) 0 0", 1, 13, ["division by zero"]),
+    ("sphere 1 1e999 0 0", 1, 10, ["finite"]),
+    ("triangle 0 0 0 1 0 0", 1, 1, ["9 numbers"]),
+    ("mesh missing.obj", 1, 6, ["no such mesh file"]),
+    ('#include "missing.ray"', 1, 1, ["not found"]),
+    ("triangles v 0 0 0 t 0 1 2 end", 1, 23, ["out of range"]),
+    ("sphere -1 0 0 0", 1, 1, ["radius"]),
+])
+def test_errors_name_file_line_and_column(text, line, column, words):
+    with pytest.raises(ParseError) as caught:
+        parse_scene(text, "bad.ray")
+    message = str(caught.value)
+    prefix = f"bad.ray:{line}:" if column is None else f"bad.ray:{line}:{column}:"
+    assert message.startswith(prefix if column is not None else "bad.ray"), message
+    for word in words:
+        assert word in message, message
+    assert "\n" not in message
+
+
+def test_include_cycles_and_nesting_are_refused(tmp_path):
+    (tmp_path / "a.ray").write_text('#include "b.ray"\n')
+    (tmp_path / "b.ray").write_text('#include "a.ray"\n')
+    with pytest.raises(ParseError, match="cycle"):
+        load_scene(str(tmp_path / "a.ray"))
+    deep = "list " * 100 + "sphere 1 0 0 0 " + "end " * 100
+    with pytest.raises(ParseError, match="nested"):
+        parse_scene(deep)
+    with pytest.raises(ParseError, match="nested"):
+        parse_scene("sphere " + "(" * 200 + "1" + ")" * 200 + " 0 0 0")
+
+
+def test_include_and_mesh_paths_are_relative_to_the_scene(tmp_path):
+    import trimesh
+
+    trimesh.creation.box().export(str(tmp_path / "cube.stl"))
+    (tmp_path / "surfaces.ray").write_text(NOTES_BLOCK)
+    (tmp_path / "main.ray").write_text('#include "surfaces.ray"\nmesh abrass "cube.stl"\n')
+    scene = load_scene(str(tmp_path / "main.ray"))
+    assert scene.objects[0].material.name == "abrass" and len(scene.objects[0].mesh.faces) == 12
+
+
+def _analytic_sphere(scene):
+    """Pixels of the true sphere by ray casting, lit by the numpy reference."""
+    camera = scene.camera
+    origin, directions = camera.pixel_rays()
+    offset = origin - np.zeros(3)
+    b = directions @ offset
+    c = offset @ offset - 1.0
+    disc = b * b - c
+    hit = disc > 0
+    t = -b - np.sqrt(np.where(hit, disc, 0.0))
+    points = origin + t[..., None] * directions
+    normals = points / np.linalg.norm(points, axis=-1, keepdims=True)
+    views = view_vectors(points, camera, "local")
+    light = illuminate(points, normals, views, scene.objects[0].material, scene.lights,
+                       scene.ambient)
+    return hit, to_pixels(light)
+
+
+def test_a_sphere_scene_agrees_with_the_analytic_sphere(renderer):
+    text = NOTES_BLOCK + "eyep 0 -4 0 fov 40 screen 128 128 light 1 point 3 -5 4\n" \
+                         "sphere abrass 1 0 0 0\n"
+    errors = []
+    for subdivisions in (3, 4, 5):
+        scene = parse_scene(text, tessellation=Tessellation(sphere_subdivisions=subdivisions))
+        image = renderer.render(scene)[..., :3].astype(int)
+        hit, expected = _analytic_sphere(scene)
+        inside = hit.copy()
+        for dy in (-1, 0, 1):
+            for dx in (-1, 0, 1):
+                inside &= np.roll(np.roll(hit, dy, 0), dx, 1)
+        difference = np.abs(image - expected.astype(int)).max(axis=-1)
+        errors.append(difference[inside].max())
+        if subdivisions >= 4:
+            assert difference[inside].max() <= 2
+    assert errors[0] >= errors[-1]  # the error falls as the tessellation gets finer

@@ -1,0 +1,152 @@
+"""Rayshade's primitives as triangle meshes, with normals from the implicit surface itself."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wgshade.geometry import icosphere
+from wgshade.scene import InputError, Mesh
+
+
+def _frame(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Two unit vectors perpendicular to `axis` and to each other, then the unit axis."""
+    w = axis / np.linalg.norm(axis)
+    helper = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+    u = np.cross(w, helper)
+    u /= np.linalg.norm(u)
+    return u, np.cross(w, u), w
+
+
+def _check_positive(value: float, what: str) -> None:
+    if not value > 0.0:
+        raise InputError(f"{what} must be positive, got {value}")
+
+
+def sphere(radius: float, centre: np.ndarray, subdivisions: int) -> Mesh:
+    _check_positive(radius, "sphere radius")
+    return icosphere(subdivisions, radius, tuple(centre))
+
+
+def box(low: np.ndarray, high: np.ndarray) -> Mesh:
+    low, high = np.minimum(low, high), np.maximum(low, high)
+    if np.any(high - low <= 0):
+        raise InputError("box corners must differ in every coordinate")
+    vertices, faces, normals = [], [], []
+    for axis in range(3):
+        for side, value in ((-1.0, low[axis]), (1.0, high[axis])):
+            u, v = [(axis + 1) % 3, (axis + 2) % 3]
+            corners = []
+            for a, b in ((0, 0), (1, 0), (1, 1), (0, 1)):
+                point = np.empty(3)
+                point[axis] = value
+                point[u] = (low[u], high[u])[a]
+                point[v] = (low[v], high[v])[b]
+                corners.append(point)
+            base = len(vertices)
+            vertices += corners
+            normal = np.zeros(3)
+            normal[axis] = side
+            normals += [normal] * 4
+            quad = [[0, 1, 2], [0, 2, 3]] if side > 0 else [[0, 2, 1], [0, 3, 2]]
+            faces += [[base + i for i in tri] for tri in quad]
+    return Mesh(np.array(vertices), np.array(faces), np.array(normals), name="box")
+
+
+def _ring_mesh(points: np.ndarray, normals: np.ndarray, rows: int, columns: int,
+               name: str) -> Mesh:
+    """A grid of rows x columns points, closed around the columns, into triangles."""
+    faces = []
+    for row in range(rows - 1):
+        for column in range(columns):
+            a = row * columns + column
+            b = row * columns + (column + 1) % columns
+            c, d = a + columns, b + columns
+            faces += [[a, b, d], [a, d, c]]
+    return Mesh(points.reshape(-1, 3), np.array(faces), normals.reshape(-1, 3), name=name)
+
+
+def cone(base_radius: float, base: np.ndarray, apex_radius: float, apex: np.ndarray,
+         segments: int, name: str = "cone") -> Mesh:
+    """An open cone (or cylinder) between two circles; normals of the implicit surface."""
+    axis = apex - base
+    length = float(np.linalg.norm(axis))
+    if length == 0.0:
+        raise InputError(f"{name} base and apex coincide")
+    if base_radius < 0 or apex_radius < 0 or base_radius == apex_radius == 0:
+        raise InputError(f"{name} radii must be >= 0 and not both 0")
+    u, v, w = _frame(axis)
+    angles = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
+    around = np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v
+    slope = (base_radius - apex_radius) / length
+    normal = around + slope * w
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    rings = np.stack([base + base_radius * around, apex + apex_radius * around])
+    return _ring_mesh(rings, np.stack([normal, normal]), 2, segments, name)
+
+
+def cylinder(radius: float, base: np.ndarray, apex: np.ndarray, segments: int) -> Mesh:
+    _check_positive(radius, "cylinder radius")
+    return cone(radius, base, radius, apex, segments, "cylinder")
+
+
+def disc(radius: float, centre: np.ndarray, normal: np.ndarray, segments: int) -> Mesh:
+    _check_positive(radius, "disc radius")
+    if np.linalg.norm(normal) == 0:
+        raise InputError("disc normal must not be zero")
+    u, v, w = _frame(normal)
+    angles = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
+    rim = centre + radius * (np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v)
+    vertices = np.vstack([centre, rim])
+    faces = [[0, 1 + i, 1 + (i + 1) % segments] for i in range(segments)]
+    return Mesh(vertices, np.array(faces), np.tile(w, (segments + 1, 1)), name="disc")
+
+
+def torus(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray,
+          segments: int) -> Mesh:
+    _check_positive(swept, "torus swept radius")
+    _check_positive(tube, "torus tube radius")
+    if np.linalg.norm(normal) == 0:
+        raise InputError("torus normal must not be zero")
+    u, v, w = _frame(normal)
+    around = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
+    small = max(segments // 2, 8)
+    tube_angles = np.linspace(0.0, 2.0 * math.pi, small, endpoint=False)
+    radial = np.cos(around)[None, :, None] * u + np.sin(around)[None, :, None] * v
+    normals = (np.cos(tube_angles)[:, None, None] * radial
+               + np.sin(tube_angles)[:, None, None] * w)
+    points = centre + swept * radial + tube * normals
+    closed_rows = np.concatenate([points, points[:1]])
+    closed_normals = np.concatenate([normals, normals[:1]])
+    mesh = _ring_mesh(closed_rows, closed_normals, small + 1, segments, "torus")
+    # Weld the seam so the torus is closed (and so drawn with back faces culled).
+    faces = mesh.faces % (small * segments)
+    return Mesh(mesh.vertices[:small * segments], faces, mesh.normals[:small * segments],
+                name="torus")
+
+
+def polygon(points: np.ndarray) -> Mesh:
+    """A planar polygon, as a fan of triangles with its plane's normal."""
+    if len(points) < 3:
+        raise InputError("a polygon needs at least 3 vertices")
+    normal = np.zeros(3)
+    for i in range(len(points)):  # Newell's method: robust for any planar polygon
+        a, b = points[i], points[(i + 1) % len(points)]
+        normal += np.cross(a, b)
+    if np.linalg.norm(normal) == 0:
+        raise InputError("degenerate polygon (zero area)")
+    normal /= np.linalg.norm(normal)
+    faces = [[0, i, i + 1] for i in range(1, len(points) - 1)]
+    return Mesh(points, np.array(faces), np.tile(normal, (len(points), 1)), name="poly")
+
+
+def plane(point: np.ndarray, normal: np.ndarray, half_size: float) -> Mesh:
+    """The infinite plane, as a square `half_size` across each way around `point`."""
+    if np.linalg.norm(normal) == 0:
+        raise InputError("plane normal must not be zero")
+    u, v, w = _frame(normal)
+    corners = [point + half_size * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1),
+                                                                 (-1, 1))]
+    return Mesh(np.array(corners), np.array([[0, 1, 2], [0, 2, 3]]), np.tile(w, (4, 1)),
+                name="plane")

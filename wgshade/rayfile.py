@@ -1,0 +1,772 @@
+"""Rayshade's scene language (the subset a rasteriser can draw) and the notes' extensions.
+
+Every error names file:line:column. Expressions are evaluated here, by a small evaluator of
+numbers, names, + - * / ^ % and a few functions: nothing in a scene file runs code, and the
+only files read are the ones it names as includes and meshes.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import warnings
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from wgshade import primitives
+from wgshade.geometry import load_mesh_file, transform_mesh
+from wgshade.scene import (Camera, InputError, Light, Material, Mesh, Object, RenderOptions,
+                           Scene)
+
+
+class SceneFileWarning(UserWarning):
+    """Something in a scene file that a rasteriser cannot draw as written."""
+
+
+@dataclass(frozen=True)
+class Token:
+    text: str
+    kind: str  # "number", "word", "string", "(", ")", ","
+    file: str
+    line: int
+    column: int
+
+    def where(self) -> str:
+        return f"{self.file}:{self.line}:{self.column}"
+
+
+class ParseError(InputError):
+    def __init__(self, token: Token | None, message: str, file: str = "") -> None:
+        where = token.where() if token is not None else f"{file}: end of file"
+        super().__init__(f"{where}: {message}")
+
+
+MAX_INCLUDE_DEPTH = 16
+MAX_NESTING = 64
+MAX_TOKENS = 5_000_000
+
+_TOKEN = re.compile(r"""
+    (?P<space>[ \t\r\f\v]+)
+  | (?P<newline>\n)
+  | (?P<comment>/\*)
+  | (?P<number>(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)
+  | (?P<word>[A-Za-z_][A-Za-z0-9_.\-]*)
+  | (?P<string>"[^"\n]*")
+  | (?P<punct>[()\[\],+\-*/^%])
+""", re.VERBOSE)
+
+
+def tokenize(text: str, file: str, depth: int = 0,
+             including: tuple[str, ...] = ()) -> list[Token]:
+    """Tokens of a file, with #include expanded and object-like #define applied."""
+    if depth > MAX_INCLUDE_DEPTH:
+        raise InputError(f"{file}: includes nested more than {MAX_INCLUDE_DEPTH} deep")
+    tokens: list[Token] = []
+    macros: dict[str, list[Token]] = {}
+    line, line_start, position = 1, 0, 0
+    at_line_start = True
+    while position < len(text):
+        column = position - line_start + 1
+        if at_line_start and text.startswith("#", position):
+            end = text.find("\n", position)
+            end = len(text) if end < 0 else end
+            directive = text[position + 1:end].strip()
+            here = Token("#", "word", file, line, column)
+            if directive.startswith("include"):
+                match = re.fullmatch(r'include\s+[<"]([^">]+)[">]', directive)
+                if not match:
+                    raise ParseError(here, 'expected #include "file"')
+                path = os.path.join(os.path.dirname(file), match.group(1))
+                real = os.path.realpath(path)
+                if real in including:
+                    raise ParseError(here, f"include cycle: {match.group(1)} includes itself")
+                if not os.path.isfile(path):
+                    raise ParseError(here, f"include file {match.group(1)} not found")
+                try:
+                    with open(path, encoding="utf-8", errors="replace") as stream:
+                        included = stream.read()
+                except OSError as error:
+                    raise ParseError(here, f"cannot read {match.group(1)}: {error.strerror}") \
+                        from None
+                tokens += tokenize(included, path, depth + 1, including + (real,))
+            elif directive.startswith("define"):
+                parts = directive.split(None, 2)
+                if len(parts) < 2 or not re.fullmatch(r"[A-Za-z_]\w*", parts[1]):
+                    raise ParseError(here, "expected #define NAME VALUE")
+                body = tokenize(parts[2] if len(parts) > 2 else "", file, depth + 1, including)
+                macros[parts[1]] = [replace(t, line=line) for t in body]
+            # Any other line starting with # is a comment.
+            position = end
+            continue
+        match = _TOKEN.match(text, position)
+        if match is None:
+            raise ParseError(Token(text[position], "?", file, line, column),
+                             f"unexpected character {text[position]!r}")
+        kind = match.lastgroup
+        value = match.group()
+        if kind == "newline":
+            line += 1
+            line_start = match.end()
+            at_line_start = True
+            position = match.end()
+            continue
+        if kind != "space":
+            at_line_start = False
+        if kind == "comment":
+            end = text.find("*/", position + 2)
+            if end < 0:
+                raise ParseError(Token("/*", "?", file, line, column), "unterminated comment")
+            for offset in [m.start() for m in re.finditer("\n", text[position:end])]:
+                line += 1
+                line_start = position + offset + 1
+            position = end + 2
+            continue
+        if kind != "space":
+            token = Token(value, "punct" if kind == "punct" else kind or "?", file, line, column)
+            if kind == "word" and value in macros:
+                tokens += [replace(t, line=line, column=column) for t in macros[value]]
+            else:
+                tokens.append(token)
+            if len(tokens) > MAX_TOKENS:
+                raise ParseError(token, "scene file too large")
+        position = match.end()
+    return tokens
+
+
+SURFACE_PROPERTIES = {"ambient": 3, "diffuse": 3, "specular": 3, "specpow": 1, "reflect": 1,
+                      "transp": 1, "index": 1, "body": 3, "extinct": 1, "translu": 5,
+                      "noshadow": 0}
+PRIMITIVES = ("sphere", "triangle", "poly", "polygon", "plane", "box", "cylinder", "cone",
+              "disc", "torus", "mesh", "triangles", "list", "grid", "object", "union",
+              "intersect", "difference", "blob", "heightfield")
+TRANSFORMS = ("translate", "scale", "rotate", "transform")
+# Words that can follow a primitive's keyword without being a surface name.
+RESERVED_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | {"end", "v", "n", "t", "name", "texture"}
+# Statements of Rayshade's that only a ray tracer uses, with the number of values they take.
+RAY_TRACER_OPTIONS = {"maxdepth": 1, "sample": 1, "jittered": 0, "aperture": 1,
+                      "focaldist": 1, "shadowtransp": 0, "cutoff": 1, "contrast": 3,
+                      "report": 0, "verbose": 0, "quiet": 0, "window": 4, "crop": 4,
+                      "frames": 1, "starttime": 1, "shutter": 1, "framelength": 1,
+                      "eyesep": 1, "outfile": 1, "filter": 0}
+FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
+             "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
+             "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
+             "dtor": math.radians, "rtod": math.degrees}
+NAMED_CONSTANTS = {"PI": math.pi, "pi": math.pi}
+DEFAULT_SURFACE = Material(ambient=(0.1, 0.1, 0.1), diffuse=(0.7, 0.7, 0.7),
+                           specular=(0.0, 0.0, 0.0), specpow=15.0, name="default")
+
+
+@dataclass
+class Part:
+    """One mesh of an object, with its own surface or None (to inherit one)."""
+
+    mesh: Mesh
+    surface: Material | None
+
+
+@dataclass
+class Tessellation:
+    """How finely curved primitives are cut into triangles."""
+
+    sphere_subdivisions: int = 4
+    segments: int = 64
+
+
+@dataclass
+class _State:
+    camera: dict[str, object] = field(default_factory=dict)
+    lights: list[Light] = field(default_factory=list)
+    ambient: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    background: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    surfaces: dict[str, Material] = field(default_factory=dict)
+    named: dict[str, list[Part]] = field(default_factory=dict)
+    defines: dict[str, float] = field(default_factory=dict)
+    default_surface: Material | None = None
+    options: dict[str, object] = field(default_factory=dict)
+    parts: list[Part] = field(default_factory=list)
+    planes: list[tuple[np.ndarray, np.ndarray, Material | None]] = field(default_factory=list)
+    warned: set[str] = field(default_factory=set)
+
+
+class _Parser:
+    def __init__(self, tokens: list[Token], file: str, tessellation: Tessellation) -> None:
+        self.tokens = tokens
+        self.position = 0
+        self.file = file
+        self.tessellation = tessellation
+        self.state = _State()
+        self.depth = 0
+
+    # ----- tokens
+
+    def peek(self, offset: int = 0) -> Token | None:
+        index = self.position + offset
+        return self.tokens[index] if index < len(self.tokens) else None
+
+    def next(self, what: str) -> Token:
+        token = self.peek()
+        if token is None:
+            raise ParseError(None, f"unexpected end of file, expected {what}", self.file)
+        self.position += 1
+        return token
+
+    def warn_once(self, kind: str, token: Token, message: str) -> None:
+        if kind not in self.state.warned:
+            self.state.warned.add(kind)
+            warnings.warn(f"{token.where()}: {message}", SceneFileWarning, stacklevel=2)
+
+    def at_number(self) -> bool:
+        token = self.peek()
+        if token is None:
+            return False
+        if token.kind == "number" or token.text in ("(", "-", "+"):
+            return True
+        return token.kind == "word" and (token.text in self.state.defines
+                                         or token.text in NAMED_CONSTANTS)
+
+    def word(self, what: str) -> Token:
+        token = self.next(what)
+        if token.kind != "word":
+            raise ParseError(token, f"expected {what}, got {token.text!r}")
+        return token
+
+    # ----- numbers and expressions
+
+    def number(self, what: str = "a number") -> float:
+        token = self.peek()
+        if token is None:
+            raise ParseError(None, f"unexpected end of file, expected {what}", self.file)
+        value = self._unary(what)
+        if not math.isfinite(value):
+            raise ParseError(token, f"{what} is not a finite number")
+        return value
+
+    def numbers(self, count: int, what: str) -> list[float]:
+        return [self.number(what) for _ in range(count)]
+
+    def vector(self, what: str) -> np.ndarray:
+        return np.array(self.numbers(3, what))
+
+    def _primary(self, what: str) -> float:
+        token = self.next(what)
+        if token.kind == "number":
+            return float(token.text)
+        if token.text == "(":
+            self.depth += 1
+            if self.depth > MAX_NESTING:
+                raise ParseError(token, "expression nested too deeply")
+            value = self._expression(what)
+            self.depth -= 1
+            closing = self.next("')'")
+            if closing.text != ")":
+                raise ParseError(closing, f"expected ')', got {closing.text!r}")
+            return value
+        if token.kind == "word":
+            if token.text in self.state.defines:
+                return self.state.defines[token.text]
+            if token.text in NAMED_CONSTANTS:
+                return NAMED_CONSTANTS[token.text]
+            if token.text in FUNCTIONS and self.peek() is not None and self.peek().text == "(":
+                argument = self._primary(what)
+                try:
+                    return float(FUNCTIONS[token.text](argument))
+                except (ValueError, OverflowError):
+                    raise ParseError(token, f"{token.text}({argument}) is undefined") from None
+        raise ParseError(token, f"expected {what}, got {token.text!r}")
+
+    def _unary(self, what: str) -> float:
+        token = self.peek()
+        if token is not None and token.text in ("-", "+"):
+            self.position += 1
+            self.depth += 1
+            if self.depth > MAX_NESTING:
+                raise ParseError(token, "expression nested too deeply")
+            value = self._unary(what)
+            self.depth -= 1
+            return -value if token.text == "-" else value
+        return self._primary(what)
+
+    def _power(self, what: str) -> float:
+        base = self._unary(what)
+        token = self.peek()
+        if token is not None and token.text == "^":
+            self.position += 1
+            exponent = self._power(what)
+            try:
+                return float(math.pow(base, exponent))
+            except (ValueError, OverflowError):
+                raise ParseError(token, f"{base} ^ {exponent} is undefined") from None
+        return base
+
+    def _term(self, what: str) -> float:
+        value = self._power(what)
+        while (token := self.peek()) is not None and token.text in ("*", "/", "%"):
+            self.position += 1
+            right = self._power(what)
+            if token.text == "*":
+                value *= right
+            elif right == 0:
+                raise ParseError(token, "division by zero")
+            else:
+                value = value / right if token.text == "/" else math.fmod(value, right)
+        return value
+
+    def _expression(self, what: str) -> float:
+        value = self._term(what)
+        while (token := self.peek()) is not None and token.text in ("+", "-"):
+            self.position += 1
+            right = self._term(what)
+            value = value + right if token.text == "+" else value - right
+        return value
+
+    # ----- statements
+
+    def parse(self) -> _State:
+        while self.peek() is not None:
+            self.statement()
+        return self.state
+
+    def statement(self) -> None:
+        token = self.word("a keyword")
+        keyword = token.text
+        state = self.state
+        if keyword in ("eyep", "lookp", "up"):
+            state.camera[{"eyep": "eye", "lookp": "look", "up": "up"}[keyword]] = \
+                tuple(self.vector(f"{keyword} coordinates"))
+        elif keyword == "fov":
+            state.camera["fov"] = self.number("field of view")
+            if self.at_number():
+                state.camera["vfov"] = self.number("vertical field of view")
+        elif keyword in ("screen", "resolution"):
+            width, height = self.numbers(2, "screen size")
+            if width != int(width) or height != int(height) or width < 1 or height < 1:
+                raise ParseError(token, f"screen size must be whole numbers >= 1, got "
+                                        f"{width:g} {height:g}")
+            state.camera["width"], state.camera["height"] = int(width), int(height)
+        elif keyword == "background":
+            state.background = tuple(self.vector("background colour"))
+        elif keyword == "surface":
+            name = self.word("a surface name")
+            state.surfaces[name.text] = self.surface_properties(
+                replace(DEFAULT_SURFACE, ambient=(0, 0, 0), diffuse=(0, 0, 0), name=name.text),
+                name)
+        elif keyword == "applysurf":
+            state.default_surface = self.surface_spec(required=True)
+        elif keyword == "light":
+            self.light(token)
+        elif keyword == "define":
+            name = self.word("a name to define")
+            state.defines[name.text] = self.number(f"the value of {name.text}")
+        elif keyword == "name":
+            name = self.word("an object name")
+            object_token = self.word("an object")
+            state.named[name.text] = self.object(object_token)
+        elif keyword in PRIMITIVES:
+            state.parts += self.object(token)
+        elif keyword == "shading":
+            state.options["mode"] = self.choice(("wireframe", "flat", "gouraud", "phong"))
+        elif keyword == "specular" and self.peek() is not None and self.peek().kind == "word":
+            state.options["specular"] = self.choice(("phong", "blinn"))
+        elif keyword == "specpower":
+            state.options["power"] = self.choice(("exact", "approx"))
+        elif keyword == "normalise":
+            state.options["normalise"] = self.choice(("saturate", "clamp", "max", "frame",
+                                                      "sequence"))
+        elif keyword == "viewer":
+            state.options["viewer"] = self.choice(("infinite", "local"))
+        elif keyword == "interpolation":
+            state.options["interpolation"] = self.choice(("perspective", "screen"))
+        elif keyword == "tessellation":
+            self.tessellation.sphere_subdivisions = self.count("sphere subdivisions", 0, 8)
+            self.tessellation.segments = self.count("segments", 3, 4096)
+        elif keyword in RAY_TRACER_OPTIONS:
+            if keyword == "outfile":
+                self.next("a file name")
+            else:
+                for _ in range(RAY_TRACER_OPTIONS[keyword]):
+                    self.number(f"{keyword} value")
+            self.warn_once(keyword, token, f"'{keyword}' is for a ray tracer; ignored")
+        else:
+            raise ParseError(token, f"unknown keyword {keyword!r}")
+
+    def count(self, what: str, low: int, high: int) -> int:
+        token = self.peek()
+        value = self.number(what)
+        if value != int(value) or not low <= value <= high:
+            raise ParseError(token, f"{what} must be a whole number from {low} to {high}")
+        return int(value)
+
+    def choice(self, allowed: tuple[str, ...]) -> str:
+        token = self.word(" or ".join(allowed))
+        if token.text not in allowed:
+            raise ParseError(token, f"expected {' or '.join(allowed)}, got {token.text!r}")
+        return token.text
+
+    def surface_properties(self, surface: Material, start: Token) -> Material:
+        values: dict[str, object] = {}
+        while (token := self.peek()) is not None and token.text in SURFACE_PROPERTIES:
+            self.position += 1
+            count = SURFACE_PROPERTIES[token.text]
+            numbers = self.numbers(count, f"{token.text} value")
+            if token.text in ("ambient", "diffuse", "specular"):
+                values[token.text] = tuple(numbers)
+            elif token.text == "specpow":
+                if numbers[0] < 0:
+                    raise ParseError(token, "specpow must be >= 0")
+                values["specpow"] = numbers[0]
+            elif token.text == "reflect":
+                values["reflect"] = numbers[0]
+            elif token.text in ("transp", "index", "body", "extinct", "translu"):
+                self.warn_once("refraction", token,
+                               f"'{token.text}' (transparency and refraction) is not rendered")
+            # noshadow: there are no shadows to turn off
+        return replace(surface, **values)  # type: ignore[arg-type]
+
+    def surface_spec(self, required: bool = False) -> Material | None:
+        """An optional surface after a primitive's keyword: a name, inline properties, or a
+        name followed by properties that modify a copy of it."""
+        token = self.peek()
+        if token is None:
+            if required:
+                raise ParseError(None, "expected a surface", self.file)
+            return None
+        if token.kind == "word" and token.text in self.state.surfaces:
+            self.position += 1
+            return self.surface_properties(self.state.surfaces[token.text], token)
+        if token.text in SURFACE_PROPERTIES:
+            return self.surface_properties(replace(DEFAULT_SURFACE, ambient=(0, 0, 0),
+                                                   diffuse=(0, 0, 0), name=""), token)
+        if token.text in RESERVED_WORDS and not required:
+            return None
+        if required or (token.kind == "word" and token.text not in self.state.named
+                        and token.text not in self.state.defines
+                        and token.text not in NAMED_CONSTANTS
+                        and token.text not in FUNCTIONS and self._followed_by_value()):
+            raise ParseError(token, f"unknown surface {token.text!r}")
+        return None
+
+    def _followed_by_value(self) -> bool:
+        after = self.peek(1)
+        return after is not None and (after.kind in ("number", "string") or after.text == "(")
+
+    def light(self, token: Token) -> None:
+        intensity = [self.number("light intensity")]
+        while self.at_number():
+            intensity.append(self.number("light intensity"))
+        if len(intensity) not in (1, 3):
+            raise ParseError(token, "light intensity must be one value or R G B")
+        colour = tuple(intensity * 3 if len(intensity) == 1 else intensity)
+        kind = self.word("a light type (ambient, point, directional, spot, extended, area)")
+        if kind.text == "ambient":
+            self.state.ambient = colour  # type: ignore[assignment]
+            return
+        if kind.text == "point":
+            position = self.vector("light position")
+            attenuation = (1.0, 0.0, 0.0)
+            if self.peek() is not None and self.peek().text == "attenuate":
+                self.position += 1
+                attenuation = tuple(self.numbers(3, "attenuation coefficient"))
+            self.state.lights.append(Light(colour=colour, position=tuple(position),
+                                           attenuation=attenuation))
+        elif kind.text == "directional":
+            direction = self.vector("light direction")
+            if np.linalg.norm(direction) == 0:
+                raise ParseError(kind, "directional light needs a non-zero direction")
+            self.state.lights.append(Light(colour=colour, direction=tuple(direction)))
+        elif kind.text == "spot":
+            position = self.vector("spot position")
+            self.vector("spot target")
+            self.number("spot coefficient")
+            if self.at_number():
+                self.numbers(2, "spot angles")
+            self.warn_once("spot", kind, "spot lights are drawn as point lights (no cone)")
+            self.state.lights.append(Light(colour=colour, position=tuple(position)))
+        elif kind.text == "extended":
+            self.number("extended light radius")
+            position = self.vector("light position")
+            self.warn_once("extended", kind, "extended lights are drawn as point lights at "
+                                             "their centre")
+            self.state.lights.append(Light(colour=colour, position=tuple(position)))
+        elif kind.text == "area":
+            corner = self.vector("area light corner")
+            u = self.vector("area light edge")
+            self.number("area light samples")
+            v = self.vector("area light edge")
+            self.number("area light samples")
+            self.warn_once("area", kind, "area lights are drawn as point lights at their centre")
+            self.state.lights.append(Light(colour=colour,
+                                           position=tuple(corner + (u + v) / 2.0)))
+        else:
+            raise ParseError(kind, f"unknown light type {kind.text!r}")
+
+    # ----- objects
+
+    def object(self, token: Token) -> list[Part]:
+        self.depth += 1
+        if self.depth > MAX_NESTING:
+            raise ParseError(token, f"objects nested more than {MAX_NESTING} deep")
+        keyword = token.text
+        if keyword == "object":
+            surface = self.surface_spec()
+            name = self.word("an object name")
+            if name.text not in self.state.named:
+                raise ParseError(name, f"unknown object {name.text!r}")
+            parts = [Part(part.mesh, part.surface or surface)
+                     for part in self.state.named[name.text]]
+        else:
+            surface = self.surface_spec()
+            parts = self.primitive(token, surface)
+        self.depth -= 1
+        return self.transforms(parts)
+
+    def primitive(self, token: Token, surface: Material | None) -> list[Part]:
+        keyword = token.text
+        tess = self.tessellation
+        try:
+            if keyword == "sphere":
+                radius = self.number("sphere radius")
+                mesh = primitives.sphere(radius, self.vector("sphere centre"),
+                                         tess.sphere_subdivisions)
+            elif keyword == "box":
+                mesh = primitives.box(self.vector("box corner"), self.vector("box corner"))
+            elif keyword == "cylinder":
+                radius = self.number("cylinder radius")
+                mesh = primitives.cylinder(radius, self.vector("cylinder base"),
+                                           self.vector("cylinder apex"), tess.segments)
+            elif keyword == "cone":
+                base_radius = self.number("cone base radius")
+                base = self.vector("cone base")
+                apex_radius = self.number("cone apex radius")
+                mesh = primitives.cone(base_radius, base, apex_radius, self.vector("cone apex"),
+                                       tess.segments)
+            elif keyword == "disc":
+                radius = self.number("disc radius")
+                mesh = primitives.disc(radius, self.vector("disc centre"),
+                                       self.vector("disc normal"), tess.segments)
+            elif keyword == "torus":
+                swept = self.number("torus swept radius")
+                tube = self.number("torus tube radius")
+                mesh = primitives.torus(swept, tube, self.vector("torus centre"),
+                                        self.vector("torus normal"), tess.segments)
+            elif keyword == "triangle":
+                mesh = self.triangle(token)
+            elif keyword in ("poly", "polygon"):
+                points = []
+                while self.at_number():
+                    points.append(self.vector("polygon vertex"))
+                mesh = primitives.polygon(np.array(points))
+            elif keyword == "plane":
+                point, normal = self.vector("plane point"), self.vector("plane normal")
+                self.state.planes.append((point, normal, surface))
+                if np.linalg.norm(normal) == 0:
+                    raise InputError("plane normal must not be zero")
+                return []
+            elif keyword == "mesh":
+                mesh = self.mesh_file()
+            elif keyword == "triangles":
+                mesh = self.triangle_list(token)
+            elif keyword in ("list", "grid", "union", "intersect", "difference"):
+                return self.container(token, surface)
+            else:  # blob, heightfield
+                self.warn_once(keyword, token, f"'{keyword}' cannot be rasterised; skipped")
+                self.skip_to_keyword()
+                return []
+        except ParseError:
+            raise
+        except InputError as error:
+            raise ParseError(token, str(error)) from None
+        return [Part(mesh, surface)]
+
+    def triangle(self, token: Token) -> Mesh:
+        values = []
+        while self.at_number() and len(values) < 18:
+            values.append(self.number("triangle coordinate"))
+        if len(values) == 9:
+            return Mesh(np.array(values).reshape(3, 3), np.array([[0, 1, 2]]), name="triangle")
+        if len(values) == 18:
+            data = np.array(values).reshape(3, 2, 3)
+            return Mesh(data[:, 0], np.array([[0, 1, 2]]), data[:, 1], name="triangle")
+        raise ParseError(token, f"triangle needs 9 numbers (V1 V2 V3) or 18 (V1 N1 V2 N2 V3 "
+                                f"N3), got {len(values)}")
+
+    def mesh_file(self) -> Mesh:
+        token = self.next("a mesh file name")
+        name = token.text[1:-1] if token.kind == "string" else token.text
+        path = os.path.join(os.path.dirname(token.file), name)
+        try:
+            return load_mesh_file(path)
+        except InputError as error:
+            raise ParseError(token, str(error)) from None
+
+    def triangle_list(self, start: Token) -> Mesh:
+        """The notes' inline list: v X Y Z, n X Y Z (the normal of the vertex before it),
+        t I J K (0-based), closed by end."""
+        vertices: list[np.ndarray] = []
+        normals: dict[int, np.ndarray] = {}
+        faces: list[list[int]] = []
+        while True:
+            token = self.next("v, n, t or end")
+            if token.text == "end":
+                break
+            if token.text == "v":
+                vertices.append(self.vector("vertex"))
+            elif token.text == "n":
+                if not vertices:
+                    raise ParseError(token, "a normal must follow its vertex")
+                normals[len(vertices) - 1] = self.vector("normal")
+            elif token.text == "t":
+                indices = []
+                for _ in range(3):
+                    index_token = self.peek()
+                    value = self.number("vertex index")
+                    if value != int(value) or not 0 <= value < len(vertices):
+                        raise ParseError(index_token, f"vertex index {value:g} out of range "
+                                                      f"0..{len(vertices) - 1}")
+                    indices.append(int(value))
+                faces.append(indices)
+            else:
+                raise ParseError(token, f"expected v, n, t or end, got {token.text!r}")
+        if not faces:
+            raise ParseError(start, "triangles block has no triangles")
+        vertex_array = np.array(vertices)
+        normal_array = None
+        if len(normals) == len(vertices):
+            normal_array = np.array([normals[i] for i in range(len(vertices))])
+        elif normals:
+            self.warn_once("partial-normals", start, "some vertices have no normal: all normals "
+                                                     "are averaged from the faces instead")
+        try:
+            return Mesh(vertex_array, np.array(faces), normal_array, name="triangles")
+        except InputError as error:
+            raise ParseError(start, str(error)) from None
+
+    def container(self, token: Token, surface: Material | None) -> list[Part]:
+        if token.text == "grid":
+            self.numbers(3, "grid size")
+        if token.text in ("intersect", "difference"):
+            self.warn_once("csg", token, f"CSG '{token.text}' is drawn as the union of its "
+                                         "objects")
+        parts: list[Part] = []
+        while True:
+            inner = self.peek()
+            if inner is None:
+                raise ParseError(token, f"'{token.text}' block has no matching 'end'")
+            if inner.text == "end":
+                self.position += 1
+                break
+            self.position += 1
+            if inner.text in PRIMITIVES:
+                parts += self.object(inner)
+            elif inner.text == "name":
+                name = self.word("an object name")
+                self.state.named[name.text] = self.object(self.word("an object"))
+            else:
+                raise ParseError(inner, f"expected an object or 'end', got {inner.text!r}")
+        return [Part(part.mesh, part.surface or surface) for part in parts]
+
+    def skip_to_keyword(self) -> None:
+        known = set(PRIMITIVES) | {"end", "light", "surface", "name", "eyep", "lookp", "up",
+                                   "fov", "screen", "define", "applysurf", "background"}
+        while (token := self.peek()) is not None and token.text not in known:
+            self.position += 1
+
+    def transforms(self, parts: list[Part]) -> list[Part]:
+        matrix = np.eye(4)
+        while (token := self.peek()) is not None and token.text in TRANSFORMS + ("texture",):
+            self.position += 1
+            step = np.eye(4)
+            if token.text == "translate":
+                step[:3, 3] = self.vector("translation")
+            elif token.text == "scale":
+                factors = self.vector("scale factors")
+                if np.any(factors == 0):
+                    raise ParseError(token, "scale factors must not be zero")
+                step[:3, :3] = np.diag(factors)
+            elif token.text == "rotate":
+                axis = self.vector("rotation axis")
+                angle = math.radians(self.number("rotation angle"))
+                if np.linalg.norm(axis) == 0:
+                    raise ParseError(token, "rotation axis must not be zero")
+                step[:3, :3] = _rotation(axis / np.linalg.norm(axis), angle)
+            elif token.text == "transform":
+                values = self.numbers(9, "transform value")
+                step[:3, :3] = np.array(values).reshape(3, 3).T  # Rayshade: row vectors
+                if self.at_number():
+                    step[:3, 3] = self.vector("transform translation")
+                if abs(np.linalg.det(step[:3, :3])) < 1e-12:
+                    raise ParseError(token, "transform matrix is singular")
+            else:
+                self.warn_once("texture", token, "textures are not rendered")
+                self.skip_to_keyword_or_transform()
+                continue
+            matrix = step @ matrix
+        if np.array_equal(matrix, np.eye(4)):
+            return parts
+        moved = []
+        for part in parts:
+            vertices, faces, normals = transform_mesh(part.mesh.vertices, part.mesh.faces,
+                                                      part.mesh.normals, matrix)
+            moved.append(Part(Mesh(vertices, faces, normals, name=part.mesh.name), part.surface))
+        return moved
+
+    def skip_to_keyword_or_transform(self) -> None:
+        self.next("a texture name")
+        while self.peek() is not None and (self.at_number() or (
+                self.peek().kind == "word" and self.peek().text not in TRANSFORMS
+                and self.peek().text not in PRIMITIVES and self.peek().text != "end"
+                and self.peek().text not in ("light", "surface", "name", "texture"))):
+            self.position += 1
+
+
+def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([
+        [c + x * x * (1 - c), x * y * (1 - c) - z * s, x * z * (1 - c) + y * s],
+        [y * x * (1 - c) + z * s, c + y * y * (1 - c), y * z * (1 - c) - x * s],
+        [z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, c + z * z * (1 - c)],
+    ])
+
+
+def parse_scene(text: str, file: str = "<scene>",
+                tessellation: Tessellation | None = None) -> Scene:
+    """A Scene from the text of a .ray file (`file` names it in errors, and anchors includes)."""
+    tessellation = tessellation if tessellation is not None else Tessellation()
+    state = _Parser(tokenize(text, file), file, tessellation).parse()
+    try:
+        camera = Camera(**state.camera)  # type: ignore[arg-type]
+    except InputError as error:
+        raise InputError(f"{file}: {error}") from None
+    default = state.default_surface or DEFAULT_SURFACE
+    objects = [Object(part.mesh, part.surface or default) for part in state.parts]
+    if state.planes:
+        low = np.min([obj.mesh.vertices.min(axis=0) for obj in objects], axis=0) \
+            if objects else np.zeros(3)
+        high = np.max([obj.mesh.vertices.max(axis=0) for obj in objects], axis=0) \
+            if objects else np.zeros(3)
+        reach = float(np.linalg.norm(high - low) + np.linalg.norm(np.subtract(camera.eye, low)))
+        for point, normal, surface in state.planes:
+            objects.append(Object(primitives.plane(point, normal, 1000.0 * max(reach, 1.0)),
+                                  surface or default))
+    lights = state.lights or [Light.directional((1.0, -1.0, 1.0))]
+    try:
+        options = RenderOptions(**state.options)  # type: ignore[arg-type]
+    except InputError as error:
+        raise InputError(f"{file}: {error}") from None
+    return Scene(objects=objects, lights=lights, camera=camera, ambient=state.ambient,
+                 background=state.background, options=options)
+
+
+def load_scene(path: str, tessellation: Tessellation | None = None) -> Scene:
+    """A Scene from a .ray file."""
+    if not os.path.isfile(path):
+        raise InputError(f"{path}: no such scene file")
+    try:
+        with open(path, encoding="utf-8", errors="replace") as stream:
+            text = stream.read()
+    except OSError as error:
+        raise InputError(f"{path}: cannot read scene file ({error.strerror})") from None
+    return parse_scene(text, path, tessellation)

@@ -125,13 +125,14 @@ def test_the_notes_triangle_list_and_options():
 def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        scene = parse_scene("maxdepth 4\nsample 3\nsurface glass transp 0.9 index 1.5\n"
+        scene = parse_scene("maxdepth 4\nsample 3\nsurface glass transp 0.9 index 1.5 reflect 0.2\n"
                             "light 1 spot 0 0 5 0 0 0 10\nlight 1 extended 0.5 1 1 1\n"
                             "difference sphere glass 1 0 0 0 sphere 0.5 0 0 1 end\n"
                             "intersect sphere 1 0 0 0 end\n"
                             "sphere 1 0 0 0 texture checker glass\n", "w.ray")
     messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
-    for word in ("maxdepth", "sample", "refraction", "spot", "extended", "CSG", "texture"):
+    for word in ("maxdepth", "sample", "refraction", "spot", "extended", "CSG", "texture",
+                 "reflect"):
         assert sum(word in message for message in messages) == 1, (word, messages)
     assert all(message.startswith("w.ray:") for message in messages)
     assert len(scene.objects) == 4 and len(scene.lights) == 2

@@ -419,6 +419,9 @@ class _Parser:
                 values["specpow"] = numbers[0]
             elif token.text == "reflect":
                 values["reflect"] = numbers[0]
+                if numbers[0] > 0:
+                    self.warn_once("reflect", token, "'reflect' is stored but not rendered "
+                                                     "(a rasteriser casts no reflected rays)")
             elif token.text in ("transp", "index", "body", "extinct", "translu"):
                 self.warn_once("refraction", token,
                                f"'{token.text}' (transparency and refraction) is not rendered")

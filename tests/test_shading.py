@@ -5,11 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wgshade.scene import ATTENUATION_PRESETS, Light, RenderOptions
+from wgshade.scene import Light
 from wgshade.illumination import to_pixels
 
-from scenes import (assert_matches, expected_intensity, expected_pixels, hits_for, quad_scene,
-                    sphere_scene)
+from scenes import assert_matches, expected_pixels, hits_for, quad_scene, sphere_scene
 
 
 @pytest.mark.parametrize("specular", ["phong", "blinn"])

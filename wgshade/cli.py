@@ -12,9 +12,10 @@ from typing import TYPE_CHECKING, NoReturn
 if TYPE_CHECKING:
     from wgshade.scene import RenderOptions, Scene
 
-EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
+from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, SHADING_MODES,
+                           SPECULAR_MODELS)
 
-MODES = ("wireframe", "flat", "gouraud", "phong")
+EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -38,17 +39,18 @@ def _tessellation(text: str) -> tuple[int, int]:
 
 
 def _add_shading_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--mode", choices=MODES, help="shading mode (default phong)")
-    parser.add_argument("--specular", choices=("phong", "blinn"),
+    parser.add_argument("--mode", choices=SHADING_MODES, help="shading mode (default phong)")
+    parser.add_argument("--specular", choices=SPECULAR_MODELS,
                         help="(R.V)^n or (N.H)^n (default phong)")
-    parser.add_argument("--power", choices=("exact", "approx"),
+    parser.add_argument("--power", choices=POWER_MODELS,
                         help="cos^n, or the notes' cos/(n - n cos + cos) (default exact)")
     parser.add_argument("--viewer", choices=("local", "infinite"),
                         help="V per point, or one V for a viewer at infinity (default local)")
-    parser.add_argument("--interpolation", choices=("perspective", "screen"),
+    parser.add_argument("--interpolation", choices=INTERPOLATIONS,
                         help="perspective-correct or screen-space interpolation (default "
                              "perspective)")
-    parser.add_argument("--normalise", choices=("saturate", "clamp", "max", "frame"),
+    # `sequence` needs an animation; for one picture it is `frame`.
+    parser.add_argument("--normalise", choices=NORMALISE_MODES[:-1],
                         help="keeping several lights in range: clip each channel, clamp each "
                              "light at 1/m, divide a pixel by its largest channel, or the "
                              "picture by its largest value (default saturate)")

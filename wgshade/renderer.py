@@ -72,7 +72,7 @@ class Renderer:
     """Renders Scenes on one device; the geometry of a scene is uploaded once.
 
     A second frame of the same scene with moved lights, eye or materials rewrites only the
-    small uniform and storage buffers. Geometry is keyed by the Mesh objects themselves:
+    small uniform buffers. Geometry is keyed by the Mesh objects themselves:
     give a changed mesh as a new Mesh.
     """
 
@@ -204,7 +204,7 @@ class Renderer:
 
     # ----- per-frame data
 
-    def _write_scene_data(self, scene: Scene, options: RenderOptions) -> None:
+    def _write_scene_data(self, scene: Scene) -> None:
         if len(scene.lights) > MAX_LIGHTS:
             raise InputError(f"{len(scene.lights)} lights: at most {MAX_LIGHTS} in one scene")
         lights = np.zeros(light_capacity(len(scene.lights)), layout.dtype(layout.LIGHT))
@@ -369,7 +369,7 @@ class Renderer:
         first = True
         for scene in scenes:
             geometry = self.geometry(scene)
-            self._write_scene_data(scene, options)
+            self._write_scene_data(scene)
             for window in self.tiles(scene.camera.width, scene.camera.height):
                 self._encode_tile(scene, options, geometry, window, reset_peak=first,
                                   reduce=True, to_pixels=False)
@@ -384,7 +384,7 @@ class Renderer:
         if options.normalise == "frame" and not reduce_in_place:
             self._reduce_peak([scene], options)
         geometry = self.geometry(scene)
-        self._write_scene_data(scene, options)
+        self._write_scene_data(scene)
         image = np.empty((height, width, 4), np.uint8)
         for window in windows:
             x, y, tile_width, tile_height = window

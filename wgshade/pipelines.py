@@ -76,11 +76,13 @@ class PipelineKey:
     specular: str
     power: str
     viewer: str
+    clamp_lights: bool
 
     def model_constants(self) -> dict[str, float]:
         return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
                 "POWER_MODEL": 0 if self.power == "exact" else 1,
-                "VIEWER_INFINITE": 1 if self.viewer == "infinite" else 0}
+                "VIEWER_INFINITE": 1 if self.viewer == "infinite" else 0,
+                "CLAMP_LIGHTS": 1 if self.clamp_lights else 0}
 
 
 class PipelineCache:

@@ -20,7 +20,6 @@ from wgshade.scene import InputError, Mesh, RenderOptions, Scene, check_size
 OUTPUT_PIXELS_PER_WORKGROUP = 64 * 4
 REDUCE_PIXELS_PER_WORKGROUP = 64 * 16
 LARGEST_TILE_SIDE = 4096
-NO_LIGHT_LIMIT = 3.0e38
 # Each object's material sits at its own aligned offset of one uniform buffer.
 MATERIAL_STRIDE = 256
 NORMALISE_MODE_IDS = {"saturate": 0, "clamp": 1, "max": 2, "frame": 3, "sequence": 4}
@@ -244,9 +243,7 @@ class Renderer:
         frame["view_direction"] = (*(towards_eye / np.linalg.norm(towards_eye)), 0.0)
         frame["ambient"] = (*scene.ambient, 0.0)
         frame["wire"] = (*options.wire_colour, options.line_width)
-        frame["light_limit"] = (1.0 / len(scene.lights)
-                                if options.normalise == "clamp" and scene.lights
-                                else NO_LIGHT_LIMIT)
+        frame["light_limit"] = 1.0 / max(len(scene.lights), 1)
         return frame
 
     def _output_uniform(self, scene: Scene, options: RenderOptions,
@@ -295,7 +292,8 @@ class Renderer:
             cull = draw.cull and not (options.mode == "wireframe" and options.all_edges)
             render_pass.set_pipeline(self.pipelines.render(PipelineKey(
                 options.mode, options.interpolation, cull, options.all_edges,
-                light_kinds(scene), options.specular, options.power, options.viewer)))
+                light_kinds(scene), options.specular, options.power, options.viewer,
+                options.normalise == "clamp")))
             render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
             if indexed:
                 render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0, 0)

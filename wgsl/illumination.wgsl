@@ -6,6 +6,7 @@
 override SPECULAR_MODEL: u32 = 0u;   // 0: Phong (R.V)^n, 1: Blinn (N.H)^n
 override POWER_MODEL: u32 = 0u;      // 0: exact cos^n, 1: cos / (n - n*cos + cos)
 override VIEWER_INFINITE: bool = false;
+override CLAMP_LIGHTS: bool = false;  // normalise=clamp: each light at frame.light_limit (1/m)
 const SPECULAR_PHONG: u32 = 0u;
 const POWER_EXACT: u32 = 0u;
 
@@ -45,7 +46,7 @@ const LIGHT_DIRECTIONAL: u32 = 0u;       // at infinity: constant L, fatt = 1
 const LIGHT_POINT: u32 = 1u;             // fatt = 1 (c1 = 1, c2 = c3 = 0)
 const LIGHT_POINT_ATTENUATED: u32 = 2u;
 
-// One light's term: fatt * Ip * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec], clamped at the light limit.
+// One light's term: fatt * Ip * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec], clamped at 1/m for `clamp`.
 // For a handful of lights `kind` is a constant of the pipeline and its branches fold away.
 fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f) -> vec3f {
     var to_light = light.position.xyz;
@@ -67,7 +68,11 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f)
     // Branch-free on N.L: a light behind the surface adds nothing, diffuse or specular.
     let specular = select(0.0, cos_power(cosine, material.specular.w), n_dot_l > 0.0);
     let term = material.diffuse.rgb * max(n_dot_l, 0.0) + material.specular.rgb * specular;
-    return min(fatt * light.colour.rgb * term, vec3f(frame.light_limit));
+    let contribution = fatt * light.colour.rgb * term;
+    if (CLAMP_LIGHTS) {
+        return min(contribution, vec3f(frame.light_limit));
+    }
+    return contribution;
 }
 
 // Linear, unclamped intensity at `point` with unit normal `normal`: ambient plus every light.

@@ -132,10 +132,16 @@ def test_demo_writes_the_figures(tmp_path):
     result = run("demo", str(folder))
     assert result.returncode == 0, result.stderr
     page = (folder / "index.html").read_text()
-    for name in ("four_modes.png", "p0_triangle.png", "brass.png", "normalise.png"):
+    assert result.stderr == ""
+    for name in ("four_modes.png", "p0_triangle.png", "p0_profile.png", "spheres.png",
+                 "brass.png", "attenuation.png", "specular.png", "moving.png",
+                 "moving_light.gif", "moving_eye.gif", "normalise.png", "interpolation.png",
+                 "mach_bands.png", "curves.png"):
         assert name in page
-        image = iio.imread(folder / name)
-        assert image.ndim == 3 and image.shape[0] > 100
+        image = iio.imread(folder / name, index=None) if name.endswith(".gif") \
+            else iio.imread(folder / name)
+        assert image.shape[-3] > 100 and image.shape[0] == (24 if name.endswith(".gif")
+                                                            else image.shape[0])
     sheet = iio.imread(folder / "four_modes.png")
     assert np.unique(sheet.reshape(-1, sheet.shape[-1]), axis=0).shape[0] > 50
 

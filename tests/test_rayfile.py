@@ -223,3 +223,20 @@ def test_a_sphere_scene_agrees_with_the_analytic_sphere(renderer):
         if subdivisions >= 4:
             assert difference[inside].max() <= 2
     assert errors[0] >= errors[-1]  # the error falls as the tessellation gets finer
+
+
+def test_uv_spheres_and_averaged_normals():
+    surface = parse_scene("tessellation uv 36 22 sphere 1 0 0 0")
+    mesh = surface.objects[0].mesh
+    # 36 x 22 polygons: quads (two triangles) and one triangle each at the poles
+    assert len(mesh.faces) == 2 * 36 * 22 - 2 * 36
+    np.testing.assert_allclose(mesh.normals, mesh.vertices / np.linalg.norm(
+        mesh.vertices, axis=1, keepdims=True), atol=1e-6)
+    averaged = parse_scene("tessellation uv 36 22 normals averaged sphere 1 0 0 0")
+    assert averaged.objects[0].mesh.normals is None  # so they come from the faces
+    from wgshade.geometry import vertex_normals
+    angle = np.degrees(np.arccos(np.clip(np.sum(
+        vertex_normals(averaged.objects[0].mesh) * mesh.normals, axis=1), -1, 1)))
+    assert 0.0 < angle.max() < 10.0
+    with pytest.raises(ParseError, match="slices"):
+        parse_scene("tessellation uv 2 5 sphere 1 0 0 0")

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import trimesh
 
-from wgshade.figures import p0_triangle_scene
+from wgshade.rayfile import load_scene
+from wgshade.resources import packaged_file
 from wgshade.scene import Camera, Material, Mesh, Object, Scene
 
 from reference import _project, raycast
@@ -83,7 +84,7 @@ def _profile(image: np.ndarray, scene: Scene, samples: np.ndarray) -> tuple[np.n
 
 
 def test_p0_triangle_gouraud_averages_the_highlight_and_phong_keeps_it(renderer):
-    scene = p0_triangle_scene(size=256)
+    scene = load_scene(str(packaged_file("scenes", "p0_triangle.ray")))
     mesh = scene.objects[0].mesh
     hits = raycast(scene.camera, mesh.vertices, mesh.faces)
     samples = np.linspace(0.04, 0.9, 40)

@@ -60,6 +60,17 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--size", type=_size, metavar="WxH", help="image size")
 
 
+def _add_input(parser: argparse.ArgumentParser,
+               output_help: str = "picture to write (.png, .jpg, ...)") -> None:
+    parser.add_argument("input", help="a Rayshade scene file (.ray), or a mesh file (OBJ, PLY, "
+                                      "STL, GLB, ... through trimesh)")
+    parser.add_argument("-o", "--output", required=True, help=output_help)
+    parser.add_argument("--tessellation", type=_tessellation, metavar="S,N",
+                        help="scene files: sphere subdivisions S and N segments around "
+                             "cylinders, cones, discs and tori (default 4,64)")
+    _add_shading_options(parser)
+
+
 def _chosen_options(args: argparse.Namespace, base: RenderOptions) -> RenderOptions:
     from dataclasses import replace
 
@@ -84,13 +95,37 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     render = commands.add_parser("render", help="render a scene or mesh file to a picture")
-    render.add_argument("input", help="a Rayshade scene file (.ray), or a mesh file (OBJ, PLY, "
-                                      "STL, GLB, ... through trimesh)")
-    render.add_argument("--tessellation", type=_tessellation, metavar="S,N",
-                        help="scene files: sphere subdivisions S and N segments around "
-                             "cylinders, cones, discs and tori (default 4,64)")
-    render.add_argument("-o", "--output", required=True, help="picture to write (.png, .jpg, ...)")
-    _add_shading_options(render)
+    _add_input(render)
+
+    compare = commands.add_parser("compare", help="a labelled sheet of the scene in each "
+                                                  "shading mode, or each variant")
+    _add_input(compare)
+    compare.add_argument("--modes", nargs="+", choices=SHADING_MODES, metavar="MODE",
+                         help="shading modes to show (default all four)")
+    compare.add_argument("--vary", choices=("specular", "power", "normalise", "interpolation"),
+                         help="show each value of this instead of each mode")
+
+    animate = commands.add_parser("animate", help="an animation with the light or the eye "
+                                                  "moving round the scene")
+    _add_input(animate, "animation to write (.gif, or .mp4 with wgshade[video])")
+    animate.add_argument("--frames", type=int, default=24, help="number of frames (default 24)")
+    moving = animate.add_mutually_exclusive_group()
+    moving.add_argument("--orbit-light", action="store_true",
+                        help="carry the first light round the scene (the default)")
+    moving.add_argument("--orbit-eye", action="store_true", help="carry the eye round instead")
+    animate.add_argument("--fps", type=float, default=12.0, help="frames a second (default 12)")
+    animate.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    profile = commands.add_parser("profile", help="intensity along one scan line, per mode "
+                                                  "(the notes' Mach-band figure)")
+    _add_input(profile, "plot to write (.png, .svg, .pdf; needs wgshade[plots])")
+    profile.add_argument("--row", type=int, required=True, help="image row, 0 at the top")
+    profile.add_argument("--modes", nargs="+", choices=SHADING_MODES, metavar="MODE",
+                         help="modes to plot (default flat gouraud phong)")
+    profile.add_argument("--csv", help="also write the numbers to this .csv file")
+
+    curves = commands.add_parser("curves", help="cos^n beside the notes' cheap stand-in")
+    curves.add_argument("-o", "--output", required=True, help="plot to write (.png, .svg, .pdf)")
 
     demo = commands.add_parser("demo", help="render the notes' figures into a folder")
     demo.add_argument("folder", nargs="?", default="wgshade-demo",
@@ -121,11 +156,11 @@ def scene_for_mesh_file(path: str, size: tuple[int, int] | None) -> Scene:
                  camera=camera)
 
 
-def command_render(args: argparse.Namespace) -> int:
-    from wgshade.output import check_output_path, write_image
-    from wgshade.renderer import Renderer
+def load_input(args: argparse.Namespace) -> Scene:
+    """The scene a command works on: a .ray file, or a bare mesh framed and lit by default;
+    its options overridden by the command-line flags, its size by --size."""
+    from dataclasses import replace
 
-    check_output_path(args.output)
     if args.input.lower().endswith(".ray"):
         from wgshade.rayfile import Tessellation, load_scene
 
@@ -135,9 +170,63 @@ def command_render(args: argparse.Namespace) -> int:
         scene = load_scene(args.input, tessellation)
     else:
         scene = scene_for_mesh_file(args.input, args.size)
-    options = _chosen_options(args, scene.options)
-    image = Renderer().render(scene, options, size=args.size)
-    write_image(args.output, image)
+    if args.size is not None:
+        scene = replace(scene, camera=scene.camera.with_size(*args.size))
+    return replace(scene, options=_chosen_options(args, scene.options))
+
+
+def command_render(args: argparse.Namespace) -> int:
+    from wgshade.output import check_output_path, write_image
+    from wgshade.renderer import Renderer
+
+    check_output_path(args.output)
+    write_image(args.output, Renderer().render(load_input(args)))
+    return EXIT_OK
+
+
+def command_compare(args: argparse.Namespace) -> int:
+    from wgshade.output import check_output_path, write_image
+    from wgshade.tools import compare, variants
+
+    check_output_path(args.output)
+    panels = variants(args.vary, args.modes)
+    write_image(args.output, compare(load_input(args), panels))
+    return EXIT_OK
+
+
+def command_animate(args: argparse.Namespace) -> int:
+    from wgshade.renderer import Renderer
+    from wgshade.tools import check_animation_path, orbit, with_progress, write_animation
+
+    check_animation_path(args.output)
+    scene = load_input(args)
+    scenes = orbit(scene, args.frames, "eye" if args.orbit_eye else "light")
+    frames = with_progress(Renderer().frames(scenes), len(scenes), "rendering", args.quiet)
+    count = write_animation(args.output, frames, args.fps)
+    if not args.quiet:
+        print(f"wrote {count} frames to {args.output}")
+    return EXIT_OK
+
+
+def command_profile(args: argparse.Namespace) -> int:
+    from wgshade.output import check_output_path, write_bytes_atomically
+    from wgshade.tools import plot_profile, profile, profile_csv
+
+    check_output_path(args.output, (".png", ".svg", ".pdf"))
+    if args.csv is not None:
+        check_output_path(args.csv, (".csv",))
+    scene = load_input(args)
+    profiles = profile(scene, args.row, args.modes or ["flat", "gouraud", "phong"])
+    plot_profile(profiles, args.row, args.output)
+    if args.csv is not None:
+        write_bytes_atomically(args.csv, profile_csv(profiles).encode())
+    return EXIT_OK
+
+
+def command_curves(args: argparse.Namespace) -> int:
+    from wgshade.tools import plot_curves
+
+    plot_curves(args.output)
     return EXIT_OK
 
 
@@ -172,7 +261,9 @@ def _show_warning(message: Warning | str, category: type[Warning], filename: str
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     warnings.showwarning = _show_warning  # type: ignore[assignment]
-    handlers = {"render": command_render, "info": command_info, "demo": command_demo}
+    handlers = {"render": command_render, "compare": command_compare,
+                "animate": command_animate, "profile": command_profile,
+                "curves": command_curves, "info": command_info, "demo": command_demo}
     from wgshade.gpu import DeviceError
     from wgshade.scene import InputError
 

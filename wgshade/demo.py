@@ -1,62 +1,204 @@
-"""`wgshade demo`: the notes' figures that wgshade reproduces, with an index.html."""
+"""`wgshade demo`: the notes' figures that wgshade reproduces, with an index.html.
+
+Every figure comes from a scene file in scenes/; plots are skipped (and said so) when
+matplotlib is not installed.
+"""
 
 from __future__ import annotations
 
 import html
 import os
+import warnings
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from wgshade.figures import (MODE_TITLES, NORMALISE_TITLES, brass_scene, four_modes_scene,
-                             overexposed_scene, p0_triangle_scene)
-from wgshade.materials import BRASS, BRASS_CAPTIONS
+from wgshade.figures import MODE_TITLES
 from wgshade.output import encode_image, write_bytes_atomically
+from wgshade.rayfile import SceneFileWarning, Tessellation, load_scene
 from wgshade.renderer import Renderer
+from wgshade.resources import packaged_file
+from wgshade.scene import ATTENUATION_PRESETS, InputError, Scene
 from wgshade.sheets import labelled_row
+from wgshade.tools import (compare, orbit, plot_curves, plot_profile, profile, variants,
+                           write_animation)
 
 
-def _figures(renderer: Renderer) -> list[tuple[str, np.ndarray, str]]:
-    four = four_modes_scene()
-    modes = [renderer.render(four, mode=mode) for mode in MODE_TITLES]
-    p0 = p0_triangle_scene()
-    p0_panels = [renderer.render(p0, mode=mode) for mode in ("gouraud", "phong")]
-    brass = [renderer.render(brass_scene(name)) for name in BRASS]
-    bright = overexposed_scene()
-    normalised = [renderer.render(bright, normalise=mode) for mode in NORMALISE_TITLES]
-    return [
-        ("four_modes.png", labelled_row(modes, list(MODE_TITLES.values())),
-         "Polygon mesh shading: the same coarse sphere in wire frame, constant, Gouraud and "
-         "Phong shading. Constant shading shows the facets; Gouraud shading smooths them but "
-         "its highlight is smeared and Mach bands show at the facet edges."),
-        ("p0_triangle.png", labelled_row(p0_panels, ["Gouraud", "Phong"]),
-         "The notes' triangle: H = N only at P0. Gouraud interpolation averages the highlight "
-         "out with the other vertex intensities; Phong interpolation finds it."),
-        ("brass.png", labelled_row(brass, list(BRASS)),
-         "The five brass surfaces: " + "; ".join(f"{name}: {caption}"
-                                                 for name, caption in BRASS_CAPTIONS.items())
-         + ". (reflect is stored, not rendered.)"),
-        ("normalise.png", labelled_row(normalised, list(NORMALISE_TITLES.values())),
-         "Multiple light sources: three coloured lights overexpose a white sphere. Saturating "
-         "each channel bleaches the highlights to white; clamping each light at 1/m keeps the "
-         "sum in range but dims everything; dividing by the largest channel keeps hue and "
-         "saturation at the expense of value; dividing the picture by its peak keeps the "
-         "relative brightness of all pixels."),
-    ]
+@dataclass
+class Figure:
+    files: list[str]
+    caption: str
+
+
+def scene_file(name: str, tessellation: Tessellation | None = None) -> Scene:
+    """A shipped scene; what it cannot render as written is said in the captions instead."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SceneFileWarning)
+        return load_scene(str(packaged_file("scenes", name)), tessellation)
+
+
+def _write_png(folder: str, name: str, image: np.ndarray) -> str:
+    write_bytes_atomically(os.path.join(folder, name), encode_image(image, ".png"))
+    return name
+
+
+def _plot(folder: str, name: str, draw: object) -> list[str]:
+    """Run a plotting call into folder/name; no file (and no failure) without matplotlib."""
+    try:
+        draw(os.path.join(folder, name))  # type: ignore[operator]
+    except InputError as error:
+        if "matplotlib" in str(error):
+            return []
+        raise
+    return [name]
+
+
+def p0_profile(scene: Scene, renderer: Renderer, samples: int = 60) -> dict[str, np.ndarray]:
+    """Red-channel intensity from P0 to the middle of P1P2, in Gouraud and Phong shading."""
+    p0, p1, p2 = scene.objects[0].mesh.vertices.astype(np.float64)
+    fractions = np.linspace(0.02, 0.95, samples)
+    pixels = np.floor(scene.camera.project(p0 + fractions[:, None] * ((p1 + p2) / 2 - p0)))
+    columns, rows = pixels[:, 0].astype(int), pixels[:, 1].astype(int)
+    return {mode: renderer.render(scene, mode=mode)[rows, columns, 0].astype(float)
+            for mode in ("gouraud", "phong")}
+
+
+def _plot_p0(path: str, scene: Scene, renderer: Renderer) -> None:
+    from wgshade.tools import _pyplot, _save_figure
+
+    plt = _pyplot()
+    figure, axes = plt.subplots(figsize=(6, 3.2))
+    values = p0_profile(scene, renderer)
+    fractions = np.linspace(0.02, 0.95, len(values["gouraud"]))
+    for mode, curve in values.items():
+        axes.plot(fractions, curve, label=MODE_TITLES[mode])
+    axes.set_xlabel("from P0 (0) to the middle of P1P2 (1)")
+    axes.set_ylabel("red channel (0-255)")
+    axes.legend()
+    figure.tight_layout()
+    _save_figure(figure, path)
+    plt.close(figure)
+
+
+def _figures(folder: str, renderer: Renderer) -> list[Figure]:
+    figures = []
+    four = scene_file("four_modes.ray")
+    figures.append(Figure([_write_png(folder, "four_modes.png",
+                                      compare(four, variants(), renderer))],
+        "1. Polygon mesh shading: the same coarse sphere in wire frame, constant, Gouraud and "
+        "Phong shading. Constant shading shows the facets; Gouraud smooths them but smears the "
+        "highlight, and Mach bands show at facet edges."))
+
+    p0 = scene_file("p0_triangle.ray")
+    files = [_write_png(folder, "p0_triangle.png", compare(
+        p0, [("Gouraud", {"mode": "gouraud"}), ("Phong", {"mode": "phong"})], renderer))]
+    files += _plot(folder, "p0_profile.png", lambda path: _plot_p0(path, p0, renderer))
+    figures.append(Figure(files,
+        "2. The notes' triangle (v 0 0 0 / n 0 1 0 / v -1 0 1 / n 1 1 1 / v 1 0 1 / n 1 1 1, "
+        "L = (-1, 1, 0), V = (1, 1, 0)): H = N only at P0. Gouraud interpolation averages the "
+        "highlight out linearly with the other vertex intensities; Phong interpolation keeps "
+        "it at P0. The plot is the red channel from P0 across the face."))
+
+    panels = []
+    for polygons in ("792", "344"):
+        for normals, title in (("averaged", "Phong normal interpolation"),
+                               ("surface", "normals from the implicit surface")):
+            scene = scene_file(f"sphere_{polygons}_{normals}.ray")
+            count = 36 * 22 if polygons == "792" else 26 * 13
+            panels.append((f"{title}, {count} polygons", renderer.render(scene)))
+    figures.append(Figure([_write_png(folder, "spheres.png", labelled_row(
+        [image for _, image in panels], [title for title, _ in panels]))],
+        "3. More on Phong shading: normals averaged from the faces against normals calculated "
+        "directly from the implicit surface, at 792 polygons (36 x 22) and at 338 (26 x 13, "
+        "the longitude-latitude grid nearest the notes' 344). More accurate normals are "
+        "better than more polygons."))
+
+    brass = scene_file("brass.ray")
+    parameters = "; ".join(
+        f"{obj.material.name}: specular {' '.join(f'{v:g}' for v in obj.material.specular)}, "
+        f"specpow {obj.material.specpow:g}, reflect {obj.material.reflect:g}"
+        for obj in brass.objects)
+    figures.append(Figure([_write_png(folder, "brass.png", renderer.render(brass))],
+        "4. The five brass surfaces, left to right (ambient 0.17 0.10 0.01, diffuse 0.45 0.29 "
+        f"0.04 in all): {parameters}. reflect is stored, not rendered."))
+
+    floor = scene_file("attenuation.ray")
+    rows = []
+    heights = (1.0, 2.0, 4.0)
+    for preset in ("inverse-square", "soft", "inverse"):
+        images = []
+        for height in heights:
+            light = replace(floor.lights[0], attenuation=ATTENUATION_PRESETS[preset],
+                            position=(0.0, 0.0, height))
+            images.append(renderer.render(replace(floor, lights=[light]), size=(240, 180)))
+        rows.append(labelled_row(images, [f"{preset}, light at height {h:g}" for h in heights]))
+    figures.append(Figure([_write_png(folder, "attenuation.png", np.concatenate(rows))],
+        "5. Light source attenuation, fatt = min(1/(c1 + c2 d + c3 d^2), 1): rows 1/d^2 "
+        "(c3 = 1), c1 = c2 = 0.25, c3 = 0.5, and 1/d (c2 = 1); the light above the floor at "
+        "three heights. The square law dims too fast near the light and too little far away."))
+
+    fine = scene_file("four_modes.ray", Tessellation(sphere_subdivisions=5))
+    specular = [(f"{s_title}, {p_title}", {"mode": "phong", **s_options, **p_options})
+                for s_title, s_options in (("Phong (R.V)^n", {"specular": "phong"}),
+                                           ("Blinn (N.H)^n", {"specular": "blinn"}))
+                for p_title, p_options in (("cos^n", {"power": "exact"}),
+                                           ("cos/(n-n cos+cos)", {"power": "approx"}))]
+    figures.append(Figure([_write_png(folder, "specular.png",
+                                      compare(fine, specular, renderer))],
+        "6. The specular term: (R.V)^n against (N.H)^n (alpha is not beta, so the highlights "
+        "differ), each with the exact power and with the notes' cheap stand-in."))
+
+    strips, files = [], []
+    for what in ("light", "eye"):
+        frames = list(renderer.frames(orbit(fine, 24, what), size=(160, 160)))
+        name = f"moving_{what}.gif"
+        write_animation(os.path.join(folder, name), frames, fps=12.0)
+        files.append(name)
+        strips.append(labelled_row(frames[::6], [f"{what} moved {k * 90} degrees"
+                                                 for k in range(4)]))
+    files.insert(0, _write_png(folder, "moving.png", np.concatenate(strips)))
+    figures.append(Figure(files,
+        "7. Effect of moving the light source (top) and of moving the eye (bottom): the "
+        "highlight follows both, the diffuse shading only the light. Animations beside."))
+
+    lights = scene_file("several_lights.ray")
+    figures.append(Figure([_write_png(folder, "normalise.png",
+                                      compare(lights, variants("normalise"), renderer))],
+        "8. Multiple light sources overexposing a white sphere: saturating each channel "
+        "bleaches the highlights; clamping each light at 1/m keeps the sum in range but dims "
+        "all; dividing by the largest channel keeps hue and saturation at the expense of value; "
+        "dividing the picture by its peak keeps relative brightness."))
+
+    slanted = scene_file("slanted_quad.ray")
+    figures.append(Figure([_write_png(folder, "interpolation.png", compare(
+        slanted, variants("interpolation", ["gouraud", "phong"]), renderer))],
+        "9. Perspective distortion (problem 3): a receding floor, interpolated "
+        "perspective-correctly and in screen space, where the near end's values spread too far."))
+
+    row = four.camera.height // 2
+    files = _plot(folder, "mach_bands.png", lambda path: plot_profile(
+        profile(four, row, ["flat", "gouraud", "phong"], renderer), row, path))
+    files += _plot(folder, "curves.png", plot_curves)
+    figures.append(Figure(files,
+        "11. Mach bands: intensity along the middle scan line of figure 1. Constant shading "
+        "steps at each facet; Gouraud is piecewise linear, and the eye exaggerates its kinks. "
+        "Below, cos(t)^n beside cos/(n - n cos + cos) for n = 1, 2, 8, 64."
+        + ("" if files else " (Plots need matplotlib: pip install 'wgshade[plots]'.)")))
+    return figures
 
 
 def write_demo(folder: str) -> str:
     """Render every figure into `folder` and return the path of its index.html."""
     os.makedirs(folder, exist_ok=True)
-    renderer = Renderer()
     items = []
-    for name, image, caption in _figures(renderer):
-        write_bytes_atomically(os.path.join(folder, name), encode_image(image, ".png"))
-        items.append(f'<figure><img src="{name}" alt="{html.escape(name)}">'
-                     f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+    for figure in _figures(folder, Renderer()):
+        images = "".join(f'<img src="{name}" alt="{html.escape(name)}">' for name in figure.files)
+        items.append(f"<figure>{images}<figcaption>{html.escape(figure.caption)}"
+                     "</figcaption></figure>")
     index = os.path.join(folder, "index.html")
     page = ("<!doctype html><meta charset=utf-8><title>wgshade demo</title>"
             "<style>body{font-family:sans-serif;max-width:1400px;margin:auto}"
-            "img{max-width:100%}figure{margin:2em 0}</style>"
+            "img{max-width:100%;display:block;margin:.5em 0}figure{margin:2em 0}</style>"
             "<h1>wgshade: the notes' figures</h1>\n" + "\n".join(items) + "\n")
     write_bytes_atomically(index, page.encode())
     return index

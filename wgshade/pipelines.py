@@ -4,11 +4,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
-from importlib import resources
-from pathlib import Path
 from typing import Any
 
 from wgshade import layout
+from wgshade.resources import packaged_file
 
 HDR_FORMAT = "rgba16float"
 DEPTH_FORMAT = "depth32float"
@@ -50,11 +49,8 @@ def light_sum(light_kinds: tuple[int, ...]) -> str:
 
 @cache
 def wgsl_source(name: str) -> str:
-    """A shader module's text, from the installed package or, in a source tree, from wgsl/."""
-    try:
-        return (resources.files("wgshade.wgsl") / f"{name}.wgsl").read_text()
-    except (ModuleNotFoundError, FileNotFoundError):
-        return (Path(__file__).resolve().parent.parent / "wgsl" / f"{name}.wgsl").read_text()
+    """A shader module's text (shipped in the wheel, or wgsl/ in a source tree)."""
+    return packaged_file("wgsl", f"{name}.wgsl").read_text()
 
 
 def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:

@@ -29,6 +29,31 @@ def sphere(radius: float, centre: np.ndarray, subdivisions: int) -> Mesh:
     return icosphere(subdivisions, radius, tuple(centre))
 
 
+def uv_sphere(radius: float, centre: np.ndarray, slices: int, stacks: int) -> Mesh:
+    """A longitude-latitude sphere of slices x stacks polygons (quads, and triangles at the
+    poles), with the implicit surface's normals."""
+    _check_positive(radius, "sphere radius")
+    if slices < 3 or stacks < 2:
+        raise InputError("a uv sphere needs at least 3 slices and 2 stacks")
+    polar = np.linspace(0.0, math.pi, stacks + 1)[1:-1]
+    around = np.linspace(0.0, 2.0 * math.pi, slices, endpoint=False)
+    ring = np.stack([np.sin(polar)[:, None] * np.cos(around)[None, :],
+                     np.sin(polar)[:, None] * np.sin(around)[None, :],
+                     np.repeat(np.cos(polar)[:, None], slices, axis=1)], axis=-1).reshape(-1, 3)
+    directions = np.vstack([[0.0, 0.0, 1.0], ring, [0.0, 0.0, -1.0]])
+    bottom = len(directions) - 1
+    faces = []
+    for column in range(slices):
+        following = (column + 1) % slices
+        faces.append([0, 1 + column, 1 + following])
+        last = 1 + (stacks - 2) * slices
+        faces.append([bottom, last + following, last + column])
+        for row in range(stacks - 2):
+            a, b = 1 + row * slices + column, 1 + row * slices + following
+            faces += [[a, a + slices, b + slices], [a, b + slices, b]]
+    return Mesh(directions * radius + centre, np.array(faces), directions, name="uv sphere")
+
+
 def box(low: np.ndarray, high: np.ndarray) -> Mesh:
     low, high = np.minimum(low, high), np.maximum(low, high)
     if np.any(high - low <= 0):

@@ -173,6 +173,7 @@ class Tessellation:
 
     sphere_subdivisions: int = 4
     segments: int = 64
+    sphere_grid: tuple[int, int] | None = None  # (slices, stacks): longitude-latitude spheres
 
 
 @dataclass
@@ -189,6 +190,7 @@ class _State:
     parts: list[Part] = field(default_factory=list)
     planes: list[tuple[np.ndarray, np.ndarray, Material | None]] = field(default_factory=list)
     warned: set[str] = field(default_factory=set)
+    averaged_normals: bool = False
 
 
 class _Parser:
@@ -380,8 +382,15 @@ class _Parser:
         elif keyword == "interpolation":
             state.options["interpolation"] = self.choice(("perspective", "screen"))
         elif keyword == "tessellation":
-            self.tessellation.sphere_subdivisions = self.count("sphere subdivisions", 0, 8)
-            self.tessellation.segments = self.count("segments", 3, 4096)
+            if self.peek() is not None and self.peek().text == "uv":
+                self.position += 1
+                self.tessellation.sphere_grid = (self.count("slices", 3, 4096),
+                                                 self.count("stacks", 2, 4096))
+            else:
+                self.tessellation.sphere_subdivisions = self.count("sphere subdivisions", 0, 8)
+                self.tessellation.segments = self.count("segments", 3, 4096)
+        elif keyword == "normals":
+            state.averaged_normals = self.choice(("averaged", "surface")) == "averaged"
         elif keyword in RAY_TRACER_OPTIONS:
             if keyword == "outfile":
                 self.next("a file name")
@@ -531,8 +540,11 @@ class _Parser:
         try:
             if keyword == "sphere":
                 radius = self.number("sphere radius")
-                mesh = primitives.sphere(radius, self.vector("sphere centre"),
-                                         tess.sphere_subdivisions)
+                centre = self.vector("sphere centre")
+                if tess.sphere_grid is not None:
+                    mesh = primitives.uv_sphere(radius, centre, *tess.sphere_grid)
+                else:
+                    mesh = primitives.sphere(radius, centre, tess.sphere_subdivisions)
             elif keyword == "box":
                 mesh = primitives.box(self.vector("box corner"), self.vector("box corner"))
             elif keyword == "cylinder":
@@ -744,7 +756,10 @@ def parse_scene(text: str, file: str = "<scene>",
     except InputError as error:
         raise InputError(f"{file}: {error}") from None
     default = state.default_surface or DEFAULT_SURFACE
-    objects = [Object(part.mesh, part.surface or default) for part in state.parts]
+    meshes = [part.mesh for part in state.parts]
+    if state.averaged_normals:  # the notes' interpolated normals, not the surface's own
+        meshes = [Mesh(mesh.vertices, mesh.faces, None, name=mesh.name) for mesh in meshes]
+    objects = [Object(mesh, part.surface or default) for mesh, part in zip(meshes, state.parts)]
     if state.planes:
         low = np.min([obj.mesh.vertices.min(axis=0) for obj in objects], axis=0) \
             if objects else np.zeros(3)

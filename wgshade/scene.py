@@ -181,6 +181,15 @@ class Camera:
             view_proj = tile @ view_proj
         return view_proj
 
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Pixel coordinates (x right, y down; a pixel's centre at +0.5) of world points (N, 3)."""
+        points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+        clip = np.concatenate([points, np.ones((len(points), 1))], axis=1) @ \
+            self.view_projection(1.0).T
+        ndc = clip[:, :2] / clip[:, 3:]
+        return np.stack([(ndc[:, 0] + 1.0) / 2.0 * self.width,
+                         (1.0 - ndc[:, 1]) / 2.0 * self.height], axis=1)
+
     def pixel_rays(self) -> tuple[np.ndarray, np.ndarray]:
         """(origin, unit direction (H, W, 3)) of the ray through each pixel centre."""
         right, up, forward = self.basis()

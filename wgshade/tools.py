@@ -1,0 +1,227 @@
+"""The notes' figures as tools: comparison sheets, animations, scan-line profiles, power curves.
+
+Plots need matplotlib (`pip install wgshade[plots]`), imported only by the functions that plot.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import replace
+from typing import Any
+
+import numpy as np
+
+from wgshade.figures import MODE_TITLES, NORMALISE_TITLES
+from wgshade.output import check_output_path, write_bytes_atomically
+from wgshade.renderer import Renderer
+from wgshade.scene import InputError, Light, Scene
+from wgshade.sheets import labelled_row
+
+VARIATIONS: dict[str, list[tuple[str, dict[str, Any]]]] = {
+    "specular": [("Phong (R.V)^n", {"specular": "phong"}), ("Blinn (N.H)^n", {"specular": "blinn"})],
+    "power": [("exact cos^n", {"power": "exact"}),
+              ("cos / (n - n cos + cos)", {"power": "approx"})],
+    "normalise": [(title, {"normalise": mode}) for mode, title in NORMALISE_TITLES.items()],
+    "interpolation": [("perspective-correct", {"interpolation": "perspective"}),
+                      ("screen space", {"interpolation": "screen"})],
+}
+
+
+def variants(vary: str | None = None,
+             modes: Sequence[str] | None = None) -> list[tuple[str, dict[str, Any]]]:
+    """(title, render options) for each panel: one per shading mode, or one per value of
+    `vary` (in the scene's own mode, or in each of `modes`)."""
+    if vary is None:
+        return [(MODE_TITLES[mode], {"mode": mode}) for mode in (modes or MODE_TITLES)]
+    if vary not in VARIATIONS:
+        raise InputError(f"unknown variation {vary!r}; choose one of {', '.join(VARIATIONS)}")
+    if not modes:
+        return VARIATIONS[vary]
+    return [(f"{MODE_TITLES[mode]}: {title}", {**options, "mode": mode})
+            for mode in modes for title, options in VARIATIONS[vary]]
+
+
+def compare(scene: Scene, panels: Sequence[tuple[str, dict[str, Any]]],
+            renderer: Renderer | None = None) -> np.ndarray:
+    """A labelled contact sheet: the scene rendered once per panel, side by side."""
+    renderer = renderer or Renderer()
+    images = [renderer.render(scene, **options) for _, options in panels]
+    return labelled_row(images, [title for title, _ in panels])
+
+
+def _rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    axis = axis / np.linalg.norm(axis)
+    cross = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                      [-axis[1], axis[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * cross + (1.0 - math.cos(angle)) * cross @ cross
+
+
+def orbit(scene: Scene, frames: int, what: str) -> list[Scene]:
+    """`frames` copies of the scene with the first light (what="light") or the eye
+    (what="eye") carried once round the look point, about the camera's up vector."""
+    if frames < 1:
+        raise InputError(f"an animation needs at least 1 frame, got {frames}")
+    if what not in ("light", "eye"):
+        raise InputError(f"orbit the light or the eye, not {what!r}")
+    if what == "light" and not scene.lights:
+        raise InputError("the scene has no light to move")
+    camera = scene.camera
+    centre = np.asarray(camera.look, dtype=np.float64)
+    scenes = []
+    for step in range(frames):
+        turn = _rotation_about(np.asarray(camera.up, dtype=np.float64),
+                               2.0 * math.pi * step / frames)
+        if what == "eye":
+            eye = centre + turn @ (np.asarray(camera.eye) - centre)
+            scenes.append(replace(scene, camera=replace(camera, eye=tuple(eye))))
+            continue
+        light = scene.lights[0]
+        if light.position is not None:
+            moved = replace(light, position=tuple(centre + turn @ (np.asarray(light.position)
+                                                                   - centre)))
+        else:
+            assert light.direction is not None
+            moved = Light(colour=light.colour, direction=tuple(turn @ np.asarray(light.direction)))
+        scenes.append(replace(scene, lights=[moved, *scene.lights[1:]]))
+    return scenes
+
+
+ANIMATION_EXTENSIONS = (".gif", ".mp4")
+
+
+def check_animation_path(path: str) -> None:
+    check_output_path(path, ANIMATION_EXTENSIONS)
+    if path.lower().endswith(".mp4"):
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError:
+            raise InputError("writing MP4 needs imageio's ffmpeg plugin: "
+                             "pip install 'wgshade[video]' (or use .gif)") from None
+
+
+def write_animation(path: str, frames: Iterable[np.ndarray], fps: float = 12.0) -> int:
+    """Encode frames to GIF or MP4, atomically; returns the number of frames."""
+    import imageio.v3 as iio
+
+    check_animation_path(path)
+    if not (math.isfinite(fps) and fps > 0):
+        raise InputError(f"fps must be > 0, got {fps}")
+    extension = os.path.splitext(path)[1].lower()
+    folder = os.path.dirname(os.path.abspath(path))
+    handle, temporary = tempfile.mkstemp(prefix=".wgshade-", suffix=extension, dir=folder)
+    os.close(handle)
+    count = 0
+    try:
+        if extension == ".gif":
+            stack = [frame for frame in frames]
+            count = len(stack)
+            iio.imwrite(temporary, np.stack(stack), duration=1000.0 / fps, loop=0)
+        else:
+            import imageio.v2 as iio2
+
+            with iio2.get_writer(temporary, format="FFMPEG", fps=fps, macro_block_size=1) as writer:
+                for frame in frames:
+                    writer.append_data(frame[..., :3])
+                    count += 1
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+    return count
+
+
+def with_progress(items: Iterator[np.ndarray], total: int, label: str,
+                  quiet: bool = False) -> Iterator[np.ndarray]:
+    """A progress bar on the terminal (stderr), silent when it is not a TTY or when quiet."""
+    import sys
+
+    if quiet or not sys.stderr.isatty():
+        yield from items
+        return
+    from tqdm import tqdm
+
+    yield from tqdm(items, total=total, desc=label, unit="frame", file=sys.stderr)
+
+
+def profile(scene: Scene, row: int, modes: Sequence[str],
+            renderer: Renderer | None = None) -> dict[str, np.ndarray]:
+    """Each mode's pixels (W, 3) along image row `row` (0 is the top)."""
+    if not 0 <= row < scene.camera.height:
+        raise InputError(f"row {row} is outside the picture (0..{scene.camera.height - 1})")
+    renderer = renderer or Renderer()
+    return {mode: renderer.render(scene, mode=mode)[row, :, :3] for mode in modes}
+
+
+def profile_csv(profiles: dict[str, np.ndarray]) -> str:
+    """x, then each mode's r g b and intensity (the mean of the channels), one row a pixel."""
+    header = ["x"] + [f"{mode}_{part}" for mode in profiles
+                      for part in ("r", "g", "b", "intensity")]
+    width = len(next(iter(profiles.values())))
+    lines = [",".join(header)]
+    for x in range(width):
+        cells = [str(x)]
+        for values in profiles.values():
+            r, g, b = (int(v) for v in values[x])
+            cells += [str(r), str(g), str(b), f"{(r + g + b) / 3.0:.3f}"]
+        lines.append(",".join(cells))
+    return "\n".join(lines) + "\n"
+
+
+def _pyplot() -> Any:
+    try:
+        import matplotlib
+    except ImportError:
+        raise InputError("plots need matplotlib: pip install 'wgshade[plots]'") from None
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save_figure(figure: Any, path: str) -> None:
+    import io
+
+    check_output_path(path, (".png", ".svg", ".pdf"))
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format=os.path.splitext(path)[1][1:].lower(), dpi=100)
+    write_bytes_atomically(path, buffer.getvalue())
+
+
+def plot_profile(profiles: dict[str, np.ndarray], row: int, path: str) -> None:
+    """The notes' Mach-band figure: intensity along one scan line, one curve a mode."""
+    plt = _pyplot()
+    figure, axes = plt.subplots(figsize=(8, 4))
+    for mode, values in profiles.items():
+        axes.plot(values.mean(axis=1), label=MODE_TITLES.get(mode, mode), linewidth=1.2)
+    axes.set_xlabel("distance along the scan line (pixels)")
+    axes.set_ylabel("intensity (0-255, mean of r g b)")
+    axes.set_title(f"Scan line {row}")
+    axes.legend()
+    figure.tight_layout()
+    _save_figure(figure, path)
+    plt.close(figure)
+
+
+def plot_curves(path: str, powers: Sequence[float] = (1, 2, 8, 64)) -> None:
+    """The notes' specular-power figure: cos(t)^n beside cos/(n - n cos + cos)."""
+    from wgshade.illumination import cos_power
+
+    plt = _pyplot()
+    angles = np.linspace(0.0, math.pi / 2.0, 400)
+    cosine = np.cos(angles)
+    figure, all_axes = plt.subplots(1, len(powers), figsize=(3.2 * len(powers), 3.2),
+                                    sharey=True)
+    for axes, n in zip(np.atleast_1d(all_axes), powers):
+        axes.plot(np.degrees(angles), cos_power(cosine, n, "exact"), label="cos(t)^n")
+        axes.plot(np.degrees(angles), cos_power(cosine, n, "approx"), "--",
+                  label="cos/(n - n cos + cos)")
+        axes.set_title(f"n = {n:g}")
+        axes.set_xlabel("angle t (degrees)")
+    np.atleast_1d(all_axes)[0].legend(fontsize=8)
+    figure.tight_layout()
+    _save_figure(figure, path)
+    plt.close(figure)

@@ -139,3 +139,37 @@ def test_cli_animate_profile_curves(tmp_path):
     assert _run("curves", "-o", str(curves)).returncode == 0 and curves.stat().st_size > 1000
     result = _run("profile", scene, "--row", "999", "-o", str(plot))
     assert result.returncode == 2 and "row 999" in result.stderr
+
+
+def _at_quad_points(image: np.ndarray, scene) -> np.ndarray:
+    """Pixel values at fixed points of the orientation quad (in its own plane y = 0)."""
+    u, v = np.meshgrid(np.linspace(-0.7, 0.7, 8), np.linspace(-0.7, 0.7, 8))
+    points = np.stack([u.ravel(), np.zeros(u.size), v.ravel()], axis=1)
+    pixels = np.floor(scene.camera.project(points)).astype(int)
+    return image[pixels[:, 1], pixels[:, 0], :3].astype(int)
+
+
+def test_scan_line_gouraud_depends_on_orientation_and_triangles_do_not(renderer):
+    from wgshade.demo import turn_in_picture
+
+    quad = scene_file("orientation.ray")
+    spread = {}
+    for interpolation in ("scanline", "perspective"):
+        samples = []
+        for angle in (0, 30, 60):
+            turned = turn_in_picture(quad, angle)
+            image = renderer.render(turned, interpolation=interpolation)
+            samples.append(_at_quad_points(image, turned))
+        spread[interpolation] = max(np.abs(s - samples[0]).max() for s in samples[1:])
+    assert spread["perspective"] <= 2          # triangles: the same wherever they point
+    assert spread["scanline"] >= 8             # the notes' problem 4
+
+
+def test_scan_line_interpolation_of_triangles_is_screen_space(renderer):
+    scene = scene_file("four_modes.ray")
+    scanline = renderer.render(scene, mode="gouraud", interpolation="scanline")
+    screen = renderer.render(scene, mode="gouraud", interpolation="screen")
+    covered = screen[..., :3].max(axis=-1) > 0
+    assert np.abs(scanline.astype(int) - screen.astype(int))[covered].max() <= 1
+    with pytest.raises(InputError, match="gouraud"):
+        renderer.render(scene, mode="phong", interpolation="scanline")

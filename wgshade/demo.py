@@ -80,6 +80,18 @@ def _plot_p0(path: str, scene: Scene, renderer: Renderer) -> None:
     plt.close(figure)
 
 
+ORIENTATION_ANGLES = (0, 30, 60, 90)
+interpolation_titles = {"scanline": "scan line", "perspective": "two triangles"}
+
+
+def turn_in_picture(scene: Scene, degrees: float) -> Scene:
+    """The scene turned by `degrees` in the picture: the camera rolled about its view axis."""
+    right, up, _ = scene.camera.basis()
+    angle = np.radians(degrees)
+    rolled = np.cos(angle) * up + np.sin(angle) * right
+    return replace(scene, camera=replace(scene.camera, up=tuple(rolled)))
+
+
 def _figures(folder: str, renderer: Renderer) -> list[Figure]:
     figures = []
     four = scene_file("four_modes.ray")
@@ -174,6 +186,20 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         slanted, variants("interpolation", ["gouraud", "phong"]), renderer))],
         "9. Perspective distortion (problem 3): a receding floor, interpolated "
         "perspective-correctly and in screen space, where the near end's values spread too far."))
+
+    quad = scene_file("orientation.ray")
+    turned = []
+    for angle in ORIENTATION_ANGLES:
+        for interpolation in ("scanline", "perspective"):
+            turned.append((f"{angle} degrees, {interpolation_titles[interpolation]}",
+                           renderer.render(turn_in_picture(quad, angle),
+                                           interpolation=interpolation)))
+    figures.append(Figure([_write_png(folder, "orientation.png", labelled_row(
+        [image for _, image in turned], [title for title, _ in turned]))],
+        "10. Orientation dependence (problem 4): one Gouraud-shaded quad, turned in the "
+        "picture. Interpolated by the scan-line algorithm (along edges, then along each scan "
+        "line) its shading changes as it turns; split into two triangles it keeps its shading "
+        "but shows the diagonal."))
 
     row = four.camera.height // 2
     files = _plot(folder, "mach_bands.png", lambda path: plot_profile(

@@ -94,6 +94,14 @@ def validate_mesh(vertices: object, faces: object, normals: object | None,
     return vertices, faces_array, normals
 
 
+def face_polygons(mesh: Mesh) -> np.ndarray:
+    """(F, 4) corners of the polygon each face belongs to: its quad, or the triangle with its
+    last corner repeated."""
+    if mesh.quads is not None:
+        return np.repeat(mesh.quads, 2, axis=0).astype(np.uint32)
+    return np.column_stack([mesh.faces, mesh.faces[:, 2]]).astype(np.uint32)
+
+
 def vertex_normals(mesh: Mesh) -> np.ndarray:
     """The mesh's own normals where it has them, otherwise the notes' averaged normals."""
     if mesh.normals is not None:

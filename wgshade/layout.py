@@ -21,6 +21,7 @@ FRAME: Fields = (
     ("view_direction", "vec4f"),   # unit vector towards the eye, for a viewer at infinity
     ("ambient", "vec4f"),          # Ia, the global ambient light
     ("wire", "vec4f"),             # wire-frame colour, line width in pixels
+    ("viewport", "vec4f"),         # the target's width and height in pixels
     ("light_limit", "f32"),        # 1/m: each light's share under normalise=clamp
 )
 

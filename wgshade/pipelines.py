@@ -25,6 +25,11 @@ MODE_MODULES: dict[str, tuple[str, ...]] = {
 INDEXED_MODES = ("gouraud", "phong")
 
 
+def is_indexed(mode: str, interpolation: str) -> bool:
+    """Whether a draw reads vertex buffers through the index buffer (else it pulls corners)."""
+    return mode in INDEXED_MODES and interpolation != "scanline"
+
+
 # Lights live in a uniform array, which a uniform binding's 64 KiB bounds.
 MAX_LIGHTS = 65536 // 48
 # Up to this many lights, the sum over lights is unrolled with each light's kind built in.
@@ -111,6 +116,8 @@ class PipelineCache:
             {"binding": 3, "visibility": wgpu.ShaderStage.COMPUTE,
              "buffer": {"type": wgpu.BufferBindingType.storage}},
         ])
+        self.scanline_layout = device.create_bind_group_layout(entries=[
+            {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self._render: dict[PipelineKey, Any] = {}
         self._output: dict[tuple[str, int, bool], Any] = {}
 
@@ -126,7 +133,9 @@ class PipelineCache:
         else:
             interpolate = ("@interpolate(linear)" if key.interpolation == "screen"
                            else "@interpolate(perspective)")
-        code = compose(MODE_MODULES[key.mode], {
+        scanline = key.mode == "gouraud" and key.interpolation == "scanline"
+        modules = ("common", "illumination", "scanline") if scanline else MODE_MODULES[key.mode]
+        code = compose(modules, {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
             "INTERPOLATE": interpolate,
             "LIGHT_SUM": light_sum(key.light_kinds),
@@ -138,13 +147,15 @@ class PipelineCache:
         lit_in_vertex_stage = key.mode in ("flat", "gouraud")
         if lit_in_vertex_stage:
             vertex_constants["TWO_SIDED"] = 0 if key.cull else 1
-        if "illumination" in MODE_MODULES[key.mode]:
+        if scanline:
+            vertex_constants["TWO_SIDED"] = 0 if key.cull else 1
+        if "illumination" in modules:
             stage = vertex_constants if lit_in_vertex_stage else fragment_constants
             stage.update(key.model_constants())
         if key.mode == "wireframe":
             fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
         buffers = []
-        if key.mode in INDEXED_MODES:
+        if is_indexed(key.mode, key.interpolation):
             buffers = [
                 {"array_stride": 12, "step_mode": wgpu.VertexStepMode.vertex,
                  "attributes": [{"format": wgpu.VertexFormat.float32x3, "offset": 0,
@@ -152,7 +163,8 @@ class PipelineCache:
                 for location in (0, 1)
             ]
         depth_tested = not (key.mode == "wireframe" and key.all_edges)
-        pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=[self.scene_layout])
+        groups = [self.scene_layout] + ([self.scanline_layout] if scanline else [])
+        pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=groups)
         return self.device.create_render_pipeline(
             label=f"wgshade {key}",
             layout=pipeline_layout,

@@ -162,8 +162,11 @@ def polygon(points: np.ndarray) -> Mesh:
     if np.linalg.norm(normal) == 0:
         raise InputError("degenerate polygon (zero area)")
     normal /= np.linalg.norm(normal)
+    normals = np.tile(normal, (len(points), 1))
+    if len(points) == 4:
+        return Mesh(points, np.zeros((2, 3), int), normals, name="poly", quads=np.array([[0, 1, 2, 3]]))
     faces = [[0, i, i + 1] for i in range(1, len(points) - 1)]
-    return Mesh(points, np.array(faces), np.tile(normal, (len(points), 1)), name="poly")
+    return Mesh(points, np.array(faces), normals, name="poly")
 
 
 def plane(point: np.ndarray, normal: np.ndarray, half_size: float) -> Mesh:

@@ -17,8 +17,9 @@ import numpy as np
 
 from wgshade import primitives
 from wgshade.geometry import load_mesh_file, transform_mesh
-from wgshade.scene import (Camera, InputError, Light, Material, Mesh, Object, RenderOptions,
-                           Scene)
+from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, SHADING_MODES,
+                           SPECULAR_MODELS, Camera, InputError, Light, Material, Mesh, Object,
+                           RenderOptions, Scene)
 
 
 class SceneFileWarning(UserWarning):
@@ -369,18 +370,17 @@ class _Parser:
         elif keyword in PRIMITIVES:
             state.parts += self.object(token)
         elif keyword == "shading":
-            state.options["mode"] = self.choice(("wireframe", "flat", "gouraud", "phong"))
+            state.options["mode"] = self.choice(SHADING_MODES)
         elif keyword == "specular" and self.peek() is not None and self.peek().kind == "word":
-            state.options["specular"] = self.choice(("phong", "blinn"))
+            state.options["specular"] = self.choice(SPECULAR_MODELS)
         elif keyword == "specpower":
-            state.options["power"] = self.choice(("exact", "approx"))
+            state.options["power"] = self.choice(POWER_MODELS)
         elif keyword == "normalise":
-            state.options["normalise"] = self.choice(("saturate", "clamp", "max", "frame",
-                                                      "sequence"))
+            state.options["normalise"] = self.choice(NORMALISE_MODES)
         elif keyword == "viewer":
             state.options["viewer"] = self.choice(("infinite", "local"))
         elif keyword == "interpolation":
-            state.options["interpolation"] = self.choice(("perspective", "screen"))
+            state.options["interpolation"] = self.choice(INTERPOLATIONS)
         elif keyword == "tessellation":
             if self.peek() is not None and self.peek().text == "uv":
                 self.position += 1
@@ -724,7 +724,11 @@ class _Parser:
         for part in parts:
             vertices, faces, normals = transform_mesh(part.mesh.vertices, part.mesh.faces,
                                                       part.mesh.normals, matrix)
-            moved.append(Part(Mesh(vertices, faces, normals, name=part.mesh.name), part.surface))
+            quads = part.mesh.quads
+            if quads is not None and np.linalg.det(matrix[:3, :3]) < 0:
+                quads = quads[:, ::-1]  # a mirror turns the winding round
+            moved.append(Part(Mesh(vertices, faces, normals, name=part.mesh.name, quads=quads),
+                              part.surface))
         return moved
 
     def skip_to_keyword_or_transform(self) -> None:
@@ -758,7 +762,8 @@ def parse_scene(text: str, file: str = "<scene>",
     default = state.default_surface or DEFAULT_SURFACE
     meshes = [part.mesh for part in state.parts]
     if state.averaged_normals:  # the notes' interpolated normals, not the surface's own
-        meshes = [Mesh(mesh.vertices, mesh.faces, None, name=mesh.name) for mesh in meshes]
+        meshes = [Mesh(mesh.vertices, mesh.faces, None, name=mesh.name, quads=mesh.quads)
+                  for mesh in meshes]
     objects = [Object(mesh, part.surface or default) for mesh, part in zip(meshes, state.parts)]
     if state.planes:
         low = np.min([obj.mesh.vertices.min(axis=0) for obj in objects], axis=0) \

@@ -10,10 +10,10 @@ from typing import Any
 import numpy as np
 
 from wgshade import layout
-from wgshade.geometry import is_closed, vertex_normals
+from wgshade.geometry import face_polygons, is_closed, vertex_normals
 from wgshade.gpu import Device, get_device
-from wgshade.pipelines import (DEPTH_FORMAT, HDR_FORMAT, INDEXED_MODES, MAX_LIGHTS, PipelineCache,
-                               PipelineKey, light_capacity)
+from wgshade.pipelines import (DEPTH_FORMAT, HDR_FORMAT, MAX_LIGHTS, PipelineCache, PipelineKey,
+                               is_indexed, light_capacity)
 from wgshade.scene import InputError, Mesh, RenderOptions, Scene, check_size
 
 # The compute pass runs 64 invocations a workgroup, each over 4 neighbouring pixels of a row.
@@ -51,6 +51,7 @@ class SceneGeometry:
     centre: np.ndarray
     radius: float
     normals: Any = None
+    scanline_group: Any = None  # normals and face polygons, for scan-line interpolation
 
 
 @dataclass
@@ -149,9 +150,24 @@ class Renderer:
         if geometry.normals is None:
             normals = np.concatenate([vertex_normals(mesh) for mesh in geometry.meshes]) \
                 if geometry.meshes else np.zeros((1, 3), np.float32)
+            usage = self._wgpu.BufferUsage
             geometry.normals = self._upload(normals.astype(np.float32),
-                                            self._wgpu.BufferUsage.VERTEX)
+                                            usage.VERTEX | usage.STORAGE)
         return geometry.normals
+
+    def _scanline_group(self, geometry: SceneGeometry) -> Any:
+        if geometry.scanline_group is None:
+            offsets = np.cumsum([0] + [len(mesh.vertices) for mesh in geometry.meshes[:-1]])
+            polygons = np.concatenate([face_polygons(mesh) + np.uint32(offset)
+                                       for mesh, offset in zip(geometry.meshes, offsets)]) \
+                if geometry.meshes else np.zeros((1, 4), np.uint32)
+            buffer = self._upload(polygons, self._wgpu.BufferUsage.STORAGE)
+            geometry.scanline_group = self.device.device.create_bind_group(
+                layout=self.pipelines.scanline_layout, entries=[
+                    {"binding": 0, "resource": {"buffer": self._normals(geometry)}},
+                    {"binding": 1, "resource": {"buffer": buffer}},
+                ])
+        return geometry.scanline_group
 
     def _targets_for(self, width: int, height: int) -> FrameTargets:
         targets = self._targets.get((width, height))
@@ -243,6 +259,7 @@ class Renderer:
         frame["view_direction"] = (*(towards_eye / np.linalg.norm(towards_eye)), 0.0)
         frame["ambient"] = (*scene.ambient, 0.0)
         frame["wire"] = (*options.wire_colour, options.line_width)
+        frame["viewport"] = (window[2], window[3], 0.0, 0.0)
         frame["light_limit"] = 1.0 / max(len(scene.lights), 1)
         return frame
 
@@ -283,7 +300,9 @@ class Renderer:
                                       "depth_load_op": wgpu.LoadOp.clear,
                                       "depth_store_op": wgpu.StoreOp.discard})
         scene_group = self._scene_bind_group(geometry)
-        indexed = options.mode in INDEXED_MODES
+        indexed = is_indexed(options.mode, options.interpolation)
+        if options.mode == "gouraud" and options.interpolation == "scanline" and geometry.draws:
+            render_pass.set_bind_group(1, self._scanline_group(geometry))
         if indexed and geometry.draws:
             render_pass.set_vertex_buffer(0, geometry.positions)
             render_pass.set_vertex_buffer(1, self._normals(geometry))

@@ -14,13 +14,13 @@ Vec3 = tuple[float, float, float]
 ShadingMode = Literal["wireframe", "flat", "gouraud", "phong"]
 SpecularModel = Literal["phong", "blinn"]
 PowerModel = Literal["exact", "approx"]
-Interpolation = Literal["perspective", "screen"]
+Interpolation = Literal["perspective", "screen", "scanline"]
 NormaliseMode = Literal["saturate", "clamp", "max", "frame", "sequence"]
 
 SHADING_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong")
 SPECULAR_MODELS: tuple[str, ...] = ("phong", "blinn")
 POWER_MODELS: tuple[str, ...] = ("exact", "approx")
-INTERPOLATIONS: tuple[str, ...] = ("perspective", "screen")
+INTERPOLATIONS: tuple[str, ...] = ("perspective", "screen", "scanline")
 NORMALISE_MODES: tuple[str, ...] = ("saturate", "clamp", "max", "frame", "sequence")
 
 # The notes' three attenuation curves: (c1, c2, c3) in fatt = min(1/(c1 + c2 d + c3 d^2), 1).
@@ -224,12 +224,20 @@ class Mesh:
     faces: np.ndarray
     normals: np.ndarray | None = None
     name: str = ""
+    # (Q, 4) corners of quads when the mesh is made of them; faces are then each quad's
+    # triangles (a, b, c), (a, c, d) in order. Scan-line interpolation works on the quads.
+    quads: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         from wgshade.geometry import validate_mesh
 
+        if self.quads is not None:
+            self.quads = np.ascontiguousarray(self.quads, dtype=np.int64).reshape(-1, 4)
+            self.faces = self.quads[:, [0, 1, 2, 0, 2, 3]].reshape(-1, 3)
         self.vertices, self.faces, self.normals = validate_mesh(
             self.vertices, self.faces, self.normals, self.name or "mesh")
+        if self.quads is not None and len(self.faces) != 2 * len(self.quads):
+            self.quads = None  # a degenerate half was dropped: no longer a mesh of quads
 
     @classmethod
     def from_trimesh(cls, mesh: object, name: str = "") -> Mesh:
@@ -284,6 +292,9 @@ class RenderOptions:
         if not (math.isfinite(self.line_width) and self.line_width > 0):
             raise InputError(f"line width must be > 0, got {self.line_width!r}")
         self.wire_colour = _vec3(self.wire_colour, "wire colour")
+        if self.interpolation == "scanline" and self.mode == "phong":
+            raise InputError("scanline interpolation is the notes' Gouraud (intensity) "
+                             "algorithm: use it with mode gouraud")
 
 
 @dataclass

@@ -127,7 +127,7 @@ def test_cli_animate_profile_curves(tmp_path):
     scene = os.path.join(os.path.dirname(__file__), "..", "scenes", "four_modes.ray")
     gif = tmp_path / "a.gif"
     result = _run("animate", scene, "-o", str(gif), "--frames", "6", "--size", "64x64",
-                  "--orbit-eye", "--normalise", "frame")
+                  "--orbit-light", "--normalise", "sequence")
     assert result.returncode == 0, result.stderr
     assert result.stderr == ""  # no progress bar when stderr is not a terminal
     assert iio.imread(gif, index=None).shape[:3] == (6, 64, 64)
@@ -173,3 +173,15 @@ def test_scan_line_interpolation_of_triangles_is_screen_space(renderer):
     assert np.abs(scanline.astype(int) - screen.astype(int))[covered].max() <= 1
     with pytest.raises(InputError, match="gouraud"):
         renderer.render(scene, mode="phong", interpolation="scanline")
+
+
+def test_render_imports_none_of_the_figure_tools(tmp_path):
+    scene = os.path.join(os.path.dirname(__file__), "..", "scenes", "p0_triangle.ray")
+    result = subprocess.run([sys.executable, "-X", "importtime", "-m", "wgshade", "render", scene,
+                             "-o", str(tmp_path / "p.png")], capture_output=True, text=True,
+                            timeout=120)
+    assert result.returncode == 0, result.stderr
+    imported = {line.rsplit("|", 1)[-1].strip() for line in result.stderr.splitlines()
+                if line.startswith("import time:")}
+    assert not imported & {"matplotlib", "tqdm", "wgshade.tools", "wgshade.demo"}
+    assert "wgpu" in imported  # the check sees imports at all

@@ -49,11 +49,12 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--interpolation", choices=INTERPOLATIONS,
                         help="perspective-correct or screen-space interpolation (default "
                              "perspective)")
-    # `sequence` needs an animation; for one picture it is `frame`.
-    parser.add_argument("--normalise", choices=NORMALISE_MODES[:-1],
+    parser.add_argument("--normalise", choices=NORMALISE_MODES,
                         help="keeping several lights in range: clip each channel, clamp each "
-                             "light at 1/m, divide a pixel by its largest channel, or the "
-                             "picture by its largest value (default saturate)")
+                             "light at 1/m, divide a pixel by its largest channel, the "
+                             "picture by its largest value, or (animate) every frame by the "
+                             "largest value of the whole sequence; for one picture sequence "
+                             "is frame (default saturate)")
     parser.add_argument("--gamma", type=float, help="output gamma (default 1: none)")
     parser.add_argument("--all-edges", action="store_true", default=None,
                         help="wire frame: show hidden edges too")

@@ -203,7 +203,9 @@ class Camera:
         return np.asarray(self.eye), directions
 
 
-MAX_IMAGE_SIDE = 65536
+MAX_IMAGE_SIDE = 32768
+# The picture is returned as one (H, W, 4) uint8 array: at most 1 GiB of it.
+MAX_IMAGE_PIXELS = 16384 * 16384
 
 
 def check_size(width: int, height: int) -> None:
@@ -211,9 +213,9 @@ def check_size(width: int, height: int) -> None:
         raise InputError(f"image size must be whole numbers, got {width}x{height}")
     if width < 1 or height < 1:
         raise InputError(f"image size must be at least 1x1, got {width}x{height}")
-    if width > MAX_IMAGE_SIDE or height > MAX_IMAGE_SIDE:
+    if width > MAX_IMAGE_SIDE or height > MAX_IMAGE_SIDE or width * height > MAX_IMAGE_PIXELS:
         raise InputError(f"image size {width}x{height} is too large (at most "
-                         f"{MAX_IMAGE_SIDE} pixels a side)")
+                         f"{MAX_IMAGE_SIDE} pixels a side and {MAX_IMAGE_PIXELS} in all)")
 
 
 @dataclass

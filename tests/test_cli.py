@@ -174,3 +174,28 @@ def test_a_broken_scene_file_names_file_line_and_column(tmp_path):
     assert_one_line_error(run("render", str(scene), "-o", str(out)), 2,
                           f"{scene}:3:12:", "oops")
     assert not out.exists()
+
+
+def test_the_same_scene_gives_the_same_bytes_in_another_process(tmp_path):
+    scene = os.path.join(SCENES, "several_lights.ray")
+    outputs = []
+    for name in ("a.png", "b.png"):
+        out = tmp_path / name
+        assert run("render", scene, "-o", str(out), "--size", "80x80").returncode == 0
+        outputs.append(out.read_bytes())
+    assert outputs[0] == outputs[1]
+
+
+def test_rendering_from_another_thread_and_a_second_renderer():
+    import threading
+
+    from wgshade.rayfile import load_scene
+    from wgshade.renderer import Renderer
+
+    scene = load_scene(os.path.join(SCENES, "p0_triangle.ray"))
+    here = Renderer().render(scene)
+    results = {}
+    thread = threading.Thread(target=lambda: results.setdefault("image", Renderer().render(scene)))
+    thread.start()
+    thread.join(timeout=120)
+    assert np.array_equal(results["image"], here)

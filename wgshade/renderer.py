@@ -176,7 +176,7 @@ class Renderer:
         wgpu, gpu = self._wgpu, self.device.device
         hdr = gpu.create_texture(size=(width, height, 1), format=HDR_FORMAT,
                                  usage=wgpu.TextureUsage.RENDER_ATTACHMENT
-                                 | wgpu.TextureUsage.TEXTURE_BINDING)
+                                 | wgpu.TextureUsage.STORAGE_BINDING)
         depth = gpu.create_texture(size=(width, height, 1), format=DEPTH_FORMAT,
                                    usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
         size = width * height * 4

@@ -4,7 +4,8 @@
 {{STRUCTS}}
 
 @group(0) @binding(0) var<uniform> output: Output;
-@group(0) @binding(1) var linear_colour: texture_2d<f32>;
+// Read as a storage texture: on lavapipe a little cheaper than a sampled one.
+@group(0) @binding(1) var linear_colour: texture_storage_2d<rgba16float, read>;
 @group(0) @binding(2) var<storage, read_write> pixels: array<u32>;
 // The largest channel value seen (as the bits of a non-negative f32, which order like u32),
 // over one image (`frame`) or over every frame of an animation (`sequence`).
@@ -57,7 +58,7 @@ fn to_pixels(@builtin(global_invocation_id) id: vec3u) {
         if (x >= output.width || y >= output.height) {
             return;
         }
-        let texel = textureLoad(linear_colour, vec2u(x, y), 0);
+        let texel = textureLoad(linear_colour, vec2u(x, y));
         let colour = select(output.background.rgb, normalised(texel.rgb, divisor), texel.a != 0.0);
         pixels[y * output.width + x] = encode(colour);
     }
@@ -74,7 +75,7 @@ fn reduce_peak(@builtin(global_invocation_id) id: vec3u) {
     for (var k = 0u; k < PIXELS_PER_REDUCTION; k++) {
         let x = first_x + k;
         if (x < output.width && id.y < output.height) {
-            let texel = textureLoad(linear_colour, vec2u(x, id.y), 0);
+            let texel = textureLoad(linear_colour, vec2u(x, id.y));
             largest = max(largest, select(0.0, largest_channel(texel.rgb), texel.a != 0.0));
         }
     }

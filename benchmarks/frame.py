@@ -26,13 +26,16 @@ from wgshade.geometry import icosphere  # noqa: E402
 from wgshade.renderer import Renderer  # noqa: E402
 
 
-def bench_scene(size: int, lights: int = 2) -> wgshade.Scene:
-    extra = [wgshade.Light.point((np.cos(k) * 4, -4.0, np.sin(k) * 4), (0.1, 0.1, 0.1))
-             for k in range(max(lights - 2, 0))]
+def bench_scene(size: int, lights: int = 2, subdivisions: int = 6,
+                mesh: wgshade.Mesh | None = None) -> wgshade.Scene:
+    """The benchmark sphere: 1 light is a point light, 2 adds a directional one, more add
+    dim point lights round the sphere."""
+    chosen = [wgshade.Light.point((3.0, 4.0, 5.0)), wgshade.Light.directional((-1.0, 1.0, 0.5))]
+    chosen += [wgshade.Light.point((np.cos(k) * 4, -4.0, np.sin(k) * 4), (0.1, 0.1, 0.1))
+               for k in range(max(lights - 2, 0))]
     return wgshade.Scene(
-        objects=[wgshade.Object(icosphere(6), wgshade.Material(specpow=30.0))],
-        lights=[wgshade.Light.point((3.0, 4.0, 5.0)),
-                wgshade.Light.directional((-1.0, 1.0, 0.5))] + extra,
+        objects=[wgshade.Object(mesh or icosphere(subdivisions), wgshade.Material(specpow=30.0))],
+        lights=chosen[:lights],
         camera=wgshade.Camera(eye=(0.0, -3.2, 0.0), look=(0.0, 0.0, 0.0), fov=40.0,
                               width=size, height=size),
     )

@@ -100,10 +100,12 @@ def test_light_and_viewer_at_infinity_light_a_flat_face_evenly(renderer):
     assert np.ptp(local[mask][:, :3].astype(int), axis=0).max() > 5
 
 
-def test_sixty_four_coloured_lights(renderer):
+@pytest.mark.parametrize("count", [64, 80])  # unrolled with kinds built in; then a loop
+def test_many_coloured_lights(renderer, count):
     rng = np.random.default_rng(7)
-    lights = [Light.point(tuple(rng.uniform(-4, 4, 3) + (0, -3, 0)), tuple(rng.uniform(0, 0.04, 3)))
-              for _ in range(48)]
+    lights = [Light.point(tuple(rng.uniform(-4, 4, 3) + (0, -3, 0)), tuple(rng.uniform(0, 0.04, 3)),
+                          attenuation=("none", "soft")[k % 2])
+              for k in range(count - 16)]
     lights += [Light.directional(tuple(rng.normal(size=3)), tuple(rng.uniform(0, 0.04, 3)))
                for _ in range(16)]
     scene = sphere_scene(lights=lights, mode="phong")

@@ -33,7 +33,7 @@ def is_indexed(mode: str, interpolation: str) -> bool:
 # Lights live in a uniform array, which a uniform binding's 64 KiB bounds.
 MAX_LIGHTS = 65536 // 48
 # Up to this many lights, the sum over lights is unrolled with each light's kind built in.
-UNROLLED_LIGHTS = 16
+UNROLLED_LIGHTS = 64
 
 
 def light_capacity(light_count: int) -> int:

@@ -1,0 +1,163 @@
+"""The benchmark suite: every mode, size, mesh and light count, with the floors measured in
+the same run, start-up times, load times and peak memory.
+
+    .venv/bin/python benchmarks/suite.py [--json bench-results/suite.json] [--quick]
+
+Frame = render, output pass and readback into numpy (steady state, median). Every frame is also
+given as a ratio to the raw wgpu-py Blinn-Phong floor of the same mesh and size, measured just
+before the rows it is compared with.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+
+from floor import Floor, median_ms  # noqa: E402
+from frame import bench_scene  # noqa: E402
+from wgshade.geometry import icosphere  # noqa: E402
+from wgshade.renderer import Renderer  # noqa: E402
+
+MODES = ("phong", "flat", "gouraud", "wireframe")
+
+
+def floor_for(renderer: Renderer, scene) -> Floor:
+    mesh = scene.objects[0].mesh
+    view_proj = scene.camera.view_projection(0.1)
+    near, far = 0.1, 100.0
+    view_proj[2] = (far / (far - near)) * view_proj[3] - np.array([0, 0, 0,
+                                                                   far * near / (far - near)])
+    return Floor(renderer.device.device, mesh.vertices, mesh.faces, mesh.normals, view_proj,
+                 np.asarray(scene.camera.eye), scene.camera.width, scene.camera.height)
+
+
+def timed_command(arguments: list[str], repeats: int = 3) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        subprocess.run(arguments, check=True, capture_output=True)
+        times.append(time.perf_counter() - start)
+    return float(np.median(times))
+
+
+def peak_memory_gib(size: int) -> float:
+    """Peak resident memory of a process that renders one size x size phong picture."""
+    code = ("import resource, sys; sys.path.insert(0, 'benchmarks');"
+            "from frame import bench_scene; from wgshade.renderer import Renderer;"
+            f"Renderer().render(bench_scene({size}), mode='phong');"
+            "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+    output = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                            text=True).stdout
+    return int(output.split()[-1]) / 2**20
+
+
+def load_seconds(path: str) -> float:
+    """A PLY without normals: load, averaged normals, upload (process already warm)."""
+    from wgshade.geometry import load_mesh_file
+    from wgshade.scene import Object, Scene
+
+    renderer = Renderer()
+    start = time.perf_counter()
+    mesh = load_mesh_file(path)
+    geometry = renderer.geometry(Scene(objects=[Object(mesh)]))
+    renderer._normals(geometry)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--json")
+    parser.add_argument("--quick", action="store_true", help="82k triangles only, fewer repeats")
+    args = parser.parse_args()
+    renderer = Renderer()
+    results: dict[str, float] = {}
+    rows: list[tuple[str, float, str]] = []
+
+    subdivisions = (6,) if args.quick else (6, 8)
+    for level in subdivisions:
+        mesh = icosphere(level)
+        triangles = len(mesh.faces)
+        repeats = (5 if args.quick else 9) if level == 6 else 5
+        for size in (512, 1024):
+            floor = floor_for(renderer, bench_scene(size, mesh=mesh))
+            raw = median_ms(floor.blinn_frame, repeats)
+            full = median_ms(floor.fullscreen_frame, repeats)
+            tag = f"{triangles // 1000}k {size}"
+            results[f"floor blinn {tag}"] = raw
+            results[f"floor fullscreen {size}"] = full
+            rows.append((f"floor: raw Blinn-Phong, {tag}", raw, "1.00"))
+            rows.append((f"floor: full-screen triangle, {size}", full, f"{full / raw:.2f}"))
+            for lights in (1, 2, 8, 64):
+                scene = bench_scene(size, lights, mesh=mesh)
+                for mode in MODES:
+                    if lights not in (2, 8) and mode != "phong" and not args.quick:
+                        if not (lights == 1 and mode == "gouraud"):
+                            continue
+                    ms = median_ms(lambda: renderer.render(scene, mode=mode), repeats)
+                    key = f"{mode} {tag} {lights} lights"
+                    results[key] = ms
+                    rows.append((key, ms, f"{ms / raw:.2f}"))
+    for size in (512, 1024):
+        one = results[f"phong 81k {size} 1 lights"]
+        eight = results[f"phong 81k {size} 8 lights"]
+        results[f"cost per light phong 81k {size}"] = (eight - one) / 7
+        rows.append((f"phong 81k {size}: 8 lights / 1 light", eight / one, "ratio"))
+        rows.append((f"phong 81k {size}: cost per extra light", (eight - one) / 7, "ms"))
+
+    scenes = []
+    base = bench_scene(512)
+    from wgshade.tools import orbit
+
+    scenes = orbit(base, 120, "light")
+    renderer.render(scenes[0])
+    start = time.perf_counter()
+    for _ in renderer.frames(scenes):
+        pass
+    fps = 120 / (time.perf_counter() - start)
+    results["animation 120 frames 512 fps"] = fps
+    rows.append(("animation: 120 frames 512 phong, moving light", fps, "fps"))
+
+    folder = tempfile.mkdtemp()
+    ray = os.path.join(os.path.dirname(__file__), "..", "scenes", "four_modes.ray")
+    cold = timed_command([sys.executable, "-m", "wgshade", "render", ray, "-o",
+                          os.path.join(folder, "cold.png")])
+    helptime = timed_command([sys.executable, "-m", "wgshade", "--help"], 5)
+    results["cold render .ray s"] = cold
+    results["help s"] = helptime
+    rows.append(("cold: wgshade render scenes/four_modes.ray", cold, "s"))
+    rows.append(("cold: wgshade --help", helptime, "s"))
+
+    if not args.quick:
+        import trimesh
+
+        ply = os.path.join(folder, "big.ply")
+        trimesh.creation.icosphere(subdivisions=8).export(ply)
+        seconds = load_seconds(ply)
+        results["load normals upload 1.3M s"] = seconds
+        rows.append(("1.3M triangles: load PLY, normals, upload", seconds, "s"))
+        memory = peak_memory_gib(4096)
+        results["peak memory 4096 GiB"] = memory
+        rows.append(("peak memory, 4096x4096 phong", memory, "GiB"))
+    results["this process peak GiB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2**20
+
+    print(f"{'what':52s} {'value':>10s} {'x floor':>8s}")
+    for name, value, unit in rows:
+        print(f"{name:52s} {value:10.2f} {unit:>8s}")
+    if args.json:
+        os.makedirs(os.path.dirname(os.path.abspath(args.json)), exist_ok=True)
+        with open(args.json, "w") as stream:
+            json.dump(results, stream, indent=2)
+
+
+if __name__ == "__main__":
+    main()

@@ -79,7 +79,12 @@ def raycast(camera: Camera, vertices: np.ndarray, faces: np.ndarray) -> Hits:
         best_t = np.where(hit, t, best_t)
         face_of = np.where(hit, index, face_of)
         weights = np.where(hit[..., None], np.stack([1 - u - v, u, v], axis=-1), weights)
+    # The hit points from the barycentric weights: on the face's plane to the last bit, so
+    # that a light in that plane sees N.L = 0 exactly, as the device does.
     points = origin + directions * np.where(np.isfinite(best_t), best_t, 0.0)[..., None]
+    hit_any = face_of >= 0
+    corners_hit = vertices[faces[face_of[hit_any]]]
+    points[hit_any] = np.einsum("nk,nkj->nj", weights[hit_any], corners_hit)
 
     pixel_x, pixel_y = np.meshgrid(np.arange(width) + 0.5, np.arange(height) + 0.5)
     screen = np.zeros((height, width, 3))

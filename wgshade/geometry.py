@@ -8,7 +8,7 @@ import warnings
 
 import numpy as np
 
-from wgshade.scene import Camera, InputError, Mesh
+from wgshade.scene import MAX_COORDINATE, Camera, InputError, Mesh
 
 
 class GeometryWarning(UserWarning):
@@ -64,6 +64,9 @@ def validate_mesh(vertices: object, faces: object, normals: object | None,
     used = vertices[faces_array.reshape(-1)]
     if not np.all(np.isfinite(used)):
         raise InputError(f"{name}: vertex coordinates must be finite (found NaN or infinity)")
+    if len(used) and np.abs(used).max() > MAX_COORDINATE:
+        raise InputError(f"{name}: vertex coordinates too large for 32-bit floats (at most "
+                         f"{MAX_COORDINATE:g})")
 
     corners = vertices[faces_array].astype(np.float64)
     area2 = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),

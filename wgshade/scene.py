@@ -36,10 +36,16 @@ class InputError(ValueError):
     """Bad input from the user: reported in one line, exit code 2."""
 
 
+# Coordinates are 32-bit on the device: beyond this a squared distance would overflow.
+MAX_COORDINATE = 1e18
+
+
 def _vec3(value: object, what: str) -> Vec3:
     array = np.asarray(value, dtype=np.float64).reshape(-1)
     if array.shape != (3,) or not np.all(np.isfinite(array)):
         raise InputError(f"{what} must be three finite numbers, got {value!r}")
+    if np.abs(array).max() > MAX_COORDINATE:
+        raise InputError(f"{what} {tuple(array)} is too large (at most {MAX_COORDINATE:g})")
     return (float(array[0]), float(array[1]), float(array[2]))
 
 

@@ -154,6 +154,8 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
     ('#include "missing.ray"', 1, 1, ["not found"]),
     ("triangles v 0 0 0 t 0 1 2 end", 1, 23, ["out of range"]),
     ("sphere -1 0 0 0", 1, 1, ["radius"]),
+    ("surface s ambient 1e30 0 0", 1, 1, ["too large"]),
+    ("light 1 point 1e20 0 0", 1, 1, ["too large"]),
 ])
 def test_errors_name_file_line_and_column(text, line, column, words):
     with pytest.raises(ParseError) as caught:

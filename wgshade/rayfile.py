@@ -334,6 +334,14 @@ class _Parser:
 
     def statement(self) -> None:
         token = self.word("a keyword")
+        try:
+            self._statement(token)
+        except ParseError:
+            raise
+        except InputError as error:  # a value the model refuses: named by its statement
+            raise ParseError(token, str(error)) from None
+
+    def _statement(self, token: Token) -> None:
         keyword = token.text
         state = self.state
         if keyword in ("eyep", "lookp", "up"):

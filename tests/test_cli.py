@@ -199,3 +199,17 @@ def test_rendering_from_another_thread_and_a_second_renderer():
     thread.start()
     thread.join(timeout=120)
     assert np.array_equal(results["image"], here)
+
+
+def test_a_lost_device_is_reported_clearly():
+    from wgshade.gpu import DeviceError, create_device
+    from wgshade.rayfile import load_scene
+    from wgshade.renderer import Renderer
+
+    scene = load_scene(os.path.join(SCENES, "p0_triangle.ray"))
+    renderer = Renderer(device=create_device())
+    renderer.render(scene)
+    renderer.device.device.destroy()
+    with pytest.raises(DeviceError, match="lost"):
+        renderer.render(scene)
+    assert Renderer(device=create_device()).render(scene).shape == (256, 256, 4)

@@ -50,6 +50,7 @@ class Device:
 
 
 _shared: Device | None = None
+_instance_configured = False
 
 
 def get_device() -> Device:
@@ -65,9 +66,12 @@ def create_device() -> Device:
     import wgpu
     from wgpu.backends.wgpu_native.extras import set_instance_extras
 
-    # Vulkan only: wgpu would otherwise fall back to an OpenGL adapter, which this renderer
-    # does not target.
-    set_instance_extras(backends=["Vulkan"])
+    global _instance_configured
+    if not _instance_configured:
+        # Vulkan only: wgpu would otherwise fall back to an OpenGL adapter, which this renderer
+        # does not target. The instance is made once a process, by the first adapter request.
+        set_instance_extras(backends=["Vulkan"])
+        _instance_configured = True
     try:
         adapter = wgpu.gpu.request_adapter_sync(power_preference="high-performance")
     except Exception:

@@ -11,7 +11,7 @@ import numpy as np
 
 from wgshade import layout
 from wgshade.geometry import face_polygons, is_closed, vertex_normals
-from wgshade.gpu import Device, get_device
+from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.pipelines import (DEPTH_FORMAT, HDR_FORMAT, MAX_LIGHTS, PipelineCache, PipelineKey,
                                is_indexed, light_capacity)
 from wgshade.scene import InputError, Mesh, RenderOptions, Scene, check_size
@@ -376,10 +376,16 @@ class Renderer:
         if size is not None:
             check_size(*size)
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]
-        if options.normalise == "sequence":
-            self._reduce_peak(scenes, options)
-        for scene in scenes:
-            yield self._render_frame(scene, options)
+        try:
+            if options.normalise == "sequence":
+                self._reduce_peak(scenes, options)
+            for scene in scenes:
+                yield self._render_frame(scene, options)
+        except self._wgpu.GPUError as error:
+            if "lost" in str(error):
+                raise DeviceError("the Vulkan device was lost; make a new Renderer (with "
+                                  "wgshade.gpu.create_device()) to go on") from None
+            raise
 
     def _reduce_peak(self, scenes: Sequence[Scene], options: RenderOptions) -> None:
         """The largest channel over every tile of every scene, left in the peak buffer."""

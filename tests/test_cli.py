@@ -213,3 +213,19 @@ def test_a_lost_device_is_reported_clearly():
     with pytest.raises(DeviceError, match="lost"):
         renderer.render(scene)
     assert Renderer(device=create_device()).render(scene).shape == (256, 256, 4)
+
+
+def test_a_killed_render_leaves_no_partial_file_and_harms_no_existing_one(tmp_path):
+    import signal
+    import time
+
+    out = tmp_path / "big.png"
+    out.write_bytes(b"the picture from before")
+    process = subprocess.Popen([sys.executable, "-m", "wgshade", "render",
+                                os.path.join(SCENES, "several_lights.ray"), "-o", str(out),
+                                "--size", "8192x8192"], stderr=subprocess.DEVNULL)
+    time.sleep(2.0)
+    process.send_signal(signal.SIGKILL)
+    process.wait(timeout=30)
+    assert out.read_bytes() == b"the picture from before"
+    assert [p.name for p in tmp_path.iterdir() if not p.name.startswith(".wgshade-")] == ["big.png"]

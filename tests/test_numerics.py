@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wgshade.scene import InputError, Light, Material, Mesh, Object
+from wgshade.scene import InputError, Light, Mesh, Object
 
 from scenes import PLASTIC, assert_matches, expected_pixels, hits_for, quad_scene
 

@@ -114,3 +114,22 @@ def test_the_shaders_are_found_wherever_the_package_lives():
     if "site-packages" in wgshade.pipelines.__file__:
         names = {path.name for path in resources.files("wgshade.wgsl").iterdir()}
         assert {f"{module}.wgsl" for module in needed} <= names
+
+
+def test_unreferenced_and_non_manifold_meshes_render(renderer):
+    from wgshade.scene import Light, Object, Scene
+
+    # Three faces on one edge (non-manifold), plus an unused vertex at NaN.
+    vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1],
+                         [np.nan, 0, 0]], float)
+    faces = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        mesh = Mesh(vertices, faces)
+    assert len(mesh.vertices) == 5 and any("no face uses" in str(w.message) for w in caught)
+    assert not is_closed(mesh.faces, mesh.vertices)
+    scene = Scene(objects=[Object(mesh)], lights=[Light.point((1, -2, 3))],
+                  camera=Camera(eye=(2, -3, 2), look=(0.3, 0, 0.3), width=64, height=64))
+    for mode in ("wireframe", "flat", "gouraud", "phong"):
+        image = renderer.render(scene, mode=mode, normalise="frame")
+        assert image[..., :3].max() == 255  # a NaN would have made the peak NaN, all black

@@ -61,6 +61,16 @@ def validate_mesh(vertices: object, faces: object, normals: object | None,
     if faces_array.min() < 0 or faces_array.max() >= len(vertices):
         raise InputError(f"{name}: face indices out of range (0..{len(vertices) - 1})")
     faces_array = np.ascontiguousarray(faces_array, dtype=np.uint32)
+    if not np.all(np.isfinite(vertices)):
+        # Non-finite vertices that no face uses would still poison the bounds: drop them all.
+        referenced, remap = np.unique(faces_array, return_inverse=True)
+        if len(referenced) < len(vertices):
+            warnings.warn(f"{name}: dropped {len(vertices) - len(referenced)} vertices that no "
+                          "face uses", GeometryWarning, stacklevel=3)
+            vertices = np.ascontiguousarray(vertices[referenced])
+            faces_array = remap.reshape(-1, 3).astype(np.uint32)
+            if normals is not None:
+                normals = np.asarray(normals)[referenced]
     used = vertices[faces_array.reshape(-1)]
     if not np.all(np.isfinite(used)):
         raise InputError(f"{name}: vertex coordinates must be finite (found NaN or infinity)")

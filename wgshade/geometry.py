@@ -107,6 +107,22 @@ def validate_mesh(vertices: object, faces: object, normals: object | None,
     return vertices, faces_array, normals
 
 
+def flat_shading_vertices(vertices: np.ndarray, faces: np.ndarray
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Vertex data for constant shading in one indexed draw: the mesh's vertices followed by
+    one new vertex per face (a copy of its first corner, to be its provoking vertex), each
+    with (centroid, unit face normal), zero for the shared vertices; and the faces re-indexed
+    to start at their own vertex. Returns (positions, face data (N, 6), faces)."""
+    corners = vertices[faces].astype(np.float64)
+    own = np.arange(len(vertices), len(vertices) + len(faces), dtype=np.uint32)
+    positions = np.concatenate([vertices, corners[:, 0]]).astype(np.float32)
+    face_data = np.zeros((len(positions), 6), np.float32)
+    face_data[len(vertices):, :3] = corners.mean(axis=1)
+    face_data[len(vertices):, 3:] = face_normals(vertices, faces)
+    indexed = np.column_stack([own, faces[:, 1], faces[:, 2]]).astype(np.uint32)
+    return positions, face_data, indexed
+
+
 def face_polygons(mesh: Mesh) -> np.ndarray:
     """(F, 4) corners of the polygon each face belongs to: its quad, or the triangle with its
     last corner repeated."""

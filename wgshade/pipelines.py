@@ -22,7 +22,7 @@ MODE_MODULES: dict[str, tuple[str, ...]] = {
 
 # Modes that read positions and normals from vertex buffers (indexed draws); the others pull
 # the corners of each face from storage buffers by vertex_index.
-INDEXED_MODES = ("gouraud", "phong")
+INDEXED_MODES = ("flat", "gouraud", "phong")
 
 
 def is_indexed(mode: str, interpolation: str) -> bool:
@@ -155,14 +155,17 @@ class PipelineCache:
             stage.update(key.model_constants())
         if key.mode == "wireframe":
             fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
+        def attributes(stride: int, *locations: int) -> dict[str, Any]:
+            return {"array_stride": stride, "step_mode": wgpu.VertexStepMode.vertex,
+                    "attributes": [{"format": wgpu.VertexFormat.float32x3, "offset": 12 * k,
+                                    "shader_location": location}
+                                   for k, location in enumerate(locations)]}
+
         buffers = []
-        if is_indexed(key.mode, key.interpolation):
-            buffers = [
-                {"array_stride": 12, "step_mode": wgpu.VertexStepMode.vertex,
-                 "attributes": [{"format": wgpu.VertexFormat.float32x3, "offset": 0,
-                                 "shader_location": location}]}
-                for location in (0, 1)
-            ]
+        if key.mode == "flat":  # positions; centroid and normal of the face a vertex provokes
+            buffers = [attributes(12, 0), attributes(24, 1, 2)]
+        elif is_indexed(key.mode, key.interpolation):  # positions; vertex normals
+            buffers = [attributes(12, 0), attributes(12, 1)]
         depth_tested = not (key.mode == "wireframe" and key.all_edges)
         groups = [self.scene_layout] + ([self.scanline_layout] if scanline else [])
         pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=groups)

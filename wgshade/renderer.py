@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from wgshade import layout
-from wgshade.geometry import face_polygons, is_closed, vertex_normals
+from wgshade.geometry import face_polygons, flat_shading_vertices, is_closed, vertex_normals
 from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.pipelines import (DEPTH_FORMAT, HDR_FORMAT, MAX_LIGHTS, PipelineCache, PipelineKey,
                                is_indexed, light_capacity)
@@ -52,6 +52,7 @@ class SceneGeometry:
     radius: float
     normals: Any = None
     scanline_group: Any = None  # normals and face polygons, for scan-line interpolation
+    flat: tuple[Any, Any, Any] | None = None  # positions, face data, indices for flat mode
 
 
 @dataclass
@@ -154,6 +155,26 @@ class Renderer:
             geometry.normals = self._upload(normals.astype(np.float32),
                                             usage.VERTEX | usage.STORAGE)
         return geometry.normals
+
+    def _flat_buffers(self, geometry: SceneGeometry) -> tuple[Any, Any, Any]:
+        if geometry.flat is None:
+            usage = self._wgpu.BufferUsage
+            positions, data, faces = [], [], []
+            count = 0
+            for mesh in geometry.meshes:
+                mesh_positions, mesh_data, mesh_faces = flat_shading_vertices(mesh.vertices,
+                                                                              mesh.faces)
+                positions.append(mesh_positions)
+                data.append(mesh_data)
+                faces.append(mesh_faces + np.uint32(count))
+                count += len(mesh_positions)
+            if not geometry.meshes:
+                positions, data, faces = [np.zeros((1, 3), np.float32)], \
+                    [np.zeros((1, 6), np.float32)], [np.zeros((1, 3), np.uint32)]
+            geometry.flat = (self._upload(np.concatenate(positions), usage.VERTEX),
+                             self._upload(np.concatenate(data), usage.VERTEX),
+                             self._upload(np.concatenate(faces), usage.INDEX))
+        return geometry.flat
 
     def _scanline_group(self, geometry: SceneGeometry) -> Any:
         if geometry.scanline_group is None:
@@ -303,7 +324,12 @@ class Renderer:
         indexed = is_indexed(options.mode, options.interpolation)
         if options.mode == "gouraud" and options.interpolation == "scanline" and geometry.draws:
             render_pass.set_bind_group(1, self._scanline_group(geometry))
-        if indexed and geometry.draws:
+        if options.mode == "flat" and geometry.draws:
+            positions, face_data, flat_indices = self._flat_buffers(geometry)
+            render_pass.set_vertex_buffer(0, positions)
+            render_pass.set_vertex_buffer(1, face_data)
+            render_pass.set_index_buffer(flat_indices, wgpu.IndexFormat.uint32)
+        elif indexed and geometry.draws:
             render_pass.set_vertex_buffer(0, geometry.positions)
             render_pass.set_vertex_buffer(1, self._normals(geometry))
             render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)

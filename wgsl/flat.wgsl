@@ -1,22 +1,18 @@
 // Constant shading: the model once per face, at its centroid, with its geometric normal.
-// The draw is non-indexed, so vertex_index walks the index buffer; the first corner of each
-// face (the provoking vertex of flat interpolation) does the face's lighting.
+// Each face has a vertex of its own as its first corner, the provoking vertex of flat
+// interpolation, which carries the face's centroid and normal; the face's other corners are
+// the mesh's shared vertices, which carry a zero normal and light nothing.
 @vertex
-fn vs_main(@builtin(vertex_index) corner_index: u32) -> LitVertex {
-    let corner = corner_index % 3u;
-    let point = load_position(indices[corner_index]);
+fn vs_main(@location(0) position: vec3f, @location(1) centroid: vec3f,
+           @location(2) face_normal: vec3f) -> LitVertex {
     var out: LitVertex;
-    out.clip = to_clip(point);
+    out.clip = to_clip(position);
     out.front = vec3f(0.0);
     out.back = vec3f(0.0);
-    if (corner == 0u) {
-        let p1 = load_position(indices[corner_index + 1u]);
-        let p2 = load_position(indices[corner_index + 2u]);
-        let centroid = (point + p1 + p2) / 3.0;
-        let normal = safe_normalise(cross(p1 - point, p2 - point));
-        out.front = illuminate(centroid, normal);
+    if (dot(face_normal, face_normal) > 0.0) {
+        out.front = illuminate(centroid, face_normal);
         if (TWO_SIDED) {
-            out.back = illuminate(centroid, -normal);
+            out.back = illuminate(centroid, -face_normal);
         }
     }
     return out;

@@ -20,8 +20,8 @@ MODE_MODULES: dict[str, tuple[str, ...]] = {
     "phong": ("common", "illumination", "phong"),
 }
 
-# Modes that read positions and normals from vertex buffers (indexed draws); the others pull
-# the corners of each face from storage buffers by vertex_index.
+# Modes that draw indexed from vertex buffers; wireframe and scan-line Gouraud pull the corners
+# of each face from storage buffers by vertex_index instead.
 INDEXED_MODES = ("flat", "gouraud", "phong")
 
 

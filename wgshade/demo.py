@@ -64,9 +64,9 @@ def p0_profile(scene: Scene, renderer: Renderer, samples: int = 60) -> dict[str,
 
 
 def _plot_p0(path: str, scene: Scene, renderer: Renderer) -> None:
-    from wgshade.tools import _pyplot, _save_figure
+    from wgshade.tools import pyplot, save_figure
 
-    plt = _pyplot()
+    plt = pyplot()
     figure, axes = plt.subplots(figsize=(6, 3.2))
     values = p0_profile(scene, renderer)
     fractions = np.linspace(0.02, 0.95, len(values["gouraud"]))
@@ -76,7 +76,7 @@ def _plot_p0(path: str, scene: Scene, renderer: Renderer) -> None:
     axes.set_ylabel("red channel (0-255)")
     axes.legend()
     figure.tight_layout()
-    _save_figure(figure, path)
+    save_figure(figure, path)
     plt.close(figure)
 
 

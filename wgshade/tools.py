@@ -171,7 +171,7 @@ def profile_csv(profiles: dict[str, np.ndarray]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _pyplot() -> Any:
+def pyplot() -> Any:
     try:
         import matplotlib
     except ImportError:
@@ -182,7 +182,7 @@ def _pyplot() -> Any:
     return plt
 
 
-def _save_figure(figure: Any, path: str) -> None:
+def save_figure(figure: Any, path: str) -> None:
     import io
 
     check_output_path(path, (".png", ".svg", ".pdf"))
@@ -193,7 +193,7 @@ def _save_figure(figure: Any, path: str) -> None:
 
 def plot_profile(profiles: dict[str, np.ndarray], row: int, path: str) -> None:
     """The notes' Mach-band figure: intensity along one scan line, one curve a mode."""
-    plt = _pyplot()
+    plt = pyplot()
     figure, axes = plt.subplots(figsize=(8, 4))
     for mode, values in profiles.items():
         axes.plot(values.mean(axis=1), label=MODE_TITLES.get(mode, mode), linewidth=1.2)
@@ -202,7 +202,7 @@ def plot_profile(profiles: dict[str, np.ndarray], row: int, path: str) -> None:
     axes.set_title(f"Scan line {row}")
     axes.legend()
     figure.tight_layout()
-    _save_figure(figure, path)
+    save_figure(figure, path)
     plt.close(figure)
 
 
@@ -210,7 +210,7 @@ def plot_curves(path: str, powers: Sequence[float] = (1, 2, 8, 64)) -> None:
     """The notes' specular-power figure: cos(t)^n beside cos/(n - n cos + cos)."""
     from wgshade.illumination import cos_power
 
-    plt = _pyplot()
+    plt = pyplot()
     angles = np.linspace(0.0, math.pi / 2.0, 400)
     cosine = np.cos(angles)
     figure, all_axes = plt.subplots(1, len(powers), figsize=(3.2 * len(powers), 3.2),
@@ -223,5 +223,5 @@ def plot_curves(path: str, powers: Sequence[float] = (1, 2, 8, 64)) -> None:
         axes.set_xlabel("angle t (degrees)")
     np.atleast_1d(all_axes)[0].legend(fontsize=8)
     figure.tight_layout()
-    _save_figure(figure, path)
+    save_figure(figure, path)
     plt.close(figure)

@@ -41,20 +41,28 @@ def bench_scene(size: int, lights: int = 2, subdivisions: int = 6,
     )
 
 
-def cold_render_seconds(repeats: int = 3) -> float:
-    """Process start to PNG on disk for `wgshade render` of an 82k-triangle mesh file."""
+def cold_start_seconds(repeats: int = 3) -> tuple[float, float]:
+    """Process start to PNG on disk, 82k-triangle mesh file at 1024x1024: `wgshade render`,
+    and the raw wgpu-py floor script (benchmarks/raw_cold.py), run in turn."""
     import trimesh
 
     folder = tempfile.mkdtemp()
     mesh = os.path.join(folder, "sphere.ply")
     trimesh.creation.icosphere(subdivisions=6).export(mesh)
-    times = []
+    output = os.path.join(folder, "out.png")
+    commands = {
+        "wgshade": [sys.executable, "-m", "wgshade", "render", mesh, "-o", output,
+                    "--size", "1024x1024"],
+        "raw": [sys.executable, os.path.join(os.path.dirname(__file__), "raw_cold.py"), mesh,
+                output, "1024"],
+    }
+    times: dict[str, list[float]] = {name: [] for name in commands}
     for _ in range(repeats):
-        start = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "wgshade", "render", mesh, "-o",
-                        os.path.join(folder, "out.png"), "--size", "1024x1024"], check=True)
-        times.append(time.perf_counter() - start)
-    return float(np.median(times))
+        for name, command in commands.items():
+            start = time.perf_counter()
+            subprocess.run(command, check=True, capture_output=True)
+            times[name].append(time.perf_counter() - start)
+    return float(np.median(times["wgshade"])), float(np.median(times["raw"]))
 
 
 def main() -> None:
@@ -88,11 +96,13 @@ def main() -> None:
         rows.insert(len(rows) - 4, (f"floor: raw Blinn-Phong {size}x{size}", raw, 1.0))
         rows.insert(len(rows) - 4, (f"floor: full-screen triangle {size}x{size}", full, full / raw))
         rows.append((f"floor again: raw Blinn-Phong {size}x{size}", raw_again, raw_again / raw))
-    results["cold_render_1024_s"] = cold_render_seconds()
+    results["cold_render_1024_s"], results["cold_raw_floor_1024_s"] = cold_start_seconds()
     print(f"{'what':44s} {'median ms':>10s} {'x floor':>8s}")
     for name, ms, ratio in rows:
         print(f"{name:44s} {ms:10.2f} {ratio:8.2f}")
-    print(f"{'cold wgshade render 1024x1024 (s)':44s} {results['cold_render_1024_s']:10.2f}")
+    cold, raw_cold = results["cold_render_1024_s"], results["cold_raw_floor_1024_s"]
+    print(f"{'cold: raw wgpu-py floor script 1024x1024 (s)':44s} {raw_cold:10.2f} {1.0:8.2f}")
+    print(f"{'cold: wgshade render 1024x1024 (s)':44s} {cold:10.2f} {cold / raw_cold:8.2f}")
     if args.json:
         with open(args.json, "w") as stream:
             json.dump(results, stream, indent=2)

@@ -24,7 +24,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import Floor, median_ms  # noqa: E402
-from frame import bench_scene  # noqa: E402
+from frame import bench_scene, cold_start_seconds  # noqa: E402
 from wgshade.geometry import icosphere  # noqa: E402
 from wgshade.renderer import Renderer  # noqa: E402
 
@@ -131,10 +131,15 @@ def main() -> None:
     ray = os.path.join(os.path.dirname(__file__), "..", "scenes", "four_modes.ray")
     cold = timed_command([sys.executable, "-m", "wgshade", "render", ray, "-o",
                           os.path.join(folder, "cold.png")])
+    cold_mesh, raw_cold = cold_start_seconds()
     helptime = timed_command([sys.executable, "-m", "wgshade", "--help"], 5)
     results["cold render .ray s"] = cold
+    results["cold render 82k PLY 1024 s"] = cold_mesh
+    results["cold raw floor 82k PLY 1024 s"] = raw_cold
     results["help s"] = helptime
-    rows.append(("cold: wgshade render scenes/four_modes.ray", cold, "s"))
+    rows.append(("cold: raw wgpu-py floor script, 82k PLY 1024", raw_cold, "s"))
+    rows.append(("cold: wgshade render, 82k PLY 1024", cold_mesh, f"{cold_mesh / raw_cold:.2f}"))
+    rows.append(("cold: wgshade render scenes/four_modes.ray", cold, f"{cold / raw_cold:.2f}"))
     rows.append(("cold: wgshade --help", helptime, "s"))
 
     if not args.quick:

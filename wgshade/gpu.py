@@ -64,7 +64,12 @@ def get_device() -> Device:
 def create_device() -> Device:
     _quiet_loader()
     import wgpu
+    from wgpu.backends.wgpu_native._ffi import ffi
     from wgpu.backends.wgpu_native.extras import set_instance_extras
+
+    from wgshade import cffi_types
+
+    cffi_types.install(ffi)
 
     global _instance_configured
     if not _instance_configured:

@@ -1,0 +1,61 @@
+"""The fast path for cffi type names gives exactly the types cffi's own parser gives."""
+
+from __future__ import annotations
+
+import cffi.cparser
+import pytest
+
+from wgshade import cffi_types
+from wgshade.gpu import get_device
+
+
+@pytest.fixture(scope="module")
+def ffi():
+    get_device()  # installs the fast path on wgpu-py's ffi
+    from wgpu.backends.wgpu_native._ffi import ffi
+    return ffi
+
+
+def slow_parse(ffi, cdecl: str):
+    """cffi's own answer: the class's method, which the instance attribute bypasses."""
+    return cffi.cparser.Parser.parse_type_and_quals(ffi._parser, cdecl)
+
+
+def test_the_fast_path_is_installed(ffi) -> None:
+    assert getattr(ffi._parser.parse_type_and_quals, "wgshade_fast_path", False)
+    assert cffi_types.install(ffi)  # a second install keeps the one fast path
+
+
+def test_typedef_names_pointers_and_arrays_match_cffi(ffi) -> None:
+    names = sorted(key.split(" ", 1)[1] for key in ffi._parser._declarations
+                   if key.startswith("typedef WGPU"))
+    assert len(names) > 100
+    sample = names[::20] + ["WGPURenderPipelineDescriptor", "WGPUBindGroupEntry",
+                            "WGPUChainedStruct", "WGPUFeatureName"]
+    fast = ffi._parser.parse_type_and_quals
+    for name in sample:
+        for cdecl in (name, f"{name} *", f"{name}[]", f"{name} []", f" {name} * "):
+            assert fast(cdecl) == slow_parse(ffi, cdecl), cdecl
+
+
+def test_primitive_names_match_cffi(ffi) -> None:
+    fast = ffi._parser.parse_type_and_quals
+    for cdecl in ("uint8_t *", "uint32_t []", "char[]", "uintptr_t", "float", "int64_t *"):
+        assert fast(cdecl) == slow_parse(ffi, cdecl), cdecl
+
+
+def test_everything_else_goes_to_cffi(ffi) -> None:
+    fast = ffi._parser.parse_type_and_quals
+    for cdecl in ("void(WGPUMapAsyncStatus, WGPUStringView, void *, void *)",
+                  "WGPUDevice const *", "void *", "WGPUColor[4]"):
+        assert fast(cdecl) == slow_parse(ffi, cdecl), cdecl
+    with pytest.raises(cffi.CDefError):
+        fast("no_such_type_t *")
+
+
+def test_new_structs_work_through_the_fast_path(ffi) -> None:
+    colour = ffi.new("WGPUColor *")
+    colour.r = 0.25
+    assert colour.r == 0.25
+    assert ffi.typeof("WGPUColor *").item is ffi.typeof("WGPUColor")
+    assert len(ffi.new("WGPUColor[]", 3)) == 3

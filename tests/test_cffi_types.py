@@ -44,10 +44,19 @@ def test_primitive_names_match_cffi(ffi) -> None:
         assert fast(cdecl) == slow_parse(ffi, cdecl), cdecl
 
 
+def test_qualifiers_and_callback_signatures_match_cffi(ffi) -> None:
+    fast = ffi._parser.parse_type_and_quals
+    for cdecl in ("WGPUDevice const *", "WGPUColor const", "void *",
+                  "void(WGPUMapAsyncStatus, WGPUStringView, void *, void *)",
+                  "void(WGPUDevice const *, WGPUErrorType, WGPUStringView, void *, void *)",
+                  "void(WGPULogLevel, WGPUStringView, void *)"):
+        assert fast(cdecl) == slow_parse(ffi, cdecl), cdecl
+
+
 def test_everything_else_goes_to_cffi(ffi) -> None:
     fast = ffi._parser.parse_type_and_quals
-    for cdecl in ("void(WGPUMapAsyncStatus, WGPUStringView, void *, void *)",
-                  "WGPUDevice const *", "void *", "WGPUColor[4]"):
+    for cdecl in ("WGPUColor[4]", "int(WGPUColor)", "void(void)", "void", "const WGPUColor *",
+                  "void(WGPUColor[], int *)"):
         assert fast(cdecl) == slow_parse(ffi, cdecl), cdecl
     with pytest.raises(cffi.CDefError):
         fast("no_such_type_t *")

@@ -42,6 +42,13 @@ def _write_png(folder: str, name: str, image: np.ndarray) -> str:
     return name
 
 
+def _panel_figure(folder: str, name: str, panels: list[tuple[str, np.ndarray]],
+                  caption: str) -> Figure:
+    """A figure of one labelled row of (title, image) panels."""
+    row = labelled_row([image for _, image in panels], [title for title, _ in panels])
+    return Figure([_write_png(folder, name, row)], caption)
+
+
 def _plot(folder: str, name: str, draw: object) -> list[str]:
     """Run a plotting call into folder/name; no file (and no failure) without matplotlib."""
     try:
@@ -118,8 +125,7 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
             scene = scene_file(f"sphere_{polygons}_{normals}.ray")
             count = 36 * 22 if polygons == "792" else 26 * 13
             panels.append((f"{title}, {count} polygons", renderer.render(scene)))
-    figures.append(Figure([_write_png(folder, "spheres.png", labelled_row(
-        [image for _, image in panels], [title for title, _ in panels]))],
+    figures.append(_panel_figure(folder, "spheres.png", panels,
         "3. More on Phong shading: normals averaged from the faces against normals calculated "
         "directly from the implicit surface, at 792 polygons (36 x 22) and at 338 (26 x 13, "
         "the longitude-latitude grid nearest the notes' 344). More accurate normals are "
@@ -194,8 +200,7 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
             turned.append((f"{angle} degrees, {interpolation_titles[interpolation]}",
                            renderer.render(turn_in_picture(quad, angle),
                                            interpolation=interpolation)))
-    figures.append(Figure([_write_png(folder, "orientation.png", labelled_row(
-        [image for _, image in turned], [title for title, _ in turned]))],
+    figures.append(_panel_figure(folder, "orientation.png", turned,
         "10. Orientation dependence (problem 4): one Gouraud-shaded quad, turned in the "
         "picture. Interpolated by the scan-line algorithm (along edges, then along each scan "
         "line) its shading changes as it turns; split into two triangles it keeps its shading "

@@ -12,7 +12,7 @@ import pytest
 
 from wgshade.demo import p0_profile, scene_file
 from wgshade.scene import InputError
-from wgshade.sheets import TITLE_HEIGHT
+from wgshade.sheets import TITLE_HEIGHT, title_strip
 from wgshade.tools import (check_animation_path, compare, orbit, profile, profile_csv,
                            variants, write_animation)
 
@@ -185,3 +185,11 @@ def test_render_imports_none_of_the_figure_tools(tmp_path):
                 if line.startswith("import time:")}
     assert not imported & {"matplotlib", "tqdm", "wgshade.tools", "wgshade.demo"}
     assert "wgpu" in imported  # the check sees imports at all
+
+
+def test_a_long_title_is_shrunk_to_fit_its_panel() -> None:
+    strip = title_strip(256, "normals from the implicit surface, 792 polygons")
+    ink = strip[..., :3].min(axis=-1) < 128
+    columns = np.flatnonzero(ink.any(axis=0))
+    assert columns.size > 100, "the title is drawn"
+    assert columns[0] > 0 and columns[-1] < 255, "no letter is cut off at the panel's edges"

@@ -24,8 +24,14 @@ def title_strip(width: int, text: str, height: int = TITLE_HEIGHT) -> np.ndarray
 
     strip = Image.new("RGBA", (width, height), (255, 255, 255, 255))
     draw = ImageDraw.Draw(strip)
-    font = _font(max(10, height // 2))
-    left, top, right, bottom = draw.textbbox((0, 0), text, font=font)
+    # The largest font up to half the strip's height that fits the text across the panel.
+    size = max(10, height // 2)
+    while True:
+        font = _font(size)
+        left, top, right, bottom = draw.textbbox((0, 0), text, font=font)
+        if right - left <= width - 4 or size <= 8:
+            break
+        size -= 1
     draw.text(((width - (right - left)) / 2 - left, (height - (bottom - top)) / 2 - top), text,
               fill=(0, 0, 0, 255), font=font)
     return np.asarray(strip)

@@ -8,6 +8,7 @@ readback. No wgshade code is used here.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import numpy as np
 import wgpu
@@ -112,6 +113,22 @@ class Floor:
         rp.draw(3)
         rp.end()
         return self._finish(encoder)
+
+
+def interleaved_ms(frames: dict[str, Callable[[], object]], repeats: int,
+                   warmup: int = 3) -> dict[str, np.ndarray]:
+    """Each frame timed once a round, in turn, for `repeats` rounds, so that the slow drifts
+    of a noisy machine hit them all alike: milliseconds, one per round, by name."""
+    for _ in range(warmup):
+        for frame in frames.values():
+            frame()
+    times: dict[str, list[float]] = {name: [] for name in frames}
+    for _ in range(repeats):
+        for name, frame in frames.items():
+            start = time.perf_counter()
+            frame()
+            times[name].append(1000.0 * (time.perf_counter() - start))
+    return {name: np.array(values) for name, values in times.items()}
 
 
 def median_ms(frame: object, repeats: int, warmup: int = 3) -> float:

@@ -3,7 +3,9 @@
     .venv/bin/python benchmarks/frame.py [--repeats N] [--json OUT.json]
 
 Scene: trimesh icosphere, subdivisions 6 (82k triangles), one point and one directional light,
-ambient; render, output pass and readback into numpy included. Prints medians and ratios.
+ambient; render, output pass and readback into numpy included. The floor and every mode are
+timed in turn, round after round; prints each median and the median of each round's ratio to
+the floor.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 
 import wgshade  # noqa: E402
-from floor import Floor, median_ms  # noqa: E402
+from floor import Floor, interleaved_ms  # noqa: E402
 from wgshade.geometry import icosphere  # noqa: E402
 from wgshade.renderer import Renderer  # noqa: E402
 
@@ -84,18 +86,24 @@ def main() -> None:
         view_proj[2] = (far / (far - near)) * view_proj[3] - np.array([0, 0, 0, far * near / (far - near)])
         floor = Floor(device, mesh.vertices, mesh.faces, mesh.normals, view_proj,
                       np.asarray(scene.camera.eye), size, size)
-        full = median_ms(floor.fullscreen_frame, args.repeats)
-        raw = median_ms(floor.blinn_frame, args.repeats)
-        for mode in ("phong", "gouraud", "flat", "wireframe"):
-            ms = median_ms(lambda: renderer.render(scene, mode=mode), args.repeats)
-            results[f"{mode}_{size}_ms"] = ms
-            rows.append((f"{mode} {size}x{size}", ms, ms / raw))
-        raw_again = median_ms(floor.blinn_frame, args.repeats)
-        results[f"floor_blinn_{size}_ms"] = (raw + raw_again) / 2
-        results[f"floor_fullscreen_{size}_ms"] = full
-        rows.insert(len(rows) - 4, (f"floor: raw Blinn-Phong {size}x{size}", raw, 1.0))
-        rows.insert(len(rows) - 4, (f"floor: full-screen triangle {size}x{size}", full, full / raw))
-        rows.append((f"floor again: raw Blinn-Phong {size}x{size}", raw_again, raw_again / raw))
+        modes = ("phong", "gouraud", "flat", "wireframe")
+        times = interleaved_ms({
+            "floor": floor.blinn_frame, "full-screen": floor.fullscreen_frame,
+            **{mode: (lambda mode=mode: renderer.render(scene, mode=mode)) for mode in modes}},
+            args.repeats)
+        raw = float(np.median(times["floor"]))
+        results[f"floor_blinn_{size}_ms"] = raw
+        results[f"floor_fullscreen_{size}_ms"] = float(np.median(times["full-screen"]))
+        rows.append((f"floor: raw Blinn-Phong {size}x{size}", raw, 1.0))
+        for name in ("full-screen", *modes):
+            ms = float(np.median(times[name]))
+            # the median of each round's ratio: robust to the machine's drifts
+            ratio = float(np.median(times[name] / times["floor"]))
+            label = "floor: full-screen triangle" if name == "full-screen" else name
+            if name != "full-screen":
+                results[f"{name}_{size}_ms"] = ms
+                results[f"{name}_{size}_ratio"] = ratio
+            rows.append((f"{label} {size}x{size}", ms, ratio))
     results["cold_render_1024_s"], results["cold_raw_floor_1024_s"] = cold_start_seconds()
     print(f"{'what':44s} {'median ms':>10s} {'x floor':>8s}")
     for name, ms, ratio in rows:

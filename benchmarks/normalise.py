@@ -5,21 +5,22 @@
 Scene: 82k-triangle sphere, phong mode, 8 lights. For each normalise mode: the median frame
 (render, output passes, readback) and the median of the output passes alone, dispatched on the
 frame's own targets in a submit of their own (so the figure includes a submit and a map).
+Phong is lit in the output pass (deferred), so the pass's figure includes the lighting.
 """
 
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import sys
+from dataclasses import replace
 
 sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import median_ms  # noqa: E402
 from frame import bench_scene  # noqa: E402
-from wgshade.renderer import (NORMALISE_MODE_IDS, OUTPUT_PIXELS_PER_WORKGROUP,  # noqa: E402
-                              REDUCE_PIXELS_PER_WORKGROUP, Renderer)
+from wgshade.pipelines import Model  # noqa: E402
+from wgshade.renderer import Renderer, light_kinds  # noqa: E402
 
 
 def main() -> None:
@@ -35,19 +36,14 @@ def main() -> None:
                              args.repeats)
         targets = renderer._targets_for(args.size, args.size)
         entry_points = (["reduce_peak"] if mode == "frame" else []) + ["to_pixels"]
+        model = Model(light_kinds(scene), scene.options.specular, scene.options.power,
+                      scene.options.viewer, mode == "clamp")
         gpu = renderer.device.device
 
         def output_passes() -> None:
             encoder = gpu.create_command_encoder()
-            for entry_point in entry_points:
-                compute = encoder.begin_compute_pass()
-                compute.set_pipeline(renderer.pipelines.output(
-                    entry_point, NORMALISE_MODE_IDS[mode], False))
-                compute.set_bind_group(0, targets.output_bind_group)
-                per_workgroup = (REDUCE_PIXELS_PER_WORKGROUP if entry_point == "reduce_peak"
-                                 else OUTPUT_PIXELS_PER_WORKGROUP)
-                compute.dispatch_workgroups(math.ceil(args.size / per_workgroup), args.size)
-                compute.end()
+            renderer._encode_output(encoder, targets, replace(scene.options, normalise=mode),
+                                    entry_points, model)
             gpu.queue.submit([encoder.finish()])
             targets.readback.map_sync(renderer._wgpu.MapMode.READ)
             targets.readback.unmap()

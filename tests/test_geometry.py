@@ -108,8 +108,12 @@ def test_the_shaders_are_found_wherever_the_package_lives():
 
     import wgshade.pipelines
 
-    needed = {module for modules in wgshade.pipelines.MODE_MODULES.values() for module in modules}
-    for module in needed | {"normalise"}:
+    pipelines = wgshade.pipelines
+    needed = {module for modules in [*pipelines.MODE_MODULES.values(), pipelines.FORWARD_PHONG,
+                                     pipelines.SCANLINE_GOURAUD, pipelines.COLOUR_OUTPUT,
+                                     pipelines.DEFERRED_OUTPUT]
+              for module in modules}
+    for module in needed:
         assert "fn " in wgshade.pipelines.wgsl_source(module)
     if "site-packages" in wgshade.pipelines.__file__:
         names = {path.name for path in resources.files("wgshade.wgsl").iterdir()}

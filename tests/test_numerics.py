@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -11,8 +13,6 @@ from scenes import PLASTIC, assert_matches, expected_pixels, hits_for, quad_scen
 
 
 def _with_material(scene, **changes):
-    from dataclasses import replace
-
     scene.objects[0] = Object(scene.objects[0].mesh, replace(PLASTIC, **changes))
     return scene
 
@@ -25,9 +25,8 @@ def test_edge_cases_match_the_reference(renderer, case):
     elif case == "N.L exactly 0":
         scene = quad_scene(mode="phong", lights=[Light.point((5.0, 0.5, 0.0))])
     elif case == "light at the surface":
-        # At a corner, where Gouraud evaluates the model with d = 0 exactly. (Inside a face,
-        # pixels within a hair of the light see N.L = z / d with z the rounding error of the
-        # interpolated position: a singularity no float format makes exact.)
+        # At a corner, where Gouraud evaluates the model with d = 0 exactly. (Inside the face
+        # N.L = 0 everywhere, the model's edge: see _either_side_of_the_face.)
         scene = quad_scene(mode="phong", lights=[Light.point((1.0, 1.0, 0.0), (1, 1, 1),
                                                              attenuation=(0.0, 0.0, 1.0))])
     elif case == "no attenuation coefficients":
@@ -43,10 +42,29 @@ def test_edge_cases_match_the_reference(renderer, case):
     for mode in ("flat", "gouraud", "phong"):
         image = renderer.render(scene, mode=mode)
         mask = hits.interior(1) if mode == "flat" else hits.smooth_interior()
+        if case == "light at the surface" and mode == "phong":
+            image = _either_side_of_the_face(image, scene, hits)
         assert_matches(image, expected_pixels(scene, hits, mode), mask)
     # No NaN anywhere: a NaN would become the peak of `frame` and darken the whole picture.
     framed = renderer.render(scene, mode="phong", normalise="frame")
     assert framed[..., :3].max() == 255
+
+
+def _either_side_of_the_face(image: np.ndarray, scene, hits) -> np.ndarray:
+    """With the light in the face's plane, N.L is 0 at the exact point, but Phong lights the
+    point that the pixel's depth gives back, a rounding error above or below the face, where
+    the specular term (zero only while N.L <= 0) is on or off. Each pixel must be what the
+    reference says a hair above or below the face; those that match one of the two are
+    replaced by the exact point's value, so any other error still fails."""
+    normal = np.array([0.0, 0.0, 1.0])   # the quad's
+    exact = expected_pixels(scene, hits, "phong").astype(int)
+    result = image.copy()
+    for side in (1.0, -1.0):
+        nudged = replace(hits, points=hits.points + side * 1e-6 * normal)
+        near = np.abs(image[..., :3].astype(int)
+                      - expected_pixels(scene, nudged, "phong").astype(int)).max(-1) <= 1
+        result[..., :3][near] = exact[near]
+    return result
 
 
 def test_huge_but_representable_scenes_render_without_nan(renderer):

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wgshade.scene import Light
+from wgshade import pipelines
+from wgshade.scene import Light, Material, Mesh, Object
 from wgshade.illumination import to_pixels
 
-from scenes import assert_matches, expected_pixels, hits_for, quad_scene, sphere_scene
+from scenes import PLASTIC, assert_matches, expected_pixels, hits_for, quad_scene, sphere_scene
 
 
 @pytest.mark.parametrize("specular", ["phong", "blinn"])
@@ -100,17 +101,20 @@ def test_light_and_viewer_at_infinity_light_a_flat_face_evenly(renderer):
     assert np.ptp(local[mask][:, :3].astype(int), axis=0).max() > 5
 
 
-@pytest.mark.parametrize("count", [64, 80])  # unrolled with kinds built in; then a loop
-def test_many_coloured_lights(renderer, count):
+# Per vertex (gouraud) 64 lights are unrolled and 80 a loop; per pixel (phong) 64 lights make
+# 49 runs of one kind, a loop or a term each, and 80 make 65 runs, so one loop reads each kind.
+@pytest.mark.parametrize("mode", ["phong", "gouraud"])
+@pytest.mark.parametrize("count", [64, 80])
+def test_many_coloured_lights(renderer, count, mode):
     rng = np.random.default_rng(7)
     lights = [Light.point(tuple(rng.uniform(-4, 4, 3) + (0, -3, 0)), tuple(rng.uniform(0, 0.04, 3)),
                           attenuation=("none", "soft")[k % 2])
               for k in range(count - 16)]
     lights += [Light.directional(tuple(rng.normal(size=3)), tuple(rng.uniform(0, 0.04, 3)))
                for _ in range(16)]
-    scene = sphere_scene(lights=lights, mode="phong")
+    scene = sphere_scene(lights=lights, mode=mode)
     hits = hits_for(scene)
-    assert_matches(renderer.render(scene), expected_pixels(scene, hits, "phong"),
+    assert_matches(renderer.render(scene), expected_pixels(scene, hits, mode),
                    hits.smooth_interior())
 
 
@@ -167,3 +171,30 @@ def test_image_size_override_and_odd_sizes(renderer):
     hits = hits_for(scene)
     expected = expected_pixels(scene, hits, "gouraud")
     assert np.abs(one[..., :3].astype(int) - expected.astype(int)).max() <= 1
+
+
+@pytest.mark.parametrize("index", [0, 1])
+def test_each_object_is_lit_with_its_own_material(renderer, index):
+    """Phong lights in the output pass, finding each pixel's material by its object's index."""
+    scene = quad_scene(mode="phong")
+    hits = hits_for(scene)
+    expected = expected_pixels(scene, hits, "phong")
+    out_of_view = Mesh(np.array([[50.0, 0, 0], [51, 0, 0], [50, 1, 0]]), np.array([[0, 1, 2]]))
+    other = Object(out_of_view, Material(ambient=(1, 0, 0), diffuse=(1, 0, 0), specular=(0, 0, 0)))
+    scene.objects.insert(1 - index, other)
+    assert scene.objects[index].material is PLASTIC
+    assert_matches(renderer.render(scene), expected, hits.smooth_interior())
+
+
+def test_lighting_in_the_output_pass_equals_lighting_in_the_render_pass(renderer, monkeypatch):
+    """Beyond MAX_DEFERRED_OBJECTS materials Phong lights each fragment in the render pass:
+    the same picture, from the interpolated point rather than the one depth gives back."""
+    scene = sphere_scene(mode="phong", size=128)
+    card = Mesh(np.array([[-1.5, 0.5, -1], [1.5, 0.5, -1], [1.5, 0.5, 1.5], [-1.5, 0.5, 1.5]]),
+                np.array([[0, 1, 2], [0, 2, 3]]))
+    scene.objects.append(Object(card, Material(diffuse=(0.2, 0.6, 0.3), specpow=40.0)))
+    deferred = renderer.render(scene)
+    monkeypatch.setattr(pipelines, "MAX_DEFERRED_OBJECTS", 1)
+    forward = renderer.render(scene)
+    assert len(np.unique(deferred[..., :3].reshape(-1, 3), axis=0)) > 1000
+    assert np.abs(deferred.astype(int) - forward.astype(int)).max() <= 1

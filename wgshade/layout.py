@@ -17,11 +17,12 @@ Fields = tuple[tuple[str, str], ...]
 
 FRAME: Fields = (
     ("view_proj", "mat4x4f"),      # column-major: store the transpose of the numpy matrix
+    ("pixel_to_world", "mat4x4f"),  # (x, y in the whole image's pixels, depth, 1) -> world
     ("eye", "vec4f"),
     ("view_direction", "vec4f"),   # unit vector towards the eye, for a viewer at infinity
     ("ambient", "vec4f"),          # Ia, the global ambient light
     ("wire", "vec4f"),             # wire-frame colour, line width in pixels
-    ("viewport", "vec4f"),         # the target's width and height in pixels
+    ("viewport", "vec4f"),         # the target's width and height, its origin in the image
     ("light_limit", "f32"),        # 1/m: each light's share under normalise=clamp
 )
 
@@ -43,6 +44,9 @@ OUTPUT: Fields = (
     ("height", "u32"),
     ("inverse_gamma", "f32"),
 )
+
+# Each object's material sits at its own offset of one buffer, aligned for dynamic offsets.
+MATERIAL_STRIDE = 256
 
 RENDER_STRUCTS: dict[str, Fields] = {"Frame": FRAME, "Light": LIGHT, "Material": MATERIAL}
 OUTPUT_STRUCTS: dict[str, Fields] = {"Output": OUTPUT}
@@ -74,3 +78,4 @@ def wgsl_structs(structs: dict[str, Fields]) -> str:
         lines += [f"    _pad{index}: u32," for index in range((used.itemsize - end) // 4)]
         blocks.append(f"struct {struct_name} {{\n" + "\n".join(lines) + "\n}")
     return "\n\n".join(blocks)
+

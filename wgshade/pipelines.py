@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
@@ -9,16 +10,27 @@ from typing import Any
 from wgshade import layout
 from wgshade.resources import packaged_file
 
-HDR_FORMAT = "rgba16float"
+COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the render pass
+# Deferred Phong's unit normal and object index + 1: 16-bit floats would put the normal off by
+# up to 5e-4, a few levels of a highlight at specular power 100.
+SURFACE_FORMAT = "rgba32float"
 DEPTH_FORMAT = "depth32float"
+# Deferred lighting reads the objects' materials from one uniform array (64 KiB at most); a
+# scene with more objects is lit in the render pass.
+MAX_DEFERRED_OBJECTS = 65536 // layout.dtype(layout.MATERIAL).itemsize
 
-# The modules each mode is made of, in order; every lit mode includes illumination.wgsl.
+# The modules each way of drawing is made of, in order.
+FORWARD_PHONG = ("common", "illumination", "phong_vertex", "phong_forward")
+DEFERRED_PHONG = ("common", "illumination", "phong_vertex", "phong_deferred")
+SCANLINE_GOURAUD = ("common", "illumination", "scanline")
 MODE_MODULES: dict[str, tuple[str, ...]] = {
     "wireframe": ("common", "wireframe"),
     "flat": ("common", "illumination", "lit_colour", "flat"),
     "gouraud": ("common", "illumination", "lit_colour", "gouraud"),
-    "phong": ("common", "illumination", "phong"),
+    "phong": DEFERRED_PHONG,
 }
+COLOUR_OUTPUT = ("normalise", "colour_target")
+DEFERRED_OUTPUT = ("normalise", "deferred_lighting", "illumination")
 
 # Modes that draw indexed from vertex buffers; wireframe and scan-line Gouraud pull the corners
 # of each face from storage buffers by vertex_index instead.
@@ -30,10 +42,36 @@ def is_indexed(mode: str, interpolation: str) -> bool:
     return mode in INDEXED_MODES and interpolation != "scanline"
 
 
+def is_deferred(mode: str, interpolation: str, object_count: int) -> bool:
+    """Whether the model is evaluated in the output pass, once a pixel, rather than in the
+    render pass once for every fragment shaded. Screen-space interpolation needs the point
+    interpolated in screen space, which depth cannot give back, so it stays in the render pass."""
+    return (mode == "phong" and interpolation != "screen"
+            and object_count <= MAX_DEFERRED_OBJECTS)
+
+
+OUTPUT_WORKGROUP_SIZE = 64
+# The pixels of a row each invocation of the output pass handles, by entry point and whether it
+# lights: more spread an invocation's cost, but lighting several at once spills registers
+# (measured on lavapipe at 1024x1024).
+OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8, ("to_pixels", True): 1,
+                                ("reduce_peak", False): 16, ("reduce_peak", True): 1}
+
+
+def output_workgroups(entry_point: str, deferred: bool, width: int, height: int) -> tuple[int, int]:
+    """The dispatch that covers a width x height tile, one workgroup to part of a row."""
+    per_workgroup = OUTPUT_WORKGROUP_SIZE * OUTPUT_PIXELS_PER_INVOCATION[entry_point, deferred]
+    return math.ceil(width / per_workgroup), height
+
+
 # Lights live in a uniform array, which a uniform binding's 64 KiB bounds.
 MAX_LIGHTS = 65536 // 48
-# Up to this many lights, the sum over lights is unrolled with each light's kind built in.
+# Each light's kind is built into the sum over lights: lavapipe runs a loop that reads the
+# kind 2-3 times slower. Lighting per vertex, the sum is unrolled up to UNROLLED_LIGHTS; per
+# pixel, it is a loop over each run of lights of one kind, since 16 or more unrolled terms
+# there ran 1.5-2 times slower. Beyond MAX_LIGHT_RUNS terms or runs, one loop reads each kind.
 UNROLLED_LIGHTS = 64
+MAX_LIGHT_RUNS = 64
 
 
 def light_capacity(light_count: int) -> int:
@@ -41,15 +79,36 @@ def light_capacity(light_count: int) -> int:
     return max(light_count, 1)
 
 
-def light_sum(light_kinds: tuple[int, ...]) -> str:
-    """WGSL that adds every light's term to `intensity`, in illuminate()."""
-    if len(light_kinds) <= UNROLLED_LIGHTS:
-        return "\n    ".join(f"intensity += light_term(lights[{index}], {kind}u, point, normal, view);"
-                              for index, kind in enumerate(light_kinds))
-    return (f"for (var i = 0u; i < {len(light_kinds)}u; i++) {{\n"
-            "        let light = lights[i];\n"
-            "        intensity += light_term(light, u32(light.position.w), point, normal, view);\n"
-            "    }")
+def light_runs(light_kinds: tuple[int, ...]) -> list[tuple[int, int, int]]:
+    """(first, end, kind) of each run of consecutive lights of one kind."""
+    runs: list[tuple[int, int, int]] = []
+    for index, kind in enumerate(light_kinds):
+        if runs and runs[-1][2] == kind:
+            runs[-1] = (runs[-1][0], index + 1, kind)
+        else:
+            runs.append((index, index + 1, kind))
+    return runs
+
+
+def light_sum(light_kinds: tuple[int, ...], unrolled: bool) -> str:
+    """WGSL that adds every light's term to `intensity`, in illuminate(), in the lights' order."""
+    runs = light_runs(light_kinds)
+    if unrolled and len(light_kinds) <= UNROLLED_LIGHTS:
+        runs = [(index, index + 1, kind) for index, kind in enumerate(light_kinds)]
+    elif len(runs) > MAX_LIGHT_RUNS:
+        runs = [(0, len(light_kinds), -1)]
+    statements = []
+    for first, end, kind in runs:
+        kind_code = "u32(lights[i].position.w)" if kind < 0 else f"{kind}u"
+        if end - first == 1 and kind >= 0:
+            statements.append(
+                f"intensity += light_term(lights[{first}], {kind}u, point, normal, view);")
+        else:
+            statements.append(
+                f"for (var i = {first}u; i < {end}u; i++) {{\n"
+                f"        intensity += light_term(lights[i], {kind_code}, point, normal, view);\n"
+                "    }")
+    return "\n    ".join(statements)
 
 
 @cache
@@ -66,28 +125,50 @@ def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
 
 
 @dataclass(frozen=True)
-class PipelineKey:
-    """Everything that changes a pipeline's code. The model's choices are WGSL overrides."""
+class Model:
+    """The illumination model's choices, compiled into whichever pass lights (WGSL overrides)."""
 
-    mode: str
-    interpolation: str
-    cull: bool
-    all_edges: bool
     light_kinds: tuple[int, ...]   # per light: 0 directional, 1 point, 2 attenuated point
     specular: str
     power: str
     viewer: str
     clamp_lights: bool
 
-    def model_constants(self) -> dict[str, float]:
+    def constants(self) -> dict[str, float]:
         return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
                 "POWER_MODEL": 0 if self.power == "exact" else 1,
                 "VIEWER_INFINITE": 1 if self.viewer == "infinite" else 0,
                 "CLAMP_LIGHTS": 1 if self.clamp_lights else 0}
 
 
+def model_substitutions(model: Model | None, per_vertex: bool = False) -> dict[str, str]:
+    """The light sum and light array of a module; a pass that does not light has neither."""
+    kinds = model.light_kinds if model is not None else ()
+    return {"LIGHT_SUM": light_sum(kinds, unrolled=per_vertex),
+            "LIGHT_CAPACITY": str(light_capacity(len(kinds)))}
+
+
+@dataclass(frozen=True)
+class PipelineKey:
+    """Everything that changes a render pipeline's code."""
+
+    mode: str
+    interpolation: str
+    cull: bool
+    all_edges: bool
+    deferred: bool
+    model: Model | None   # None where the render pass does not light
+
+    def modules(self) -> tuple[str, ...]:
+        if self.mode == "gouraud" and self.interpolation == "scanline":
+            return SCANLINE_GOURAUD
+        if self.mode == "phong" and not self.deferred:
+            return FORWARD_PHONG
+        return MODE_MODULES[self.mode]
+
+
 class PipelineCache:
-    """Builds each render pipeline on first use, and the output pass once."""
+    """Builds each render pipeline and each variant of the output pass on first use."""
 
     def __init__(self, device: Any) -> None:
         import wgpu
@@ -95,6 +176,7 @@ class PipelineCache:
         self._wgpu = wgpu
         self.device = device
         stages = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
+        compute = wgpu.ShaderStage.COMPUTE
         uniform = {"type": wgpu.BufferBindingType.uniform}
         storage = {"type": wgpu.BufferBindingType.read_only_storage}
         self.scene_layout = device.create_bind_group_layout(entries=[
@@ -106,21 +188,31 @@ class PipelineCache:
             {"binding": 3, "visibility": stages, "buffer": storage},
             {"binding": 4, "visibility": stages, "buffer": storage},
         ])
-        self.output_layout = device.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": wgpu.ShaderStage.COMPUTE,
-             "buffer": {"type": wgpu.BufferBindingType.uniform}},
-            {"binding": 1, "visibility": wgpu.ShaderStage.COMPUTE,
-             "storage_texture": {"access": wgpu.StorageTextureAccess.read_only,
-                                 "format": HDR_FORMAT}},
-            {"binding": 2, "visibility": wgpu.ShaderStage.COMPUTE,
-             "buffer": {"type": wgpu.BufferBindingType.storage}},
-            {"binding": 3, "visibility": wgpu.ShaderStage.COMPUTE,
-             "buffer": {"type": wgpu.BufferBindingType.storage}},
-        ])
+
+        def output_layout(source_format: str, with_depth: bool) -> Any:
+            return device.create_bind_group_layout(entries=[
+                {"binding": 0, "visibility": compute, "buffer": uniform},
+                {"binding": 1, "visibility": compute,
+                 "storage_texture": {"access": wgpu.StorageTextureAccess.read_only,
+                                     "format": source_format}},
+                {"binding": 2, "visibility": compute,
+                 "buffer": {"type": wgpu.BufferBindingType.storage}},
+                {"binding": 3, "visibility": compute,
+                 "buffer": {"type": wgpu.BufferBindingType.storage}},
+            ] + ([{"binding": 4, "visibility": compute,
+                   "texture": {"sample_type": wgpu.TextureSampleType.depth}}]
+                 if with_depth else []))
+
+        # The output pass's group 0, by whether it lights (the deferred source) or not.
+        self.output_layouts = {False: output_layout(COLOUR_FORMAT, False),
+                               True: output_layout(SURFACE_FORMAT, True)}
+        self.lighting_layout = device.create_bind_group_layout(entries=[
+            {"binding": binding, "visibility": compute, "buffer": uniform}
+            for binding in (0, 1, 2)])
         self.scanline_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self._render: dict[PipelineKey, Any] = {}
-        self._output: dict[tuple[str, int, bool], Any] = {}
+        self._output: dict[tuple[str, int, bool, Model | None, int], Any] = {}
 
     def render(self, key: PipelineKey) -> Any:
         if key not in self._render:
@@ -134,27 +226,24 @@ class PipelineCache:
         else:
             interpolate = ("@interpolate(linear)" if key.interpolation == "screen"
                            else "@interpolate(perspective)")
-        scanline = key.mode == "gouraud" and key.interpolation == "scanline"
-        modules = ("common", "illumination", "scanline") if scanline else MODE_MODULES[key.mode]
+        modules = key.modules()
+        lit_in_vertex_stage = key.mode in ("flat", "gouraud")
         code = compose(modules, {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
             "INTERPOLATE": interpolate,
-            "LIGHT_SUM": light_sum(key.light_kinds),
-            "LIGHT_CAPACITY": str(light_capacity(len(key.light_kinds))),
+            **model_substitutions(key.model, per_vertex=lit_in_vertex_stage),
         })
         module = self.device.create_shader_module(label=f"wgshade {key.mode}", code=code)
         vertex_constants: dict[str, float] = {}
         fragment_constants: dict[str, float] = {}
-        lit_in_vertex_stage = key.mode in ("flat", "gouraud")
         if lit_in_vertex_stage:
             vertex_constants["TWO_SIDED"] = 0 if key.cull else 1
-        if scanline:
-            vertex_constants["TWO_SIDED"] = 0 if key.cull else 1
-        if "illumination" in modules:
+        if key.model is not None:
             stage = vertex_constants if lit_in_vertex_stage else fragment_constants
-            stage.update(key.model_constants())
+            stage.update(key.model.constants())
         if key.mode == "wireframe":
             fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
+
         def attributes(stride: int, *locations: int) -> dict[str, Any]:
             return {"array_stride": stride, "step_mode": wgpu.VertexStepMode.vertex,
                     "attributes": [{"format": wgpu.VertexFormat.float32x3, "offset": 12 * k,
@@ -167,8 +256,10 @@ class PipelineCache:
         elif is_indexed(key.mode, key.interpolation):  # positions; vertex normals
             buffers = [attributes(12, 0), attributes(12, 1)]
         depth_tested = not (key.mode == "wireframe" and key.all_edges)
+        scanline = modules == SCANLINE_GOURAUD
         groups = [self.scene_layout] + ([self.scanline_layout] if scanline else [])
         pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=groups)
+        target = SURFACE_FORMAT if key.deferred else COLOUR_FORMAT
         return self.device.create_render_pipeline(
             label=f"wgshade {key}",
             layout=pipeline_layout,
@@ -183,19 +274,38 @@ class PipelineCache:
                                              else wgpu.CompareFunction.always)},
             multisample={"count": 1},
             fragment={"module": module, "entry_point": "fs_main",
-                      "targets": [{"format": HDR_FORMAT}], "constants": fragment_constants},
+                      "targets": [{"format": target}], "constants": fragment_constants},
         )
 
-    def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool) -> Any:
-        key = (entry_point, normalise_mode, apply_gamma)
+    def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
+               model: Model | None = None, material_count: int = 1) -> Any:
+        """The output pass; with a `model` it lights each pixel from the deferred surface,
+        whose objects have `material_count` materials."""
+        if model is None:
+            material_count = 1
+        key = (entry_point, normalise_mode, apply_gamma, model, material_count)
         if key not in self._output:
-            code = compose(("normalise",), {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
+            if model is None:
+                code = compose(COLOUR_OUTPUT,
+                               {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
+                groups = [self.output_layouts[False]]
+            else:
+                code = compose(DEFERRED_OUTPUT, {
+                    "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
+                                                    **layout.OUTPUT_STRUCTS}),
+                    "MATERIAL_COUNT": str(material_count),
+                    **model_substitutions(model)})
+                groups = [self.output_layouts[True], self.lighting_layout]
             module = self.device.create_shader_module(label="wgshade output", code=code)
+            constants = {"NORMALISE_MODE": normalise_mode,
+                         "APPLY_GAMMA": 1 if apply_gamma else 0,
+                         "PIXELS_PER_INVOCATION":
+                             OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]}
+            if model is not None:
+                constants.update(model.constants())
             self._output[key] = self.device.create_compute_pipeline(
                 label=f"wgshade output {key}",
-                layout=self.device.create_pipeline_layout(bind_group_layouts=[self.output_layout]),
-                compute={"module": module, "entry_point": entry_point,
-                         "constants": {"NORMALISE_MODE": normalise_mode,
-                                       "APPLY_GAMMA": 1 if apply_gamma else 0}},
+                layout=self.device.create_pipeline_layout(bind_group_layouts=groups),
+                compute={"module": module, "entry_point": entry_point, "constants": constants},
             )
         return self._output[key]

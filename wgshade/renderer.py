@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, replace
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -12,16 +11,13 @@ import numpy as np
 from wgshade import layout
 from wgshade.geometry import face_polygons, flat_shading_vertices, is_closed, vertex_normals
 from wgshade.gpu import Device, DeviceError, get_device
-from wgshade.pipelines import (DEPTH_FORMAT, HDR_FORMAT, MAX_LIGHTS, PipelineCache, PipelineKey,
-                               is_indexed, light_capacity)
+from wgshade.layout import MATERIAL_STRIDE
+from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, MAX_LIGHTS, SURFACE_FORMAT, Model,
+                               PipelineCache, PipelineKey, is_deferred, is_indexed, light_capacity,
+                               output_workgroups)
 from wgshade.scene import InputError, Mesh, RenderOptions, Scene, check_size
 
-# The compute pass runs 64 invocations a workgroup, each over 4 neighbouring pixels of a row.
-OUTPUT_PIXELS_PER_WORKGROUP = 64 * 4
-REDUCE_PIXELS_PER_WORKGROUP = 64 * 16
 LARGEST_TILE_SIDE = 4096
-# Each object's material sits at its own aligned offset of one uniform buffer.
-MATERIAL_STRIDE = 256
 NORMALISE_MODE_IDS = {"saturate": 0, "clamp": 1, "max": 2, "frame": 3, "sequence": 4}
 
 
@@ -56,16 +52,25 @@ class SceneGeometry:
 
 
 @dataclass
+class FrameSource:
+    """The render pass's target and the output pass's bind group that reads it."""
+
+    view: Any
+    output_group: Any
+
+
+@dataclass
 class FrameTargets:
     """Render targets and readback buffers for one tile size."""
 
     width: int
     height: int
-    hdr_view: Any
     depth_view: Any
     pixels: Any
     readback: Any
-    output_bind_group: Any
+    # by whether the frame is lit deferred: the colour target, or the surface target (made
+    # on first use, so a picture that needs one of them does not hold the other's memory)
+    sources: dict[bool, FrameSource] = field(default_factory=dict)
 
 
 @dataclass
@@ -95,8 +100,10 @@ class Renderer:
                                                 usage=usage.UNIFORM | usage.COPY_DST)
         self._peak = gpu.create_buffer(size=16, usage=usage.STORAGE | usage.COPY_DST)
         self._lights = self._uniform(layout.dtype(layout.LIGHT).itemsize)
-        self._materials = self._uniform(MATERIAL_STRIDE)
+        self._materials = self._uniform(MATERIAL_STRIDE)   # one slot an object, for dynamic offsets
+        self._material_table = self._uniform(layout.dtype(layout.MATERIAL).itemsize)
         self._bind_groups: dict[tuple[int, ...], Any] = {}
+        self._lighting_groups: dict[tuple[int, ...], Any] = {}
 
     # ----- buffers
 
@@ -195,11 +202,9 @@ class Renderer:
         if targets is not None:
             return targets
         wgpu, gpu = self._wgpu, self.device.device
-        hdr = gpu.create_texture(size=(width, height, 1), format=HDR_FORMAT,
-                                 usage=wgpu.TextureUsage.RENDER_ATTACHMENT
-                                 | wgpu.TextureUsage.STORAGE_BINDING)
         depth = gpu.create_texture(size=(width, height, 1), format=DEPTH_FORMAT,
-                                   usage=wgpu.TextureUsage.RENDER_ATTACHMENT)
+                                   usage=wgpu.TextureUsage.RENDER_ATTACHMENT
+                                   | wgpu.TextureUsage.TEXTURE_BINDING)
         size = width * height * 4
         if self.device.mappable_storage:
             pixels = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.STORAGE
@@ -210,17 +215,31 @@ class Renderer:
                                        | wgpu.BufferUsage.COPY_SRC)
             readback = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.MAP_READ
                                          | wgpu.BufferUsage.COPY_DST)
-        hdr_view = hdr.create_view()
-        bind_group = gpu.create_bind_group(layout=self.pipelines.output_layout, entries=[
-            {"binding": 0, "resource": {"buffer": self._output_buffer}},
-            {"binding": 1, "resource": hdr_view},
-            {"binding": 2, "resource": {"buffer": pixels}},
-            {"binding": 3, "resource": {"buffer": self._peak, "offset": 0, "size": 4}},
-        ])
-        targets = FrameTargets(width, height, hdr_view, depth.create_view(), pixels, readback,
-                               bind_group)
+        targets = FrameTargets(width, height, depth.create_view(), pixels, readback)
         self._targets = {(width, height): targets}
         return targets
+
+    def _source(self, targets: FrameTargets, deferred: bool) -> FrameSource:
+        source = targets.sources.get(deferred)
+        if source is not None:
+            return source
+        wgpu, gpu = self._wgpu, self.device.device
+        view = gpu.create_texture(size=(targets.width, targets.height, 1),
+                                  format=SURFACE_FORMAT if deferred else COLOUR_FORMAT,
+                                  usage=wgpu.TextureUsage.RENDER_ATTACHMENT
+                                  | wgpu.TextureUsage.STORAGE_BINDING).create_view()
+        entries = [
+            {"binding": 0, "resource": {"buffer": self._output_buffer}},
+            {"binding": 1, "resource": view},
+            {"binding": 2, "resource": {"buffer": targets.pixels}},
+            {"binding": 3, "resource": {"buffer": self._peak, "offset": 0, "size": 4}},
+        ]
+        if deferred:  # lighting rebuilds each pixel's point from its depth
+            entries.append({"binding": 4, "resource": targets.depth_view})
+        source = FrameSource(view, gpu.create_bind_group(
+            layout=self.pipelines.output_layouts[deferred], entries=entries))
+        targets.sources[deferred] = source
+        return source
 
     def _scene_bind_group(self, geometry: SceneGeometry) -> Any:
         key = (id(self._lights), id(self._materials), id(geometry.positions))
@@ -236,6 +255,20 @@ class Renderer:
                     {"binding": 4, "resource": {"buffer": geometry.indices}},
                 ])
             self._bind_groups = {key: group}
+        return group
+
+    def _lighting_group(self) -> Any:
+        """Frame, lights and materials for the output pass of deferred lighting."""
+        key = (id(self._lights), id(self._material_table))
+        group = self._lighting_groups.get(key)
+        if group is None:
+            group = self.device.device.create_bind_group(
+                layout=self.pipelines.lighting_layout, entries=[
+                    {"binding": 0, "resource": {"buffer": self._frame_buffer}},
+                    {"binding": 1, "resource": {"buffer": self._lights}},
+                    {"binding": 2, "resource": {"buffer": self._material_table}},
+                ])
+            self._lighting_groups = {key: group}
         return group
 
     # ----- per-frame data
@@ -256,16 +289,19 @@ class Renderer:
             self._lights = self._uniform(lights.nbytes)
         self.device.queue.write_buffer(self._lights, 0, lights)
 
-        material_type = layout.dtype(layout.MATERIAL)
-        materials = np.zeros((max(len(scene.objects), 1), MATERIAL_STRIDE), np.uint8)
-        for index, obj in enumerate(scene.objects):
-            row = materials[index, :material_type.itemsize].view(material_type)[0]
+        table = np.zeros(max(len(scene.objects), 1), layout.dtype(layout.MATERIAL))
+        for row, obj in zip(table, scene.objects):
             row["ambient"] = (*obj.material.ambient, 0.0)
             row["diffuse"] = (*obj.material.diffuse, 0.0)
             row["specular"] = (*obj.material.specular, obj.material.specpow)
-        if materials.nbytes > self._materials.size:
-            self._materials = self._uniform(materials.nbytes)
-        self.device.queue.write_buffer(self._materials, 0, materials)
+        slots = np.zeros((len(table), MATERIAL_STRIDE), np.uint8)
+        slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
+        if slots.nbytes > self._materials.size:
+            self._materials = self._uniform(slots.nbytes)
+        if table.nbytes > self._material_table.size:
+            self._material_table = self._uniform(table.nbytes)
+        self.device.queue.write_buffer(self._materials, 0, slots)
+        self.device.queue.write_buffer(self._material_table, 0, table)
 
     def _frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
                        window: tuple[int, int, int, int]) -> np.ndarray:
@@ -275,12 +311,20 @@ class Renderer:
         near = max((distance - geometry.radius) * 0.99, far * 1e-5, 1e-6)
         frame = np.zeros((), layout.dtype(layout.FRAME))
         frame["view_proj"] = camera.view_projection(near, window).T
+        # From the whole image's pixels, not the tile's, so that a pixel's point depends on
+        # the tiling only through its depth.
+        pixels_to_ndc = np.array([[2.0 / camera.width, 0.0, 0.0, -1.0],
+                                  [0.0, -2.0 / camera.height, 0.0, 1.0],
+                                  [0.0, 0.0, 1.0, 0.0],
+                                  [0.0, 0.0, 0.0, 1.0]])
+        frame["pixel_to_world"] = (np.linalg.inv(camera.view_projection(near))
+                                   @ pixels_to_ndc).T
         frame["eye"] = (*camera.eye, 1.0)
         towards_eye = np.subtract(camera.eye, camera.look)
         frame["view_direction"] = (*(towards_eye / np.linalg.norm(towards_eye)), 0.0)
         frame["ambient"] = (*scene.ambient, 0.0)
         frame["wire"] = (*options.wire_colour, options.line_width)
-        frame["viewport"] = (window[2], window[3], 0.0, 0.0)
+        frame["viewport"] = (window[2], window[3], window[0], window[1])
         frame["light_limit"] = 1.0 / max(len(scene.lights), 1)
         return frame
 
@@ -306,6 +350,10 @@ class Renderer:
         wgpu = self._wgpu
         x, y, width, height = window
         targets = self._targets_for(width, height)
+        deferred = is_deferred(options.mode, options.interpolation, len(scene.objects))
+        source = self._source(targets, deferred)
+        model = Model(light_kinds(scene), options.specular, options.power, options.viewer,
+                      options.normalise == "clamp")
         queue = self.device.queue
         queue.write_buffer(self._frame_buffer, 0, self._frame_uniform(scene, options, geometry,
                                                                       window))
@@ -315,11 +363,12 @@ class Renderer:
             queue.write_buffer(self._peak, 0, np.zeros(4, np.uint32))
         encoder = self.device.device.create_command_encoder()
         render_pass = encoder.begin_render_pass(
-            color_attachments=[{"view": targets.hdr_view, "clear_value": (0.0, 0.0, 0.0, 0.0),
+            color_attachments=[{"view": source.view, "clear_value": (0.0, 0.0, 0.0, 0.0),
                                 "load_op": wgpu.LoadOp.clear, "store_op": wgpu.StoreOp.store}],
             depth_stencil_attachment={"view": targets.depth_view, "depth_clear_value": 0.0,
                                       "depth_load_op": wgpu.LoadOp.clear,
-                                      "depth_store_op": wgpu.StoreOp.discard})
+                                      "depth_store_op": (wgpu.StoreOp.store if deferred
+                                                         else wgpu.StoreOp.discard)})
         scene_group = self._scene_bind_group(geometry)
         indexed = is_indexed(options.mode, options.interpolation)
         if options.mode == "gouraud" and options.interpolation == "scanline" and geometry.draws:
@@ -333,34 +382,47 @@ class Renderer:
             render_pass.set_vertex_buffer(0, geometry.positions)
             render_pass.set_vertex_buffer(1, self._normals(geometry))
             render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
+        lit_in_render_pass = options.mode != "wireframe" and not deferred
         for draw in geometry.draws:
             cull = draw.cull and not (options.mode == "wireframe" and options.all_edges)
             render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                options.mode, options.interpolation, cull, options.all_edges,
-                light_kinds(scene), options.specular, options.power, options.viewer,
-                options.normalise == "clamp")))
+                options.mode, options.interpolation, cull, options.all_edges, deferred,
+                model if lit_in_render_pass else None)))
             render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
+            # The first instance is the object's index: deferred Phong records it per pixel.
             if indexed:
-                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0, 0)
+                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,
+                                         draw.object_index)
             else:
-                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, 0)
+                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, draw.object_index)
         render_pass.end()
-        mode_id = NORMALISE_MODE_IDS[options.normalise]
         entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
-        for entry_point in entry_points:
-            compute_pass = encoder.begin_compute_pass()
-            compute_pass.set_pipeline(self.pipelines.output(entry_point, mode_id,
-                                                            options.gamma != 1.0))
-            compute_pass.set_bind_group(0, targets.output_bind_group)
-            per_workgroup = (REDUCE_PIXELS_PER_WORKGROUP if entry_point == "reduce_peak"
-                             else OUTPUT_PIXELS_PER_WORKGROUP)
-            compute_pass.dispatch_workgroups(math.ceil(width / per_workgroup), height)
-            compute_pass.end()
+        self._encode_output(encoder, targets, options, entry_points,
+                            model if deferred else None, len(scene.objects))
         if to_pixels and targets.readback is not targets.pixels:
             encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
                                           width * height * 4)
         queue.submit([encoder.finish()])
         return targets
+
+    def _encode_output(self, encoder: Any, targets: FrameTargets, options: RenderOptions,
+                       entry_points: list[str], model: Model | None,
+                       object_count: int = 1) -> None:
+        """The output passes (`reduce_peak`, `to_pixels`) over a tile's render target; with a
+        `model` they light the deferred surface of the scene's `object_count` objects."""
+        deferred = model is not None
+        source = self._source(targets, deferred)
+        for entry_point in entry_points:
+            compute_pass = encoder.begin_compute_pass()
+            compute_pass.set_pipeline(self.pipelines.output(
+                entry_point, NORMALISE_MODE_IDS[options.normalise], options.gamma != 1.0, model,
+                max(object_count, 1)))
+            compute_pass.set_bind_group(0, source.output_group)
+            if deferred:
+                compute_pass.set_bind_group(1, self._lighting_group())
+            compute_pass.dispatch_workgroups(*output_workgroups(entry_point, deferred,
+                                                                targets.width, targets.height))
+            compute_pass.end()
 
     def _read_tile(self, targets: FrameTargets, into: np.ndarray) -> None:
         targets.readback.map_sync(self._wgpu.MapMode.READ)

@@ -1,19 +1,18 @@
 // Constant shading: the model once per face, at its centroid, with its geometric normal.
 // Each face has a vertex of its own as its first corner, the provoking vertex of flat
 // interpolation, which carries the face's centroid and normal; the face's other corners are
-// the mesh's shared vertices, which carry a zero normal and light nothing.
+// the mesh's shared vertices, which carry a zero normal and whose colours are not used.
 @vertex
 fn vs_main(@location(0) position: vec3f, @location(1) centroid: vec3f,
            @location(2) face_normal: vec3f) -> LitVertex {
     var out: LitVertex;
     out.clip = to_clip(position);
-    out.front = vec3f(0.0);
+    // Every vertex lights, branch-free: under a branch lavapipe lit the provoking vertices
+    // more slowly than it lights them all (see normalise.wgsl).
+    out.front = illuminate(centroid, face_normal);
     out.back = vec3f(0.0);
-    if (dot(face_normal, face_normal) > 0.0) {
-        out.front = illuminate(centroid, face_normal);
-        if (TWO_SIDED) {
-            out.back = illuminate(centroid, -face_normal);
-        }
+    if (TWO_SIDED) {
+        out.back = illuminate(centroid, -face_normal);
     }
     return out;
 }

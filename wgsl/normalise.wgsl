@@ -1,17 +1,16 @@
-// The output pass: linear colour from the render target to rgba8 pixels in a buffer that
-// is mapped for readback. Alpha 0 in the target marks background, which is painted with
-// the background colour and takes no part in normalisation.
+// The output pass: linear colour to rgba8 pixels in a buffer that is mapped for readback.
+// The colour comes from linear_pixel(), which colour_target.wgsl or deferred_lighting.wgsl
+// provides; alpha 0 marks background, which is painted with the background colour and takes
+// no part in normalisation.
+// linear_pixel() is called in uniform control flow, out-of-range pixels reading the row's
+// last one: inside a branch llvmpipe loads uniforms lane by lane, and lighting reads many.
 {{STRUCTS}}
 
 @group(0) @binding(0) var<uniform> output: Output;
-// Read as a storage texture: on lavapipe a little cheaper than a sampled one.
-@group(0) @binding(1) var linear_colour: texture_storage_2d<rgba16float, read>;
 @group(0) @binding(2) var<storage, read_write> pixels: array<u32>;
 // The largest channel value seen (as the bits of a non-negative f32, which order like u32),
 // over one image (`frame`) or over every frame of an animation (`sequence`).
 @group(0) @binding(3) var<storage, read_write> peak: atomic<u32>;
-
-const PIXELS_PER_INVOCATION: u32 = 4u;
 
 // Pipeline constants, so that each variant compiles to straight code.
 override NORMALISE_MODE: u32 = 0u;  // NORMALISE_MODE_IDS in wgshade/renderer.py
@@ -20,6 +19,9 @@ const NORMALISE_MAX: u32 = 2u;
 const NORMALISE_FRAME: u32 = 3u;
 const NORMALISE_SEQUENCE: u32 = 4u;
 const WORKGROUP_SIZE: u32 = 64u;
+// The pixels of a row that each invocation handles, per entry point and source
+// (OUTPUT_PIXELS_PER_INVOCATION in wgshade/pipelines.py).
+override PIXELS_PER_INVOCATION: u32 = 8u;
 
 fn largest_channel(colour: vec3f) -> f32 {
     return max(colour.r, max(colour.g, colour.b));
@@ -51,33 +53,28 @@ fn to_pixels(@builtin(global_invocation_id) id: vec3u) {
         // An all-black picture has peak 0: any positive divisor leaves it black.
         divisor = max(bitcast<f32>(atomicLoad(&peak)), 1e-30);
     }
-    let y = id.y;
+    let y = id.y;  // the dispatch is exactly the tile's height
     let first_x = id.x * PIXELS_PER_INVOCATION;
     for (var k = 0u; k < PIXELS_PER_INVOCATION; k++) {
         let x = first_x + k;
-        if (x >= output.width || y >= output.height) {
-            return;
-        }
-        let texel = textureLoad(linear_colour, vec2u(x, y));
+        let texel = linear_pixel(vec2u(min(x, output.width - 1u), y));
         let colour = select(output.background.rgb, normalised(texel.rgb, divisor), texel.a != 0.0);
-        pixels[y * output.width + x] = encode(colour);
+        if (x < output.width) {
+            pixels[y * output.width + x] = encode(colour);
+        }
     }
 }
-
-const PIXELS_PER_REDUCTION: u32 = 16u;
 
 // The largest channel over the covered pixels. Each invocation scans a run of a row and
 // folds it in with one atomicMax: no workgroup barriers, which are dear on a CPU.
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn reduce_peak(@builtin(global_invocation_id) id: vec3u) {
     var largest = 0.0;
-    let first_x = id.x * PIXELS_PER_REDUCTION;
-    for (var k = 0u; k < PIXELS_PER_REDUCTION; k++) {
+    let first_x = id.x * PIXELS_PER_INVOCATION;
+    for (var k = 0u; k < PIXELS_PER_INVOCATION; k++) {
         let x = first_x + k;
-        if (x < output.width && id.y < output.height) {
-            let texel = textureLoad(linear_colour, vec2u(x, id.y));
-            largest = max(largest, select(0.0, largest_channel(texel.rgb), texel.a != 0.0));
-        }
+        let texel = linear_pixel(vec2u(min(x, output.width - 1u), id.y));
+        largest = max(largest, select(0.0, largest_channel(texel.rgb), texel.a != 0.0));
     }
     if (largest > 0.0) {
         atomicMax(&peak, bitcast<u32>(largest));

@@ -1,0 +1,26 @@
+// Phong shading: normals interpolated and renormalised, the model at every pixel. Lit here
+// (phong_forward) or, with perspective interpolation, in the output pass (phong_deferred).
+struct PhongVertex {
+    @builtin(position) clip: vec4f,
+    @location(0) {{INTERPOLATE}} world: vec3f,
+    @location(1) {{INTERPOLATE}} normal: vec3f,
+    @location(2) @interpolate(flat) object_index: u32,
+}
+
+// Each draw's first instance is its object's index, which selects the material.
+@vertex
+fn vs_main(@location(0) position: vec3f, @location(1) normal: vec3f,
+           @builtin(instance_index) object_index: u32) -> PhongVertex {
+    var out: PhongVertex;
+    out.clip = to_clip(position);
+    out.world = position;
+    out.normal = normal;
+    out.object_index = object_index;
+    return out;
+}
+
+// The unit normal on the side that faces the viewer.
+fn facing_normal(vertex: PhongVertex, is_front: bool) -> vec3f {
+    let normal = safe_normalise(vertex.normal);
+    return select(-normal, normal, is_front);
+}

@@ -43,6 +43,18 @@ def bench_scene(size: int, lights: int = 2, subdivisions: int = 6,
     )
 
 
+def floor_for(device: object, scene: wgshade.Scene) -> Floor:
+    """The raw floor drawing the scene's one mesh from its camera, with a standard (not
+    reversed) depth range: near 0.1, far 100."""
+    mesh = scene.objects[0].mesh
+    view_proj = scene.camera.view_projection(0.1)
+    near, far = 0.1, 100.0
+    view_proj[2] = (far / (far - near)) * view_proj[3] - np.array([0, 0, 0,
+                                                                   far * near / (far - near)])
+    return Floor(device, mesh.vertices, mesh.faces, mesh.normals, view_proj,
+                 np.asarray(scene.camera.eye), scene.camera.width, scene.camera.height)
+
+
 def cold_start_seconds(repeats: int = 3) -> tuple[float, float]:
     """Process start to PNG on disk, 82k-triangle mesh file at 1024x1024: `wgshade render`,
     and the raw wgpu-py floor script (benchmarks/raw_cold.py), run in turn."""
@@ -78,14 +90,7 @@ def main() -> None:
     rows = []
     for size in (512, 1024):
         scene = bench_scene(size)
-        right, up, forward = scene.camera.basis()
-        mesh = scene.objects[0].mesh
-        # The floor uses a standard (not reversed) depth range: near 0.1, far 100.
-        view_proj = scene.camera.view_projection(0.1)
-        near, far = 0.1, 100.0
-        view_proj[2] = (far / (far - near)) * view_proj[3] - np.array([0, 0, 0, far * near / (far - near)])
-        floor = Floor(device, mesh.vertices, mesh.faces, mesh.normals, view_proj,
-                      np.asarray(scene.camera.eye), size, size)
+        floor = floor_for(device, scene)
         modes = ("phong", "gouraud", "flat", "wireframe")
         times = interleaved_ms({
             "floor": floor.blinn_frame, "full-screen": floor.fullscreen_frame,

@@ -4,8 +4,8 @@ the same run, start-up times, load times and peak memory.
     .venv/bin/python benchmarks/suite.py [--json bench-results/suite.json] [--quick]
 
 Frame = render, output pass and readback into numpy (steady state, median). Every frame is also
-given as a ratio to the raw wgpu-py Blinn-Phong floor of the same mesh and size, measured just
-before the rows it is compared with.
+given as a ratio to the raw wgpu-py Blinn-Phong floor of the same mesh and size, timed in turn
+with it round after round (the median of the rounds' ratios).
 """
 
 from __future__ import annotations
@@ -23,22 +23,12 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-from floor import Floor, median_ms  # noqa: E402
-from frame import bench_scene, cold_start_seconds  # noqa: E402
+from floor import interleaved_ms  # noqa: E402
+from frame import bench_scene, cold_start_seconds, floor_for  # noqa: E402
 from wgshade.geometry import icosphere  # noqa: E402
 from wgshade.renderer import Renderer  # noqa: E402
 
 MODES = ("phong", "flat", "gouraud", "wireframe")
-
-
-def floor_for(renderer: Renderer, scene) -> Floor:
-    mesh = scene.objects[0].mesh
-    view_proj = scene.camera.view_projection(0.1)
-    near, far = 0.1, 100.0
-    view_proj[2] = (far / (far - near)) * view_proj[3] - np.array([0, 0, 0,
-                                                                   far * near / (far - near)])
-    return Floor(renderer.device.device, mesh.vertices, mesh.faces, mesh.normals, view_proj,
-                 np.asarray(scene.camera.eye), scene.camera.width, scene.camera.height)
 
 
 def timed_command(arguments: list[str], repeats: int = 3) -> float:
@@ -89,24 +79,29 @@ def main() -> None:
         triangles = len(mesh.faces)
         repeats = (5 if args.quick else 9) if level == 6 else 5
         for size in (512, 1024):
-            floor = floor_for(renderer, bench_scene(size, mesh=mesh))
-            raw = median_ms(floor.blinn_frame, repeats)
-            full = median_ms(floor.fullscreen_frame, repeats)
+            floor = floor_for(renderer.device.device, bench_scene(size, mesh=mesh))
             tag = f"{triangles // 1000}k {size}"
-            results[f"floor blinn {tag}"] = raw
-            results[f"floor fullscreen {size}"] = full
-            rows.append((f"floor: raw Blinn-Phong, {tag}", raw, "1.00"))
-            rows.append((f"floor: full-screen triangle, {size}", full, f"{full / raw:.2f}"))
+            frames = {"floor": floor.blinn_frame, "full-screen": floor.fullscreen_frame}
             for lights in (1, 2, 8, 64):
                 scene = bench_scene(size, lights, mesh=mesh)
                 for mode in MODES:
                     if lights not in (2, 8) and mode != "phong" and not args.quick:
                         if not (lights == 1 and mode == "gouraud"):
                             continue
-                    ms = median_ms(lambda: renderer.render(scene, mode=mode), repeats)
-                    key = f"{mode} {tag} {lights} lights"
-                    results[key] = ms
-                    rows.append((key, ms, f"{ms / raw:.2f}"))
+                    frames[f"{mode} {tag} {lights} lights"] = (
+                        lambda scene=scene, mode=mode: renderer.render(scene, mode=mode))
+            # Round after round, the floor and every frame in turn: each ratio is the median
+            # of the rounds' ratios, which this machine's drifts touch least.
+            times = interleaved_ms(frames, repeats)
+            raw = float(np.median(times["floor"]))
+            results[f"floor blinn {tag}"] = raw
+            rows.append((f"floor: raw Blinn-Phong, {tag}", raw, "1.00"))
+            for key in list(frames)[1:]:
+                ms = float(np.median(times[key]))
+                ratio = float(np.median(times[key] / times["floor"]))
+                results[f"floor fullscreen {size}" if key == "full-screen" else key] = ms
+                label = f"floor: full-screen triangle, {size}" if key == "full-screen" else key
+                rows.append((label, ms, f"{ratio:.2f}"))
     for size in (512, 1024):
         one = results[f"phong 81k {size} 1 lights"]
         eight = results[f"phong 81k {size} 8 lights"]
@@ -124,8 +119,17 @@ def main() -> None:
     for _ in renderer.frames(scenes):
         pass
     fps = 120 / (time.perf_counter() - start)
+    # The floor's frame rate on the same scene, right after: this machine's speed varies.
+    floor = floor_for(renderer.device.device, base)
+    floor.blinn_frame()
+    start = time.perf_counter()
+    for _ in range(120):
+        floor.blinn_frame()
+    floor_fps = 120 / (time.perf_counter() - start)
     results["animation 120 frames 512 fps"] = fps
-    rows.append(("animation: 120 frames 512 phong, moving light", fps, "fps"))
+    results["animation floor 120 frames 512 fps"] = floor_fps
+    rows.append(("animation: floor, 120 raw Blinn-Phong frames 512", floor_fps, "fps"))
+    rows.append(("animation: 120 frames 512 phong, moving light", fps, f"{floor_fps / fps:.2f}"))
 
     folder = tempfile.mkdtemp()
     ray = os.path.join(os.path.dirname(__file__), "..", "scenes", "four_modes.ray")

@@ -24,11 +24,24 @@ def _safe_normalise(vectors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return unit, zero
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise a x b of (N, 3) arrays: np.cross, without its generality's cost (3x here)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape), np.result_type(a, b))
+    np.subtract(a[:, 1] * b[:, 2], a[:, 2] * b[:, 1], out=out[:, 0])
+    np.subtract(a[:, 2] * b[:, 0], a[:, 0] * b[:, 2], out=out[:, 1])
+    np.subtract(a[:, 0] * b[:, 1], a[:, 1] * b[:, 0], out=out[:, 2])
+    return out
+
+
+def face_cross_products(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(b - a) x (c - a) of each face (a, b, c), in float64: twice the area along the normal."""
+    a, b, c = (vertices[faces[:, k]].astype(np.float64) for k in range(3))
+    return _cross(b - a, c - a)
+
+
 def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Unit geometric normals by the right-hand rule on each face's winding (zero if degenerate)."""
-    corners = vertices[faces].astype(np.float64)
-    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    return _safe_normalise(cross)[0]
+    return _safe_normalise(face_cross_products(vertices, faces))[0]
 
 
 def averaged_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
@@ -78,10 +91,9 @@ def validate_mesh(vertices: object, faces: object, normals: object | None,
         raise InputError(f"{name}: vertex coordinates too large for 32-bit floats (at most "
                          f"{MAX_COORDINATE:g})")
 
-    corners = vertices[faces_array].astype(np.float64)
-    area2 = np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]),
-                           axis=1)
-    degenerate = ~(area2 > 0.0)
+    cross = face_cross_products(vertices, faces_array)
+    # Squared, of float32 coordinates' differences in float64: no underflow to zero.
+    degenerate = ~(np.einsum("ij,ij->i", cross, cross) > 0.0)
     if degenerate.all():
         raise InputError(f"{name}: every face is degenerate (zero area)")
     if degenerate.any():
@@ -146,17 +158,23 @@ def is_closed(faces: np.ndarray, vertices: np.ndarray) -> bool:
     backward = np.sort(edges[:, 1] * count + edges[:, 0])
     if np.any(forward[1:] == forward[:-1]) or not np.array_equal(forward, backward):
         return False
-    corners = vertices[faces].astype(np.float64)
-    volume = np.einsum("ij,ij->i", corners[:, 0], np.cross(corners[:, 1], corners[:, 2])).sum()
+    a, b, c = (vertices[faces[:, k]].astype(np.float64) for k in range(3))
+    volume = np.einsum("ij,ij->i", a, _cross(b, c)).sum()
     return bool(volume > 0.0)
+
+
+def trimesh_arrays(mesh: object) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Vertices, faces and the normals only if the source carried them, unchecked."""
+    cache = getattr(getattr(mesh, "_cache", None), "cache", {})
+    normals = mesh.vertex_normals if "vertex_normals" in cache else None  # type: ignore[attr-defined]
+    return (np.asarray(mesh.vertices), np.asarray(mesh.faces),  # type: ignore[attr-defined]
+            None if normals is None else np.asarray(normals))
 
 
 def mesh_from_trimesh(mesh: object, name: str = "") -> Mesh:
     """A Mesh from a trimesh.Trimesh, keeping the normals only if the source carried them."""
-    cache = getattr(getattr(mesh, "_cache", None), "cache", {})
-    normals = mesh.vertex_normals if "vertex_normals" in cache else None  # type: ignore[attr-defined]
-    return Mesh(np.asarray(mesh.vertices), np.asarray(mesh.faces), normals,  # type: ignore[attr-defined]
-                name=name)
+    vertices, faces, normals = trimesh_arrays(mesh)
+    return Mesh(vertices, faces, normals, name=name)
 
 
 def load_mesh_file(path: str) -> Mesh:
@@ -178,11 +196,9 @@ def load_mesh_file(path: str) -> Mesh:
             geometry = loaded.geometry[geometry_name]
             if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
                 continue
-            part = mesh_from_trimesh(geometry, path)
-            parts.append(transform_mesh(part.vertices, part.faces, part.normals, transform))
+            parts.append(transform_mesh(*trimesh_arrays(geometry), transform))
     elif isinstance(loaded, trimesh.Trimesh) and len(loaded.faces):
-        part = mesh_from_trimesh(loaded, path)
-        parts.append((part.vertices, part.faces, part.normals))
+        parts.append(trimesh_arrays(loaded))
     if not parts:
         raise InputError(f"{path}: the file holds no triangle mesh")
     return merge_parts(parts, path)

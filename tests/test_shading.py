@@ -198,3 +198,17 @@ def test_lighting_in_the_output_pass_equals_lighting_in_the_render_pass(renderer
     forward = renderer.render(scene)
     assert len(np.unique(deferred[..., :3].reshape(-1, 3), axis=0)) > 1000
     assert np.abs(deferred.astype(int) - forward.astype(int)).max() <= 1
+
+
+def test_a_frame_leaves_nothing_behind_for_the_next(renderer):
+    """The surface target is not cleared between frames: background is told by depth."""
+    from wgshade.renderer import Renderer
+
+    near = sphere_scene(mode="phong")
+    far = sphere_scene(mode="phong")
+    far.camera.eye = (0.0, -12.0, 3.0)
+    renderer.render(near)
+    after = renderer.render(far)
+    assert np.array_equal(after, Renderer(device=renderer.device).render(far))
+    background = np.all(after[..., :3] == np.round(255 * np.array(far.background)), axis=-1)
+    assert background.mean() > 0.5

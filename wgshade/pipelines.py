@@ -11,8 +11,8 @@ from wgshade import layout
 from wgshade.resources import packaged_file
 
 COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the render pass
-# Deferred Phong's unit normal and object index + 1: 16-bit floats would put the normal off by
-# up to 5e-4, a few levels of a highlight at specular power 100.
+# Deferred Phong's unit normal and object index: 16-bit floats would put the normal off by up to
+# 5e-4, a few levels of a highlight at specular power 100.
 SURFACE_FORMAT = "rgba32float"
 DEPTH_FORMAT = "depth32float"
 # Deferred lighting reads the objects' materials from one uniform array (64 KiB at most); a

@@ -363,8 +363,11 @@ class Renderer:
             queue.write_buffer(self._peak, 0, np.zeros(4, np.uint32))
         encoder = self.device.device.create_command_encoder()
         render_pass = encoder.begin_render_pass(
+            # Deferred lighting tells background by its depth, so the surface target is not
+            # cleared: on lavapipe a clear is a pass over the whole target's memory.
             color_attachments=[{"view": source.view, "clear_value": (0.0, 0.0, 0.0, 0.0),
-                                "load_op": wgpu.LoadOp.clear, "store_op": wgpu.StoreOp.store}],
+                                "load_op": wgpu.LoadOp.load if deferred else wgpu.LoadOp.clear,
+                                "store_op": wgpu.StoreOp.store}],
             depth_stencil_attachment={"view": targets.depth_view, "depth_clear_value": 0.0,
                                       "depth_load_op": wgpu.LoadOp.clear,
                                       "depth_store_op": (wgpu.StoreOp.store if deferred

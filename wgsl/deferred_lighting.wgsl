@@ -1,6 +1,6 @@
 // The output pass's source for deferred Phong shading: the model at each covered pixel, from
-// the unit normal and object index + 1 that phong_deferred.wgsl left in the surface target,
-// at the world point that the pixel's depth puts under its centre.
+// the unit normal and object index that phong_deferred.wgsl left in the surface target, at
+// the world point that the pixel's depth puts under its centre.
 @group(0) @binding(1) var surface: texture_storage_2d<rgba32float, read>;
 @group(0) @binding(4) var depth: texture_depth_2d;
 @group(1) @binding(0) var<uniform> frame: Frame;
@@ -12,17 +12,21 @@ const MATERIAL_COUNT: u32 = {{MATERIAL_COUNT}}u;
 // The covered pixel's material, which illuminate() reads.
 var<private> material: Material;
 
-fn world_point(pixel: vec2u) -> vec3f {
+fn world_point(pixel: vec2u, depth_value: f32) -> vec3f {
     let centre = vec2f(pixel) + frame.viewport.zw + 0.5;
-    let world = frame.pixel_to_world * vec4f(centre, textureLoad(depth, pixel, 0), 1.0);
+    let world = frame.pixel_to_world * vec4f(centre, depth_value, 1.0);
     return world.xyz / world.w;
 }
 
 // Branch-free (see normalise.wgsl): background is lit too, as nonsense, and then dropped.
+// Background is where nothing was drawn: depth 0, its clear value. (The surface target is not
+// cleared: there it holds whatever the pixel had before.)
 fn linear_pixel(pixel: vec2u) -> vec4f {
     let texel = textureLoad(surface, pixel);
     // With one material the index is a constant, and the load a uniform one, not a gather.
-    material = materials[select(max(u32(texel.a), 1u) - 1u, 0u, MATERIAL_COUNT == 1u)];
-    let colour = illuminate(world_point(pixel), texel.xyz);
-    return select(vec4f(0.0), vec4f(colour, 1.0), texel.a != 0.0);
+    let index = min(u32(max(texel.a, 0.0)), MATERIAL_COUNT - 1u);
+    material = materials[select(index, 0u, MATERIAL_COUNT == 1u)];
+    let depth_value = textureLoad(depth, pixel, 0);
+    let colour = illuminate(world_point(pixel, depth_value), texel.xyz);
+    return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);
 }

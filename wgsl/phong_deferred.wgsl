@@ -1,8 +1,8 @@
 // Deferred Phong shading: the render pass only leaves each pixel's unit normal and its
-// object's index + 1 (0: background) in the surface target; deferred_lighting.wgsl lights
-// each pixel once in the output pass, however many small triangles the rasteriser shaded
-// along their edges to cover it.
+// object's index in the surface target, and its depth; deferred_lighting.wgsl lights each
+// pixel once in the output pass, however many small triangles the rasteriser shaded along
+// their edges to cover it.
 @fragment
 fn fs_main(vertex: PhongVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
-    return vec4f(facing_normal(vertex, is_front), f32(vertex.object_index + 1u));
+    return vec4f(facing_normal(vertex, is_front), f32(vertex.object_index));
 }

@@ -109,23 +109,25 @@ def main() -> None:
         rows.append((f"phong 81k {size}: 8 lights / 1 light", eight / one, "ratio"))
         rows.append((f"phong 81k {size}: cost per extra light", (eight - one) / 7, "ms"))
 
-    scenes = []
-    base = bench_scene(512)
     from wgshade.tools import orbit
 
+    base = bench_scene(512)
     scenes = orbit(base, 120, "light")
     renderer.render(scenes[0])
-    start = time.perf_counter()
-    for _ in renderer.frames(scenes):
-        pass
-    fps = 120 / (time.perf_counter() - start)
-    # The floor's frame rate on the same scene, right after: this machine's speed varies.
+    # Three runs of each, in turn with the floor's 120 frames of the same scene: medians.
     floor = floor_for(renderer.device.device, base)
     floor.blinn_frame()
-    start = time.perf_counter()
-    for _ in range(120):
-        floor.blinn_frame()
-    floor_fps = 120 / (time.perf_counter() - start)
+    rates: dict[str, list[float]] = {"wgshade": [], "floor": []}
+    for _ in range(3):
+        start = time.perf_counter()
+        for _ in renderer.frames(scenes):
+            pass
+        rates["wgshade"].append(120 / (time.perf_counter() - start))
+        start = time.perf_counter()
+        for _ in range(120):
+            floor.blinn_frame()
+        rates["floor"].append(120 / (time.perf_counter() - start))
+    fps, floor_fps = (float(np.median(rates[name])) for name in ("wgshade", "floor"))
     results["animation 120 frames 512 fps"] = fps
     results["animation floor 120 frames 512 fps"] = floor_fps
     rows.append(("animation: floor, 120 raw Blinn-Phong frames 512", floor_fps, "fps"))

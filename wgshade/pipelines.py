@@ -15,9 +15,11 @@ COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the rende
 # 5e-4, a few levels of a highlight at specular power 100.
 SURFACE_FORMAT = "rgba32float"
 DEPTH_FORMAT = "depth32float"
-# Deferred lighting reads the objects' materials from one uniform array (64 KiB at most); a
-# scene with more objects is lit in the render pass.
-MAX_DEFERRED_OBJECTS = 65536 // layout.dtype(layout.MATERIAL).itemsize
+# A uniform binding holds at most 64 KiB: it bounds the lights, and the objects that deferred
+# lighting finds materials for (a scene with more objects is lit in the render pass).
+UNIFORM_BINDING_BYTES = 65536
+MAX_LIGHTS = UNIFORM_BINDING_BYTES // layout.dtype(layout.LIGHT).itemsize
+MAX_DEFERRED_OBJECTS = UNIFORM_BINDING_BYTES // layout.dtype(layout.MATERIAL).itemsize
 
 # The modules each way of drawing is made of, in order.
 FORWARD_PHONG = ("common", "illumination", "phong_vertex", "phong_forward")
@@ -52,8 +54,8 @@ def is_deferred(mode: str, interpolation: str, object_count: int) -> bool:
 
 OUTPUT_WORKGROUP_SIZE = 64
 # The pixels of a row each invocation of the output pass handles, by entry point and whether it
-# lights: more spread an invocation's cost, but lighting several at once spills registers
-# (measured on lavapipe at 1024x1024).
+# lights: more spread an invocation's cost, but lighting 2 or 4 at once ran 2-3 times slower
+# (8 lights, 1024x1024 on lavapipe; most likely spilled registers).
 OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8, ("to_pixels", True): 1,
                                 ("reduce_peak", False): 16, ("reduce_peak", True): 1}
 
@@ -64,8 +66,6 @@ def output_workgroups(entry_point: str, deferred: bool, width: int, height: int)
     return math.ceil(width / per_workgroup), height
 
 
-# Lights live in a uniform array, which a uniform binding's 64 KiB bounds.
-MAX_LIGHTS = 65536 // 48
 # Each light's kind is built into the sum over lights: lavapipe runs a loop that reads the
 # kind 2-3 times slower. Lighting per vertex, the sum is unrolled up to UNROLLED_LIGHTS; per
 # pixel, it is a loop over each run of lights of one kind, since 16 or more unrolled terms
@@ -299,6 +299,7 @@ class PipelineCache:
             module = self.device.create_shader_module(label="wgshade output", code=code)
             constants = {"NORMALISE_MODE": normalise_mode,
                          "APPLY_GAMMA": 1 if apply_gamma else 0,
+                         "WORKGROUP_SIZE": OUTPUT_WORKGROUP_SIZE,
                          "PIXELS_PER_INVOCATION":
                              OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]}
             if model is not None:

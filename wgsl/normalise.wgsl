@@ -18,7 +18,7 @@ override APPLY_GAMMA: bool = false;
 const NORMALISE_MAX: u32 = 2u;
 const NORMALISE_FRAME: u32 = 3u;
 const NORMALISE_SEQUENCE: u32 = 4u;
-const WORKGROUP_SIZE: u32 = 64u;
+override WORKGROUP_SIZE: u32 = 64u;  // OUTPUT_WORKGROUP_SIZE in wgshade/pipelines.py
 // The pixels of a row that each invocation handles, per entry point and source
 // (OUTPUT_PIXELS_PER_INVOCATION in wgshade/pipelines.py).
 override PIXELS_PER_INVOCATION: u32 = 8u;

@@ -193,11 +193,13 @@ def test_lighting_in_the_output_pass_equals_lighting_in_the_render_pass(renderer
     card = Mesh(np.array([[-1.5, 0.5, -1], [1.5, 0.5, -1], [1.5, 0.5, 1.5], [-1.5, 0.5, 1.5]]),
                 np.array([[0, 1, 2], [0, 2, 3]]))
     scene.objects.append(Object(card, Material(diffuse=(0.2, 0.6, 0.3), specpow=40.0)))
-    deferred = renderer.render(scene)
-    monkeypatch.setattr(pipelines, "MAX_DEFERRED_OBJECTS", 1)
-    forward = renderer.render(scene)
-    assert len(np.unique(deferred[..., :3].reshape(-1, 3), axis=0)) > 1000
-    assert np.abs(deferred.astype(int) - forward.astype(int)).max() <= 1
+    for normalise in ("saturate", "frame"):   # `frame` lights into the colour target first
+        deferred = renderer.render(scene, normalise=normalise)
+        with monkeypatch.context() as patch:
+            patch.setattr(pipelines, "MAX_DEFERRED_OBJECTS", 1)
+            forward = renderer.render(scene, normalise=normalise)
+        assert len(np.unique(deferred[..., :3].reshape(-1, 3), axis=0)) > 1000
+        assert np.abs(deferred.astype(int) - forward.astype(int)).max() <= 1
 
 
 def test_a_frame_leaves_nothing_behind_for_the_next(renderer):

@@ -57,7 +57,7 @@ OUTPUT_WORKGROUP_SIZE = 64
 # lights: more spread an invocation's cost, but lighting 2 or 4 at once ran 2-3 times slower
 # (8 lights, 1024x1024 on lavapipe; most likely spilled registers).
 OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8, ("to_pixels", True): 1,
-                                ("reduce_peak", False): 16, ("reduce_peak", True): 1}
+                                ("reduce_peak", False): 16, ("light_pixels", True): 1}
 
 
 def output_workgroups(entry_point: str, deferred: bool, width: int, height: int) -> tuple[int, int]:
@@ -189,7 +189,7 @@ class PipelineCache:
             {"binding": 4, "visibility": stages, "buffer": storage},
         ])
 
-        def output_layout(source_format: str, with_depth: bool) -> Any:
+        def output_layout(source_format: str, deferred: bool) -> Any:
             return device.create_bind_group_layout(entries=[
                 {"binding": 0, "visibility": compute, "buffer": uniform},
                 {"binding": 1, "visibility": compute,
@@ -200,8 +200,11 @@ class PipelineCache:
                 {"binding": 3, "visibility": compute,
                  "buffer": {"type": wgpu.BufferBindingType.storage}},
             ] + ([{"binding": 4, "visibility": compute,
-                   "texture": {"sample_type": wgpu.TextureSampleType.depth}}]
-                 if with_depth else []))
+                   "texture": {"sample_type": wgpu.TextureSampleType.depth}},
+                  {"binding": 5, "visibility": compute,
+                   "storage_texture": {"access": wgpu.StorageTextureAccess.write_only,
+                                       "format": COLOUR_FORMAT}}]
+                 if deferred else []))
 
         # The output pass's group 0, by whether it lights (the deferred source) or not.
         self.output_layouts = {False: output_layout(COLOUR_FORMAT, False),

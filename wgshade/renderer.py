@@ -68,8 +68,8 @@ class FrameTargets:
     depth_view: Any
     pixels: Any
     readback: Any
-    # by whether the frame is lit deferred: the colour target, or the surface target (made
-    # on first use, so a picture that needs one of them does not hold the other's memory)
+    # by whether the frame is lit deferred: the colour target, or the surface target (made on
+    # first use; the deferred source also writes the colour target, to find a frame's peak)
     sources: dict[bool, FrameSource] = field(default_factory=dict)
 
 
@@ -234,8 +234,11 @@ class Renderer:
             {"binding": 2, "resource": {"buffer": targets.pixels}},
             {"binding": 3, "resource": {"buffer": self._peak, "offset": 0, "size": 4}},
         ]
-        if deferred:  # lighting rebuilds each pixel's point from its depth
-            entries.append({"binding": 4, "resource": targets.depth_view})
+        if deferred:
+            # Lighting rebuilds each pixel's point from its depth. To find the peak it lights
+            # into the colour target, which the colour source then reduces and encodes.
+            entries += [{"binding": 4, "resource": targets.depth_view},
+                        {"binding": 5, "resource": self._source(targets, False).view}]
         source = FrameSource(view, gpu.create_bind_group(
             layout=self.pipelines.output_layouts[deferred], entries=entries))
         targets.sources[deferred] = source
@@ -412,7 +415,14 @@ class Renderer:
                        entry_points: list[str], model: Model | None,
                        object_count: int = 1) -> None:
         """The output passes (`reduce_peak`, `to_pixels`) over a tile's render target; with a
-        `model` they light the deferred surface of the scene's `object_count` objects."""
+        `model` they light the deferred surface of the scene's `object_count` objects.
+
+        To find the peak, the deferred surface is first lit into the colour target, so that
+        each pixel is lit once and the reduction runs over colours, as in the other modes.
+        """
+        if model is not None and "reduce_peak" in entry_points:
+            self._encode_output(encoder, targets, options, ["light_pixels"], model, object_count)
+            model = None
         deferred = model is not None
         source = self._source(targets, deferred)
         for entry_point in entry_points:

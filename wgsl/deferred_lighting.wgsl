@@ -3,6 +3,7 @@
 // the world point that the pixel's depth puts under its centre.
 @group(0) @binding(1) var surface: texture_storage_2d<rgba32float, read>;
 @group(0) @binding(4) var depth: texture_depth_2d;
+@group(0) @binding(5) var lit_colour: texture_storage_2d<rgba16float, write>;
 @group(1) @binding(0) var<uniform> frame: Frame;
 @group(1) @binding(1) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
 // A uniform array, not a storage one: llvmpipe reads storage buffers one lane at a time.
@@ -29,4 +30,13 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     let depth_value = textureLoad(depth, pixel, 0);
     let colour = illuminate(world_point(pixel, depth_value), texel.xyz);
     return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);
+}
+
+// The lit colour into the colour target, which the peak is then found in and encoded from.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn light_pixels(@builtin(global_invocation_id) id: vec3u) {
+    let colour = linear_pixel(vec2u(min(id.x, output.width - 1u), id.y));
+    if (id.x < output.width) {
+        textureStore(lit_colour, id.xy, colour);
+    }
 }

@@ -173,16 +173,19 @@ def test_image_size_override_and_odd_sizes(renderer):
     assert np.abs(one[..., :3].astype(int) - expected.astype(int)).max() <= 1
 
 
-@pytest.mark.parametrize("index", [0, 1])
-def test_each_object_is_lit_with_its_own_material(renderer, index):
+# Up to 8 materials one is picked by selects, beyond that by indexing (deferred_lighting.wgsl).
+@pytest.mark.parametrize("count, index", [(2, 0), (2, 1), (10, 9)])
+def test_each_object_is_lit_with_its_own_material(renderer, count, index):
     """Phong lights in the output pass, finding each pixel's material by its object's index."""
     scene = quad_scene(mode="phong")
     hits = hits_for(scene)
     expected = expected_pixels(scene, hits, "phong")
     out_of_view = Mesh(np.array([[50.0, 0, 0], [51, 0, 0], [50, 1, 0]]), np.array([[0, 1, 2]]))
-    other = Object(out_of_view, Material(ambient=(1, 0, 0), diffuse=(1, 0, 0), specular=(0, 0, 0)))
-    scene.objects.insert(1 - index, other)
-    assert scene.objects[index].material is PLASTIC
+    for _ in range(count - 1):
+        scene.objects.insert(0, Object(out_of_view, Material(ambient=(1, 0, 0),
+                                                             diffuse=(1, 0, 0), specular=(0, 0, 0))))
+    scene.objects.insert(index, scene.objects.pop())
+    assert len(scene.objects) == count and scene.objects[index].material is PLASTIC
     assert_matches(renderer.render(scene), expected, hits.smooth_interior())
 
 

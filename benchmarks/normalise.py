@@ -19,8 +19,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import median_ms  # noqa: E402
 from frame import bench_scene  # noqa: E402
-from wgshade.pipelines import Model  # noqa: E402
-from wgshade.renderer import Renderer, light_kinds  # noqa: E402
+from wgshade.renderer import Renderer, scene_model  # noqa: E402
 
 
 def main() -> None:
@@ -36,14 +35,13 @@ def main() -> None:
                              args.repeats)
         targets = renderer._targets_for(args.size, args.size)
         entry_points = (["reduce_peak"] if mode == "frame" else []) + ["to_pixels"]
-        model = Model(light_kinds(scene), scene.options.specular, scene.options.power,
-                      scene.options.viewer, mode == "clamp")
+        options = replace(scene.options, normalise=mode)
         gpu = renderer.device.device
 
         def output_passes() -> None:
             encoder = gpu.create_command_encoder()
-            renderer._encode_output(encoder, targets, replace(scene.options, normalise=mode),
-                                    entry_points, model)
+            renderer._encode_output(encoder, targets, options, entry_points,
+                                    scene_model(scene, options))
             gpu.queue.submit([encoder.finish()])
             targets.readback.map_sync(renderer._wgpu.MapMode.READ)
             targets.readback.unmap()

@@ -28,6 +28,12 @@ def light_kinds(scene: Scene) -> tuple[int, ...]:
                  for light in scene.lights)
 
 
+def scene_model(scene: Scene, options: RenderOptions) -> Model:
+    """The illumination model's choices for this scene, as the pipelines compile them."""
+    return Model(light_kinds(scene), options.specular, options.power, options.viewer,
+                 options.normalise == "clamp")
+
+
 @dataclass
 class Draw:
     first_face: int
@@ -244,35 +250,31 @@ class Renderer:
         targets.sources[deferred] = source
         return source
 
-    def _scene_bind_group(self, geometry: SceneGeometry) -> Any:
-        key = (id(self._lights), id(self._materials), id(geometry.positions))
-        group = self._bind_groups.get(key)
+    def _buffer_group(self, cache: dict[tuple[int, ...], Any], group_layout: Any,
+                      resources: list[dict[str, Any]]) -> Any:
+        """A bind group of these buffers at bindings 0, 1, ..., kept while the very same
+        buffers are bound (the light and material buffers are replaced when they grow)."""
+        key = tuple(id(resource["buffer"]) for resource in resources)
+        group = cache.get(key)
         if group is None:
-            group = self.device.device.create_bind_group(
-                layout=self.pipelines.scene_layout, entries=[
-                    {"binding": 0, "resource": {"buffer": self._frame_buffer}},
-                    {"binding": 1, "resource": {"buffer": self._lights}},
-                    {"binding": 2, "resource": {"buffer": self._materials, "offset": 0,
-                                                "size": layout.dtype(layout.MATERIAL).itemsize}},
-                    {"binding": 3, "resource": {"buffer": geometry.positions}},
-                    {"binding": 4, "resource": {"buffer": geometry.indices}},
-                ])
-            self._bind_groups = {key: group}
+            cache.clear()
+            group = cache[key] = self.device.device.create_bind_group(
+                layout=group_layout, entries=[{"binding": binding, "resource": resource}
+                                              for binding, resource in enumerate(resources)])
         return group
+
+    def _scene_bind_group(self, geometry: SceneGeometry) -> Any:
+        return self._buffer_group(self._bind_groups, self.pipelines.scene_layout, [
+            {"buffer": self._frame_buffer}, {"buffer": self._lights},
+            {"buffer": self._materials, "offset": 0,
+             "size": layout.dtype(layout.MATERIAL).itemsize},
+            {"buffer": geometry.positions}, {"buffer": geometry.indices}])
 
     def _lighting_group(self) -> Any:
         """Frame, lights and materials for the output pass of deferred lighting."""
-        key = (id(self._lights), id(self._material_table))
-        group = self._lighting_groups.get(key)
-        if group is None:
-            group = self.device.device.create_bind_group(
-                layout=self.pipelines.lighting_layout, entries=[
-                    {"binding": 0, "resource": {"buffer": self._frame_buffer}},
-                    {"binding": 1, "resource": {"buffer": self._lights}},
-                    {"binding": 2, "resource": {"buffer": self._material_table}},
-                ])
-            self._lighting_groups = {key: group}
-        return group
+        return self._buffer_group(self._lighting_groups, self.pipelines.lighting_layout, [
+            {"buffer": self._frame_buffer}, {"buffer": self._lights},
+            {"buffer": self._material_table}])
 
     # ----- per-frame data
 
@@ -355,8 +357,7 @@ class Renderer:
         targets = self._targets_for(width, height)
         deferred = is_deferred(options.mode, options.interpolation, len(scene.objects))
         source = self._source(targets, deferred)
-        model = Model(light_kinds(scene), options.specular, options.power, options.viewer,
-                      options.normalise == "clamp")
+        model = scene_model(scene, options)
         queue = self.device.queue
         queue.write_buffer(self._frame_buffer, 0, self._frame_uniform(scene, options, geometry,
                                                                       window))

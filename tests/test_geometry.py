@@ -109,9 +109,8 @@ def test_the_shaders_are_found_wherever_the_package_lives():
     import wgshade.pipelines
 
     pipelines = wgshade.pipelines
-    needed = {module for modules in [*pipelines.MODE_MODULES.values(), pipelines.FORWARD_PHONG,
-                                     pipelines.SCANLINE_GOURAUD, pipelines.COLOUR_OUTPUT,
-                                     pipelines.DEFERRED_OUTPUT]
+    needed = {module for modules in [*(t.modules for t in pipelines.TECHNIQUES),
+                                     pipelines.COLOUR_OUTPUT, pipelines.DEFERRED_OUTPUT]
               for module in modules}
     for module in needed:
         assert "fn " in wgshade.pipelines.wgsl_source(module)

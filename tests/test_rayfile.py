@@ -12,6 +12,7 @@ import pytest
 from wgshade.illumination import illuminate, to_pixels, view_vectors
 from wgshade.rayfile import ParseError, SceneFileWarning, Tessellation, load_scene, parse_scene
 from wgshade.materials import BRASS
+from wgshade.scene import InputError
 
 SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
 
@@ -242,3 +243,85 @@ def test_uv_spheres_and_averaged_normals():
     assert 0.0 < angle.max() < 10.0
     with pytest.raises(ParseError, match="slices"):
         parse_scene("tessellation uv 2 5 sphere 1 0 0 0")
+
+
+# ----- Rayshade's semantics, where the review found wgshade differing
+
+RED = "surface red diffuse 1 0 0\nsurface blue diffuse 0 0 1\n"
+
+
+def test_applysurf_holds_from_where_it_stands_and_inside_its_list_only():
+    scene = parse_scene(RED + "applysurf red\nsphere 1 0 0 0\napplysurf blue\nsphere 1 3 0 0\n"
+                        "list applysurf red sphere 1 6 0 0 end\nsphere 1 9 0 0\n"
+                        "list sphere 1 12 0 0 end\n")
+    diffuse = [obj.material.diffuse for obj in scene.objects]
+    assert diffuse == [(1, 0, 0), (0, 0, 1), (1, 0, 0), (0, 0, 1), (0, 0, 1)]
+
+
+def test_an_object_with_no_surface_gets_rayshades_default_surface():
+    material = parse_scene("sphere 1 0 0 0\n").objects[0].material
+    assert (material.ambient, material.diffuse, material.specular, material.specpow) == \
+        ((0.1, 0.1, 0.1), (0.6, 0.6, 0.6), (0.5, 0.5, 0.5), 12.0)
+
+
+def test_surfaces_and_named_objects_inside_a_list():
+    scene = parse_scene("list surface red diffuse 1 0 0 name ball sphere red 1 0 0 0 "
+                        "object ball translate 2 0 0 end\n")
+    assert len(scene.objects) == 1
+    assert scene.objects[0].material.diffuse == (1, 0, 0)
+    assert np.allclose(scene.objects[0].mesh.vertices.mean(axis=0), (2, 0, 0), atol=1e-6)
+
+
+def test_planes_take_their_transforms_and_named_ones_wait_to_be_instanced():
+    scene = parse_scene("plane 0 0 0 0 0 1 translate 0 0 -3 rotate 1 0 0 90\n")
+    vertices = scene.objects[0].mesh.vertices
+    assert np.allclose(vertices[:, 1], 3.0, atol=1e-3)  # z = -3 turned about x onto y = 3
+    assert len(parse_scene("name floor plane 0 0 0 0 0 1\nsphere 1 0 0 3\n").objects) == 1
+    instanced = parse_scene("name floor plane 0 0 0 0 0 1\nobject floor translate 0 0 -2\n")
+    assert np.allclose(instanced.objects[0].mesh.vertices[:, 2], -2.0)
+
+
+def test_a_define_in_an_included_file_holds_after_the_include(tmp_path):
+    (tmp_path / "values.ray").write_text("#define RAD 2.5\n")
+    (tmp_path / "scene.ray").write_text('#include "values.ray"\nsphere RAD 0 0 0\n')
+    vertices = load_scene(str(tmp_path / "scene.ray")).objects[0].mesh.vertices
+    assert np.isclose(np.linalg.norm(vertices, axis=1).max(), 2.5, rtol=1e-5)
+
+
+def test_an_include_cycle_is_named_where_it_closes(tmp_path):
+    (tmp_path / "a.ray").write_text('#include "b.ray"\n')
+    (tmp_path / "b.ray").write_text('#include "a.ray"\n')
+    with pytest.raises(ParseError, match=r"b\.ray:1:1: include cycle: a\.ray -> b\.ray -> a\.ray"):
+        load_scene(str(tmp_path / "a.ray"))
+
+
+def test_the_callers_tessellation_overrides_the_files():
+    text = "tessellation 1 8\nsphere 1 0 0 0\ncylinder 1 0 0 0 0 0 1\n"
+    by_file = parse_scene(text)
+    assert len(by_file.objects[0].mesh.faces) == 20 * 4 ** 1
+    assert len(by_file.objects[1].mesh.faces) == 2 * 8
+    by_caller = parse_scene(text, tessellation=Tessellation(3, 12))
+    assert len(by_caller.objects[0].mesh.faces) == 20 * 4 ** 3
+    assert len(by_caller.objects[1].mesh.faces) == 2 * 12
+
+
+def test_specpow_zero_adds_no_highlight_in_scene_files_as_in_rayshade():
+    material = parse_scene("sphere specular 1 1 1 specpow 0 1 0 0 0\n").objects[0].material
+    assert material.specular == (0.0, 0.0, 0.0)
+    kept = parse_scene("sphere specular 1 1 1 specpow 0.5 1 0 0 0\n").objects[0].material
+    assert kept.specular == (1.0, 1.0, 1.0)
+
+
+@pytest.mark.parametrize("statement, column", [("fov 60 0", 8), ("fov 60 -30", 8),
+                                               ("fov 0", 5), ("fov 180 30", 5)])
+def test_field_of_view_angles_outside_0_to_180_are_refused(statement, column):
+    with pytest.raises(ParseError, match=rf"<scene>:2:{column}: .*between 0 and 180"):
+        parse_scene(f"sphere 1 0 0 0\n{statement}\n")
+
+
+def test_a_vertical_angle_from_rayshades_rule_past_180_is_refused():
+    with pytest.raises(InputError, match=r"<scene>:1:1: .*240 degrees"):
+        parse_scene("fov 60 screen 100 400\nsphere 1 0 0 0\n")
+    scene = parse_scene("fov 60\nsphere 1 0 0 0\n")
+    with pytest.raises(InputError, match="240 degrees"):
+        scene.camera.with_size(100, 400)

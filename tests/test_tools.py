@@ -165,14 +165,14 @@ def test_scan_line_gouraud_depends_on_orientation_and_triangles_do_not(renderer)
     assert spread["scanline"] >= 8             # the notes' problem 4
 
 
-def test_scan_line_interpolation_of_triangles_is_screen_space(renderer):
+@pytest.mark.parametrize("mode", ["gouraud", "phong"])
+def test_scan_line_interpolation_of_triangles_is_screen_space(renderer, mode):
     scene = scene_file("four_modes.ray")
-    scanline = renderer.render(scene, mode="gouraud", interpolation="scanline")
-    screen = renderer.render(scene, mode="gouraud", interpolation="screen")
+    scanline = renderer.render(scene, mode=mode, interpolation="scanline")
+    screen = renderer.render(scene, mode=mode, interpolation="screen")
     covered = screen[..., :3].max(axis=-1) > 0
+    assert covered.sum() > 1000
     assert np.abs(scanline.astype(int) - screen.astype(int))[covered].max() <= 1
-    with pytest.raises(InputError, match="gouraud"):
-        renderer.render(scene, mode="phong", interpolation="scanline")
 
 
 def test_render_imports_none_of_the_figure_tools(tmp_path):

@@ -141,7 +141,6 @@ def scene_for_mesh_file(path: str, size: tuple[int, int] | None) -> Scene:
     import numpy as np
 
     from wgshade.geometry import framing_camera, load_mesh_file
-    from wgshade.materials import DEFAULT_MATERIAL
     from wgshade.scene import Light, Object, Scene
 
     mesh = load_mesh_file(path)
@@ -151,7 +150,7 @@ def scene_for_mesh_file(path: str, size: tuple[int, int] | None) -> Scene:
     key = -0.6 * right + 0.8 * up - 0.7 * forward
     distance = float(np.linalg.norm(np.subtract(camera.eye, camera.look)))
     fill_position = np.asarray(camera.look) + distance * (0.8 * right - 0.2 * up - 0.6 * forward)
-    return Scene(objects=[Object(mesh, DEFAULT_MATERIAL)],
+    return Scene(objects=[Object(mesh)],
                  lights=[Light.directional(tuple(key), (0.8, 0.8, 0.8)),
                          Light.point(tuple(fill_position), (0.35, 0.35, 0.35))],
                  camera=camera)
@@ -165,9 +164,8 @@ def load_input(args: argparse.Namespace) -> Scene:
     if args.input.lower().endswith(".ray"):
         from wgshade.rayfile import Tessellation, load_scene
 
-        tessellation = Tessellation()
-        if args.tessellation is not None:
-            tessellation.sphere_subdivisions, tessellation.segments = args.tessellation
+        tessellation = Tessellation(*args.tessellation) if args.tessellation is not None \
+            else None
         scene = load_scene(args.input, tessellation)
     else:
         scene = scene_for_mesh_file(args.input, args.size)

@@ -56,9 +56,10 @@ def averaged_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarr
     return normals.astype(np.float32)
 
 
-def validate_mesh(vertices: object, faces: object, normals: object | None,
-                  name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-    """Check shapes and values; drop degenerate faces and repair bad normals, with a warning."""
+def validate_mesh(vertices: object, faces: object, normals: object | None, name: str
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+    """Check shapes and values; drop degenerate faces and repair bad normals, with a warning.
+    Returns vertices, faces, normals and the indices of the faces kept (None: all)."""
     vertices = np.ascontiguousarray(vertices, dtype=np.float32)
     faces_array = np.asarray(faces)
     if vertices.ndim != 2 or vertices.shape[1] != 3:
@@ -96,10 +97,12 @@ def validate_mesh(vertices: object, faces: object, normals: object | None,
     degenerate = ~(np.einsum("ij,ij->i", cross, cross) > 0.0)
     if degenerate.all():
         raise InputError(f"{name}: every face is degenerate (zero area)")
+    kept = None
     if degenerate.any():
         warnings.warn(f"{name}: dropped {int(degenerate.sum())} degenerate (zero-area) faces",
                       GeometryWarning, stacklevel=3)
-        faces_array = np.ascontiguousarray(faces_array[~degenerate])
+        kept = np.flatnonzero(~degenerate)
+        faces_array = np.ascontiguousarray(faces_array[kept])
 
     if normals is not None:
         normal_array = np.asarray(normals, dtype=np.float64)
@@ -116,31 +119,105 @@ def validate_mesh(vertices: object, faces: object, normals: object | None,
                           "normals by averaged face normals", GeometryWarning, stacklevel=3)
             unit[bad] = averaged_vertex_normals(vertices, faces_array)[bad]
         normals = unit.astype(np.float32)
-    return vertices, faces_array, normals
+    return vertices, faces_array, normals, kept
 
 
-def flat_shading_vertices(vertices: np.ndarray, faces: np.ndarray
-                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def orient_by_normals(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Faces wound to agree with their vertex normals: a face whose right-hand normal points
+    away from the sum of its corners' normals has two corners swapped. Rayshade does the same
+    (triangle.c, by the first corner's normal): the normals are trusted over the winding, so
+    that the side the normals face is the front, in culling and two-sided lighting alike."""
+    summed = normals[faces].astype(np.float64).sum(axis=1)
+    against = np.einsum("ij,ij->i", face_cross_products(vertices, faces), summed) < 0.0
+    if not against.any():
+        return faces
+    faces = faces.copy()
+    faces[against] = faces[against][:, [0, 2, 1]]
+    return faces
+
+
+def _polygon_index(mesh: Mesh) -> tuple[np.ndarray, int]:
+    """Each face's polygon as 0..P-1, and P."""
+    if mesh.face_polygon is None:
+        return np.arange(len(mesh.faces)), len(mesh.faces)
+    labels, index = np.unique(mesh.face_polygon, return_inverse=True)
+    return index.reshape(-1), len(labels)
+
+
+def polygon_shading(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Each face's polygon's centroid (the mean of its distinct corners) and unit normal (of
+    the polygon's summed cross products: its area vector), (F, 3) each."""
+    polygon, count = _polygon_index(mesh)
+    normal_sum = np.stack([np.bincount(polygon, weights=column, minlength=count) for column in
+                           face_cross_products(mesh.vertices, mesh.faces).T], axis=1)
+    pairs = np.unique(np.column_stack([np.repeat(polygon, 3), mesh.faces.reshape(-1)]), axis=0)
+    corners = mesh.vertices[pairs[:, 1]].astype(np.float64)
+    corner_count = np.bincount(pairs[:, 0], minlength=count)
+    centroid = np.stack([np.bincount(pairs[:, 0], weights=column, minlength=count)
+                         for column in corners.T], axis=1) / corner_count[:, None]
+    return centroid[polygon], _safe_normalise(normal_sum)[0][polygon]
+
+
+def polygon_edges(mesh: Mesh) -> np.ndarray:
+    """(E, 2) vertex pairs of the polygons' edges, each once: the edges of the triangles, less
+    those inside a polygon (shared by two of its own triangles)."""
+    polygon, _ = _polygon_index(mesh)
+    edges = np.sort(mesh.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64), axis=1)
+    owners = np.repeat(polygon, 3)
+    keyed = np.unique(np.column_stack([edges, owners]), axis=0, return_counts=True)
+    inner = keyed[0][keyed[1] > 1][:, :2]
+    unique_edges = np.unique(edges, axis=0)
+    if len(inner):
+        width = int(edges.max()) + 1
+        is_inner = np.isin(unique_edges[:, 0] * width + unique_edges[:, 1],
+                           inner[:, 0] * width + inner[:, 1])
+        unique_edges = unique_edges[~is_inner]
+    return np.ascontiguousarray(unique_edges, dtype=np.uint32)
+
+
+def flat_shading_vertices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertex data for constant shading in one indexed draw: the mesh's vertices followed by
     one new vertex per face (a copy of its first corner, to be its provoking vertex), each
-    with (centroid, unit face normal), zero for the shared vertices; and the faces re-indexed
-    to start at their own vertex. Returns (positions, face data (N, 6), faces)."""
-    corners = vertices[faces].astype(np.float64)
+    with its polygon's (centroid, unit normal), zero for the shared vertices; and the faces
+    re-indexed to start at their own vertex. Returns (positions, face data (N, 6), faces)."""
+    vertices, faces = mesh.vertices, mesh.faces
     own = np.arange(len(vertices), len(vertices) + len(faces), dtype=np.uint32)
-    positions = np.concatenate([vertices, corners[:, 0]]).astype(np.float32)
+    positions = np.concatenate([vertices, vertices[faces[:, 0]]]).astype(np.float32)
     face_data = np.zeros((len(positions), 6), np.float32)
-    face_data[len(vertices):, :3] = corners.mean(axis=1)
-    face_data[len(vertices):, 3:] = face_normals(vertices, faces)
+    face_data[len(vertices):, :3], face_data[len(vertices):, 3:] = polygon_shading(mesh)
     indexed = np.column_stack([own, faces[:, 1], faces[:, 2]]).astype(np.uint32)
     return positions, face_data, indexed
 
 
-def face_polygons(mesh: Mesh) -> np.ndarray:
-    """(F, 4) corners of the polygon each face belongs to: its quad, or the triangle with its
-    last corner repeated."""
-    if mesh.quads is not None:
-        return np.repeat(mesh.quads, 2, axis=0).astype(np.uint32)
-    return np.column_stack([mesh.faces, mesh.faces[:, 2]]).astype(np.uint32)
+def face_polygons(mesh: Mesh, whole_polygons: bool = True) -> np.ndarray:
+    """(F, 4) corners, in order round it, of the polygon each face belongs to where that is a
+    quad (two triangles sharing an edge), else of the triangle with its last corner repeated.
+    With `whole_polygons` False, every face is its own triangle."""
+    faces = mesh.faces.astype(np.int64)
+    corners = np.column_stack([faces, faces[:, 2]])
+    if not whole_polygons or mesh.face_polygon is None:
+        return corners.astype(np.uint32)
+    polygon, count = _polygon_index(mesh)
+    members = np.bincount(polygon, minlength=count)
+    order = np.argsort(polygon, kind="stable")
+    starts = np.concatenate([[0], np.cumsum(members)[:-1]])
+    quads = np.flatnonzero(members == 2)
+    first, second = order[starts[quads]], order[starts[quads] + 1]
+    a, b = faces[first], faces[second]
+    in_second = (a[:, :, None] == b[:, None, :]).any(axis=2)           # (Q, 3)
+    in_first = (b[:, :, None] == a[:, None, :]).any(axis=2)
+    shares_an_edge = (in_second.sum(axis=1) == 2) & (in_first.sum(axis=1) == 2)
+    a, b, in_second, in_first = a[shares_an_edge], b[shares_an_edge], \
+        in_second[shares_an_edge], in_first[shares_an_edge]
+    rows = np.arange(len(a))
+    alone = np.argmin(in_second, axis=1)        # the first face's corner off the shared edge
+    fourth = b[rows, np.argmin(in_first, axis=1)]
+    # Round the first face from its lone corner, the fourth corner put into the shared edge.
+    quad = np.column_stack([a[rows, alone], a[rows, (alone + 1) % 3], fourth,
+                            a[rows, (alone + 2) % 3]])
+    corners[first[shares_an_edge]] = quad
+    corners[second[shares_an_edge]] = quad
+    return corners.astype(np.uint32)
 
 
 def vertex_normals(mesh: Mesh) -> np.ndarray:
@@ -213,8 +290,14 @@ def transform_mesh(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray 
     if normals is not None:
         normals = _safe_normalise(normals.astype(np.float64) @ np.linalg.inv(linear))[0]
     if np.linalg.det(linear) < 0:
-        faces = faces[:, ::-1]
+        faces = faces[:, [0, 2, 1]]  # a mirror turns the winding round (first corners kept)
     return moved.astype(np.float32), np.ascontiguousarray(faces), normals
+
+
+def transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
+    """The mesh moved by a 4x4 affine transform, its polygons kept."""
+    vertices, faces, normals = transform_mesh(mesh.vertices, mesh.faces, mesh.normals, transform)
+    return Mesh(vertices, faces, normals, name=mesh.name, face_polygon=mesh.face_polygon)
 
 
 def merge_parts(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], name: str) -> Mesh:

@@ -27,7 +27,8 @@ FRAME: Fields = (
 )
 
 LIGHT: Fields = (
-    ("position", "vec4f"),         # w = 1: point light at xyz; w = 0: unit xyz towards the light
+    ("position", "vec4f"),         # w: the kind (LIGHT_KINDS); xyz: the point, or the unit
+                                   # vector towards a light at infinity
     ("colour", "vec4f"),
     ("attenuation", "vec4f"),      # c1, c2, c3
 )
@@ -47,6 +48,22 @@ OUTPUT: Fields = (
 
 # Each object's material sits at its own offset of one buffer, aligned for dynamic offsets.
 MATERIAL_STRIDE = 256
+
+# Numbered kinds that WGSL and Python share, written into the shaders as constants.
+LIGHT_KINDS: dict[str, int] = {"LIGHT_DIRECTIONAL": 0, "LIGHT_POINT": 1,
+                               "LIGHT_POINT_ATTENUATED": 2}
+NORMALISE_MODES: dict[str, int] = {"NORMALISE_SATURATE": 0, "NORMALISE_CLAMP": 1,
+                                   "NORMALISE_MAX": 2, "NORMALISE_FRAME": 3,
+                                   "NORMALISE_SEQUENCE": 4}
+
+
+def normalise_mode_id(mode: str) -> int:
+    return NORMALISE_MODES[f"NORMALISE_{mode.upper()}"]
+
+
+def wgsl_constants(constants: dict[str, int]) -> str:
+    return "\n".join(f"const {name}: u32 = {value}u;" for name, value in constants.items())
+
 
 RENDER_STRUCTS: dict[str, Fields] = {"Frame": FRAME, "Light": LIGHT, "Material": MATERIAL}
 OUTPUT_STRUCTS: dict[str, Fields] = {"Output": OUTPUT}

@@ -23,6 +23,3 @@ BRASS_CAPTIONS: dict[str, str] = {
     "dbrass": "large specpower, no reflection, white specular",
     "ebrass": "small specpower, no reflection, white specular",
 }
-
-DEFAULT_MATERIAL = Material(ambient=(0.08, 0.08, 0.08), diffuse=(0.7, 0.7, 0.7),
-                            specular=(0.5, 0.5, 0.5), specpow=30.0, name="default")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
@@ -20,36 +21,76 @@ DEPTH_FORMAT = "depth32float"
 UNIFORM_BINDING_BYTES = 65536
 MAX_LIGHTS = UNIFORM_BINDING_BYTES // layout.dtype(layout.LIGHT).itemsize
 MAX_DEFERRED_OBJECTS = UNIFORM_BINDING_BYTES // layout.dtype(layout.MATERIAL).itemsize
+# Deferred lighting picks among up to this many materials by selects between uniform loads;
+# more are read by indexing (a lane-by-lane gather on llvmpipe).
+PICKED_MATERIALS = 8
 
-# The modules each way of drawing is made of, in order.
-FORWARD_PHONG = ("common", "illumination", "phong_vertex", "phong_forward")
-DEFERRED_PHONG = ("common", "illumination", "phong_vertex", "phong_deferred")
-SCANLINE_GOURAUD = ("common", "illumination", "scanline")
-MODE_MODULES: dict[str, tuple[str, ...]] = {
-    "wireframe": ("common", "wireframe"),
-    "flat": ("common", "illumination", "lit_colour", "flat"),
-    "gouraud": ("common", "illumination", "lit_colour", "gouraud"),
-    "phong": DEFERRED_PHONG,
-}
 COLOUR_OUTPUT = ("normalise", "colour_target")
 DEFERRED_OUTPUT = ("normalise", "deferred_lighting", "illumination")
 
-# Modes that draw indexed from vertex buffers; wireframe and scan-line Gouraud pull the corners
-# of each face from storage buffers by vertex_index instead.
-INDEXED_MODES = ("flat", "gouraud", "phong")
+
+@dataclass(frozen=True)
+class Technique:
+    """How a shading mode draws, for one interpolation: decided once, by `technique()`.
+
+    `vertices` says what the draw reads: "indexed" (positions and vertex normals through the
+    index buffer), "provoking" (flat mode's own provoking vertices, indexed), "pulled" (each
+    corner read from storage by its vertex index, with the polygon corners bound for screen-
+    space and scan-line weights) or "edges" (the wire frame: faces into depth, then edges).
+    `lit` says where the model is evaluated: per "vertex", per "fragment", in the "output"
+    pass (deferred, once a pixel), or "none".
+    """
+
+    name: str
+    modules: tuple[str, ...]
+    vertices: str
+    lit: str
+    whole_polygons: bool = False   # pulled: scan-line interpolation over whole quads
+
+    @property
+    def deferred(self) -> bool:
+        return self.lit == "output"
+
+    @property
+    def target_format(self) -> str:
+        return SURFACE_FORMAT if self.deferred else COLOUR_FORMAT
 
 
-def is_indexed(mode: str, interpolation: str) -> bool:
-    """Whether a draw reads vertex buffers through the index buffer (else it pulls corners)."""
-    return mode in INDEXED_MODES and interpolation != "scanline"
+WIREFRAME = Technique("wireframe", ("common", "wireframe"), "edges", "none")
+FLAT = Technique("flat", ("common", "illumination", "lit_colour", "flat"), "provoking", "vertex")
+GOURAUD = Technique("gouraud", ("common", "illumination", "lit_colour", "gouraud"), "indexed",
+                    "vertex")
+DEFERRED_PHONG = Technique("phong deferred",
+                           ("common", "illumination", "phong_vertex", "phong_deferred"),
+                           "indexed", "output")
+FORWARD_PHONG = Technique("phong forward",
+                          ("common", "illumination", "phong_vertex", "phong_forward"),
+                          "indexed", "fragment")
+SCANLINE_GOURAUD = ("common", "illumination", "scanline", "scanline_gouraud")
+SCANLINE_PHONG = ("common", "illumination", "scanline", "scanline_phong")
+TECHNIQUES = (WIREFRAME, FLAT, GOURAUD, DEFERRED_PHONG, FORWARD_PHONG,
+              Technique("gouraud screen", SCANLINE_GOURAUD, "pulled", "vertex"),
+              Technique("gouraud scanline", SCANLINE_GOURAUD, "pulled", "vertex", True),
+              Technique("phong screen", SCANLINE_PHONG, "pulled", "fragment"),
+              Technique("phong scanline", SCANLINE_PHONG, "pulled", "fragment", True))
 
 
-def is_deferred(mode: str, interpolation: str, object_count: int) -> bool:
-    """Whether the model is evaluated in the output pass, once a pixel, rather than in the
-    render pass once for every fragment shaded. Screen-space interpolation needs the point
-    interpolated in screen space, which depth cannot give back, so it stays in the render pass."""
-    return (mode == "phong" and interpolation != "screen"
-            and object_count <= MAX_DEFERRED_OBJECTS)
+def technique(mode: str, interpolation: str, object_count: int) -> Technique:
+    """How `mode` draws with `interpolation`, for a scene of `object_count` objects.
+
+    The wire frame and constant shading interpolate nothing, so interpolation leaves them as
+    they are. Screen-space and scan-line interpolation take their weights from each polygon's
+    projected corners. Perspective Phong is lit once a pixel in the output pass, unless the
+    scene has more objects than the output pass's uniform array of materials holds."""
+    if mode == "wireframe":
+        return WIREFRAME
+    if mode == "flat":
+        return FLAT
+    if interpolation in ("screen", "scanline"):
+        return next(t for t in TECHNIQUES if t.name == f"{mode} {interpolation}")
+    if mode == "gouraud":
+        return GOURAUD
+    return DEFERRED_PHONG if object_count <= MAX_DEFERRED_OBJECTS else FORWARD_PHONG
 
 
 OUTPUT_WORKGROUP_SIZE = 64
@@ -119,7 +160,9 @@ def wgsl_source(name: str) -> str:
 
 def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
     text = "\n".join(wgsl_source(module) for module in modules)
-    for key, value in substitutions.items():
+    for key, value in {**substitutions, "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
+                       "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES)
+                       }.items():
         text = text.replace("{{" + key + "}}", value)
     return text
 
@@ -152,19 +195,33 @@ def model_substitutions(model: Model | None, per_vertex: bool = False) -> dict[s
 class PipelineKey:
     """Everything that changes a render pipeline's code."""
 
-    mode: str
-    interpolation: str
+    technique: Technique
     cull: bool
-    all_edges: bool
-    deferred: bool
     model: Model | None   # None where the render pass does not light
+    stage: str = "main"   # the wire frame's: "faces" (into depth) or "edges"
+    all_edges: bool = False
+    line_width: float = 0.0  # the wire frame's: how far its faces are pushed back
 
-    def modules(self) -> tuple[str, ...]:
-        if self.mode == "gouraud" and self.interpolation == "scanline":
-            return SCANLINE_GOURAUD
-        if self.mode == "phong" and not self.deferred:
-            return FORWARD_PHONG
-        return MODE_MODULES[self.mode]
+
+# Pipelines kept, the most recently used: each scene's light kinds are compiled in, so a
+# process that renders many different scenes would otherwise grow without bound.
+RENDER_PIPELINES_KEPT = 48
+OUTPUT_PIPELINES_KEPT = 24
+
+
+class _LeastRecentlyUsed(OrderedDict):  # type: ignore[type-arg]
+    def __init__(self, capacity: int) -> None:
+        super().__init__()
+        self.capacity = capacity
+
+    def get_or_build(self, key: Any, build: Any) -> Any:
+        if key in self:
+            self.move_to_end(key)
+            return self[key]
+        value = self[key] = build(key)
+        while len(self) > self.capacity:
+            self.popitem(last=False)
+        return value
 
 
 class PipelineCache:
@@ -212,31 +269,27 @@ class PipelineCache:
         self.lighting_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": uniform}
             for binding in (0, 1, 2)])
-        self.scanline_layout = device.create_bind_group_layout(entries=[
+        self.polygon_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
-        self._render: dict[PipelineKey, Any] = {}
-        self._output: dict[tuple[str, int, bool, Model | None, int], Any] = {}
+        self.edge_layout = device.create_bind_group_layout(entries=[
+            {"binding": 0, "visibility": stages, "buffer": storage}])
+        self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
+        self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
 
     def render(self, key: PipelineKey) -> Any:
-        if key not in self._render:
-            self._render[key] = self._build_render(key)
-        return self._render[key]
+        return self._render.get_or_build(key, self._build_render)
 
     def _build_render(self, key: PipelineKey) -> Any:
         wgpu = self._wgpu
-        if key.mode == "flat":
-            interpolate = "@interpolate(flat)"
-        else:
-            interpolate = ("@interpolate(linear)" if key.interpolation == "screen"
-                           else "@interpolate(perspective)")
-        modules = key.modules()
-        lit_in_vertex_stage = key.mode in ("flat", "gouraud")
-        code = compose(modules, {
+        technique = key.technique
+        lit_in_vertex_stage = technique.lit == "vertex"
+        code = compose(technique.modules, {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
-            "INTERPOLATE": interpolate,
+            "INTERPOLATE": ("@interpolate(flat)" if technique is FLAT
+                            else "@interpolate(perspective)"),
             **model_substitutions(key.model, per_vertex=lit_in_vertex_stage),
         })
-        module = self.device.create_shader_module(label=f"wgshade {key.mode}", code=code)
+        module = self.device.create_shader_module(label=f"wgshade {technique.name}", code=code)
         vertex_constants: dict[str, float] = {}
         fragment_constants: dict[str, float] = {}
         if lit_in_vertex_stage:
@@ -244,8 +297,6 @@ class PipelineCache:
         if key.model is not None:
             stage = vertex_constants if lit_in_vertex_stage else fragment_constants
             stage.update(key.model.constants())
-        if key.mode == "wireframe":
-            fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
 
         def attributes(stride: int, *locations: int) -> dict[str, Any]:
             return {"array_stride": stride, "step_mode": wgpu.VertexStepMode.vertex,
@@ -254,62 +305,83 @@ class PipelineCache:
                                    for k, location in enumerate(locations)]}
 
         buffers = []
-        if key.mode == "flat":  # positions; centroid and normal of the face a vertex provokes
+        if technique.vertices == "provoking":  # positions; the provoked face's centroid, normal
             buffers = [attributes(12, 0), attributes(24, 1, 2)]
-        elif is_indexed(key.mode, key.interpolation):  # positions; vertex normals
+        elif technique.vertices == "indexed":  # positions; vertex normals
             buffers = [attributes(12, 0), attributes(12, 1)]
-        depth_tested = not (key.mode == "wireframe" and key.all_edges)
-        scanline = modules == SCANLINE_GOURAUD
-        groups = [self.scene_layout] + ([self.scanline_layout] if scanline else [])
-        pipeline_layout = self.device.create_pipeline_layout(bind_group_layouts=groups)
-        target = SURFACE_FORMAT if key.deferred else COLOUR_FORMAT
+        groups = [self.scene_layout]
+        if technique.vertices == "pulled":
+            groups.append(self.polygon_layout)
+        # Reversed depth: 1 at the near plane, 0 at infinity, so nearer is greater.
+        depth_stencil: dict[str, Any] = {"format": DEPTH_FORMAT, "depth_write_enabled": True,
+                                         "depth_compare": wgpu.CompareFunction.greater}
+        entry_points = ("vs_main", "fs_main")
+        write_mask = wgpu.ColorWrite.ALL
+        if technique is WIREFRAME:
+            if key.stage == "faces":
+                entry_points = ("face_vertex", "face_fragment")
+                write_mask = 0
+                # Pushed back (smaller depth) by their depth's change over a little more
+                # than half a line and its caps, so that their own edges stay in front.
+                depth_stencil.update(depth_bias=-8, depth_bias_clamp=0.0,
+                                     depth_bias_slope_scale=-(0.75 * key.line_width + 1.0))
+            else:
+                groups.append(self.edge_layout)
+                entry_points = ("edge_vertex", "edge_fragment")
+                depth_stencil.update(
+                    depth_write_enabled=False,
+                    depth_compare=(wgpu.CompareFunction.always if key.all_edges
+                                   else wgpu.CompareFunction.greater_equal))
         return self.device.create_render_pipeline(
-            label=f"wgshade {key}",
-            layout=pipeline_layout,
-            vertex={"module": module, "entry_point": "vs_main", "buffers": buffers,
+            label=f"wgshade {technique.name} {key.stage}",
+            layout=self.device.create_pipeline_layout(bind_group_layouts=groups),
+            vertex={"module": module, "entry_point": entry_points[0], "buffers": buffers,
                     "constants": vertex_constants},
             primitive={"topology": wgpu.PrimitiveTopology.triangle_list,
                        "front_face": wgpu.FrontFace.ccw,
                        "cull_mode": wgpu.CullMode.back if key.cull else wgpu.CullMode.none},
-            depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": depth_tested,
-                           # reversed depth: 1 at the near plane, 0 at infinity
-                           "depth_compare": (wgpu.CompareFunction.greater if depth_tested
-                                             else wgpu.CompareFunction.always)},
+            depth_stencil=depth_stencil,
             multisample={"count": 1},
-            fragment={"module": module, "entry_point": "fs_main",
-                      "targets": [{"format": target}], "constants": fragment_constants},
+            fragment={"module": module, "entry_point": entry_points[1],
+                      "targets": [{"format": technique.target_format,
+                                   "write_mask": write_mask}],
+                      "constants": fragment_constants},
         )
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1) -> Any:
         """The output pass; with a `model` it lights each pixel from the deferred surface,
         whose objects have `material_count` materials."""
-        if model is None:
-            material_count = 1
+        # Beyond the materials picked by selects, every count reads the array alike.
+        material_count = 1 if model is None else min(material_count, PICKED_MATERIALS + 1)
         key = (entry_point, normalise_mode, apply_gamma, model, material_count)
-        if key not in self._output:
-            if model is None:
-                code = compose(COLOUR_OUTPUT,
-                               {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
-                groups = [self.output_layouts[False]]
-            else:
-                code = compose(DEFERRED_OUTPUT, {
-                    "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
-                                                    **layout.OUTPUT_STRUCTS}),
-                    "MATERIAL_COUNT": str(material_count),
-                    **model_substitutions(model)})
-                groups = [self.output_layouts[True], self.lighting_layout]
-            module = self.device.create_shader_module(label="wgshade output", code=code)
-            constants = {"NORMALISE_MODE": normalise_mode,
-                         "APPLY_GAMMA": 1 if apply_gamma else 0,
-                         "WORKGROUP_SIZE": OUTPUT_WORKGROUP_SIZE,
-                         "PIXELS_PER_INVOCATION":
-                             OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]}
-            if model is not None:
-                constants.update(model.constants())
-            self._output[key] = self.device.create_compute_pipeline(
-                label=f"wgshade output {key}",
-                layout=self.device.create_pipeline_layout(bind_group_layouts=groups),
-                compute={"module": module, "entry_point": entry_point, "constants": constants},
-            )
-        return self._output[key]
+        return self._output.get_or_build(key, self._build_output)
+
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int]) -> Any:
+        entry_point, normalise_mode, apply_gamma, model, material_count = key
+        if model is None:
+            code = compose(COLOUR_OUTPUT,
+                           {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
+            groups = [self.output_layouts[False]]
+        else:
+            code = compose(DEFERRED_OUTPUT, {
+                "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
+                                                **layout.OUTPUT_STRUCTS}),
+                "MATERIAL_COUNT": str(material_count),
+                "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
+                "PICKED_MATERIALS": str(PICKED_MATERIALS),
+                **model_substitutions(model)})
+            groups = [self.output_layouts[True], self.lighting_layout]
+        module = self.device.create_shader_module(label="wgshade output", code=code)
+        constants = {"NORMALISE_MODE": normalise_mode,
+                     "APPLY_GAMMA": 1 if apply_gamma else 0,
+                     "WORKGROUP_SIZE": OUTPUT_WORKGROUP_SIZE,
+                     "PIXELS_PER_INVOCATION":
+                         OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]}
+        if model is not None:
+            constants.update(model.constants())
+        return self.device.create_compute_pipeline(
+            label=f"wgshade output {key}",
+            layout=self.device.create_pipeline_layout(bind_group_layouts=groups),
+            compute={"module": module, "entry_point": entry_point, "constants": constants},
+        )

@@ -42,16 +42,16 @@ def uv_sphere(radius: float, centre: np.ndarray, slices: int, stacks: int) -> Me
                      np.repeat(np.cos(polar)[:, None], slices, axis=1)], axis=-1).reshape(-1, 3)
     directions = np.vstack([[0.0, 0.0, 1.0], ring, [0.0, 0.0, -1.0]])
     bottom = len(directions) - 1
-    faces = []
+    polygons = []
     for column in range(slices):
         following = (column + 1) % slices
-        faces.append([0, 1 + column, 1 + following])
+        polygons.append([0, 1 + column, 1 + following])
         last = 1 + (stacks - 2) * slices
-        faces.append([bottom, last + following, last + column])
+        polygons.append([bottom, last + following, last + column])
         for row in range(stacks - 2):
             a, b = 1 + row * slices + column, 1 + row * slices + following
-            faces += [[a, a + slices, b + slices], [a, b + slices, b]]
-    return Mesh(directions * radius + centre, np.array(faces), directions, name="uv sphere")
+            polygons.append([a, a + slices, b + slices, b])
+    return Mesh.from_polygons(directions * radius + centre, polygons, directions, "uv sphere")
 
 
 def box(low: np.ndarray, high: np.ndarray) -> Mesh:
@@ -74,22 +74,23 @@ def box(low: np.ndarray, high: np.ndarray) -> Mesh:
             normal = np.zeros(3)
             normal[axis] = side
             normals += [normal] * 4
-            quad = [[0, 1, 2], [0, 2, 3]] if side > 0 else [[0, 2, 1], [0, 3, 2]]
-            faces += [[base + i for i in tri] for tri in quad]
-    return Mesh(np.array(vertices), np.array(faces), np.array(normals), name="box")
+            quad = [0, 1, 2, 3] if side > 0 else [0, 3, 2, 1]
+            faces.append([base + i for i in quad])
+    return Mesh(np.array(vertices), np.zeros((0, 3), int), np.array(normals), name="box",
+                quads=np.array(faces))
 
 
 def _ring_mesh(points: np.ndarray, normals: np.ndarray, rows: int, columns: int,
                name: str) -> Mesh:
-    """A grid of rows x columns points, closed around the columns, into triangles."""
-    faces = []
+    """A grid of rows x columns points, closed around the columns, into (planar) quads."""
+    quads = []
     for row in range(rows - 1):
         for column in range(columns):
             a = row * columns + column
             b = row * columns + (column + 1) % columns
             c, d = a + columns, b + columns
-            faces += [[a, b, d], [a, d, c]]
-    return Mesh(points.reshape(-1, 3), np.array(faces), normals.reshape(-1, 3), name=name)
+            quads.append([a, b, d, c])
+    return Mesh.from_polygons(points.reshape(-1, 3), quads, normals.reshape(-1, 3), name)
 
 
 def cone(base_radius: float, base: np.ndarray, apex_radius: float, apex: np.ndarray,
@@ -125,7 +126,9 @@ def disc(radius: float, centre: np.ndarray, normal: np.ndarray, segments: int) -
     rim = centre + radius * (np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v)
     vertices = np.vstack([centre, rim])
     faces = [[0, 1 + i, 1 + (i + 1) % segments] for i in range(segments)]
-    return Mesh(vertices, np.array(faces), np.tile(w, (segments + 1, 1)), name="disc")
+    # One planar face, as Rayshade's disc is: one shade in flat mode, its rim in the wire frame.
+    return Mesh(vertices, np.array(faces), np.tile(w, (segments + 1, 1)), name="disc",
+                face_polygon=np.zeros(segments, np.int64))
 
 
 def torus(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray,
@@ -148,7 +151,7 @@ def torus(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray,
     # Weld the seam so the torus is closed (and so drawn with back faces culled).
     faces = mesh.faces % (small * segments)
     return Mesh(mesh.vertices[:small * segments], faces, mesh.normals[:small * segments],
-                name="torus")
+                name="torus", face_polygon=mesh.face_polygon)
 
 
 def polygon(points: np.ndarray) -> Mesh:
@@ -163,10 +166,7 @@ def polygon(points: np.ndarray) -> Mesh:
         raise InputError("degenerate polygon (zero area)")
     normal /= np.linalg.norm(normal)
     normals = np.tile(normal, (len(points), 1))
-    if len(points) == 4:
-        return Mesh(points, np.zeros((2, 3), int), normals, name="poly", quads=np.array([[0, 1, 2, 3]]))
-    faces = [[0, i, i + 1] for i in range(1, len(points) - 1)]
-    return Mesh(points, np.array(faces), normals, name="poly")
+    return Mesh.from_polygons(points, [list(range(len(points)))], normals, "poly")
 
 
 def plane(point: np.ndarray, normal: np.ndarray, half_size: float) -> Mesh:
@@ -176,5 +176,5 @@ def plane(point: np.ndarray, normal: np.ndarray, half_size: float) -> Mesh:
     u, v, w = _frame(normal)
     corners = [point + half_size * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1),
                                                                  (-1, 1))]
-    return Mesh(np.array(corners), np.array([[0, 1, 2], [0, 2, 3]]), np.tile(w, (4, 1)),
-                name="plane")
+    return Mesh(np.array(corners), np.zeros((0, 3), int), np.tile(w, (4, 1)), name="plane",
+                quads=np.array([[0, 1, 2, 3]]))

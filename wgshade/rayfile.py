@@ -16,7 +16,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from wgshade import primitives
-from wgshade.geometry import load_mesh_file, transform_mesh
+from wgshade.geometry import load_mesh_file, transformed
 from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, SHADING_MODES,
                            SPECULAR_MODELS, Camera, InputError, Light, Material, Mesh, Object,
                            RenderOptions, Scene)
@@ -59,13 +59,18 @@ _TOKEN = re.compile(r"""
 """, re.VERBOSE)
 
 
-def tokenize(text: str, file: str, depth: int = 0,
-             including: tuple[str, ...] = ()) -> list[Token]:
-    """Tokens of a file, with #include expanded and object-like #define applied."""
+def tokenize(text: str, file: str, depth: int = 0, including: tuple[str, ...] | None = None,
+             macros: dict[str, list[Token]] | None = None) -> list[Token]:
+    """Tokens of a file, with #include expanded and object-like #define applied.
+
+    `including` is the chain of files (real paths) that led here, the file itself last; a
+    #define holds from where it stands to the end of the whole scene, across includes."""
     if depth > MAX_INCLUDE_DEPTH:
         raise InputError(f"{file}: includes nested more than {MAX_INCLUDE_DEPTH} deep")
+    if including is None:
+        including = (os.path.realpath(file),)
     tokens: list[Token] = []
-    macros: dict[str, list[Token]] = {}
+    macros = {} if macros is None else macros
     line, line_start, position = 1, 0, 0
     at_line_start = True
     while position < len(text):
@@ -82,7 +87,9 @@ def tokenize(text: str, file: str, depth: int = 0,
                 path = os.path.join(os.path.dirname(file), match.group(1))
                 real = os.path.realpath(path)
                 if real in including:
-                    raise ParseError(here, f"include cycle: {match.group(1)} includes itself")
+                    chain = including[including.index(real):] + (real,)
+                    raise ParseError(here, "include cycle: " + " -> ".join(
+                        os.path.basename(name) for name in chain))
                 if not os.path.isfile(path):
                     raise ParseError(here, f"include file {match.group(1)} not found")
                 try:
@@ -91,12 +98,13 @@ def tokenize(text: str, file: str, depth: int = 0,
                 except OSError as error:
                     raise ParseError(here, f"cannot read {match.group(1)}: {error.strerror}") \
                         from None
-                tokens += tokenize(included, path, depth + 1, including + (real,))
+                tokens += tokenize(included, path, depth + 1, including + (real,), macros)
             elif directive.startswith("define"):
                 parts = directive.split(None, 2)
                 if len(parts) < 2 or not re.fullmatch(r"[A-Za-z_]\w*", parts[1]):
                     raise ParseError(here, "expected #define NAME VALUE")
-                body = tokenize(parts[2] if len(parts) > 2 else "", file, depth + 1, including)
+                body = tokenize(parts[2] if len(parts) > 2 else "", file, depth + 1, including,
+                                dict(macros))
                 macros[parts[1]] = [replace(t, line=line) for t in body]
             # Any other line starting with # is a comment.
             position = end
@@ -143,6 +151,9 @@ PRIMITIVES = ("sphere", "triangle", "poly", "polygon", "plane", "box", "cylinder
               "disc", "torus", "mesh", "triangles", "list", "grid", "object", "union",
               "intersect", "difference", "blob", "heightfield")
 TRANSFORMS = ("translate", "scale", "rotate", "transform")
+CONTAINERS = ("list", "grid", "union", "intersect", "difference")
+# The statements that Rayshade's grammar allows inside a list, grid or CSG block.
+BLOCK_STATEMENTS = ("surface", "applysurf", "name")
 # Words that can follow a primitive's keyword without being a surface name.
 RESERVED_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | {"end", "v", "n", "t", "name", "texture"}
 # Statements of Rayshade's that only a ray tracer uses, with the number of values they take.
@@ -156,16 +167,26 @@ FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asi
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
              "dtor": math.radians, "rtod": math.degrees}
 NAMED_CONSTANTS = {"PI": math.pi, "pi": math.pi}
-DEFAULT_SURFACE = Material(ambient=(0.1, 0.1, 0.1), diffuse=(0.7, 0.7, 0.7),
-                           specular=(0.0, 0.0, 0.0), specpow=15.0, name="default")
+# Rayshade's DefaultSurface (surfdef.c), for objects given no surface: the API's Material().
+DEFAULT_SURFACE = Material(name="default")
+# A surface statement starts from Rayshade's SurfaceCreate(): black, specpow 15.
+NEW_SURFACE = Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0, 0, 0), specpow=15.0)
+# Rayshade adds no highlight where specpow is below this (shade.c's EPSILON).
+RAYSHADE_EPSILON = 1e-5
 
 
 @dataclass
 class Part:
-    """One mesh of an object, with its own surface or None (to inherit one)."""
+    """One mesh of an object, or an infinite plane (a point and its normal, made into a mesh
+    once the scene's extent is known), with its own surface or None (to inherit one)."""
 
-    mesh: Mesh
+    mesh: Mesh | None
     surface: Material | None
+    plane: tuple[np.ndarray, np.ndarray] | None = None
+
+    def with_surface(self, surface: Material | None) -> Part:
+        """The part, with `surface` where it has none of its own."""
+        return replace(self, surface=self.surface or surface)
 
 
 @dataclass
@@ -186,20 +207,24 @@ class _State:
     surfaces: dict[str, Material] = field(default_factory=dict)
     named: dict[str, list[Part]] = field(default_factory=dict)
     defines: dict[str, float] = field(default_factory=dict)
-    default_surface: Material | None = None
+    # Rayshade's current surface (applysurf) of each open aggregate, the file's own first: a
+    # primitive with no surface takes the one current where it stands; None is the default.
+    current_surfaces: list[Material | None] = field(default_factory=lambda: [None])
     options: dict[str, object] = field(default_factory=dict)
     parts: list[Part] = field(default_factory=list)
-    planes: list[tuple[np.ndarray, np.ndarray, Material | None]] = field(default_factory=list)
+    fov_token: Token | None = None
     warned: set[str] = field(default_factory=set)
     averaged_normals: bool = False
 
 
 class _Parser:
-    def __init__(self, tokens: list[Token], file: str, tessellation: Tessellation) -> None:
+    def __init__(self, tokens: list[Token], file: str, tessellation: Tessellation | None) -> None:
         self.tokens = tokens
         self.position = 0
         self.file = file
-        self.tessellation = tessellation
+        # The caller's tessellation (a command-line flag) overrides the file's statements.
+        self.tessellation = tessellation if tessellation is not None else Tessellation()
+        self.tessellation_fixed = tessellation is not None
         self.state = _State()
         self.depth = 0
 
@@ -348,9 +373,10 @@ class _Parser:
             state.camera[{"eyep": "eye", "lookp": "look", "up": "up"}[keyword]] = \
                 tuple(self.vector(f"{keyword} coordinates"))
         elif keyword == "fov":
-            state.camera["fov"] = self.number("field of view")
+            state.fov_token = token
+            state.camera["fov"] = self.angle("field of view")
             if self.at_number():
-                state.camera["vfov"] = self.number("vertical field of view")
+                state.camera["vfov"] = self.angle("vertical field of view")
         elif keyword in ("screen", "resolution"):
             width, height = self.numbers(2, "screen size")
             if width != int(width) or height != int(height) or width < 1 or height < 1:
@@ -362,10 +388,9 @@ class _Parser:
         elif keyword == "surface":
             name = self.word("a surface name")
             state.surfaces[name.text] = self.surface_properties(
-                replace(DEFAULT_SURFACE, ambient=(0, 0, 0), diffuse=(0, 0, 0), name=name.text),
-                name)
+                replace(NEW_SURFACE, name=name.text), name)
         elif keyword == "applysurf":
-            state.default_surface = self.surface_spec(required=True)
+            state.current_surfaces[-1] = self.surface_spec(required=True)
         elif keyword == "light":
             self.light(token)
         elif keyword == "define":
@@ -392,11 +417,13 @@ class _Parser:
         elif keyword == "tessellation":
             if self.peek() is not None and self.peek().text == "uv":
                 self.position += 1
-                self.tessellation.sphere_grid = (self.count("slices", 3, 4096),
-                                                 self.count("stacks", 2, 4096))
+                given = Tessellation(sphere_grid=(self.count("slices", 3, 4096),
+                                                  self.count("stacks", 2, 4096)))
             else:
-                self.tessellation.sphere_subdivisions = self.count("sphere subdivisions", 0, 8)
-                self.tessellation.segments = self.count("segments", 3, 4096)
+                given = Tessellation(self.count("sphere subdivisions", 0, 8),
+                                     self.count("segments", 3, 4096))
+            if not self.tessellation_fixed:
+                self.tessellation = given
         elif keyword == "normals":
             state.averaged_normals = self.choice(("averaged", "surface")) == "averaged"
         elif keyword in RAY_TRACER_OPTIONS:
@@ -408,6 +435,13 @@ class _Parser:
             self.warn_once(keyword, token, f"'{keyword}' is for a ray tracer; ignored")
         else:
             raise ParseError(token, f"unknown keyword {keyword!r}")
+
+    def angle(self, what: str) -> float:
+        token = self.peek()
+        value = self.number(what)
+        if not 0.0 < value < 180.0:
+            raise ParseError(token, f"{what} must be between 0 and 180 degrees, got {value:g}")
+        return value
 
     def count(self, what: str, low: int, high: int) -> int:
         token = self.peek()
@@ -457,8 +491,7 @@ class _Parser:
             self.position += 1
             return self.surface_properties(self.state.surfaces[token.text], token)
         if token.text in SURFACE_PROPERTIES:
-            return self.surface_properties(replace(DEFAULT_SURFACE, ambient=(0, 0, 0),
-                                                   diffuse=(0, 0, 0), name=""), token)
+            return self.surface_properties(NEW_SURFACE, token)
         if token.text in RESERVED_WORDS and not required:
             return None
         if required or (token.kind == "word" and token.text not in self.state.named
@@ -530,14 +563,15 @@ class _Parser:
             raise ParseError(token, f"objects nested more than {MAX_NESTING} deep")
         keyword = token.text
         if keyword == "object":
-            surface = self.surface_spec()
+            surface = self.surface_spec() or self.state.current_surfaces[-1]
             name = self.word("an object name")
             if name.text not in self.state.named:
                 raise ParseError(name, f"unknown object {name.text!r}")
-            parts = [Part(part.mesh, part.surface or surface)
-                     for part in self.state.named[name.text]]
+            parts = [part.with_surface(surface) for part in self.state.named[name.text]]
+        elif keyword in CONTAINERS:
+            parts = self.container(token, self.surface_spec())
         else:
-            surface = self.surface_spec()
+            surface = self.surface_spec() or self.state.current_surfaces[-1]
             parts = self.primitive(token, surface)
         self.depth -= 1
         return self.transforms(parts)
@@ -583,16 +617,13 @@ class _Parser:
                 mesh = primitives.polygon(np.array(points))
             elif keyword == "plane":
                 point, normal = self.vector("plane point"), self.vector("plane normal")
-                self.state.planes.append((point, normal, surface))
                 if np.linalg.norm(normal) == 0:
                     raise InputError("plane normal must not be zero")
-                return []
+                return [Part(None, surface, (point, normal))]
             elif keyword == "mesh":
                 mesh = self.mesh_file()
             elif keyword == "triangles":
                 mesh = self.triangle_list(token)
-            elif keyword in ("list", "grid", "union", "intersect", "difference"):
-                return self.container(token, surface)
             else:  # blob, heightfield
                 self.warn_once(keyword, token, f"'{keyword}' cannot be rasterised; skipped")
                 self.skip_to_keyword()
@@ -667,12 +698,16 @@ class _Parser:
             raise ParseError(start, str(error)) from None
 
     def container(self, token: Token, surface: Material | None) -> list[Part]:
+        """A list, grid or CSG block: objects, and (as in Rayshade's grammar) surface
+        definitions, applysurf and named objects, whose applysurf holds to the block's end.
+        Its parts with no surface take the block's, or the surface current after it."""
         if token.text == "grid":
             self.numbers(3, "grid size")
         if token.text in ("intersect", "difference"):
             self.warn_once("csg", token, f"CSG '{token.text}' is drawn as the union of its "
                                          "objects")
-        parts: list[Part] = []
+        outer, self.state.parts = self.state.parts, []
+        self.state.current_surfaces.append(None)
         while True:
             inner = self.peek()
             if inner is None:
@@ -680,15 +715,13 @@ class _Parser:
             if inner.text == "end":
                 self.position += 1
                 break
-            self.position += 1
-            if inner.text in PRIMITIVES:
-                parts += self.object(inner)
-            elif inner.text == "name":
-                name = self.word("an object name")
-                self.state.named[name.text] = self.object(self.word("an object"))
-            else:
+            if inner.text not in PRIMITIVES and inner.text not in BLOCK_STATEMENTS:
                 raise ParseError(inner, f"expected an object or 'end', got {inner.text!r}")
-        return [Part(part.mesh, part.surface or surface) for part in parts]
+            self.statement()  # objects are added to state.parts
+        self.state.current_surfaces.pop()
+        parts, self.state.parts = self.state.parts, outer
+        surface = surface or self.state.current_surfaces[-1]
+        return [part.with_surface(surface) for part in parts]
 
     def skip_to_keyword(self) -> None:
         known = set(PRIMITIVES) | {"end", "light", "surface", "name", "eyep", "lookp", "up",
@@ -730,13 +763,14 @@ class _Parser:
             return parts
         moved = []
         for part in parts:
-            vertices, faces, normals = transform_mesh(part.mesh.vertices, part.mesh.faces,
-                                                      part.mesh.normals, matrix)
-            quads = part.mesh.quads
-            if quads is not None and np.linalg.det(matrix[:3, :3]) < 0:
-                quads = quads[:, ::-1]  # a mirror turns the winding round
-            moved.append(Part(Mesh(vertices, faces, normals, name=part.mesh.name, quads=quads),
-                              part.surface))
+            if part.plane is not None:
+                point, normal = part.plane
+                moved.append(replace(part, plane=(
+                    matrix[:3, :3] @ point + matrix[:3, 3],
+                    np.linalg.inv(matrix[:3, :3]).T @ normal)))
+            else:
+                assert part.mesh is not None
+                moved.append(replace(part, mesh=transformed(part.mesh, matrix)))
         return moved
 
     def skip_to_keyword_or_transform(self) -> None:
@@ -760,28 +794,29 @@ def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
 
 def parse_scene(text: str, file: str = "<scene>",
                 tessellation: Tessellation | None = None) -> Scene:
-    """A Scene from the text of a .ray file (`file` names it in errors, and anchors includes)."""
-    tessellation = tessellation if tessellation is not None else Tessellation()
+    """A Scene from the text of a .ray file (`file` names it in errors, and anchors includes).
+    A `tessellation` given here overrides the file's own statement."""
     state = _Parser(tokenize(text, file), file, tessellation).parse()
     try:
         camera = Camera(**state.camera)  # type: ignore[arg-type]
     except InputError as error:
-        raise InputError(f"{file}: {error}") from None
-    default = state.default_surface or DEFAULT_SURFACE
-    meshes = [part.mesh for part in state.parts]
-    if state.averaged_normals:  # the notes' interpolated normals, not the surface's own
-        meshes = [Mesh(mesh.vertices, mesh.faces, None, name=mesh.name, quads=mesh.quads)
-                  for mesh in meshes]
-    objects = [Object(mesh, part.surface or default) for mesh, part in zip(meshes, state.parts)]
-    if state.planes:
-        low = np.min([obj.mesh.vertices.min(axis=0) for obj in objects], axis=0) \
-            if objects else np.zeros(3)
-        high = np.max([obj.mesh.vertices.max(axis=0) for obj in objects], axis=0) \
-            if objects else np.zeros(3)
-        reach = float(np.linalg.norm(high - low) + np.linalg.norm(np.subtract(camera.eye, low)))
-        for point, normal, surface in state.planes:
-            objects.append(Object(primitives.plane(point, normal, 1000.0 * max(reach, 1.0)),
-                                  surface or default))
+        where = state.fov_token.where() if state.fov_token is not None else file
+        raise InputError(f"{where}: {error}") from None
+    meshes = [part.mesh for part in state.parts if part.mesh is not None]
+    low, high = (np.min([mesh.vertices.min(axis=0) for mesh in meshes], axis=0),
+                 np.max([mesh.vertices.max(axis=0) for mesh in meshes], axis=0)) \
+        if meshes else (np.zeros(3), np.zeros(3))
+    reach = float(np.linalg.norm(high - low) + np.linalg.norm(np.subtract(camera.eye, low)))
+    objects = []
+    for part in state.parts:
+        if part.plane is not None:
+            mesh = primitives.plane(*part.plane, 1000.0 * max(reach, 1.0))
+        else:
+            assert part.mesh is not None
+            mesh = part.mesh
+        if state.averaged_normals:  # the notes' interpolated normals, not the surface's own
+            mesh = mesh.with_normals(None)
+        objects.append(Object(mesh, rayshade_surface(part.surface or DEFAULT_SURFACE)))
     lights = state.lights or [Light.directional((1.0, -1.0, 1.0))]
     try:
         options = RenderOptions(**state.options)  # type: ignore[arg-type]
@@ -789,6 +824,14 @@ def parse_scene(text: str, file: str = "<scene>",
         raise InputError(f"{file}: {error}") from None
     return Scene(objects=objects, lights=lights, camera=camera, ambient=state.ambient,
                  background=state.background, options=options)
+
+
+def rayshade_surface(surface: Material) -> Material:
+    """The material as Rayshade shades it: no highlight at all where specpow is (nearly) 0,
+    where the API's cos^0 would add the whole specular colour wherever the cosine is > 0."""
+    if surface.specpow < RAYSHADE_EPSILON:
+        return replace(surface, specular=(0.0, 0.0, 0.0))
+    return surface
 
 
 def load_scene(path: str, tessellation: Tessellation | None = None) -> Scene:

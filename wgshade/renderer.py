@@ -9,23 +9,27 @@ from typing import Any
 import numpy as np
 
 from wgshade import layout
-from wgshade.geometry import face_polygons, flat_shading_vertices, is_closed, vertex_normals
+from wgshade.geometry import (face_polygons, flat_shading_vertices, is_closed, polygon_edges,
+                              vertex_normals)
 from wgshade.gpu import Device, DeviceError, get_device
-from wgshade.layout import MATERIAL_STRIDE
-from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, MAX_LIGHTS, SURFACE_FORMAT, Model,
-                               PipelineCache, PipelineKey, is_deferred, is_indexed, light_capacity,
-                               output_workgroups)
-from wgshade.scene import InputError, Mesh, RenderOptions, Scene, check_size
+from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
+from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, MAX_DEFERRED_OBJECTS, MAX_LIGHTS,
+                               SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
+                               Technique, light_capacity, output_workgroups, technique)
+from wgshade.scene import Camera, InputError, Mesh, RenderOptions, Scene, check_size
 
 LARGEST_TILE_SIDE = 4096
-NORMALISE_MODE_IDS = {"saturate": 0, "clamp": 1, "max": 2, "frame": 3, "sequence": 4}
+# The near plane when geometry reaches the eye's plane, as a fraction of the farthest depth.
+# Depth is reversed floating point (near / distance): its precision is relative at every
+# distance, so a near plane this close costs no precision further off.
+NEAREST_FRACTION = 1e-9
 
 
 def light_kinds(scene: Scene) -> tuple[int, ...]:
-    """Each light's kind as illumination.wgsl numbers them."""
-    return tuple(0 if light.position is None
-                 else 1 if light.attenuation == (1.0, 0.0, 0.0) else 2
-                 for light in scene.lights)
+    """Each light's kind, as LIGHT_KINDS numbers them."""
+    return tuple(LIGHT_KINDS["LIGHT_DIRECTIONAL"] if light.position is None
+                 else LIGHT_KINDS["LIGHT_POINT"] if light.attenuation == (1.0, 0.0, 0.0)
+                 else LIGHT_KINDS["LIGHT_POINT_ATTENUATED"] for light in scene.lights)
 
 
 def scene_model(scene: Scene, options: RenderOptions) -> Model:
@@ -34,12 +38,41 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
                  options.normalise == "clamp")
 
 
+def near_plane(camera: Camera, draws: list[Draw]) -> float:
+    """The near plane's distance for this view: half the depth of the nearest object's bounds
+    where every object lies wholly in front of the eye, else (an object reaches the eye's
+    plane, or holds the eye) a sliver of the farthest depth. Nothing in front is cut away."""
+    if not draws:
+        return 1.0
+    _, _, forward = camera.basis()
+    eye = np.asarray(camera.eye)
+    corners = np.array([[[draw.low, draw.high][pick][axis] for axis, pick in
+                         enumerate(((k >> 0) & 1, (k >> 1) & 1, (k >> 2) & 1))]
+                        for draw in draws for k in range(8)]).reshape(len(draws), 8, 3)
+    depths = (corners - eye) @ forward
+    nearest, farthest = float(depths.min()), float(depths.max())
+    if farthest <= 0.0:
+        return 1.0  # everything behind the eye: nothing to draw
+    if nearest > 0.0:
+        return 0.5 * nearest
+    return farthest * NEAREST_FRACTION
+
+
 @dataclass
 class Draw:
     first_face: int
     face_count: int
     object_index: int
-    cull: bool
+    closed: bool          # back faces may be culled, while the eye is outside
+    low: np.ndarray       # the object's bounds
+    high: np.ndarray
+    first_edge: int = 0
+    edge_count: int = 0
+
+    def culled_from(self, eye: np.ndarray) -> bool:
+        """Whether back faces are culled seen from `eye`: a closed mesh seen from outside.
+        From inside (or on) its bounds the inner walls face the eye and are drawn lit."""
+        return self.closed and not bool(np.all((self.low <= eye) & (eye <= self.high)))
 
 
 @dataclass
@@ -53,8 +86,10 @@ class SceneGeometry:
     centre: np.ndarray
     radius: float
     normals: Any = None
-    scanline_group: Any = None  # normals and face polygons, for scan-line interpolation
+    # normals and face polygons, for screen-space (False) and scan-line (True) interpolation
+    polygon_groups: dict[bool, Any] = field(default_factory=dict)
     flat: tuple[Any, Any, Any] | None = None  # positions, face data, indices for flat mode
+    edge_group: Any = None  # the wire frame's edges
 
 
 @dataclass
@@ -107,7 +142,9 @@ class Renderer:
         self._peak = gpu.create_buffer(size=16, usage=usage.STORAGE | usage.COPY_DST)
         self._lights = self._uniform(layout.dtype(layout.LIGHT).itemsize)
         self._materials = self._uniform(MATERIAL_STRIDE)   # one slot an object, for dynamic offsets
-        self._material_table = self._uniform(layout.dtype(layout.MATERIAL).itemsize)
+        # Deferred lighting's materials: a uniform array as large as a binding holds.
+        self._material_table = self._uniform(MAX_DEFERRED_OBJECTS
+                                             * layout.dtype(layout.MATERIAL).itemsize)
         self._bind_groups: dict[tuple[int, ...], Any] = {}
         self._lighting_groups: dict[tuple[int, ...], Any] = {}
 
@@ -135,9 +172,11 @@ class Renderer:
         usage = self._wgpu.BufferUsage
         draws, faces, offset_vertices, offset_faces = [], [], 0, 0
         for index, obj in enumerate(scene.objects):
-            cull = obj.cull if obj.cull is not None else is_closed(obj.mesh.faces,
-                                                                   obj.mesh.vertices)
-            draws.append(Draw(offset_faces, len(obj.mesh.faces), index, cull))
+            closed = obj.cull if obj.cull is not None else is_closed(obj.mesh.faces,
+                                                                     obj.mesh.vertices)
+            draws.append(Draw(offset_faces, len(obj.mesh.faces), index, closed,
+                              obj.mesh.vertices.min(axis=0).astype(np.float64),
+                              obj.mesh.vertices.max(axis=0).astype(np.float64)))
             faces.append(obj.mesh.faces.astype(np.uint32) + np.uint32(offset_vertices))
             offset_vertices += len(obj.mesh.vertices)
             offset_faces += len(obj.mesh.faces)
@@ -175,8 +214,7 @@ class Renderer:
             positions, data, faces = [], [], []
             count = 0
             for mesh in geometry.meshes:
-                mesh_positions, mesh_data, mesh_faces = flat_shading_vertices(mesh.vertices,
-                                                                              mesh.faces)
+                mesh_positions, mesh_data, mesh_faces = flat_shading_vertices(mesh)
                 positions.append(mesh_positions)
                 data.append(mesh_data)
                 faces.append(mesh_faces + np.uint32(count))
@@ -189,19 +227,39 @@ class Renderer:
                              self._upload(np.concatenate(faces), usage.INDEX))
         return geometry.flat
 
-    def _scanline_group(self, geometry: SceneGeometry) -> Any:
-        if geometry.scanline_group is None:
-            offsets = np.cumsum([0] + [len(mesh.vertices) for mesh in geometry.meshes[:-1]])
-            polygons = np.concatenate([face_polygons(mesh) + np.uint32(offset)
-                                       for mesh, offset in zip(geometry.meshes, offsets)]) \
-                if geometry.meshes else np.zeros((1, 4), np.uint32)
+    def _vertex_offsets(self, geometry: SceneGeometry) -> np.ndarray:
+        return np.cumsum([0] + [len(mesh.vertices) for mesh in geometry.meshes[:-1]])
+
+    def _polygon_group(self, geometry: SceneGeometry, whole_polygons: bool) -> Any:
+        """Vertex normals and each face's polygon corners: whole quads for scan-line
+        interpolation, the face's own triangle for screen-space interpolation."""
+        if whole_polygons not in geometry.polygon_groups:
+            polygons = np.concatenate([
+                face_polygons(mesh, whole_polygons) + np.uint32(offset)
+                for mesh, offset in zip(geometry.meshes, self._vertex_offsets(geometry))])
             buffer = self._upload(polygons, self._wgpu.BufferUsage.STORAGE)
-            geometry.scanline_group = self.device.device.create_bind_group(
-                layout=self.pipelines.scanline_layout, entries=[
+            geometry.polygon_groups[whole_polygons] = self.device.device.create_bind_group(
+                layout=self.pipelines.polygon_layout, entries=[
                     {"binding": 0, "resource": {"buffer": self._normals(geometry)}},
                     {"binding": 1, "resource": {"buffer": buffer}},
                 ])
-        return geometry.scanline_group
+        return geometry.polygon_groups[whole_polygons]
+
+    def _edge_group(self, geometry: SceneGeometry) -> Any:
+        """The polygons' edges, each once, for the wire frame; sets each draw's edge range."""
+        if geometry.edge_group is None:
+            edges, first = [], 0
+            for mesh, offset, draw in zip(geometry.meshes, self._vertex_offsets(geometry),
+                                          geometry.draws):
+                mesh_edges = polygon_edges(mesh) + np.uint32(offset)
+                draw.first_edge, draw.edge_count = first, len(mesh_edges)
+                first += len(mesh_edges)
+                edges.append(mesh_edges)
+            buffer = self._upload(np.concatenate(edges), self._wgpu.BufferUsage.STORAGE)
+            geometry.edge_group = self.device.device.create_bind_group(
+                layout=self.pipelines.edge_layout,
+                entries=[{"binding": 0, "resource": {"buffer": buffer}}])
+        return geometry.edge_group
 
     def _targets_for(self, width: int, height: int) -> FrameTargets:
         targets = self._targets.get((width, height))
@@ -303,17 +361,14 @@ class Renderer:
         slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
         if slots.nbytes > self._materials.size:
             self._materials = self._uniform(slots.nbytes)
-        if table.nbytes > self._material_table.size:
-            self._material_table = self._uniform(table.nbytes)
         self.device.queue.write_buffer(self._materials, 0, slots)
-        self.device.queue.write_buffer(self._material_table, 0, table)
+        if len(table) <= MAX_DEFERRED_OBJECTS:
+            self.device.queue.write_buffer(self._material_table, 0, table)
 
     def _frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
                        window: tuple[int, int, int, int]) -> np.ndarray:
         camera = scene.camera
-        distance = float(np.linalg.norm(np.asarray(camera.eye) - geometry.centre))
-        far = distance + geometry.radius
-        near = max((distance - geometry.radius) * 0.99, far * 1e-5, 1e-6)
+        near = near_plane(camera, geometry.draws)
         frame = np.zeros((), layout.dtype(layout.FRAME))
         frame["view_proj"] = camera.view_projection(near, window).T
         # From the whole image's pixels, not the tile's, so that a pixel's point depends on
@@ -355,7 +410,8 @@ class Renderer:
         wgpu = self._wgpu
         x, y, width, height = window
         targets = self._targets_for(width, height)
-        deferred = is_deferred(options.mode, options.interpolation, len(scene.objects))
+        drawing = technique(options.mode, options.interpolation, len(scene.objects))
+        deferred = drawing.deferred
         source = self._source(targets, deferred)
         model = scene_model(scene, options)
         queue = self.device.queue
@@ -376,32 +432,9 @@ class Renderer:
                                       "depth_load_op": wgpu.LoadOp.clear,
                                       "depth_store_op": (wgpu.StoreOp.store if deferred
                                                          else wgpu.StoreOp.discard)})
-        scene_group = self._scene_bind_group(geometry)
-        indexed = is_indexed(options.mode, options.interpolation)
-        if options.mode == "gouraud" and options.interpolation == "scanline" and geometry.draws:
-            render_pass.set_bind_group(1, self._scanline_group(geometry))
-        if options.mode == "flat" and geometry.draws:
-            positions, face_data, flat_indices = self._flat_buffers(geometry)
-            render_pass.set_vertex_buffer(0, positions)
-            render_pass.set_vertex_buffer(1, face_data)
-            render_pass.set_index_buffer(flat_indices, wgpu.IndexFormat.uint32)
-        elif indexed and geometry.draws:
-            render_pass.set_vertex_buffer(0, geometry.positions)
-            render_pass.set_vertex_buffer(1, self._normals(geometry))
-            render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
-        lit_in_render_pass = options.mode != "wireframe" and not deferred
-        for draw in geometry.draws:
-            cull = draw.cull and not (options.mode == "wireframe" and options.all_edges)
-            render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                options.mode, options.interpolation, cull, options.all_edges, deferred,
-                model if lit_in_render_pass else None)))
-            render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
-            # The first instance is the object's index: deferred Phong records it per pixel.
-            if indexed:
-                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,
-                                         draw.object_index)
-            else:
-                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, draw.object_index)
+        if geometry.draws:
+            self._encode_draws(render_pass, scene, options, geometry, drawing,
+                               model if drawing.lit in ("vertex", "fragment") else None)
         render_pass.end()
         entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
         self._encode_output(encoder, targets, options, entry_points,
@@ -411,6 +444,51 @@ class Renderer:
                                           width * height * 4)
         queue.submit([encoder.finish()])
         return targets
+
+    def _encode_draws(self, render_pass: Any, scene: Scene, options: RenderOptions,
+                      geometry: SceneGeometry, drawing: Technique, model: Model | None) -> None:
+        """Every object's draw with the technique's buffers; the wire frame draws all faces
+        (into depth, unless every edge is shown) before any edge."""
+        wgpu = self._wgpu
+        scene_group = self._scene_bind_group(geometry)
+        if drawing.vertices == "pulled":
+            render_pass.set_bind_group(1, self._polygon_group(geometry, drawing.whole_polygons))
+        elif drawing.vertices == "provoking":
+            positions, face_data, flat_indices = self._flat_buffers(geometry)
+            render_pass.set_vertex_buffer(0, positions)
+            render_pass.set_vertex_buffer(1, face_data)
+            render_pass.set_index_buffer(flat_indices, wgpu.IndexFormat.uint32)
+        elif drawing.vertices == "indexed":
+            render_pass.set_vertex_buffer(0, geometry.positions)
+            render_pass.set_vertex_buffer(1, self._normals(geometry))
+            render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
+        eye = np.asarray(scene.camera.eye)
+        if drawing is WIREFRAME:
+            edge_group = self._edge_group(geometry)
+            if not options.all_edges:
+                for draw in geometry.draws:
+                    render_pass.set_pipeline(self.pipelines.render(PipelineKey(
+                        drawing, draw.culled_from(eye), None, "faces",
+                        line_width=options.line_width)))
+                    render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
+                    render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face)
+            render_pass.set_pipeline(self.pipelines.render(PipelineKey(
+                drawing, False, None, "edges", all_edges=options.all_edges)))
+            render_pass.set_bind_group(0, scene_group, [0])
+            render_pass.set_bind_group(1, edge_group)
+            for draw in geometry.draws:
+                render_pass.draw(6 * draw.edge_count, 1, 6 * draw.first_edge)
+            return
+        for draw in geometry.draws:
+            render_pass.set_pipeline(self.pipelines.render(PipelineKey(
+                drawing, draw.culled_from(eye), model)))
+            render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
+            # The first instance is the object's index: deferred Phong records it per pixel.
+            if drawing.vertices in ("indexed", "provoking"):
+                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,
+                                         draw.object_index)
+            else:
+                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, draw.object_index)
 
     def _encode_output(self, encoder: Any, targets: FrameTargets, options: RenderOptions,
                        entry_points: list[str], model: Model | None,
@@ -429,7 +507,7 @@ class Renderer:
         for entry_point in entry_points:
             compute_pass = encoder.begin_compute_pass()
             compute_pass.set_pipeline(self.pipelines.output(
-                entry_point, NORMALISE_MODE_IDS[options.normalise], options.gamma != 1.0, model,
+                entry_point, normalise_mode_id(options.normalise), options.gamma != 1.0, model,
                 max(object_count, 1)))
             compute_pass.set_bind_group(0, source.output_group)
             if deferred:

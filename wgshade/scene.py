@@ -55,12 +55,14 @@ class Material:
 
     `ambient`, `diffuse` and `specular` are the products Ka*Ca, Kd*Cd and Ks*Cs of the notes.
     `reflect` is stored for a future reflection pass; the rasteriser does not use it.
+    The defaults are Rayshade's default surface (its surfdef.c), the one default of wgshade:
+    for objects of scene files with no surface, bare mesh files and the API alike.
     """
 
     ambient: RGB = (0.1, 0.1, 0.1)
-    diffuse: RGB = (0.7, 0.7, 0.7)
+    diffuse: RGB = (0.6, 0.6, 0.6)
     specular: RGB = (0.5, 0.5, 0.5)
-    specpow: float = 15.0
+    specpow: float = 12.0
     reflect: float = 0.0
     name: str = ""
 
@@ -137,6 +139,13 @@ class Camera:
         check_size(self.width, self.height)
         if not 0.0 < self.fov < 180.0:
             raise InputError(f"fov must be between 0 and 180 degrees, got {self.fov}")
+        if self.vfov is not None and not 0.0 < self.vfov < 180.0:
+            raise InputError(f"vertical fov must be between 0 and 180 degrees, got {self.vfov}")
+        if not 0.0 < self.vertical_fov < 180.0:
+            raise InputError(f"the vertical field of view, fov {self.fov:g} x height "
+                             f"{self.height} / width {self.width} = {self.vertical_fov:g} "
+                             "degrees (Rayshade's rule), is not below 180: give the vertical "
+                             "angle too (fov H V)")
         forward = np.subtract(self.look, self.eye)
         if np.linalg.norm(forward) == 0.0:
             raise InputError("camera eye and look point coincide")
@@ -226,26 +235,61 @@ def check_size(width: int, height: int) -> None:
 
 @dataclass
 class Mesh:
-    """A triangle mesh: world-space vertices (V, 3), faces (F, 3) and optional vertex normals."""
+    """A triangle mesh: world-space vertices (V, 3), faces (F, 3) and optional vertex normals.
+
+    Planar polygons are kept as such: `face_polygon` (F,) gives the polygon each triangle
+    belongs to (a fan of consecutive faces; None: every triangle is its own polygon). Flat
+    shading lights a polygon once, the wire frame draws its own edges, and scan-line
+    interpolation runs over quads whole. `quads` (Q, 4) builds such a mesh from quads.
+    A face with vertex normals is wound to agree with them (see `orient_by_normals`).
+    """
 
     vertices: np.ndarray
     faces: np.ndarray
     normals: np.ndarray | None = None
     name: str = ""
-    # (Q, 4) corners of quads when the mesh is made of them; faces are then each quad's
-    # triangles (a, b, c), (a, c, d) in order. Scan-line interpolation works on the quads.
     quads: np.ndarray | None = None
+    face_polygon: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        from wgshade.geometry import validate_mesh
+        from wgshade.geometry import orient_by_normals, validate_mesh
 
         if self.quads is not None:
             self.quads = np.ascontiguousarray(self.quads, dtype=np.int64).reshape(-1, 4)
             self.faces = self.quads[:, [0, 1, 2, 0, 2, 3]].reshape(-1, 3)
-        self.vertices, self.faces, self.normals = validate_mesh(
+            self.face_polygon = np.repeat(np.arange(len(self.quads)), 2)
+        if self.face_polygon is not None:
+            self.face_polygon = np.asarray(self.face_polygon, dtype=np.int64).reshape(-1)
+            if len(self.face_polygon) != len(np.asarray(self.faces).reshape(-1, 3)):
+                raise InputError(f"{self.name or 'mesh'}: face_polygon needs one polygon "
+                                 "index per face")
+        self.vertices, self.faces, self.normals, kept = validate_mesh(
             self.vertices, self.faces, self.normals, self.name or "mesh")
+        if self.face_polygon is not None and kept is not None:
+            self.face_polygon = self.face_polygon[kept]
         if self.quads is not None and len(self.faces) != 2 * len(self.quads):
             self.quads = None  # a degenerate half was dropped: no longer a mesh of quads
+        if self.normals is not None:
+            self.faces = orient_by_normals(self.vertices, self.faces, self.normals)
+
+    @classmethod
+    def from_polygons(cls, vertices: np.ndarray, polygons: list[list[int]],
+                      normals: np.ndarray | None = None, name: str = "") -> Mesh:
+        """A mesh of planar polygons (each a list of at least 3 vertex indices), each cut
+        into a fan of triangles from its first corner."""
+        faces, owner = [], []
+        for index, corners in enumerate(polygons):
+            if len(corners) < 3:
+                raise InputError(f"{name or 'mesh'}: polygon {index} has fewer than 3 corners")
+            for k in range(1, len(corners) - 1):
+                faces.append((corners[0], corners[k], corners[k + 1]))
+                owner.append(index)
+        return cls(vertices, np.array(faces, dtype=np.int64).reshape(-1, 3), normals, name,
+                   face_polygon=np.array(owner, dtype=np.int64))
+
+    def with_normals(self, normals: np.ndarray | None) -> Mesh:
+        return Mesh(self.vertices, self.faces, normals, self.name,
+                    face_polygon=self.face_polygon)
 
     @classmethod
     def from_trimesh(cls, mesh: object, name: str = "") -> Mesh:
@@ -300,9 +344,6 @@ class RenderOptions:
         if not (math.isfinite(self.line_width) and self.line_width > 0):
             raise InputError(f"line width must be > 0, got {self.line_width!r}")
         self.wire_colour = _vec3(self.wire_colour, "wire colour")
-        if self.interpolation == "scanline" and self.mode == "phong":
-            raise InputError("scanline interpolation is the notes' Gouraud (intensity) "
-                             "algorithm: use it with mode gouraud")
 
 
 @dataclass

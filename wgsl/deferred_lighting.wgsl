@@ -7,7 +7,8 @@
 @group(1) @binding(0) var<uniform> frame: Frame;
 @group(1) @binding(1) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
 // A uniform array, not a storage one: llvmpipe reads storage buffers one lane at a time.
-@group(1) @binding(2) var<uniform> materials: array<Material, MATERIAL_COUNT>;
+@group(1) @binding(2) var<uniform> materials: array<Material, {{MATERIAL_CAPACITY}}>;
+// The scene's count of materials, up to PICKED_MATERIALS; one more stands for any more.
 const MATERIAL_COUNT: u32 = {{MATERIAL_COUNT}}u;
 
 // The covered pixel's material, which illuminate() reads.
@@ -16,7 +17,7 @@ var<private> material: Material;
 // Among a few materials, one is picked by selects between uniform loads, where indexing by the
 // pixel's object gathers lane by lane (for 2 materials the output pass took 27 ms against 35
 // at 1024x1024). With one material this is a constant load.
-const PICKED_MATERIALS: u32 = 8u;
+const PICKED_MATERIALS: u32 = {{PICKED_MATERIALS}}u;
 
 fn pixel_material(index: u32) -> Material {
     if (MATERIAL_COUNT > PICKED_MATERIALS) {
@@ -44,7 +45,7 @@ fn world_point(pixel: vec2u, depth_value: f32) -> vec3f {
 // cleared: there it holds whatever the pixel had before.)
 fn linear_pixel(pixel: vec2u) -> vec4f {
     let texel = textureLoad(surface, pixel);
-    material = pixel_material(min(u32(max(texel.a, 0.0)), MATERIAL_COUNT - 1u));
+    material = pixel_material(min(u32(max(texel.a, 0.0)), {{MATERIAL_CAPACITY}}u - 1u));
     let depth_value = textureLoad(depth, pixel, 0);
     let colour = illuminate(world_point(pixel, depth_value), texel.xyz);
     return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);

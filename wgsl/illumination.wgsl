@@ -41,10 +41,9 @@ fn view_vector(point: vec3f) -> vec3f {
     return safe_normalise(frame.eye.xyz - point);
 }
 
-// Light kinds, stored in Light.position.w.
-const LIGHT_DIRECTIONAL: u32 = 0u;       // at infinity: constant L, fatt = 1
-const LIGHT_POINT: u32 = 1u;             // fatt = 1 (c1 = 1, c2 = c3 = 0)
-const LIGHT_POINT_ATTENUATED: u32 = 2u;
+// Light kinds, stored in Light.position.w (generated from wgshade/layout.py's LIGHT_KINDS):
+// at infinity (constant L, fatt = 1), point with fatt = 1, point with attenuation.
+{{LIGHT_KINDS}}
 
 // One light's term: fatt * Ip * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec], clamped at 1/m for `clamp`.
 // For a handful of lights `kind` is a constant of the pipeline and its branches fold away.

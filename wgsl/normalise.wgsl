@@ -13,11 +13,9 @@
 @group(0) @binding(3) var<storage, read_write> peak: atomic<u32>;
 
 // Pipeline constants, so that each variant compiles to straight code.
-override NORMALISE_MODE: u32 = 0u;  // NORMALISE_MODE_IDS in wgshade/renderer.py
+override NORMALISE_MODE: u32 = 0u;  // one of these (wgshade/layout.py's NORMALISE_MODES):
+{{NORMALISE_MODES}}
 override APPLY_GAMMA: bool = false;
-const NORMALISE_MAX: u32 = 2u;
-const NORMALISE_FRAME: u32 = 3u;
-const NORMALISE_SEQUENCE: u32 = 4u;
 override WORKGROUP_SIZE: u32 = 64u;  // OUTPUT_WORKGROUP_SIZE in wgshade/pipelines.py
 // The pixels of a row that each invocation handles, per entry point and source
 // (OUTPUT_PIXELS_PER_INVOCATION in wgshade/pipelines.py).

@@ -1,75 +1,38 @@
-// Gouraud shading by the notes' scan-line algorithm, over whole polygons (up to 4 corners):
-// the model at each corner; intensities interpolated down the polygon's edges to the scan
-// line (Ia, Ib), then along the scan line between them (Ip), all in screen space. For a
-// triangle this is screen-space interpolation; for a quad it depends on the quad's
-// orientation in the picture (the notes' problem 4).
+// Screen-space and scan-line interpolation over whole polygons (up to 4 corners), shared by
+// Gouraud (which interpolates the corners' intensities) and Phong (their points and normals).
+// The notes' scan-line algorithm: values interpolated down the polygon's edges to the scan
+// line (Ia, Ib), then along it (Ip), all in screen space. For a triangle this is plain
+// screen-space interpolation; for a quad it depends on the quad's orientation in the picture
+// (the notes' problem 4). The weights come from the polygon's own projected corners, never
+// from the rasteriser's clipped pieces of it, so that clipping and tiling change nothing.
 @group(1) @binding(0) var<storage, read> normals: array<f32>;
 @group(1) @binding(1) var<storage, read> polygons: array<vec4u>;  // a face's polygon corners
-
-struct ScanVertex {
-    @builtin(position) clip: vec4f,
-    @location(0) @interpolate(flat) corners01: vec4f,  // screen x y of corners 0 and 1
-    @location(1) @interpolate(flat) corners23: vec4f,
-    @location(2) @interpolate(flat) front0: vec3f,
-    @location(3) @interpolate(flat) front1: vec3f,
-    @location(4) @interpolate(flat) front2: vec3f,
-    @location(5) @interpolate(flat) front3: vec3f,
-    @location(6) @interpolate(flat) back0: vec3f,
-    @location(7) @interpolate(flat) back1: vec3f,
-    @location(8) @interpolate(flat) back2: vec3f,
-    @location(9) @interpolate(flat) back3: vec3f,
-}
 
 fn load_normal(vertex: u32) -> vec3f {
     return vec3f(normals[3u * vertex], normals[3u * vertex + 1u], normals[3u * vertex + 2u]);
 }
 
-// Pixel coordinates (x right, y down) of a world point in front of the eye.
-fn to_pixel(world: vec3f) -> vec2f {
-    let clip = to_clip(world);
+// Pixel coordinates (x right, y down) of the target, of a clip-space point in front of the eye.
+fn clip_to_pixel(clip: vec4f) -> vec2f {
     let ndc = clip.xy / clip.w;
     return vec2f((ndc.x + 1.0) * 0.5 * frame.viewport.x, (1.0 - ndc.y) * 0.5 * frame.viewport.y);
 }
 
-@vertex
-fn vs_main(@builtin(vertex_index) corner_index: u32) -> ScanVertex {
-    var out: ScanVertex;
-    out.clip = to_clip(load_position(indices[corner_index]));
-    if (corner_index % 3u != 0u) {
-        return out;  // only the provoking vertex's flat outputs are used
-    }
-    let polygon = polygons[corner_index / 3u];
-    var pixels: array<vec2f, 4>;
-    var front: array<vec3f, 4>;
-    var back: array<vec3f, 4>;
-    for (var k = 0u; k < 4u; k++) {
-        let point = load_position(polygon[k]);
-        let normal = safe_normalise(load_normal(polygon[k]));
-        pixels[k] = to_pixel(point);
-        front[k] = illuminate(point, normal);
-        back[k] = vec3f(0.0);
-        if (TWO_SIDED) {
-            back[k] = illuminate(point, -normal);
-        }
-    }
-    out.corners01 = vec4f(pixels[0], pixels[1]);
-    out.corners23 = vec4f(pixels[2], pixels[3]);
-    out.front0 = front[0];
-    out.front1 = front[1];
-    out.front2 = front[2];
-    out.front3 = front[3];
-    out.back0 = back[0];
-    out.back1 = back[1];
-    out.back2 = back[2];
-    out.back3 = back[3];
-    return out;
+// Each vertex's own corner of its polygon as a one-hot vector: interpolated perspective-correct
+// by the rasteriser, it gives the weights of a polygon that has no screen-space projection.
+fn corner_slot(polygon: vec4u, vertex: u32) -> vec4f {
+    let first = select(select(select(3u, 2u, polygon.z == vertex), 1u, polygon.y == vertex),
+                       0u, polygon.x == vertex);
+    return vec4f(f32(first == 0u), f32(first == 1u), f32(first == 2u), f32(first == 3u));
 }
 
-fn scanline(pixel: vec2f, corners: array<vec2f, 4>, intensities: array<vec3f, 4>) -> vec3f {
+// The weights of the polygon's corners at `pixel`: Ip = Ib - (Ib - Ia)(Xb - Xp)/(Xb - Xa),
+// with Ia, Ib interpolated down the edges that the scan line crosses.
+fn scanline_weights(pixel: vec2f, corners: array<vec2f, 4>) -> vec4f {
     var xa = 3.0e38;
     var xb = -3.0e38;
-    var ia = intensities[0];
-    var ib = intensities[0];
+    var wa = vec4f(1.0, 0.0, 0.0, 0.0);
+    var wb = wa;
     for (var edge = 0u; edge < 4u; edge++) {
         let next = (edge + 1u) % 4u;
         let a = corners[edge];
@@ -79,30 +42,54 @@ fn scanline(pixel: vec2f, corners: array<vec2f, 4>, intensities: array<vec3f, 4>
         }
         let t = (pixel.y - a.y) / (b.y - a.y);
         let x = mix(a.x, b.x, t);
-        let intensity = mix(intensities[edge], intensities[next], t);
+        var weights = vec4f(0.0);
+        weights[edge] = 1.0 - t;
+        weights[next] += t;
         if (x < xa) {
             xa = x;
-            ia = intensity;
+            wa = weights;
         }
         if (x > xb) {
             xb = x;
-            ib = intensity;
+            wb = weights;
         }
     }
     if (xb <= xa) {
-        return ia;
+        return wa;
     }
-    // The notes: Ip = Ib - (Ib - Ia)(Xb - Xp)/(Xb - Xa)
-    return ib - (ib - ia) * clamp((xb - pixel.x) / (xb - xa), 0.0, 1.0);
+    let s = clamp((xb - pixel.x) / (xb - xa), 0.0, 1.0);
+    return (1.0 - s) * wb + s * wa;
 }
 
-@fragment
-fn fs_main(vertex: ScanVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
-    let corners = array<vec2f, 4>(vertex.corners01.xy, vertex.corners01.zw,
-                                  vertex.corners23.xy, vertex.corners23.zw);
-    var intensities = array<vec3f, 4>(vertex.front0, vertex.front1, vertex.front2, vertex.front3);
-    if (!is_front) {
-        intensities = array<vec3f, 4>(vertex.back0, vertex.back1, vertex.back2, vertex.back3);
+// A polygon's corners as the vertex stage hands them on: their pixels, and whether all lie in
+// front of the eye (else the polygon has no screen-space projection and is interpolated
+// perspective-correct: the one-hot corner slots, which the rasteriser interpolates).
+struct PolygonCorners {
+    pixels01: vec4f,
+    pixels23: vec4f,
+    projectable: f32,
+}
+
+fn polygon_corners(polygon: vec4u) -> PolygonCorners {
+    var out: PolygonCorners;
+    var pixels: array<vec2f, 4>;
+    var in_front = true;
+    for (var k = 0u; k < 4u; k++) {
+        let clip = to_clip(load_position(polygon[k]));
+        in_front = in_front && clip.w > 0.0;
+        pixels[k] = clip_to_pixel(clip);
     }
-    return vec4f(scanline(vertex.clip.xy, corners, intensities), 1.0);  // clip.xy: the pixel
+    out.pixels01 = vec4f(pixels[0], pixels[1]);
+    out.pixels23 = vec4f(pixels[2], pixels[3]);
+    out.projectable = f32(in_front);
+    return out;
+}
+
+fn corner_weights(pixel: vec2f, pixels01: vec4f, pixels23: vec4f, projectable: f32,
+                  slots: vec4f) -> vec4f {
+    let corners = array<vec2f, 4>(pixels01.xy, pixels01.zw, pixels23.xy, pixels23.zw);
+    if (projectable == 0.0) {
+        return slots / max(dot(slots, vec4f(1.0)), 1e-30);
+    }
+    return scanline_weights(pixel, corners);
 }

@@ -147,13 +147,18 @@ def _polygon_index(mesh: Mesh) -> tuple[np.ndarray, int]:
 def polygon_shading(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     """Each face's polygon's centroid (the mean of its distinct corners) and unit normal (of
     the polygon's summed cross products: its area vector), (F, 3) each."""
+    if mesh.face_polygon is None:  # every triangle its own polygon
+        return (mesh.vertices[mesh.faces].astype(np.float64).mean(axis=1),
+                face_normals(mesh.vertices, mesh.faces))
     polygon, count = _polygon_index(mesh)
     normal_sum = np.stack([np.bincount(polygon, weights=column, minlength=count) for column in
                            face_cross_products(mesh.vertices, mesh.faces).T], axis=1)
-    pairs = np.unique(np.column_stack([np.repeat(polygon, 3), mesh.faces.reshape(-1)]), axis=0)
-    corners = mesh.vertices[pairs[:, 1]].astype(np.float64)
-    corner_count = np.bincount(pairs[:, 0], minlength=count)
-    centroid = np.stack([np.bincount(pairs[:, 0], weights=column, minlength=count)
+    vertex_count = len(mesh.vertices)
+    pairs = np.unique(np.repeat(polygon, 3) * vertex_count + mesh.faces.reshape(-1))
+    owner, vertex = np.divmod(pairs, vertex_count)
+    corners = mesh.vertices[vertex].astype(np.float64)
+    corner_count = np.bincount(owner, minlength=count)
+    centroid = np.stack([np.bincount(owner, weights=column, minlength=count)
                          for column in corners.T], axis=1) / corner_count[:, None]
     return centroid[polygon], _safe_normalise(normal_sum)[0][polygon]
 
@@ -161,18 +166,16 @@ def polygon_shading(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 def polygon_edges(mesh: Mesh) -> np.ndarray:
     """(E, 2) vertex pairs of the polygons' edges, each once: the edges of the triangles, less
     those inside a polygon (shared by two of its own triangles)."""
-    polygon, _ = _polygon_index(mesh)
+    polygon, count = _polygon_index(mesh)
     edges = np.sort(mesh.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64), axis=1)
-    owners = np.repeat(polygon, 3)
-    keyed = np.unique(np.column_stack([edges, owners]), axis=0, return_counts=True)
-    inner = keyed[0][keyed[1] > 1][:, :2]
-    unique_edges = np.unique(edges, axis=0)
-    if len(inner):
-        width = int(edges.max()) + 1
-        is_inner = np.isin(unique_edges[:, 0] * width + unique_edges[:, 1],
-                           inner[:, 0] * width + inner[:, 1])
-        unique_edges = unique_edges[~is_inner]
-    return np.ascontiguousarray(unique_edges, dtype=np.uint32)
+    vertex_count = len(mesh.vertices)
+    keys = edges[:, 0] * vertex_count + edges[:, 1]
+    unique_keys = np.unique(keys)
+    if mesh.face_polygon is not None:
+        owned, seen = np.unique(keys * count + np.repeat(polygon, 3), return_counts=True)
+        inner = owned[seen > 1] // count  # twice in one polygon: a diagonal of its fan
+        unique_keys = unique_keys[~np.isin(unique_keys, inner)]
+    return np.column_stack(np.divmod(unique_keys, vertex_count)).astype(np.uint32)
 
 
 def flat_shading_vertices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

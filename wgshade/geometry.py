@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -163,19 +164,55 @@ def polygon_shading(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
     return centroid[polygon], _safe_normalise(normal_sum)[0][polygon]
 
 
-def polygon_edges(mesh: Mesh) -> np.ndarray:
-    """(E, 2) vertex pairs of the polygons' edges, each once: the edges of the triangles, less
-    those inside a polygon (shared by two of its own triangles)."""
-    polygon, count = _polygon_index(mesh)
-    edges = np.sort(mesh.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64), axis=1)
+@dataclass
+class WireEdges:
+    """A mesh's polygon edges for the wire frame (see wgsl/wireframe.wgsl).
+
+    Each face draws the polygon edges among its own three, inside itself (`face_masks`: bit k
+    for the edge opposite corner k); an edge with faces on only one side of it in the picture
+    (a boundary, a silhouette) also gets a band outside, drawn from `edges`."""
+
+    edges: np.ndarray        # (E, 2) vertex pairs of the polygon edges, each once
+    first_face: np.ndarray   # (E,) the faces beside each edge (the first twice where the edge
+    second_face: np.ndarray  # has no second one)
+    always: np.ndarray       # (E,) boundary or non-manifold edges: banded from any view
+    face_masks: np.ndarray   # (F,) uint32
+    face_planes: np.ndarray  # (F, 4) unit normal n and -n.p: n.eye - n.p > 0 faces the eye
+
+    def banded(self, eye: np.ndarray) -> np.ndarray:
+        """The edges seen from `eye` with faces on one side only: boundaries and silhouettes
+        (between a face turned to the eye and one turned away)."""
+        facing = self.face_planes @ np.append(np.asarray(eye, np.float64), 1.0) > 0.0
+        silhouette = facing[self.first_face] != facing[self.second_face]
+        return np.ascontiguousarray(self.edges[self.always | silhouette])
+
+
+def wire_edges(mesh: Mesh) -> WireEdges:
+    faces = mesh.faces.astype(np.int64)
     vertex_count = len(mesh.vertices)
-    keys = edges[:, 0] * vertex_count + edges[:, 1]
-    unique_keys = np.unique(keys)
+    # Edge k of a face is the one opposite its corner k.
+    corner_pairs = faces[:, [1, 2, 2, 0, 0, 1]].reshape(-1, 2)
+    sorted_pairs = np.sort(corner_pairs, axis=1)
+    keys = sorted_pairs[:, 0] * vertex_count + sorted_pairs[:, 1]
+    face_of = np.repeat(np.arange(len(faces)), 3)
+    drawn = np.ones(len(keys), bool)
     if mesh.face_polygon is not None:
+        polygon, count = _polygon_index(mesh)
         owned, seen = np.unique(keys * count + np.repeat(polygon, 3), return_counts=True)
-        inner = owned[seen > 1] // count  # twice in one polygon: a diagonal of its fan
-        unique_keys = unique_keys[~np.isin(unique_keys, inner)]
-    return np.column_stack(np.divmod(unique_keys, vertex_count)).astype(np.uint32)
+        drawn = ~np.isin(keys, owned[seen > 1] // count)  # diagonals of a polygon's fan
+    masks = (drawn.reshape(-1, 3) * np.array([1, 2, 4])).sum(axis=1).astype(np.uint32)
+    order = np.argsort(keys[drawn], kind="stable")
+    drawn_keys, drawn_faces = keys[drawn][order], face_of[drawn][order]
+    unique_keys, first, seen = np.unique(drawn_keys, return_index=True, return_counts=True)
+    first_face = drawn_faces[first]
+    second_face = np.where(seen >= 2, drawn_faces[np.minimum(first + 1, len(drawn_faces) - 1)],
+                           first_face)
+    normals = face_normals(mesh.vertices, mesh.faces)
+    points = mesh.vertices[mesh.faces[:, 0]].astype(np.float64)
+    return WireEdges(
+        edges=np.column_stack(np.divmod(unique_keys, vertex_count)).astype(np.uint32),
+        first_face=first_face, second_face=second_face, always=seen != 2, face_masks=masks,
+        face_planes=np.column_stack([normals, -np.einsum("ij,ij->i", normals, points)]))
 
 
 def flat_shading_vertices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -36,7 +36,8 @@ class Technique:
     `vertices` says what the draw reads: "indexed" (positions and vertex normals through the
     index buffer), "provoking" (flat mode's own provoking vertices, indexed), "pulled" (each
     corner read from storage by its vertex index, with the polygon corners bound for screen-
-    space and scan-line weights) or "edges" (the wire frame: faces into depth, then edges).
+    space and scan-line weights) or "edges" (the wire frame: each face's own edges, pulled,
+    then bands for the boundaries and silhouettes).
     `lit` says where the model is evaluated: per "vertex", per "fragment", in the "output"
     pass (deferred, once a pixel), or "none".
     """
@@ -198,9 +199,8 @@ class PipelineKey:
     technique: Technique
     cull: bool
     model: Model | None   # None where the render pass does not light
-    stage: str = "main"   # the wire frame's: "faces" (into depth) or "edges"
+    stage: str = "main"   # the wire frame's second stage: "bands"
     all_edges: bool = False
-    line_width: float = 0.0  # the wire frame's: how far its faces are pushed back
 
 
 # Pipelines kept, the most recently used: each scene's light kinds are compiled in, so a
@@ -272,7 +272,7 @@ class PipelineCache:
         self.polygon_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self.edge_layout = device.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": stages, "buffer": storage}])
+            {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
 
@@ -312,26 +312,21 @@ class PipelineCache:
         groups = [self.scene_layout]
         if technique.vertices == "pulled":
             groups.append(self.polygon_layout)
+        elif technique is WIREFRAME:
+            groups.append(self.edge_layout)
+            fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
         # Reversed depth: 1 at the near plane, 0 at infinity, so nearer is greater.
         depth_stencil: dict[str, Any] = {"format": DEPTH_FORMAT, "depth_write_enabled": True,
                                          "depth_compare": wgpu.CompareFunction.greater}
         entry_points = ("vs_main", "fs_main")
-        write_mask = wgpu.ColorWrite.ALL
-        if technique is WIREFRAME:
-            if key.stage == "faces":
-                entry_points = ("face_vertex", "face_fragment")
-                write_mask = 0
-                # Pushed back (smaller depth) by their depth's change over a little more
-                # than half a line and its caps, so that their own edges stay in front.
-                depth_stencil.update(depth_bias=-8, depth_bias_clamp=0.0,
-                                     depth_bias_slope_scale=-(0.75 * key.line_width + 1.0))
-            else:
-                groups.append(self.edge_layout)
-                entry_points = ("edge_vertex", "edge_fragment")
-                depth_stencil.update(
-                    depth_write_enabled=False,
-                    depth_compare=(wgpu.CompareFunction.always if key.all_edges
-                                   else wgpu.CompareFunction.greater_equal))
+        if technique is WIREFRAME and key.all_edges:
+            depth_stencil.update(depth_write_enabled=False,
+                                 depth_compare=wgpu.CompareFunction.always)
+        if key.stage == "bands":
+            entry_points = ("band_vertex", "band_fragment")
+            depth_stencil.update(depth_write_enabled=False,
+                                 depth_compare=(wgpu.CompareFunction.always if key.all_edges
+                                                else wgpu.CompareFunction.greater_equal))
         return self.device.create_render_pipeline(
             label=f"wgshade {technique.name} {key.stage}",
             layout=self.device.create_pipeline_layout(bind_group_layouts=groups),
@@ -343,8 +338,7 @@ class PipelineCache:
             depth_stencil=depth_stencil,
             multisample={"count": 1},
             fragment={"module": module, "entry_point": entry_points[1],
-                      "targets": [{"format": technique.target_format,
-                                   "write_mask": write_mask}],
+                      "targets": [{"format": technique.target_format}],
                       "constants": fragment_constants},
         )
 

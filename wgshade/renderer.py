@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 
 from wgshade import layout
-from wgshade.geometry import (face_polygons, flat_shading_vertices, is_closed, polygon_edges,
-                              vertex_normals)
+from wgshade.geometry import (WireEdges, face_polygons, flat_shading_vertices, is_closed,
+                              vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, MAX_DEFERRED_OBJECTS, MAX_LIGHTS,
@@ -66,8 +66,6 @@ class Draw:
     closed: bool          # back faces may be culled, while the eye is outside
     low: np.ndarray       # the object's bounds
     high: np.ndarray
-    first_edge: int = 0
-    edge_count: int = 0
 
     def culled_from(self, eye: np.ndarray) -> bool:
         """Whether back faces are culled seen from `eye`: a closed mesh seen from outside.
@@ -89,7 +87,8 @@ class SceneGeometry:
     # normals and face polygons, for screen-space (False) and scan-line (True) interpolation
     polygon_groups: dict[bool, Any] = field(default_factory=dict)
     flat: tuple[Any, Any, Any] | None = None  # positions, face data, indices for flat mode
-    edge_group: Any = None  # the wire frame's edges
+    # the wire frame's: each mesh's edges, the bands' buffer and the bind group
+    wire: tuple[list[WireEdges], Any, Any] | None = None
 
 
 @dataclass
@@ -245,21 +244,27 @@ class Renderer:
                 ])
         return geometry.polygon_groups[whole_polygons]
 
-    def _edge_group(self, geometry: SceneGeometry) -> Any:
-        """The polygons' edges, each once, for the wire frame; sets each draw's edge range."""
-        if geometry.edge_group is None:
-            edges, first = [], 0
-            for mesh, offset, draw in zip(geometry.meshes, self._vertex_offsets(geometry),
-                                          geometry.draws):
-                mesh_edges = polygon_edges(mesh) + np.uint32(offset)
-                draw.first_edge, draw.edge_count = first, len(mesh_edges)
-                first += len(mesh_edges)
-                edges.append(mesh_edges)
-            buffer = self._upload(np.concatenate(edges), self._wgpu.BufferUsage.STORAGE)
-            geometry.edge_group = self.device.device.create_bind_group(
+    def _wire_group(self, geometry: SceneGeometry, eye: np.ndarray) -> tuple[Any, list[int]]:
+        """The wire frame's bind group, with the bands of the edges that need one seen from
+        `eye` written into it; and where each draw's bands start (one more: the end)."""
+        if geometry.wire is None:
+            meshes = [wire_edges(mesh) for mesh in geometry.meshes]
+            usage = self._wgpu.BufferUsage
+            bands = self._upload(np.zeros((sum(len(m.edges) for m in meshes), 2), np.uint32),
+                                 usage.STORAGE)
+            masks = self._upload(np.concatenate([m.face_masks for m in meshes]), usage.STORAGE)
+            group = self.device.device.create_bind_group(
                 layout=self.pipelines.edge_layout,
-                entries=[{"binding": 0, "resource": {"buffer": buffer}}])
-        return geometry.edge_group
+                entries=[{"binding": 0, "resource": {"buffer": bands}},
+                         {"binding": 1, "resource": {"buffer": masks}}])
+            geometry.wire = (meshes, bands, group)
+        meshes, bands, group = geometry.wire
+        banded = [edges.banded(eye) + np.uint32(offset)
+                  for edges, offset in zip(meshes, self._vertex_offsets(geometry))]
+        starts = np.cumsum([0] + [len(b) for b in banded]).tolist()
+        if starts[-1]:
+            self.device.queue.write_buffer(bands, 0, np.concatenate(banded))
+        return group, starts
 
     def _targets_for(self, width: int, height: int) -> FrameTargets:
         targets = self._targets.get((width, height))
@@ -464,20 +469,17 @@ class Renderer:
             render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
         eye = np.asarray(scene.camera.eye)
         if drawing is WIREFRAME:
-            edge_group = self._edge_group(geometry)
-            if not options.all_edges:
-                for draw in geometry.draws:
-                    render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                        drawing, draw.culled_from(eye), None, "faces",
-                        line_width=options.line_width)))
-                    render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
-                    render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face)
-            render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                drawing, False, None, "edges", all_edges=options.all_edges)))
-            render_pass.set_bind_group(0, scene_group, [0])
-            render_pass.set_bind_group(1, edge_group)
+            wire_group, band_starts = self._wire_group(geometry, eye)
+            render_pass.set_bind_group(1, wire_group)
             for draw in geometry.draws:
-                render_pass.draw(6 * draw.edge_count, 1, 6 * draw.first_edge)
+                cull = draw.culled_from(eye) and not options.all_edges
+                render_pass.set_pipeline(self.pipelines.render(PipelineKey(
+                    drawing, cull, None, all_edges=options.all_edges)))
+                render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
+                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face)
+            render_pass.set_pipeline(self.pipelines.render(PipelineKey(
+                drawing, False, None, "bands", all_edges=options.all_edges)))
+            render_pass.draw(6 * band_starts[-1], 1, 0)
             return
         for draw in geometry.draws:
             render_pass.set_pipeline(self.pipelines.render(PipelineKey(

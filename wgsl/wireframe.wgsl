@@ -1,32 +1,59 @@
-// Wire frame: each polygon edge drawn as a band of the line width around it, in screen space,
-// so that outlines and silhouettes are as wide as edges between faces. Hidden edges are
-// removed by depth: the faces are drawn first, into depth only and pushed back by a little
-// more than their depth changes across half a line (a slope-scaled depth bias), then the
-// bands are depth tested against them. With ALL_EDGES nothing is depth tested.
-@group(1) @binding(0) var<storage, read> edges: array<vec2u>;
+// Wire frame: the polygons' edges, 1.5 pixels wide (frame.wire.w). Each face draws, inside
+// itself, the pixels within half a line of those of its three edges that are polygon edges
+// (not the diagonals of a polygon's fan). Where an edge has faces on one side of it only in
+// the picture (a boundary, a silhouette) its outer half would be missing, so those edges also
+// get a band of their own in screen space. Hidden edges are removed by depth: the faces write
+// depth and paint their interiors as background; the bands are depth tested against them.
+// With ALL_EDGES the interiors are discarded and nothing is depth tested.
+override ALL_EDGES: bool = false;
 
-// The faces, into depth only.
+@group(1) @binding(0) var<storage, read> banded_edges: array<vec2u>;
+// Per face, bit k: the edge opposite corner k is a polygon edge, drawn.
+@group(1) @binding(1) var<storage, read> face_edges: array<u32>;
+
+struct WireVertex {
+    @builtin(position) clip: vec4f,
+    @location(0) barycentric: vec3f,
+    @location(1) @interpolate(flat) drawn: u32,
+}
+
 @vertex
-fn face_vertex(@builtin(vertex_index) corner_index: u32) -> @builtin(position) vec4f {
-    return to_clip(load_position(indices[corner_index]));
+fn vs_main(@builtin(vertex_index) corner_index: u32) -> WireVertex {
+    let corner = corner_index % 3u;
+    var out: WireVertex;
+    out.clip = to_clip(load_position(indices[corner_index]));
+    out.barycentric = vec3f(f32(corner == 0u), f32(corner == 1u), f32(corner == 2u));
+    out.drawn = face_edges[corner_index / 3u];
+    return out;
 }
 
 @fragment
-fn face_fragment() -> @location(0) vec4f {
-    return vec4f(0.0);  // not written: the colour target's write mask is empty
+fn fs_main(vertex: WireVertex) -> @location(0) vec4f {
+    let undrawn = vec3f(f32((vertex.drawn & 1u) == 0u), f32((vertex.drawn & 2u) == 0u),
+                        f32((vertex.drawn & 4u) == 0u)) * 1e30;
+    let pixels_to_edge = vertex.barycentric / max(fwidth(vertex.barycentric), vec3f(1e-12))
+        + undrawn;
+    let nearest = min(pixels_to_edge.x, min(pixels_to_edge.y, pixels_to_edge.z));
+    if (nearest < 0.5 * frame.wire.w) {
+        return vec4f(frame.wire.rgb, 1.0);
+    }
+    if (ALL_EDGES) {
+        discard;
+    }
+    return vec4f(0.0);  // alpha 0: background, which the output pass paints
 }
 
-// Six vertices an edge: two triangles of the band from one end to the other, with square
-// caps half a line long, so that edges meet without gaps at the corners.
+// Six vertices a band: two triangles from one end of the edge to the other, with square caps
+// half a line long, so that bands meet the faces' lines without gaps at the corners.
 @vertex
-fn edge_vertex(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
-    let edge = edges[index / 6u];
+fn band_vertex(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
+    let edge = banded_edges[index / 6u];
     let corner = index % 6u;
     let at_end = corner == 1u || corner == 2u || corner == 4u;
     let side = select(-1.0, 1.0, corner == 2u || corner == 4u || corner == 5u);
     var a = to_clip(load_position(edge.x));
     var b = to_clip(load_position(edge.y));
-    // Clip the edge to the near plane (where w = z: depth is near / w), so that an edge
+    // Cut the edge at the near plane (where w = z, since depth is near / w), so that an edge
     // reaching behind the eye is drawn up to the eye's plane, not through it.
     let near = a.z;
     if (a.w < near && b.w < near) {
@@ -44,13 +71,12 @@ fn edge_vertex(@builtin(vertex_index) index: u32) -> @builtin(position) vec4f {
     let span = pixel_b - pixel_a;
     let along = select(vec2f(1.0, 0.0), span / length(span), dot(span, span) > 0.0);
     let across = vec2f(-along.y, along.x);
-    let half_width = 0.5 * frame.wire.w;
     let end = select(a, b, at_end);
-    let offset = (side * across + select(-along, along, at_end)) * half_width;
+    let offset = (side * across + select(-along, along, at_end)) * 0.5 * frame.wire.w;
     return vec4f(end.xy + offset / half_viewport * end.w, end.z, end.w);
 }
 
 @fragment
-fn edge_fragment() -> @location(0) vec4f {
+fn band_fragment() -> @location(0) vec4f {
     return vec4f(frame.wire.rgb, 1.0);
 }

@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 import trimesh
 
+from wgshade.output import IMAGE_EXTENSIONS, write_image
+
 
 def run(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run([sys.executable, "-m", "wgshade", *args], capture_output=True,
@@ -229,3 +231,17 @@ def test_a_killed_render_leaves_no_partial_file_and_harms_no_existing_one(tmp_pa
     process.wait(timeout=30)
     assert out.read_bytes() == b"the picture from before"
     assert [p.name for p in tmp_path.iterdir() if not p.name.startswith(".wgshade-")] == ["big.png"]
+
+
+@pytest.mark.parametrize("extension", IMAGE_EXTENSIONS)
+def test_every_listed_output_format_is_written_and_reads_back(tmp_path, extension):
+    image = np.zeros((24, 32, 4), np.uint8)
+    image[..., 0] = np.arange(32, dtype=np.uint8)[None, :] * 8
+    image[..., 1] = np.arange(24, dtype=np.uint8)[:, None] * 10
+    image[..., 3] = 255
+    path = tmp_path / f"picture{extension}"
+    write_image(str(path), image)
+    back = iio.imread(path)
+    assert back.shape[:2] == (24, 32)
+    lossy = extension in (".jpg", ".jpeg")
+    assert np.abs(back[..., :3].astype(int) - image[..., :3]).max() <= (40 if lossy else 0)

@@ -47,7 +47,9 @@ def encode_image(image: np.ndarray, extension: str) -> bytes:
 
     if extension.lower() in (".jpg", ".jpeg"):
         image = image[..., :3]
-    return iio.imwrite("<bytes>", image, extension=extension.lower())
+    # Pillow for every format: imageio's default for TIFF (its legacy plugin) calls numpy's
+    # removed tostring() under numpy 2.
+    return iio.imwrite("<bytes>", image, extension=extension.lower(), plugin="pillow")
 
 
 def write_image(path: str, image: np.ndarray) -> None:

@@ -46,11 +46,12 @@ def near_plane(camera: Camera, draws: list[Draw]) -> float:
         return 1.0
     _, _, forward = camera.basis()
     eye = np.asarray(camera.eye)
-    corners = np.array([[[draw.low, draw.high][pick][axis] for axis, pick in
-                         enumerate(((k >> 0) & 1, (k >> 1) & 1, (k >> 2) & 1))]
-                        for draw in draws for k in range(8)]).reshape(len(draws), 8, 3)
-    depths = (corners - eye) @ forward
-    nearest, farthest = float(depths.min()), float(depths.max())
+    # A box's depths run, axis by axis, between its low and high ends along `forward`.
+    low = np.array([draw.low for draw in draws]) * forward
+    high = np.array([draw.high for draw in draws]) * forward
+    eye_depth = float(eye @ forward)
+    nearest = float(np.minimum(low, high).sum(axis=1).min()) - eye_depth
+    farthest = float(np.maximum(low, high).sum(axis=1).max()) - eye_depth
     if farthest <= 0.0:
         return 1.0  # everything behind the eye: nothing to draw
     if nearest > 0.0:
@@ -81,8 +82,6 @@ class SceneGeometry:
     positions: Any
     indices: Any
     draws: list[Draw]
-    centre: np.ndarray
-    radius: float
     normals: Any = None
     # normals and face polygons, for screen-space (False) and scan-line (True) interpolation
     polygon_groups: dict[bool, Any] = field(default_factory=dict)
@@ -185,14 +184,11 @@ class Renderer:
         else:
             positions = np.zeros((1, 3), np.float32)
             index_data = np.zeros((1, 3), np.uint32)
-        low, high = scene.bounds()
         geometry = SceneGeometry(
             meshes=meshes,
             positions=self._upload(positions, usage.VERTEX | usage.STORAGE),
             indices=self._upload(index_data, usage.INDEX | usage.STORAGE),
             draws=draws,
-            centre=(low + high) / 2.0,
-            radius=float(np.linalg.norm(high - low) / 2.0),
         )
         self._geometry = {key: geometry}  # the scene being animated is the one worth keeping
         self._bind_groups = {}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from typing import TYPE_CHECKING, Any
 
 from wgshade.scene import (
@@ -35,16 +36,19 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'wgshade' has no attribute {name!r}")
 
 _renderer: Renderer | None = None
+_renderer_lock = threading.Lock()
 
 
 def default_renderer() -> Renderer:
-    """The process-wide Renderer that `render` uses."""
+    """The process-wide Renderer that `render` uses. Threads may share it: their frames take
+    turns on the device."""
     global _renderer
-    if _renderer is None:
-        from wgshade.renderer import Renderer
+    with _renderer_lock:
+        if _renderer is None:
+            from wgshade.renderer import Renderer
 
-        _renderer = Renderer()
-    return _renderer
+            _renderer = Renderer()
+        return _renderer
 
 
 def render(scene: Scene, size: tuple[int, int] | None = None, **options: Any) -> np.ndarray:

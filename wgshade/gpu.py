@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import os
 import tempfile
-from dataclasses import dataclass
+import threading
+from dataclasses import dataclass, field
 from typing import Any
 
 INSTALL_HINT = ("no Vulkan adapter found: install Mesa's CPU Vulkan driver "
@@ -33,6 +34,9 @@ class Device:
     mappable_storage: bool     # storage buffers can be mapped directly (no copy for readback)
     max_texture_side: int
     max_storage_bytes: int
+    # Held for each frame: the Renderers that share this device (and threads that share a
+    # Renderer) take turns, since a frame's buffers are mapped and reused between submits.
+    lock: threading.RLock = field(default_factory=threading.RLock, repr=False)
 
     @property
     def queue(self) -> Any:
@@ -50,15 +54,44 @@ class Device:
 
 
 _shared: Device | None = None
+_shared_lock = threading.Lock()
 _instance_configured = False
+# wgpu's adapter types, the most capable first (what power_preference="high-performance" picks).
+ADAPTER_PREFERENCE = ("DiscreteGPU", "IntegratedGPU", "VirtualGPU", "CPU", "Unknown")
 
 
 def get_device() -> Device:
-    """The process-wide device (created on first use)."""
+    """The process-wide device (created on first use, by one thread)."""
     global _shared
-    if _shared is None:
-        _shared = create_device()
-    return _shared
+    with _shared_lock:
+        if _shared is None:
+            _shared = create_device()
+        return _shared
+
+
+def _ask_for_vulkan_only(set_instance_extras: Any) -> None:
+    """Make the process's wgpu instance Vulkan-only, where nothing made it yet: wgpu would
+    otherwise also open an OpenGL adapter, which this renderer does not target. Where other
+    code in the process (pygfx, a plain wgpu user) made the instance first, it is kept and
+    its Vulkan adapter is picked from it: wgpu allows one instance a process."""
+    global _instance_configured
+    if _instance_configured:
+        return
+    try:
+        set_instance_extras(backends=["Vulkan"])
+    except RuntimeError as error:
+        if "already exists" not in str(error):
+            raise
+    _instance_configured = True
+
+
+def vulkan_adapter(adapters: list[Any]) -> Any:
+    """The most capable Vulkan adapter among `adapters`, or None."""
+    vulkan = [adapter for adapter in adapters if adapter.info.get("backend_type") == "Vulkan"]
+    rank = {kind: index for index, kind in enumerate(ADAPTER_PREFERENCE)}
+    vulkan.sort(key=lambda adapter: rank.get(str(adapter.info.get("adapter_type")),
+                                            len(rank)))
+    return vulkan[0] if vulkan else None
 
 
 def create_device() -> Device:
@@ -70,18 +103,18 @@ def create_device() -> Device:
     from wgshade import cffi_types
 
     cffi_types.install(ffi)
-
-    global _instance_configured
-    if not _instance_configured:
-        # Vulkan only: wgpu would otherwise fall back to an OpenGL adapter, which this renderer
-        # does not target. The instance is made once a process, by the first adapter request.
-        set_instance_extras(backends=["Vulkan"])
-        _instance_configured = True
+    _ask_for_vulkan_only(set_instance_extras)
     try:
-        adapter = wgpu.gpu.request_adapter_sync(power_preference="high-performance")
+        adapters = wgpu.gpu.enumerate_adapters_sync()
     except Exception:
         raise DeviceError(INSTALL_HINT) from None
+    adapter = vulkan_adapter(adapters)
     if adapter is None:
+        if adapters:
+            backends = sorted({str(found.info.get("backend_type")) for found in adapters})
+            raise DeviceError(f"no Vulkan adapter among this process's wgpu adapters "
+                              f"({', '.join(backends)}): other code made wgpu's instance "
+                              "without the Vulkan backend")
         raise DeviceError(INSTALL_HINT)
     wanted = [feature for feature in ("mappable-primary-buffers",) if feature in adapter.features]
     limits = adapter.limits

@@ -125,6 +125,10 @@ class Renderer:
     tile_side: int = LARGEST_TILE_SIDE
 
     def __post_init__(self) -> None:
+        with self.device.lock:
+            self._create_resources()
+
+    def _create_resources(self) -> None:
         import wgpu
 
         self._wgpu = wgpu
@@ -137,7 +141,10 @@ class Renderer:
                                                usage=usage.UNIFORM | usage.COPY_DST)
         self._output_buffer = gpu.create_buffer(size=layout.dtype(layout.OUTPUT).itemsize,
                                                 usage=usage.UNIFORM | usage.COPY_DST)
-        self._peak = gpu.create_buffer(size=16, usage=usage.STORAGE | usage.COPY_DST)
+        self._peak = gpu.create_buffer(size=16,
+                                       usage=usage.STORAGE | usage.COPY_DST | usage.COPY_SRC)
+        self._peak_readback = gpu.create_buffer(size=16,
+                                                usage=usage.MAP_READ | usage.COPY_DST)
         self._lights = self._uniform(layout.dtype(layout.LIGHT).itemsize)
         self._materials = self._uniform(MATERIAL_STRIDE)   # one slot an object, for dynamic offsets
         # Deferred lighting's materials: a uniform array as large as a binding holds.
@@ -555,10 +562,19 @@ class Renderer:
             check_size(*size)
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]
         try:
+            peak = None
             if options.normalise == "sequence":
-                self._reduce_peak(scenes, options)
+                with self.device.lock:
+                    self._reduce_peak(scenes, options)
+                    peak = self._read_peak()
             for scene in scenes:
-                yield self._render_frame(scene, options)
+                # Each frame holds the device alone; between frames others may draw, so the
+                # sequence's peak is written back before each of its frames.
+                with self.device.lock:
+                    if peak is not None:
+                        self.device.queue.write_buffer(self._peak, 0, peak)
+                    image = self._render_frame(scene, options)
+                yield image
         except self._wgpu.GPUError as error:
             if "lost" in str(error):
                 raise DeviceError("the Vulkan device was lost; make a new Renderer (with "
@@ -575,6 +591,17 @@ class Renderer:
                 self._encode_tile(scene, options, geometry, window, reset_peak=first,
                                   reduce=True, to_pixels=False)
                 first = False
+
+    def _read_peak(self) -> np.ndarray:
+        """The peak buffer's words, read back to the host."""
+        encoder = self.device.device.create_command_encoder()
+        encoder.copy_buffer_to_buffer(self._peak, 0, self._peak_readback, 0, 16)
+        self.device.queue.submit([encoder.finish()])
+        self._peak_readback.map_sync(self._wgpu.MapMode.READ)
+        try:
+            return np.frombuffer(self._peak_readback.read_mapped(copy=True), np.uint32).copy()
+        finally:
+            self._peak_readback.unmap()
 
     def _render_frame(self, scene: Scene, options: RenderOptions) -> np.ndarray:
         width, height = scene.camera.width, scene.camera.height

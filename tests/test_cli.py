@@ -245,3 +245,155 @@ def test_every_listed_output_format_is_written_and_reads_back(tmp_path, extensio
     assert back.shape[:2] == (24, 32)
     lossy = extension in (".jpg", ".jpeg")
     assert np.abs(back[..., :3].astype(int) - image[..., :3]).max() <= (40 if lossy else 0)
+
+
+def test_version_prints_the_package_version():
+    import wgshade
+
+    result = run("--version")
+    assert result.returncode == 0 and result.stdout.strip() == f"wgshade {wgshade.__version__}"
+
+
+def test_dash_writes_the_png_to_standard_output(sphere_obj, tmp_path):
+    on_disk = tmp_path / "s.png"
+    assert run("render", sphere_obj, "-o", str(on_disk), "--size", "48x40").returncode == 0
+    piped = subprocess.run([sys.executable, "-m", "wgshade", "render", sphere_obj, "-o", "-",
+                            "--size", "48x40"], capture_output=True, timeout=120)
+    assert piped.returncode == 0, piped.stderr
+    assert piped.stdout.startswith(b"\x89PNG")
+    assert np.array_equal(iio.imread(piped.stdout, extension=".png"), iio.imread(on_disk))
+
+
+def test_a_directory_given_as_input_says_it_is_a_directory(tmp_path):
+    assert_one_line_error(run("render", str(tmp_path), "-o", str(tmp_path / "x.png")), 2,
+                          "is a directory")
+    folder = tmp_path / "scene.ray"
+    folder.mkdir()
+    assert_one_line_error(run("render", str(folder), "-o", str(tmp_path / "x.png")), 2,
+                          "is a directory")
+
+
+def test_flags_that_do_nothing_here_say_so(sphere_obj, tmp_path):
+    out = str(tmp_path / "x.png")
+    cases = [(["--all-edges"], "--all-edges is for the wire frame"),
+             (["--line-width", "3"], "--line-width is for the wire frame"),
+             (["--tessellation", "2,8"], "--tessellation is for scene files"),
+             (["--mode", "flat", "--interpolation", "screen"], "does nothing in flat mode")]
+    for flags, words in cases:
+        result = run("render", sphere_obj, "-o", out, "--size", "32x32", *flags)
+        assert result.returncode == 0 and words in result.stderr, (flags, result.stderr)
+    result = run("render", os.path.join(SCENES, "p0_triangle.ray"), "-o", out, "--view", "top")
+    assert result.returncode == 0 and "--view frames bare mesh files" in result.stderr
+    quiet = run("render", sphere_obj, "-o", out, "--size", "32x32", "--mode", "wireframe",
+                "--all-edges", "--line-width", "2")
+    assert quiet.returncode == 0 and quiet.stderr == ""
+
+
+def test_line_width_and_wire_colour_draw_the_wire_frame(sphere_obj, tmp_path):
+    images = {}
+    for width in ("0.75", "3"):
+        out = tmp_path / f"w{width}.png"
+        result = run("render", sphere_obj, "-o", str(out), "--mode", "wireframe", "--size",
+                     "128x128", "--line-width", width, "--wire-colour", "1,0.5,0")
+        assert result.returncode == 0, result.stderr
+        images[width] = iio.imread(out)[..., :3].astype(int)
+    for image in images.values():
+        drawn = image.max(axis=-1) > 0
+        assert np.all(image[drawn][:, 2] == 0)                          # no blue
+        assert np.all(np.abs(image[drawn][:, 1] * 2 - image[drawn][:, 0]) <= 2)   # half green
+    assert (images["3"].max(axis=-1) > 0).sum() > 2 * (images["0.75"].max(axis=-1) > 0).sum()
+
+
+def test_up_and_view_show_a_z_up_cone_standing(tmp_path):
+    cone = tmp_path / "cone.ply"
+    trimesh.creation.cone(radius=1.0, height=2.0, sections=48).export(str(cone))  # apex at +z
+    out = tmp_path / "cone.png"
+    result = run("render", str(cone), "-o", str(out), "--up", "z", "--view", "front",
+                 "--size", "120x120")
+    assert result.returncode == 0, result.stderr
+    covered = iio.imread(out)[..., :3].max(axis=-1) > 0
+    rows = np.flatnonzero(covered.any(axis=1))
+    top, bottom = rows.min(), rows.max()
+    width_near_top = covered[top + (bottom - top) // 8].sum()
+    width_near_bottom = covered[bottom - (bottom - top) // 8].sum()
+    assert width_near_top < 0.4 * width_near_bottom          # apex up, base down
+    assert bottom - top > 100                                # framed to fill the picture
+    seen_from_apex = tmp_path / "apex.png"
+    assert run("render", str(cone), "-o", str(seen_from_apex), "--up", "z", "--view", "top",
+               "--size", "120x120").returncode == 0
+    disc = iio.imread(seen_from_apex)[..., :3].max(axis=-1) > 0
+    assert abs(int(disc.any(axis=1).sum()) - int(disc.any(axis=0).sum())) <= 2  # a round disc
+
+
+def test_eye_look_and_fov_move_the_camera(sphere_obj, tmp_path):
+    def covered(*flags: str) -> int:
+        out = tmp_path / "c.png"
+        result = run("render", sphere_obj, "-o", str(out), "--size", "96x96", *flags)
+        assert result.returncode == 0, result.stderr
+        return int((iio.imread(out)[..., :3].max(axis=-1) > 0).sum())
+
+    framed = covered()
+    assert covered("--eye", "0,0,20", "--look", "0,0,0") < framed / 4
+    assert covered("--fov", "20") == pytest.approx(framed, rel=0.1)   # framing follows the fov
+    scene = os.path.join(SCENES, "p0_triangle.ray")
+    narrow, wide = tmp_path / "n.png", tmp_path / "w.png"
+    assert run("render", scene, "-o", str(narrow), "--fov", "20").returncode == 0
+    assert run("render", scene, "-o", str(wide), "--fov", "60").returncode == 0
+    assert (iio.imread(narrow)[..., :3].max(axis=-1) > 0).sum() > \
+        2 * (iio.imread(wide)[..., :3].max(axis=-1) > 0).sum()
+
+
+def test_crease_flag_and_its_errors(tmp_path):
+    cube = tmp_path / "cube.obj"
+    trimesh.creation.box().export(str(cube))
+    pictures = {}
+    for crease in ("60", "none"):
+        out = tmp_path / f"cube-{crease}.png"
+        result = run("render", str(cube), "-o", str(out), "--mode", "gouraud", "--crease", crease,
+                     "--size", "64x64")
+        assert result.returncode == 0, result.stderr
+        pictures[crease] = iio.imread(out).astype(int)
+    assert np.abs(pictures["60"] - pictures["none"]).max() > 20
+    assert_one_line_error(run("render", str(cube), "-o", str(tmp_path / "x.png"), "--crease",
+                              "200"), 2, "crease")
+
+
+def test_a_ply_of_triangle_strips_is_read(tmp_path):
+    strips = tmp_path / "strips.ply"
+    grid = [(x, y, 0.0) for y in range(3) for x in range(3)]
+    strips.write_text("ply\nformat ascii 1.0\nelement vertex 9\nproperty float x\n"
+                      "property float y\nproperty float z\nelement tristrips 1\n"
+                      "property list int int vertex_indices\nend_header\n"
+                      + "".join(f"{x} {y} {z}\n" for x, y, z in grid)
+                      + "13 0 3 1 4 2 5 -1 3 6 4 7 5 8\n")
+    from wgshade.geometry import face_normals, load_mesh_file
+
+    mesh = load_mesh_file(str(strips))
+    assert len(mesh.faces) == 8
+    normals = face_normals(mesh.vertices, mesh.faces)
+    assert np.all(np.abs(normals[:, 2]) > 0.99) and len(np.unique(np.sign(normals[:, 2]))) == 1
+    assert run("render", str(strips), "-o", str(tmp_path / "s.png")).returncode == 0
+
+
+def test_gif_frames_share_a_full_palette_and_still_regions_do_not_flicker(tmp_path):
+    from wgshade.tools import write_animation
+
+    ramp = np.tile(np.linspace(0, 255, 160)[None, :, None], (64, 1, 3))   # a smooth grey ramp
+    frames = []
+    for step in range(8):
+        frame = np.zeros((128, 160, 4), np.uint8)
+        frame[..., 3] = 255
+        frame[:64, :, :3] = np.round(ramp)                                # still, every frame
+        warm = np.clip(ramp * (0.4 + 0.08 * step) * np.array([1.0, 0.7, 0.4]), 0, 255)
+        frame[64:, :, :3] = np.round(warm)                                # moving colours
+        frames.append(frame)
+    path = tmp_path / "ramp.gif"
+    assert write_animation(str(path), iter(frames), 10.0) == 8
+    read = iio.imread(path, index=None)[..., :3].astype(int)
+    assert read.shape[:3] == (8, 128, 160)
+    first = read[0].reshape(-1, 3)
+    assert len(np.unique(first, axis=0)) > 64     # a real palette (imageio's own gave 23)
+    for frame, source in zip(read, frames):
+        assert np.array_equal(frame[:64], read[0][:64])                  # no flicker
+        error = np.abs(frame - source[..., :3].astype(int))
+        assert error.max() <= 10 and error.mean() < 2                    # and close

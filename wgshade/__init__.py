@@ -5,6 +5,7 @@ from __future__ import annotations
 import threading
 from typing import TYPE_CHECKING, Any
 
+from wgshade.framing import frame
 from wgshade.scene import (
     ATTENUATION_PRESETS,
     Camera,
@@ -25,7 +26,8 @@ if TYPE_CHECKING:
 __version__ = "0.1.0"
 
 __all__ = ["ATTENUATION_PRESETS", "Camera", "InputError", "Light", "Material", "Mesh", "Object",
-           "Renderer", "RenderOptions", "Scene", "render", "default_renderer", "__version__"]
+           "Renderer", "RenderOptions", "Scene", "frame", "render", "default_renderer",
+           "__version__"]
 
 
 def __getattr__(name: str) -> Any:

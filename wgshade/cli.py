@@ -12,10 +12,12 @@ from typing import TYPE_CHECKING, NoReturn
 if TYPE_CHECKING:
     from wgshade.scene import RenderOptions, Scene
 
+from wgshade.framing import AXES, VIEWS
 from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, SHADING_MODES,
                            SPECULAR_MODELS)
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
+CREASE_UNSET = object()  # --crease not given: each input's own default
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -38,6 +40,27 @@ def _tessellation(text: str) -> tuple[int, int]:
     return subdivisions, segments
 
 
+def _triple(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, z = (float(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected three numbers X,Y,Z, got {text!r}") from None
+    return x, y, z
+
+
+def _crease(text: str) -> float | None:
+    if text.lower() == "none":
+        return None
+    try:
+        angle = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an angle in degrees or none, got {text!r}"
+                                         ) from None
+    if not 0.0 <= angle <= 180.0:
+        raise argparse.ArgumentTypeError(f"crease angle must be 0 to 180 degrees, got {text}")
+    return angle
+
+
 def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mode", choices=SHADING_MODES, help="shading mode (default phong)")
     parser.add_argument("--specular", choices=SPECULAR_MODELS,
@@ -58,6 +81,10 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--gamma", type=float, help="output gamma (default 1: none)")
     parser.add_argument("--all-edges", action="store_true", default=None,
                         help="wire frame: show hidden edges too")
+    parser.add_argument("--line-width", type=float, metavar="PX",
+                        help="wire frame: line width in pixels (default 1.5)")
+    parser.add_argument("--wire-colour", "--wire-color", type=_triple, metavar="R,G,B",
+                        dest="wire_colour", help="wire frame: line colour (default 1,1,1)")
     parser.add_argument("--size", type=_size, metavar="WxH", help="image size")
 
 
@@ -69,6 +96,21 @@ def _add_input(parser: argparse.ArgumentParser,
     parser.add_argument("--tessellation", type=_tessellation, metavar="S,N",
                         help="scene files: sphere subdivisions S and N segments around "
                              "cylinders, cones, discs and tori (default 4,64)")
+    parser.add_argument("--crease", type=_crease, metavar="DEG", default=CREASE_UNSET,
+                        help="faces meeting at a sharper angle do not share averaged normals "
+                             "(none: averaged across every edge; default 60 for mesh files "
+                             "without normals, the file's crease statement or none for scene "
+                             "files)")
+    parser.add_argument("--up", choices=tuple(AXES), help="mesh files: the model's up axis "
+                                                           "(default y)")
+    parser.add_argument("--view", choices=tuple(VIEWS),
+                        help="mesh files: where the framing camera stands (default "
+                             "three-quarter: front, a little right and above)")
+    parser.add_argument("--eye", type=_triple, metavar="X,Y,Z", help="camera eye point")
+    parser.add_argument("--look", type=_triple, metavar="X,Y,Z", help="camera look point")
+    parser.add_argument("--fov", type=float, metavar="DEG",
+                        help="field of view: mesh files, of the picture's narrower side "
+                             "(default 40); scene files, Rayshade's horizontal fov")
     _add_shading_options(parser)
 
 
@@ -77,8 +119,29 @@ def _chosen_options(args: argparse.Namespace, base: RenderOptions) -> RenderOpti
 
     chosen = {name: getattr(args, name) for name in
               ("mode", "specular", "power", "viewer", "interpolation", "normalise", "gamma",
-               "all_edges") if getattr(args, name, None) is not None}
+               "all_edges", "line_width", "wire_colour") if getattr(args, name, None) is not None}
     return replace(base, **chosen)
+
+
+def _warn_of_idle_flags(args: argparse.Namespace, options: RenderOptions,
+                        scene_file: bool) -> None:
+    """A flag that does nothing for this input or mode says so, rather than pass silently."""
+    idle = []
+    if options.mode != "wireframe" and getattr(args, "modes", None) is None:
+        idle += [f"{flag} is for the wire frame" for flag, name in
+                 (("--all-edges", "all_edges"), ("--line-width", "line_width"),
+                  ("--wire-colour", "wire_colour")) if getattr(args, name) is not None]
+    if (options.mode in ("wireframe", "flat") and args.interpolation is not None
+            and getattr(args, "modes", None) is None and getattr(args, "vary", None) is None):
+        idle.append(f"--interpolation does nothing in {options.mode} mode (it interpolates "
+                    "nothing)")
+    if not scene_file and args.tessellation is not None:
+        idle.append("--tessellation is for scene files' curved objects, not a mesh file")
+    if scene_file:
+        idle += [f"{flag} frames bare mesh files; a scene file keeps its camera"
+                 for flag, value in (("--up", args.up), ("--view", args.view)) if value is not None]
+    for message in idle:
+        warnings.warn(message, UserWarning, stacklevel=2)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -93,6 +156,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog="wgshade",
         description="Headless renderer of the classic illumination and shading models "
                     "(wire frame, constant, Gouraud, Phong) on CPU Vulkan.")
+    parser.add_argument("--version", action="version",
+                        version=f"wgshade {_version()}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     render = commands.add_parser("render", help="render a scene or mesh file to a picture")
@@ -136,42 +201,48 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def scene_for_mesh_file(path: str, size: tuple[int, int] | None) -> Scene:
-    """A bare mesh, framed automatically and lit by a default key light and a fill light."""
-    import numpy as np
+def _version() -> str:
+    from wgshade import __version__
 
-    from wgshade.geometry import framing_camera, load_mesh_file
-    from wgshade.scene import Light, Object, Scene
-
-    mesh = load_mesh_file(path)
-    width, height = size if size is not None else (512, 512)
-    camera = framing_camera(mesh, width, height)
-    right, up, forward = camera.basis()
-    key = -0.6 * right + 0.8 * up - 0.7 * forward
-    distance = float(np.linalg.norm(np.subtract(camera.eye, camera.look)))
-    fill_position = np.asarray(camera.look) + distance * (0.8 * right - 0.2 * up - 0.6 * forward)
-    return Scene(objects=[Object(mesh)],
-                 lights=[Light.directional(tuple(key), (0.8, 0.8, 0.8)),
-                         Light.point(tuple(fill_position), (0.35, 0.35, 0.35))],
-                 camera=camera)
+    return __version__
 
 
 def load_input(args: argparse.Namespace) -> Scene:
-    """The scene a command works on: a .ray file, or a bare mesh framed and lit by default;
-    its options overridden by the command-line flags, its size by --size."""
+    """The scene a command works on: a .ray file, or a bare mesh framed (--view, --up, --fov)
+    and lit by default; its options overridden by the command-line flags, its size by --size,
+    its camera by --eye, --look and --fov."""
     from dataclasses import replace
 
-    if args.input.lower().endswith(".ray"):
-        from wgshade.rayfile import Tessellation, load_scene
+    from wgshade.framing import DEFAULT_FOV, DEFAULT_UP, DEFAULT_VIEW, frame
+    from wgshade.geometry import load_mesh_file
+    from wgshade.scene import MESH_FILE_CREASE
+
+    scene_file = args.input.lower().endswith(".ray")
+    if scene_file:
+        from wgshade.rayfile import KEEP_FILE_CREASE, Tessellation, load_scene
 
         tessellation = Tessellation(*args.tessellation) if args.tessellation is not None \
             else None
-        scene = load_scene(args.input, tessellation)
+        scene = load_scene(args.input, tessellation,
+                           KEEP_FILE_CREASE if args.crease is CREASE_UNSET else args.crease)
+        if args.size is not None:
+            scene = replace(scene, camera=scene.camera.with_size(*args.size))
+        if args.fov is not None:
+            scene = replace(scene, camera=replace(scene.camera, fov=args.fov, vfov=None))
     else:
-        scene = scene_for_mesh_file(args.input, args.size)
-    if args.size is not None:
-        scene = replace(scene, camera=scene.camera.with_size(*args.size))
-    return replace(scene, options=_chosen_options(args, scene.options))
+        mesh = load_mesh_file(args.input, MESH_FILE_CREASE if args.crease is CREASE_UNSET
+                              else args.crease)
+        width, height = args.size if args.size is not None else (512, 512)
+        scene = frame(mesh, width, height, view=args.view or DEFAULT_VIEW,
+                      up=args.up or DEFAULT_UP,
+                      fov=args.fov if args.fov is not None else DEFAULT_FOV)
+    if args.eye is not None or args.look is not None:
+        scene = replace(scene, camera=replace(
+            scene.camera, eye=args.eye if args.eye is not None else scene.camera.eye,
+            look=args.look if args.look is not None else scene.camera.look))
+    options = _chosen_options(args, scene.options)
+    _warn_of_idle_flags(args, options, scene_file)
+    return replace(scene, options=options)
 
 
 def command_render(args: argparse.Namespace) -> int:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wgshade.scene import MAX_COORDINATE, Camera, InputError, Mesh
+from wgshade.scene import MAX_COORDINATE, InputError, Mesh
 
 
 class GeometryWarning(UserWarning):
@@ -45,23 +45,136 @@ def face_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     return _safe_normalise(face_cross_products(vertices, faces))[0]
 
 
+def _mix(bits: np.ndarray) -> np.ndarray:
+    """SplitMix64's finaliser: every input bit moves about half of the output bits."""
+    bits = (bits ^ (bits >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    bits = (bits ^ (bits >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return bits ^ (bits >> np.uint64(31))
+
+
+def position_ids(vertices: np.ndarray) -> np.ndarray:
+    """Each vertex's point as an index (V,): vertices at the very same position (an STL file's
+    corners, the copies a crease or a UV seam makes) are one point of the surface."""
+    exact = np.ascontiguousarray(np.asarray(vertices, np.float64) + 0.0)  # -0.0 is 0.0
+    if len(exact) == 0:
+        return np.zeros(0, np.int64)
+    bits = exact.view(np.uint64)
+    # Sorting by a hash of the coordinates' bits is 4x faster than sorting the coordinates;
+    # where two points share a hash (never yet seen), the coordinates themselves are sorted.
+    hashed = _mix(_mix(_mix(bits[:, 0]) ^ bits[:, 1]) ^ bits[:, 2])
+    order = np.argsort(hashed, kind="stable")
+    ordered, ordered_hashes = exact[order], hashed[order]
+    new_point = np.any(ordered[1:] != ordered[:-1], axis=1)
+    if np.any(new_point & (ordered_hashes[1:] == ordered_hashes[:-1])):
+        order = np.lexsort(exact.T[::-1])
+        ordered = exact[order]
+        new_point = np.any(ordered[1:] != ordered[:-1], axis=1)
+    ids = np.empty(len(order), np.int64)
+    ids[order] = np.concatenate([[0], np.cumsum(new_point)])
+    return ids
+
+
+def _sum_rows(index: np.ndarray, rows: np.ndarray, count: int) -> np.ndarray:
+    return np.stack([np.bincount(index, weights=rows[:, axis], minlength=count)
+                     for axis in range(rows.shape[1])], axis=1)
+
+
 def averaged_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """The notes' Nv = sum(Ni) / |sum(Ni)| over the unit normals Ni of the faces sharing a vertex."""
-    unit_faces = face_normals(vertices, faces)
-    corner_vertex = faces.reshape(-1)
-    corner_normal = np.repeat(unit_faces, 3, axis=0)
-    summed = np.stack([np.bincount(corner_vertex, weights=corner_normal[:, axis],
-                                   minlength=len(vertices)) for axis in range(3)], axis=1)
-    normals, zero = _safe_normalise(summed)
+    """The notes' Nv = sum(Ni) / |sum(Ni)| over the unit normals Ni of the faces that share
+    the vertex's point (so unmerged corners, as STL stores them, still share a normal)."""
+    ids = position_ids(vertices)
+    summed = _sum_rows(ids[faces.reshape(-1)], np.repeat(face_normals(vertices, faces), 3,
+                                                         axis=0), int(ids.max()) + 1)
+    normals, zero = _safe_normalise(summed[ids])
     normals[zero] = (0.0, 0.0, 1.0)
     return normals.astype(np.float32)
+
+
+def _smooth_corner_pairs(faces: np.ndarray, ids: np.ndarray, unit_faces: np.ndarray,
+                         crease_cosine: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pairs of corners (as 3 * face + k) at one point on the two sides of a smooth edge: an
+    edge between exactly two faces whose normals differ by no more than the crease angle;
+    and the points at an end of an edge that does not join its faces (sharp, or shared by
+    more than two faces), where the faces round a point may fall into several fans."""
+    points = ids[faces]                                      # (F, 3)
+    # Edge k of a face runs from its corner k (numbered 3 * face + k) to its corner k + 1.
+    start = np.arange(faces.size)
+    end = np.arange(faces.size).reshape(-1, 3)[:, [1, 2, 0]].reshape(-1)
+    start_point, end_point = points.reshape(-1), points[:, [1, 2, 0]].reshape(-1)
+    low, high = np.minimum(start_point, end_point), np.maximum(start_point, end_point)
+    keys = low * (int(ids.max()) + 1) + high
+    order = np.argsort(keys)
+    keys = keys[order]
+    first = np.flatnonzero(np.concatenate([[True], keys[1:] != keys[:-1]]))
+    seen = np.diff(np.append(first, len(keys)))
+    one, two = order[first[seen == 2]], order[first[seen == 2] + 1]
+    unit = unit_faces.astype(np.float32)                     # half the memory to gather
+    smooth = np.einsum("ij,ij->i", unit[one // 3], unit[two // 3]) >= crease_cosine
+    apart = np.concatenate([one[~smooth], order[first[seen > 2]]])
+    split_points = np.unique(np.concatenate([start_point[apart], end_point[apart]]))
+    one, two = one[smooth], two[smooth]
+    same_way = start_point[one] == start_point[two]          # else the two run opposite ways
+    pairs_a = np.concatenate([start[one], end[one]])
+    pairs_b = np.concatenate([np.where(same_way, start[two], end[two]),
+                              np.where(same_way, end[two], start[two])])
+    return pairs_a, pairs_b, split_points
+
+
+def _components(count: int, pairs_a: np.ndarray, pairs_b: np.ndarray) -> np.ndarray:
+    """Connected components of `count` nodes joined by the pairs: each node's smallest member."""
+    labels = np.arange(count)
+    while True:
+        joined = np.minimum(labels[pairs_a], labels[pairs_b])
+        updated = labels.copy()
+        np.minimum.at(updated, pairs_a, joined)
+        np.minimum.at(updated, pairs_b, joined)
+        updated = updated[updated]                           # pointer jumping
+        if np.array_equal(updated, labels):
+            return labels
+        labels = updated
+
+
+def creased_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: float
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Averaged normals that do not cross sharp edges: round each point, the faces joined
+    through edges where they meet at no more than `crease_degrees` share the average of their
+    unit normals (the notes' Nv over that fan), and a point with several fans is split into one
+    vertex each. Returns vertices, faces, normals and each new vertex's source vertex."""
+    ids = position_ids(vertices)
+    unit_faces = face_normals(vertices, faces)
+    pairs_a, pairs_b, split_points = _smooth_corner_pairs(
+        faces, ids, unit_faces, math.cos(math.radians(crease_degrees)))
+    corner_points = ids[faces.reshape(-1)]
+    # Round a point with no sharp edge all faces form one fan (numbered after the corners);
+    # only the corners at the other points are joined into fans edge by edge.
+    at_split = np.zeros(int(ids.max()) + 1, bool)
+    at_split[split_points] = True
+    fan = faces.size + corner_points
+    loose = np.flatnonzero(at_split[corner_points])
+    if len(loose):
+        local = np.full(faces.size, -1)
+        local[loose] = np.arange(len(loose))
+        joined = at_split[corner_points[pairs_a]]
+        fan[loose] = loose[_components(len(loose), local[pairs_a[joined]],
+                                       local[pairs_b[joined]])]
+    fan_count = faces.size + len(at_split)
+    fan_normals, zero = _safe_normalise(_sum_rows(fan, np.repeat(unit_faces, 3, axis=0),
+                                                  fan_count))
+    corner_normals = fan_normals[fan]
+    corner_normals[zero[fan]] = np.repeat(unit_faces, 3, axis=0)[zero[fan]]
+    # One vertex for each source vertex and fan: a file's own split corners stay split.
+    keys = faces.reshape(-1).astype(np.int64) * fan_count + fan
+    unique_keys, first, new_faces = np.unique(keys, return_index=True, return_inverse=True)
+    source = unique_keys // fan_count
+    return (vertices[source], new_faces.reshape(-1, 3).astype(np.uint32),
+            corner_normals[first].astype(np.float32), source)
 
 
 def validate_mesh(vertices: object, faces: object, normals: object | None, name: str
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
     """Check shapes and values; drop degenerate faces and repair bad normals, with a warning.
     Returns vertices, faces, normals and the indices of the faces kept (None: all)."""
-    vertices = np.ascontiguousarray(vertices, dtype=np.float32)
+    vertices = np.ascontiguousarray(vertices, dtype=np.float64)
     faces_array = np.asarray(faces)
     if vertices.ndim != 2 or vertices.shape[1] != 3:
         raise InputError(f"{name}: vertices must have shape (N, 3), got {vertices.shape}")
@@ -86,15 +199,15 @@ def validate_mesh(vertices: object, faces: object, normals: object | None, name:
             faces_array = remap.reshape(-1, 3).astype(np.uint32)
             if normals is not None:
                 normals = np.asarray(normals)[referenced]
-    used = vertices[faces_array.reshape(-1)]
-    if not np.all(np.isfinite(used)):
-        raise InputError(f"{name}: vertex coordinates must be finite (found NaN or infinity)")
-    if len(used) and np.abs(used).max() > MAX_COORDINATE:
-        raise InputError(f"{name}: vertex coordinates too large for 32-bit floats (at most "
-                         f"{MAX_COORDINATE:g})")
+        if not np.all(np.isfinite(vertices)):
+            raise InputError(f"{name}: vertex coordinates must be finite (found NaN or "
+                             "infinity)")
+    if len(vertices) and np.abs(vertices).max() > MAX_COORDINATE:
+        raise InputError(f"{name}: vertex coordinates too large (at most {MAX_COORDINATE:g})")
 
     cross = face_cross_products(vertices, faces_array)
-    # Squared, of float32 coordinates' differences in float64: no underflow to zero.
+    # In float64, as the host keeps the coordinates: a small face far from the origin has
+    # its area still (the device sees coordinates relative to the scene).
     degenerate = ~(np.einsum("ij,ij->i", cross, cross) > 0.0)
     if degenerate.all():
         raise InputError(f"{name}: every face is degenerate (zero area)")
@@ -188,8 +301,11 @@ class WireEdges:
 
 
 def wire_edges(mesh: Mesh) -> WireEdges:
-    faces = mesh.faces.astype(np.int64)
-    vertex_count = len(mesh.vertices)
+    ids = position_ids(mesh.vertices)
+    faces = ids[mesh.faces]                 # by points: unmerged corners share their edges
+    vertex_count = int(ids.max()) + 1
+    point_vertex = np.zeros(vertex_count, np.int64)
+    point_vertex[ids] = np.arange(len(ids))
     # Edge k of a face is the one opposite its corner k.
     corner_pairs = faces[:, [1, 2, 2, 0, 0, 1]].reshape(-1, 2)
     sorted_pairs = np.sort(corner_pairs, axis=1)
@@ -210,21 +326,25 @@ def wire_edges(mesh: Mesh) -> WireEdges:
     normals = face_normals(mesh.vertices, mesh.faces)
     points = mesh.vertices[mesh.faces[:, 0]].astype(np.float64)
     return WireEdges(
-        edges=np.column_stack(np.divmod(unique_keys, vertex_count)).astype(np.uint32),
+        edges=point_vertex[np.column_stack(np.divmod(unique_keys, vertex_count))].astype(
+            np.uint32),
         first_face=first_face, second_face=second_face, always=seen != 2, face_masks=masks,
         face_planes=np.column_stack([normals, -np.einsum("ij,ij->i", normals, points)]))
 
 
-def flat_shading_vertices(mesh: Mesh) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def flat_shading_vertices(mesh: Mesh, origin: np.ndarray
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Vertex data for constant shading in one indexed draw: the mesh's vertices followed by
     one new vertex per face (a copy of its first corner, to be its provoking vertex), each
     with its polygon's (centroid, unit normal), zero for the shared vertices; and the faces
-    re-indexed to start at their own vertex. Returns (positions, face data (N, 6), faces)."""
+    re-indexed to start at their own vertex. Returns (positions, face data (N, 6), faces),
+    points relative to `origin`."""
     vertices, faces = mesh.vertices, mesh.faces
     own = np.arange(len(vertices), len(vertices) + len(faces), dtype=np.uint32)
-    positions = np.concatenate([vertices, vertices[faces[:, 0]]]).astype(np.float32)
+    positions = (np.concatenate([vertices, vertices[faces[:, 0]]]) - origin).astype(np.float32)
     face_data = np.zeros((len(positions), 6), np.float32)
-    face_data[len(vertices):, :3], face_data[len(vertices):, 3:] = polygon_shading(mesh)
+    centroids, normals = polygon_shading(mesh)
+    face_data[len(vertices):, :3], face_data[len(vertices):, 3:] = centroids - origin, normals
     indexed = np.column_stack([own, faces[:, 1], faces[:, 2]]).astype(np.uint32)
     return positions, face_data, indexed
 
@@ -268,9 +388,11 @@ def vertex_normals(mesh: Mesh) -> np.ndarray:
 
 
 def is_closed(faces: np.ndarray, vertices: np.ndarray) -> bool:
-    """True for a closed, consistently wound mesh of positive volume: back faces are then hidden."""
-    count = int(faces.max()) + 1
-    edges = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2).astype(np.int64)
+    """True for a closed, consistently wound mesh of positive volume: back faces are then hidden.
+    Corners are joined by their points, so unmerged (STL) and creased meshes count."""
+    ids = position_ids(vertices)
+    count = int(ids.max()) + 1
+    edges = ids[faces[:, [0, 1, 1, 2, 2, 0]]].reshape(-1, 2)
     forward = np.sort(edges[:, 0] * count + edges[:, 1])
     backward = np.sort(edges[:, 1] * count + edges[:, 0])
     if np.any(forward[1:] == forward[:-1]) or not np.array_equal(forward, backward):
@@ -294,8 +416,11 @@ def mesh_from_trimesh(mesh: object, name: str = "") -> Mesh:
     return Mesh(vertices, faces, normals, name=name)
 
 
-def load_mesh_file(path: str) -> Mesh:
-    """Any mesh file trimesh reads (OBJ, PLY, STL, GLB, ...), all parts merged into one mesh."""
+def load_mesh_file(path: str, crease: float | None = None) -> Mesh:
+    """Any mesh file trimesh reads (OBJ, PLY, STL, GLB, ...), all parts merged into one mesh;
+    where the file has no normals, averaged within `crease` degrees (None: across every edge)."""
+    if os.path.isdir(path):
+        raise InputError(f"{path}: is a directory, not a mesh file")
     if not os.path.isfile(path):
         raise InputError(f"{path}: no such mesh file")
     if not os.access(path, os.R_OK):
@@ -307,6 +432,7 @@ def load_mesh_file(path: str) -> Mesh:
     except Exception as error:  # trimesh raises many kinds for broken files
         raise InputError(f"{path}: cannot read mesh ({type(error).__name__}: {error})") from None
     parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]] = []
+    styles: set[str] = set()   # what the file carries that is not read: colours, materials
     if isinstance(loaded, trimesh.Scene):
         for node in loaded.graph.nodes_geometry:
             transform, geometry_name = loaded.graph[node]
@@ -314,11 +440,52 @@ def load_mesh_file(path: str) -> Mesh:
             if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
                 continue
             parts.append(transform_mesh(*trimesh_arrays(geometry), transform))
+            styles.add(str(getattr(geometry.visual, "kind", None)))
     elif isinstance(loaded, trimesh.Trimesh) and len(loaded.faces):
         parts.append(trimesh_arrays(loaded))
+        styles.add(str(getattr(loaded.visual, "kind", None)))
+    elif isinstance(loaded, trimesh.PointCloud):
+        strips = _ply_triangle_strips(loaded)
+        if strips is not None:
+            parts.append((np.asarray(loaded.vertices), strips, None))
     if not parts:
         raise InputError(f"{path}: the file holds no triangle mesh")
-    return merge_parts(parts, path)
+    unread = sorted(UNREAD_STYLES[kind] for kind in styles if kind in UNREAD_STYLES)
+    if unread:
+        warnings.warn(f"{path}: its {' and '.join(unread)} are not read: "
+                      f"{'its ' + str(len(parts)) + ' parts are' if len(parts) > 1 else 'it is'}"
+                      " drawn as one object in the default material", GeometryWarning,
+                      stacklevel=3)
+    return merge_parts(parts, path, crease)
+
+
+# trimesh's kinds of visual that wgshade does not draw yet, as the warning names them.
+UNREAD_STYLES = {"vertex": "vertex colours", "face": "face colours",
+                 "texture": "materials and textures"}
+
+
+def _ply_triangle_strips(cloud: object) -> np.ndarray | None:
+    """The triangles of a PLY file's `tristrips` element (trimesh reads only `face`), or None."""
+    raw = getattr(cloud, "metadata", {}).get("_ply_raw", {})
+    strips = raw.get("tristrips", {}).get("data", {}).get("vertex_indices")
+    if strips is None:
+        return None
+    rows = [np.asarray(row, np.int64).reshape(-1) for row in
+            (strips if strips.dtype == object else np.atleast_2d(strips))]
+    return triangles_from_strips(np.concatenate([np.append(row, -1) for row in rows]))
+
+
+def triangles_from_strips(indices: np.ndarray) -> np.ndarray:
+    """Triangles of strips laid end to end, -1 ending a strip: corners i, i+1, i+2, every
+    second one turned round to keep the winding; the zero-area joins strips use are left out."""
+    indices = np.asarray(indices, np.int64)
+    a, b, c = indices[:-2], indices[1:-1], indices[2:]
+    position = np.arange(len(indices))
+    last_restart = np.maximum.accumulate(np.where(indices < 0, position, -1))
+    odd = ((position - last_restart - 1)[:-2] % 2) == 1
+    keep = (a >= 0) & (b >= 0) & (c >= 0) & (a != b) & (b != c) & (a != c)
+    triangles = np.column_stack([a, np.where(odd, c, b), np.where(odd, b, c)])
+    return triangles[keep]
 
 
 def transform_mesh(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
@@ -331,7 +498,7 @@ def transform_mesh(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray 
         normals = _safe_normalise(normals.astype(np.float64) @ np.linalg.inv(linear))[0]
     if np.linalg.det(linear) < 0:
         faces = faces[:, [0, 2, 1]]  # a mirror turns the winding round (first corners kept)
-    return moved.astype(np.float32), np.ascontiguousarray(faces), normals
+    return moved, np.ascontiguousarray(faces), normals
 
 
 def transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
@@ -340,10 +507,11 @@ def transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
     return Mesh(vertices, faces, normals, name=mesh.name, face_polygon=mesh.face_polygon)
 
 
-def merge_parts(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], name: str) -> Mesh:
+def merge_parts(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], name: str,
+                crease: float | None = None) -> Mesh:
     if len(parts) == 1:
         vertices, faces, normals = parts[0]
-        return Mesh(vertices, faces, normals, name=name)
+        return Mesh(vertices, faces, normals, name=name, crease=crease)
     offsets = np.cumsum([0] + [len(vertices) for vertices, _, _ in parts[:-1]])
     all_normals = None
     if all(normals is not None for _, _, normals in parts):
@@ -351,7 +519,7 @@ def merge_parts(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], n
     return Mesh(np.concatenate([vertices for vertices, _, _ in parts]),
                 np.concatenate([faces.astype(np.int64) + offset
                                 for (_, faces, _), offset in zip(parts, offsets)]),
-                all_normals, name=name)
+                all_normals, name=name, crease=crease)
 
 
 def icosphere(subdivisions: int = 3, radius: float = 1.0,
@@ -364,17 +532,3 @@ def icosphere(subdivisions: int = 3, radius: float = 1.0,
     directions /= np.linalg.norm(directions, axis=1, keepdims=True)
     return Mesh(directions * radius + np.asarray(centre), np.asarray(sphere.faces),
                 directions, name=f"icosphere({subdivisions})")
-
-
-def framing_camera(mesh: Mesh, width: int, height: int, fov: float = 40.0) -> Camera:
-    """A camera that shows the whole mesh, looking from the front-upper-right, +y up."""
-    low, high = mesh.vertices.min(axis=0), mesh.vertices.max(axis=0)
-    centre = (low.astype(np.float64) + high) / 2.0
-    radius = max(float(np.linalg.norm(high.astype(np.float64) - low) / 2.0), 1e-6)
-    half_angle = math.radians(min(fov, fov * height / width)) / 2.0
-    distance = radius / math.sin(half_angle) * 1.05
-    direction = np.array([0.45, 0.35, 1.0])
-    direction /= np.linalg.norm(direction)
-    eye = centre + direction * distance
-    return Camera(eye=tuple(eye), look=tuple(centre), up=(0.0, 1.0, 0.0), fov=fov,
-                  width=width, height=height)

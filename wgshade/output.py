@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import sys
 import tempfile
 
 import numpy as np
@@ -12,8 +13,13 @@ from wgshade.scene import InputError
 IMAGE_EXTENSIONS = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")
 
 
+STANDARD_OUTPUT = "-"  # `-o -`: the picture as PNG on standard output
+
+
 def check_output_path(path: str, extensions: tuple[str, ...] = IMAGE_EXTENSIONS) -> None:
     """Refuse an output path that cannot be written, before anything is rendered."""
+    if path == STANDARD_OUTPUT and ".png" in extensions:
+        return
     extension = os.path.splitext(path)[1].lower()
     if extension not in extensions:
         raise InputError(f"{path}: unsupported output format {extension or '(none)'!r}; "
@@ -54,4 +60,8 @@ def encode_image(image: np.ndarray, extension: str) -> bytes:
 
 def write_image(path: str, image: np.ndarray) -> None:
     check_output_path(path)
+    if path == STANDARD_OUTPUT:
+        sys.stdout.buffer.write(encode_image(image, ".png"))
+        sys.stdout.buffer.flush()
+        return
     write_bytes_atomically(path, encode_image(image, os.path.splitext(path)[1]))

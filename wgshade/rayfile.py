@@ -215,6 +215,7 @@ class _State:
     fov_token: Token | None = None
     warned: set[str] = field(default_factory=set)
     averaged_normals: bool = False
+    crease: float | None = None   # degrees; None: the notes' plain averaging
 
 
 class _Parser:
@@ -426,6 +427,16 @@ class _Parser:
                 self.tessellation = given
         elif keyword == "normals":
             state.averaged_normals = self.choice(("averaged", "surface")) == "averaged"
+        elif keyword == "crease":
+            if self.peek() is not None and self.peek().text == "none":
+                self.position += 1
+                state.crease = None
+            else:
+                angle_token = self.peek()
+                state.crease = self.number("crease angle (degrees)")
+                if not 0.0 <= state.crease <= 180.0:
+                    raise ParseError(angle_token, f"crease angle must be 0 to 180 degrees, "
+                                                  f"got {state.crease:g}")
         elif keyword in RAY_TRACER_OPTIONS:
             if keyword == "outfile":
                 self.next("a file name")
@@ -792,11 +803,18 @@ def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     ])
 
 
+KEEP_FILE_CREASE = "file"
+
+
 def parse_scene(text: str, file: str = "<scene>",
-                tessellation: Tessellation | None = None) -> Scene:
+                tessellation: Tessellation | None = None,
+                crease: float | None | str = KEEP_FILE_CREASE) -> Scene:
     """A Scene from the text of a .ray file (`file` names it in errors, and anchors includes).
-    A `tessellation` given here overrides the file's own statement."""
+    A `tessellation` or `crease` (degrees, or None for none) given here overrides the file's
+    own statement."""
     state = _Parser(tokenize(text, file), file, tessellation).parse()
+    if crease != KEEP_FILE_CREASE:
+        state.crease = crease  # type: ignore[assignment]
     try:
         camera = Camera(**state.camera)  # type: ignore[arg-type]
     except InputError as error:
@@ -814,8 +832,9 @@ def parse_scene(text: str, file: str = "<scene>",
         else:
             assert part.mesh is not None
             mesh = part.mesh
-        if state.averaged_normals:  # the notes' interpolated normals, not the surface's own
-            mesh = mesh.with_normals(None)
+        if state.averaged_normals or (mesh.normals is None and state.crease is not None):
+            # the notes' interpolated normals (not the surface's own), within the crease angle
+            mesh = mesh.with_normals(None, state.crease)
         objects.append(Object(mesh, rayshade_surface(part.surface or DEFAULT_SURFACE)))
     lights = state.lights or [Light.directional((1.0, -1.0, 1.0))]
     try:
@@ -834,8 +853,11 @@ def rayshade_surface(surface: Material) -> Material:
     return surface
 
 
-def load_scene(path: str, tessellation: Tessellation | None = None) -> Scene:
+def load_scene(path: str, tessellation: Tessellation | None = None,
+               crease: float | None | str = KEEP_FILE_CREASE) -> Scene:
     """A Scene from a .ray file."""
+    if os.path.isdir(path):
+        raise InputError(f"{path}: is a directory, not a scene file")
     if not os.path.isfile(path):
         raise InputError(f"{path}: no such scene file")
     try:
@@ -843,4 +865,4 @@ def load_scene(path: str, tessellation: Tessellation | None = None) -> Scene:
             text = stream.read()
     except OSError as error:
         raise InputError(f"{path}: cannot read scene file ({error.strerror})") from None
-    return parse_scene(text, path, tessellation)
+    return parse_scene(text, path, tessellation, crease)

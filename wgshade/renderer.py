@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 from collections.abc import Iterator, Sequence
 from typing import Any
@@ -16,7 +17,8 @@ from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, MAX_DEFERRED_OBJECTS, MAX_LIGHTS,
                                SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
                                Technique, light_capacity, output_workgroups, technique)
-from wgshade.scene import Camera, InputError, Mesh, RenderOptions, Scene, check_size
+from wgshade.scene import (Camera, InputError, Mesh, RenderOptions, Scene, SceneWarning,
+                           check_size)
 
 LARGEST_TILE_SIDE = 4096
 # The near plane when geometry reaches the eye's plane, as a fraction of the farthest depth.
@@ -59,6 +61,13 @@ def near_plane(camera: Camera, draws: list[Draw]) -> float:
     return farthest * NEAREST_FRACTION
 
 
+def relative_camera(camera: Camera, origin: np.ndarray) -> Camera:
+    """The camera with its points relative to `origin`, as the device sees the scene: its
+    coordinates are 32-bit, so they are kept small near the geometry (worked out in float64)."""
+    return replace(camera, eye=tuple(np.subtract(camera.eye, origin)),
+                   look=tuple(np.subtract(camera.look, origin)))
+
+
 @dataclass
 class Draw:
     first_face: int
@@ -76,9 +85,13 @@ class Draw:
 
 @dataclass
 class SceneGeometry:
-    """One scene's meshes, concatenated and uploaded once."""
+    """One scene's meshes, concatenated and uploaded once, relative to `origin`: the point of
+    their bounds nearest to the world's origin. The device's coordinates are 32-bit, so a
+    scene far from 0 keeps its detail (to its own size x 2^-24), and a scene round 0 is
+    uploaded as it is."""
 
     meshes: tuple[Mesh, ...]
+    origin: np.ndarray
     positions: Any
     indices: Any
     draws: list[Draw]
@@ -185,14 +198,19 @@ class Renderer:
             faces.append(obj.mesh.faces.astype(np.uint32) + np.uint32(offset_vertices))
             offset_vertices += len(obj.mesh.vertices)
             offset_faces += len(obj.mesh.faces)
+        origin = np.zeros(3)
         if meshes:
-            positions = np.concatenate([mesh.vertices for mesh in meshes]).astype(np.float32)
+            origin = np.clip(0.0, np.min([draw.low for draw in draws], axis=0),
+                             np.max([draw.high for draw in draws], axis=0))
+            positions = (np.concatenate([mesh.vertices for mesh in meshes]) - origin).astype(
+                np.float32)
             index_data = np.concatenate(faces)
         else:
             positions = np.zeros((1, 3), np.float32)
             index_data = np.zeros((1, 3), np.uint32)
         geometry = SceneGeometry(
             meshes=meshes,
+            origin=origin,
             positions=self._upload(positions, usage.VERTEX | usage.STORAGE),
             indices=self._upload(index_data, usage.INDEX | usage.STORAGE),
             draws=draws,
@@ -216,7 +234,8 @@ class Renderer:
             positions, data, faces = [], [], []
             count = 0
             for mesh in geometry.meshes:
-                mesh_positions, mesh_data, mesh_faces = flat_shading_vertices(mesh)
+                mesh_positions, mesh_data, mesh_faces = flat_shading_vertices(mesh,
+                                                                              geometry.origin)
                 positions.append(mesh_positions)
                 data.append(mesh_data)
                 faces.append(mesh_faces + np.uint32(count))
@@ -344,13 +363,13 @@ class Renderer:
 
     # ----- per-frame data
 
-    def _write_scene_data(self, scene: Scene) -> None:
+    def _write_scene_data(self, scene: Scene, origin: np.ndarray) -> None:
         if len(scene.lights) > MAX_LIGHTS:
             raise InputError(f"{len(scene.lights)} lights: at most {MAX_LIGHTS} in one scene")
         lights = np.zeros(light_capacity(len(scene.lights)), layout.dtype(layout.LIGHT))
         for row, light, kind in zip(lights, scene.lights, light_kinds(scene)):
             if light.position is not None:
-                row["position"] = (*light.position, kind)
+                row["position"] = (*np.subtract(light.position, origin), kind)
             else:
                 assert light.direction is not None
                 row["position"] = (*light.direction, kind)
@@ -375,8 +394,8 @@ class Renderer:
 
     def _frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
                        window: tuple[int, int, int, int]) -> np.ndarray:
-        camera = scene.camera
-        near = near_plane(camera, geometry.draws)
+        near = near_plane(scene.camera, geometry.draws)
+        camera = relative_camera(scene.camera, geometry.origin)
         frame = np.zeros((), layout.dtype(layout.FRAME))
         frame["view_proj"] = camera.view_projection(near, window).T
         # From the whole image's pixels, not the tile's, so that a pixel's point depends on
@@ -558,6 +577,10 @@ class Renderer:
         options = options if options is not None else scenes[0].options
         if overrides:
             options = replace(options, **overrides)
+        if not scenes[0].lights and scenes[0].objects and options.mode != "wireframe":
+            warnings.warn("the scene has no light: only the ambient term shows (add lights, or "
+                          "frame it with wgshade.frame(), which adds the default ones)",
+                          SceneWarning, stacklevel=3)
         if size is not None:
             check_size(*size)
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]
@@ -586,7 +609,7 @@ class Renderer:
         first = True
         for scene in scenes:
             geometry = self.geometry(scene)
-            self._write_scene_data(scene)
+            self._write_scene_data(scene, geometry.origin)
             for window in self.tiles(scene.camera.width, scene.camera.height):
                 self._encode_tile(scene, options, geometry, window, reset_peak=first,
                                   reduce=True, to_pixels=False)
@@ -612,7 +635,7 @@ class Renderer:
         if options.normalise == "frame" and not reduce_in_place:
             self._reduce_peak([scene], options)
         geometry = self.geometry(scene)
-        self._write_scene_data(scene)
+        self._write_scene_data(scene, geometry.origin)
         image = np.empty((height, width, 4), np.uint8)
         for window in windows:
             x, y, tile_width, tile_height = window

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -35,6 +36,15 @@ ATTENUATION_PRESETS: dict[str, Vec3] = {
 class InputError(ValueError):
     """Bad input from the user: reported in one line, exit code 2."""
 
+
+class SceneWarning(UserWarning):
+    """A scene that renders, but likely not as meant (no light, a colour above 1, ...)."""
+
+
+# Bare mesh files' crease angle (degrees) where they carry no normals: a cube or a cylinder
+# from a file keeps its edges, while faces of a coarse sphere (the notes' 344 polygons meet at
+# about 20 degrees, an icosahedron's at 42) still share their normals.
+MESH_FILE_CREASE = 60.0
 
 # Coordinates are 32-bit on the device: beyond this a squared distance would overflow.
 MAX_COORDINATE = 1e18
@@ -70,6 +80,12 @@ class Material:
         self.ambient = _vec3(self.ambient, "material ambient")
         self.diffuse = _vec3(self.diffuse, "material diffuse")
         self.specular = _vec3(self.specular, "material specular")
+        for name in ("ambient", "diffuse", "specular"):
+            colour = getattr(self, name)
+            if max(colour) > 1.0:
+                warnings.warn(f"material {self.name + ' ' if self.name else ''}{name} "
+                              f"{colour} has a value above 1: colours run from 0 to 1 "
+                              "(divide 0-255 values by 255)", SceneWarning, stacklevel=3)
         if not math.isfinite(self.specpow) or self.specpow < 0:
             raise InputError(f"specpow must be a finite number >= 0, got {self.specpow!r}")
 
@@ -242,6 +258,12 @@ class Mesh:
     shading lights a polygon once, the wire frame draws its own edges, and scan-line
     interpolation runs over quads whole. `quads` (Q, 4) builds such a mesh from quads.
     A face with vertex normals is wound to agree with them (see `orient_by_normals`).
+
+    Without normals, each vertex gets the notes' average of the unit normals of the faces
+    round its point (corners at the same position are one point, as STL files store them).
+    `crease` (degrees) keeps that average from crossing edges where faces meet at a sharper
+    angle: the mesh's vertices are split there, and it carries the normals from then on.
+    Coordinates are kept in float64; the renderer uploads them relative to the scene.
     """
 
     vertices: np.ndarray
@@ -250,9 +272,10 @@ class Mesh:
     name: str = ""
     quads: np.ndarray | None = None
     face_polygon: np.ndarray | None = None
+    crease: float | None = None
 
     def __post_init__(self) -> None:
-        from wgshade.geometry import orient_by_normals, validate_mesh
+        from wgshade.geometry import creased_normals, orient_by_normals, validate_mesh
 
         if self.quads is not None:
             self.quads = np.ascontiguousarray(self.quads, dtype=np.int64).reshape(-1, 4)
@@ -269,6 +292,14 @@ class Mesh:
             self.face_polygon = self.face_polygon[kept]
         if self.quads is not None and len(self.faces) != 2 * len(self.quads):
             self.quads = None  # a degenerate half was dropped: no longer a mesh of quads
+        if self.crease is not None:
+            if not (math.isfinite(self.crease) and 0.0 <= self.crease <= 180.0):
+                raise InputError(f"{self.name or 'mesh'}: crease must be an angle of 0 to 180 "
+                                 f"degrees, got {self.crease!r}")
+            if self.normals is None:
+                self.vertices, self.faces, self.normals, _ = creased_normals(
+                    self.vertices, self.faces, self.crease)
+                self.quads = None  # its corners were numbered before the split
         if self.normals is not None:
             self.faces = orient_by_normals(self.vertices, self.faces, self.normals)
 
@@ -287,9 +318,10 @@ class Mesh:
         return cls(vertices, np.array(faces, dtype=np.int64).reshape(-1, 3), normals, name,
                    face_polygon=np.array(owner, dtype=np.int64))
 
-    def with_normals(self, normals: np.ndarray | None) -> Mesh:
+    def with_normals(self, normals: np.ndarray | None, crease: float | None = None) -> Mesh:
+        """The same faces with other normals: given, or (None) averaged, within `crease`."""
         return Mesh(self.vertices, self.faces, normals, self.name,
-                    face_polygon=self.face_polygon)
+                    face_polygon=self.face_polygon, crease=crease)
 
     @classmethod
     def from_trimesh(cls, mesh: object, name: str = "") -> Mesh:
@@ -298,10 +330,13 @@ class Mesh:
         return mesh_from_trimesh(mesh, name)
 
     @classmethod
-    def from_file(cls, path: str) -> Mesh:
+    def from_file(cls, path: str, crease: float | None = MESH_FILE_CREASE) -> Mesh:
+        """A mesh file (all its parts in one mesh). Where the file has no normals they are
+        averaged within `crease` degrees: a bare file's cube keeps its edges, a sphere stays
+        smooth (None: averaged across every edge, as the notes do)."""
         from wgshade.geometry import load_mesh_file
 
-        return load_mesh_file(path)
+        return load_mesh_file(path, crease)
 
 
 @dataclass
@@ -311,6 +346,16 @@ class Object:
     mesh: Mesh
     material: Material = field(default_factory=Material)
     cull: bool | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.mesh, Mesh):
+            kind = type(self.mesh).__name__
+            hint = " (convert it with wgshade.Mesh.from_trimesh(mesh))" \
+                if type(self.mesh).__module__.startswith("trimesh") else ""
+            raise InputError(f"Object needs a wgshade.Mesh, got a {kind}{hint}")
+        if not isinstance(self.material, Material):
+            raise InputError(f"Object's material must be a wgshade.Material, got a "
+                             f"{type(self.material).__name__}")
 
 
 @dataclass

@@ -104,8 +104,6 @@ def check_animation_path(path: str) -> None:
 
 def write_animation(path: str, frames: Iterable[np.ndarray], fps: float = 12.0) -> int:
     """Encode frames to GIF or MP4, atomically; returns the number of frames."""
-    import imageio.v3 as iio
-
     check_animation_path(path)
     if not (math.isfinite(fps) and fps > 0):
         raise InputError(f"fps must be > 0, got {fps}")
@@ -118,7 +116,7 @@ def write_animation(path: str, frames: Iterable[np.ndarray], fps: float = 12.0) 
         if extension == ".gif":
             stack = [frame for frame in frames]
             count = len(stack)
-            iio.imwrite(temporary, np.stack(stack), duration=1000.0 / fps, loop=0)
+            write_gif(temporary, stack, fps)
         else:
             import imageio.v2 as iio2
 
@@ -132,6 +130,26 @@ def write_animation(path: str, frames: Iterable[np.ndarray], fps: float = 12.0) 
         if os.path.exists(temporary):
             os.unlink(temporary)
     return count
+
+
+GIF_PALETTE_SAMPLES = 1 << 20  # pixels the shared palette is chosen from
+
+
+def write_gif(path: str, frames: list[np.ndarray], fps: float) -> None:
+    """A looping GIF whose frames share one 256-colour palette, chosen by median cut from
+    all of them: a colour that stays put maps to the same entry in every frame (no flicker),
+    and smooth shading keeps up to 256 levels. No dithering: it would add noise to the very
+    bands a Mach-band lesson looks at."""
+    from PIL import Image
+
+    pixels = np.concatenate([frame[..., :3].reshape(-1, 3) for frame in frames])
+    step = max(1, len(pixels) // GIF_PALETTE_SAMPLES)
+    sample = Image.fromarray(np.ascontiguousarray(pixels[::step]).reshape(-1, 1, 3))
+    palette = sample.quantize(256, method=Image.Quantize.MEDIANCUT)
+    indexed = [Image.fromarray(np.ascontiguousarray(frame[..., :3])).quantize(
+        palette=palette, dither=Image.Dither.NONE) for frame in frames]
+    indexed[0].save(path, format="GIF", save_all=True, append_images=indexed[1:],
+                    duration=1000.0 / fps, loop=0, optimize=False)
 
 
 def with_progress(items: Iterator[np.ndarray], total: int, label: str,

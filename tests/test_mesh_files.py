@@ -1,0 +1,250 @@
+"""Meshes as users have them: unmerged STL corners, sharp edges, far-away coordinates, framing."""
+
+from __future__ import annotations
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+import trimesh
+
+import wgshade
+from scenes import PLASTIC, assert_matches, expected_pixels, hits_for
+from wgshade.framing import VIEWS, frame, framing_camera
+from wgshade.geometry import averaged_vertex_normals, creased_normals, face_normals
+from wgshade.scene import (Camera, InputError, Light, Material, Mesh, Object, RenderOptions,
+                           Scene, SceneWarning)
+
+MATTE = Material(ambient=(0.1, 0.1, 0.1), diffuse=(0.7, 0.6, 0.5), specular=(0.0, 0.0, 0.0),
+                 specpow=1.0)
+
+
+def _welded_sphere(subdivisions: int = 2) -> trimesh.Trimesh:
+    return trimesh.creation.icosphere(subdivisions=subdivisions)
+
+
+def _sphere_scene(mesh: Mesh, **options: object) -> Scene:
+    return Scene([Object(mesh, PLASTIC)], [Light.point((2.0, -3.0, 3.0), (0.9, 0.8, 0.7))],
+                 Camera(eye=(0.0, -4.0, 1.0), look=(0.0, 0.0, 0.0), fov=38.0, width=96,
+                        height=96), options=RenderOptions(**options))  # type: ignore[arg-type]
+
+
+def test_an_stl_file_keeps_its_corners_and_shades_smooth(renderer, tmp_path):
+    sphere = _welded_sphere()
+    path = tmp_path / "sphere.stl"
+    sphere.export(str(path))
+    unmerged = Mesh.from_file(str(path), crease=None)
+    assert len(unmerged.vertices) == 3 * len(unmerged.faces)   # every corner of its own
+    welded = Mesh(np.asarray(sphere.vertices), np.asarray(sphere.faces))
+    for mode in ("gouraud", "phong"):
+        scene = _sphere_scene(welded, mode=mode)
+        hits = hits_for(scene)
+        image = renderer.render(_sphere_scene(unmerged, mode=mode))
+        assert_matches(image, expected_pixels(scene, hits, mode), hits.face >= 0)
+        flat = renderer.render(_sphere_scene(unmerged, mode="flat"))
+        assert np.abs(image.astype(int) - flat.astype(int)).max() > 10  # not faceted
+    # the default crease of a mesh file keeps a sphere smooth too
+    creased = Mesh.from_file(str(path))
+    image = renderer.render(_sphere_scene(creased, mode="gouraud"))
+    scene = _sphere_scene(welded, mode="gouraud")
+    hits = hits_for(scene)
+    assert_matches(image, expected_pixels(scene, hits, "gouraud"), hits.face >= 0)
+
+
+def test_unmerged_corners_share_the_averaged_normal_of_their_point():
+    sphere = _welded_sphere(1)
+    faces = np.asarray(sphere.faces)
+    corners = np.asarray(sphere.vertices)[faces.reshape(-1)]
+    split = averaged_vertex_normals(corners, np.arange(len(corners)).reshape(-1, 3))
+    # the notes' Nv: the normalised sum of the unit normals of the faces round the point
+    unit = face_normals(np.asarray(sphere.vertices), faces)
+    summed = np.zeros((len(sphere.vertices), 3))
+    np.add.at(summed, faces.reshape(-1), np.repeat(unit, 3, axis=0))
+    expected = summed / np.linalg.norm(summed, axis=1, keepdims=True)
+    np.testing.assert_allclose(split, expected[faces.reshape(-1)], atol=1e-6)
+
+
+def _cube() -> tuple[np.ndarray, np.ndarray]:
+    box = trimesh.creation.box()
+    return np.asarray(box.vertices), np.asarray(box.faces)
+
+
+def test_a_crease_splits_the_cube_at_its_edges():
+    vertices, faces = _cube()
+    assert len(vertices) == 8
+    mesh = Mesh(vertices, faces, crease=60.0)
+    assert len(mesh.vertices) == 24 and mesh.normals is not None
+    corner_normals = mesh.normals[mesh.faces]                       # (F, 3, 3)
+    np.testing.assert_allclose(corner_normals,
+                               np.repeat(face_normals(mesh.vertices, mesh.faces)[:, None], 3,
+                                         axis=1), atol=1e-6)
+    smooth = Mesh(vertices, faces)
+    assert smooth.normals is None and len(smooth.vertices) == 8
+
+
+def test_a_hinge_shares_its_normal_below_the_crease_angle_and_splits_above_it():
+    for opening in (30.0, 80.0):
+        tilt = math.radians(opening)
+        vertices = np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.5, 0.0],
+                             [-math.cos(tilt), 0.5, math.sin(tilt)]])
+        faces = np.array([[0, 2, 1], [0, 1, 3]])
+        normals = face_normals(vertices, faces)
+        between = math.degrees(math.acos(float(np.clip(normals[0] @ normals[1], -1, 1))))
+        assert abs(between - opening) < 1e-6
+        for crease, shared in ((opening + 5.0, True), (opening - 5.0, False)):
+            new_vertices, _, _, source = creased_normals(vertices, faces, crease)
+            assert (len(new_vertices) == 4) == shared
+            assert sorted(set(source.tolist())) == [0, 1, 2, 3]
+
+
+def test_a_cube_with_a_crease_renders_as_flat_shading_does(renderer):
+    vertices, faces = _cube()
+    camera = Camera(eye=(2.2, -3.0, 2.6), look=(0.0, 0.0, 0.0), fov=40.0, width=96, height=96)
+    lights = [Light.directional((0.4, -1.0, 0.8))]
+
+    def shaded(mesh: Mesh, mode: str) -> np.ndarray:
+        return renderer.render(Scene([Object(mesh, MATTE)], lights, camera), mode=mode)
+
+    flat = shaded(Mesh(vertices, faces), "flat")
+    for mode in ("gouraud", "phong"):
+        creased = shaded(Mesh(vertices, faces, crease=45.0), mode)
+        melted = shaded(Mesh(vertices, faces), mode)
+        covered = flat[..., :3].max(axis=-1) > 0
+        assert covered.sum() > 1000
+        assert np.abs(creased.astype(int) - flat.astype(int))[covered].max() <= 1
+        assert np.abs(melted.astype(int) - flat.astype(int))[covered].max() > 20
+
+
+def test_a_cylinder_file_keeps_round_sides_and_flat_caps(tmp_path):
+    path = tmp_path / "cylinder.ply"
+    trimesh.creation.cylinder(radius=0.5, height=2.0, sections=24).export(str(path))
+    mesh = Mesh.from_file(str(path))
+    assert mesh.normals is not None
+    corner_normals = mesh.normals[mesh.faces]
+    face_up = np.abs(face_normals(mesh.vertices, mesh.faces)[:, 2]) > 0.99
+    # caps: every corner's normal is the cap's; sides: horizontal, pointing out from the axis
+    np.testing.assert_allclose(np.abs(corner_normals[face_up][..., 2]), 1.0, atol=1e-6)
+    side = corner_normals[~face_up]
+    np.testing.assert_allclose(side[..., 2], 0.0, atol=1e-6)
+    radial = mesh.vertices[mesh.faces][~face_up][..., :2]
+    radial /= np.linalg.norm(radial, axis=-1, keepdims=True)
+    # the plain average of the facets round a corner: radial to within half a facet's angle
+    half_facet = math.radians(360.0 / 24 / 2)
+    assert np.all(np.einsum("...k,...k->...", side[..., :2], radial) > math.cos(half_facet))
+    with pytest.raises(InputError, match="crease"):
+        Mesh(mesh.vertices, mesh.faces, crease=200.0)
+
+
+def _write_double_ply(path: str, vertices: np.ndarray, faces: np.ndarray) -> None:
+    lines = ["ply", "format ascii 1.0", f"element vertex {len(vertices)}",
+             "property double x", "property double y", "property double z",
+             f"element face {len(faces)}", "property list uchar int vertex_indices",
+             "end_header"]
+    lines += [" ".join(repr(float(c)) for c in vertex) for vertex in vertices]
+    lines += ["3 " + " ".join(str(int(i)) for i in face) for face in faces]
+    with open(path, "w") as stream:
+        stream.write("\n".join(lines) + "\n")
+
+
+@pytest.mark.parametrize("offset", [(1e5, 0.0, 0.0), (1e7, -3e6, 2e7), (5e5, 4e6, 0.0)])
+def test_a_small_bumpy_mesh_far_from_the_origin_renders_as_at_the_origin(renderer, tmp_path,
+                                                                         offset):
+    sphere = trimesh.creation.icosphere(subdivisions=4, radius=0.08)
+    bumps = 1.0 + 0.08 * np.sin(np.asarray(sphere.vertices) @ np.array([90.0, 70.0, 50.0]))
+    vertices = np.asarray(sphere.vertices) * bumps[:, None]
+    faces = np.asarray(sphere.faces)
+    shift = np.array(offset)
+    path = str(tmp_path / "far.ply")
+    _write_double_ply(path, vertices + shift, faces)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")        # not one face is taken for degenerate
+        far = Mesh.from_file(path, crease=None)
+    assert len(far.faces) == len(faces)
+    near = Mesh(vertices, faces)
+
+    def scene(mesh: Mesh, at: np.ndarray) -> Scene:
+        return Scene([Object(mesh, PLASTIC)],
+                     [Light.point(tuple(at + (0.3, -0.4, 0.35)), attenuation="soft"),
+                      Light.directional((-1.0, -0.3, 0.5), (0.2, 0.2, 0.3))],
+                     Camera(eye=tuple(at + (0.05, -0.3, 0.1)), look=tuple(at), fov=40.0,
+                            width=96, height=96))
+
+    for mode in ("phong", "gouraud", "flat", "wireframe"):
+        here = renderer.render(scene(near, np.zeros(3)), mode=mode).astype(int)
+        there = renderer.render(scene(far, shift), mode=mode).astype(int)
+        covered = here[..., :3].max(axis=-1) > 0
+        assert covered.sum() > 1000
+        # pixels, not blocks: a coverage that differs at most along a few edge pixels
+        differing = np.abs(here - there).max(axis=-1) > 1
+        assert differing.sum() <= 0.005 * covered.sum(), (mode, int(differing.sum()))
+
+
+def test_framing_fills_a_wide_picture_and_views_turn_round_the_up_axis():
+    low, high = np.array([-2.0, -0.5, -1.0]), np.array([2.0, 0.5, 1.0])   # a wide teapot box
+    corners = np.array([[(low, high)[(k >> a) & 1][a] for a in range(3)] for k in range(8)])
+    for view in VIEWS:
+        camera = framing_camera(corners, 800, 300, view=view)
+        pixels = camera.project(corners)
+        assert np.all(pixels >= -1e-6) and np.all(pixels <= np.array([800, 300]) + 1e-6)
+        extent = (pixels.max(axis=0) - pixels.min(axis=0)) / np.array([800, 300])
+        assert extent.max() > 0.9, (view, extent)
+    front = framing_camera(corners, 400, 400, view="front", up="z")
+    assert np.allclose(front.basis()[1], (0.0, 0.0, 1.0))           # z up in the picture
+    assert front.eye[1] < low[1] and np.allclose(front.eye[::2], 0.0)  # from -y, Blender's front
+    top = framing_camera(corners, 400, 400, view="top", up="z")
+    assert top.eye[2] > high[2] and np.allclose(top.basis()[1], (0.0, 1.0, 0.0))
+    back = framing_camera(corners, 400, 400, view="back", up="y")
+    assert back.eye[2] < low[2]
+
+
+def test_frame_makes_a_lit_framed_scene_and_a_bare_scene_warns(renderer):
+    mesh = wgshade.Mesh(np.asarray(_welded_sphere(3).vertices) * 0.1 + 5.0,
+                        np.asarray(_welded_sphere(3).faces))
+    bare = Scene(objects=[Object(mesh)])
+    with pytest.warns(SceneWarning, match="no light"):
+        renderer.render(bare)
+    framed = wgshade.frame(mesh, 200, 100)
+    assert framed.lights and (framed.camera.width, framed.camera.height) == (200, 100)
+    image = renderer.render(framed)
+    covered = image[..., :3].max(axis=-1) > 0
+    rows, columns = np.flatnonzero(covered.any(axis=1)), np.flatnonzero(covered.any(axis=0))
+    assert rows.max() - rows.min() > 85                        # fills the height
+    assert abs((rows.max() + rows.min()) / 2 - 50) < 3                # centred
+    assert abs((columns.max() + columns.min()) / 2 - 100) < 3
+    assert frame(bare).camera.eye != bare.camera.eye and frame(bare).lights
+
+
+def test_objects_refuse_what_is_not_a_mesh_where_they_are_made():
+    with pytest.raises(InputError, match="Mesh.from_trimesh"):
+        Object(trimesh.creation.box())  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="Material"):
+        Object(Mesh(*_cube()), material=(1, 0, 0))  # type: ignore[arg-type]
+
+
+def test_a_colour_above_one_warns():
+    with pytest.warns(SceneWarning, match="above 1"):
+        Material(diffuse=(200, 100, 50))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Material(diffuse=(1.0, 0.5, 0.0))
+
+
+def test_a_file_with_colours_or_materials_says_they_are_not_read(tmp_path):
+    from wgshade.geometry import GeometryWarning
+
+    coloured = trimesh.creation.box()
+    coloured.visual.vertex_colors = [255, 0, 0, 255]
+    coloured.export(str(tmp_path / "red.ply"))
+    shiny = trimesh.creation.icosphere(1)
+    shiny.visual = trimesh.visual.TextureVisuals(
+        material=trimesh.visual.material.PBRMaterial(baseColorFactor=[0, 0, 255, 255]))
+    trimesh.Scene([coloured, shiny]).export(str(tmp_path / "parts.glb"))
+    trimesh.creation.box().export(str(tmp_path / "plain.ply"))
+    for name, words in (("red.ply", "vertex colours are not read"),
+                        ("parts.glb", "its 2 parts are drawn as one object")):
+        with pytest.warns(GeometryWarning, match=words):
+            Mesh.from_file(str(tmp_path / name))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        Mesh.from_file(str(tmp_path / "plain.ply"))

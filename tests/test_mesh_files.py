@@ -248,3 +248,18 @@ def test_a_file_with_colours_or_materials_says_they_are_not_read(tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         Mesh.from_file(str(tmp_path / "plain.ply"))
+
+
+def test_a_closed_mesh_wound_inside_out_warns_and_is_drawn_lit(renderer):
+    from wgshade.geometry import closed_winding, is_closed
+
+    sphere = _welded_sphere(2)
+    vertices, faces = np.asarray(sphere.vertices), np.asarray(sphere.faces)
+    inside_out = Mesh(vertices, faces[:, ::-1], name="inside-out")
+    assert closed_winding(inside_out.faces, inside_out.vertices) == -1
+    outward = renderer.render(_sphere_scene(Mesh(vertices, faces), mode="gouraud"))
+    with pytest.warns(SceneWarning, match="inside out"):
+        turned = renderer.render(_sphere_scene(inside_out, mode="gouraud"))
+    assert np.abs(turned.astype(int) - outward.astype(int)).max() <= 1
+    far = vertices * 0.01 + 1e7
+    assert is_closed(faces, far) and closed_winding(faces[:, ::-1], far) == -1

@@ -387,8 +387,9 @@ def vertex_normals(mesh: Mesh) -> np.ndarray:
     return averaged_vertex_normals(mesh.vertices, mesh.faces)
 
 
-def is_closed(faces: np.ndarray, vertices: np.ndarray) -> bool:
-    """True for a closed, consistently wound mesh of positive volume: back faces are then hidden.
+def closed_winding(faces: np.ndarray, vertices: np.ndarray) -> int:
+    """+1 for a closed, consistently wound mesh of positive volume (its faces turned out), -1
+    for one wound inside out (negative volume: its normals point in), 0 for any other mesh.
     Corners are joined by their points, so unmerged (STL) and creased meshes count."""
     ids = position_ids(vertices)
     count = int(ids.max()) + 1
@@ -396,10 +397,17 @@ def is_closed(faces: np.ndarray, vertices: np.ndarray) -> bool:
     forward = np.sort(edges[:, 0] * count + edges[:, 1])
     backward = np.sort(edges[:, 1] * count + edges[:, 0])
     if np.any(forward[1:] == forward[:-1]) or not np.array_equal(forward, backward):
-        return False
-    a, b, c = (vertices[faces[:, k]].astype(np.float64) for k in range(3))
+        return 0
+    # Tetrahedra from a point of the mesh itself: far from the origin the volume keeps its sign.
+    a, b, c = (vertices[faces[:, k]].astype(np.float64) - vertices[faces[0, 0]]
+               for k in range(3))
     volume = np.einsum("ij,ij->i", a, _cross(b, c)).sum()
-    return bool(volume > 0.0)
+    return 1 if volume > 0.0 else -1 if volume < 0.0 else 0
+
+
+def is_closed(faces: np.ndarray, vertices: np.ndarray) -> bool:
+    """True for a closed, consistently wound mesh of positive volume: back faces are then hidden."""
+    return closed_winding(faces, vertices) > 0
 
 
 def trimesh_arrays(mesh: object) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:

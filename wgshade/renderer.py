@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from wgshade import layout
-from wgshade.geometry import (WireEdges, face_polygons, flat_shading_vertices, is_closed,
+from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_vertices,
                               vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
@@ -190,8 +190,15 @@ class Renderer:
         usage = self._wgpu.BufferUsage
         draws, faces, offset_vertices, offset_faces = [], [], 0, 0
         for index, obj in enumerate(scene.objects):
-            closed = obj.cull if obj.cull is not None else is_closed(obj.mesh.faces,
-                                                                     obj.mesh.vertices)
+            closed = obj.cull
+            if closed is None:
+                winding = closed_winding(obj.mesh.faces, obj.mesh.vertices)
+                closed = winding > 0
+                if winding < 0:
+                    warnings.warn(f"{obj.mesh.name or 'mesh'} is closed but wound inside out "
+                                  "(its normals point inwards): drawn two-sided, without "
+                                  "culling; reverse its faces' winding to fix it",
+                                  SceneWarning, stacklevel=4)
             draws.append(Draw(offset_faces, len(obj.mesh.faces), index, closed,
                               obj.mesh.vertices.min(axis=0).astype(np.float64),
                               obj.mesh.vertices.max(axis=0).astype(np.float64)))

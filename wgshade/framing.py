@@ -73,24 +73,24 @@ def framing_camera(points: np.ndarray, width: int, height: int, view: str = DEFA
         fov=horizontal, vfov=vertical, width=width, height=height).basis()
     tan_x = math.tan(math.radians(horizontal) / 2.0) / MARGIN
     tan_y = math.tan(math.radians(vertical) / 2.0) / MARGIN
-    distance = scale
-    for _ in range(4):
+
+    def fit(look: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        """The least distance from `look` that shows every point, and the points' offsets."""
         relative = points - look
         across, above, depth = relative @ right, relative @ upward, relative @ forward
         # A point at depth offset z, distance D from the eye, fits while |x| <= tan_x (D + z).
         distance = float(np.max(np.maximum(np.abs(across) / tan_x, np.abs(above) / tan_y)
                                 - depth))
-        distance = max(distance, float(np.max(-depth)) + 0.05 * scale)
-        # Then the look point moves sideways to centre the projection in the picture.
+        return max(distance, float(np.max(-depth)) + 0.05 * scale), across, above, depth
+
+    for _ in range(4):
+        # The look point moves sideways to centre the projection in the picture.
+        distance, across, above, depth = fit(look)
         x = across / (distance + depth) / tan_x
         y = above / (distance + depth) / tan_y
         look = look + distance * (right * tan_x * (x.max() + x.min()) / 2.0
                                   + upward * tan_y * (y.max() + y.min()) / 2.0)
-    relative = points - look
-    depth = relative @ forward
-    distance = float(np.max(np.maximum(np.abs(relative @ right) / tan_x,
-                                       np.abs(relative @ upward) / tan_y) - depth))
-    distance = max(distance, float(np.max(-depth)) + 0.05 * scale)
+    distance = fit(look)[0]
     return Camera(eye=tuple(look + towards_eye * distance), look=tuple(look),
                   up=tuple(picture_up), fov=horizontal, vfov=vertical, width=width,
                   height=height)
@@ -132,9 +132,9 @@ def frame(subject: Subject, width: int | None = None, height: int | None = None,
         scene = Scene(objects=objects)
     if not scene.objects:
         raise InputError("frame(): there is nothing to frame (no objects)")
-    width = width if width is not None else (scene.camera.width if subject is scene else 512)
-    height = height if height is not None else (scene.camera.height if subject is scene
-                                                else 512)
+    given = isinstance(subject, Scene)   # a Scene keeps its picture size unless told
+    width = width if width is not None else (scene.camera.width if given else 512)
+    height = height if height is not None else (scene.camera.height if given else 512)
     points = np.concatenate([obj.mesh.vertices for obj in scene.objects])
     camera = framing_camera(points, width, height, view, up, fov)
     return replace(scene, camera=camera, lights=scene.lights or default_lights(camera))

@@ -79,10 +79,12 @@ def _sum_rows(index: np.ndarray, rows: np.ndarray, count: int) -> np.ndarray:
                      for axis in range(rows.shape[1])], axis=1)
 
 
-def averaged_vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+def averaged_vertex_normals(vertices: np.ndarray, faces: np.ndarray,
+                            ids: np.ndarray | None = None) -> np.ndarray:
     """The notes' Nv = sum(Ni) / |sum(Ni)| over the unit normals Ni of the faces that share
-    the vertex's point (so unmerged corners, as STL stores them, still share a normal)."""
-    ids = position_ids(vertices)
+    the vertex's point (so unmerged corners, as STL stores them, still share a normal).
+    `ids`: the vertices' position_ids, where they are known."""
+    ids = position_ids(vertices) if ids is None else ids
     summed = _sum_rows(ids[faces.reshape(-1)], np.repeat(face_normals(vertices, faces), 3,
                                                          axis=0), int(ids.max()) + 1)
     normals, zero = _safe_normalise(summed[ids])
@@ -301,7 +303,7 @@ class WireEdges:
 
 
 def wire_edges(mesh: Mesh) -> WireEdges:
-    ids = position_ids(mesh.vertices)
+    ids = mesh.point_ids
     faces = ids[mesh.faces]                 # by points: unmerged corners share their edges
     vertex_count = int(ids.max()) + 1
     point_vertex = np.zeros(vertex_count, np.int64)
@@ -384,14 +386,15 @@ def vertex_normals(mesh: Mesh) -> np.ndarray:
     """The mesh's own normals where it has them, otherwise the notes' averaged normals."""
     if mesh.normals is not None:
         return mesh.normals
-    return averaged_vertex_normals(mesh.vertices, mesh.faces)
+    return averaged_vertex_normals(mesh.vertices, mesh.faces, mesh.point_ids)
 
 
-def closed_winding(faces: np.ndarray, vertices: np.ndarray) -> int:
+def closed_winding(faces: np.ndarray, vertices: np.ndarray,
+                   ids: np.ndarray | None = None) -> int:
     """+1 for a closed, consistently wound mesh of positive volume (its faces turned out), -1
     for one wound inside out (negative volume: its normals point in), 0 for any other mesh.
     Corners are joined by their points, so unmerged (STL) and creased meshes count."""
-    ids = position_ids(vertices)
+    ids = position_ids(vertices) if ids is None else ids
     count = int(ids.max()) + 1
     edges = ids[faces[:, [0, 1, 1, 2, 2, 0]]].reshape(-1, 2)
     forward = np.sort(edges[:, 0] * count + edges[:, 1])
@@ -422,6 +425,11 @@ def mesh_from_trimesh(mesh: object, name: str = "") -> Mesh:
     """A Mesh from a trimesh.Trimesh, keeping the normals only if the source carried them."""
     vertices, faces, normals = trimesh_arrays(mesh)
     return Mesh(vertices, faces, normals, name=name)
+
+
+# trimesh's kinds of visual that wgshade does not draw yet, as the warning names them.
+UNREAD_STYLES = {"vertex": "vertex colours", "face": "face colours",
+                 "texture": "materials and textures"}
 
 
 def load_mesh_file(path: str, crease: float | None = None) -> Mesh:
@@ -466,10 +474,6 @@ def load_mesh_file(path: str, crease: float | None = None) -> Mesh:
                       stacklevel=3)
     return merge_parts(parts, path, crease)
 
-
-# trimesh's kinds of visual that wgshade does not draw yet, as the warning names them.
-UNREAD_STYLES = {"vertex": "vertex colours", "face": "face colours",
-                 "texture": "materials and textures"}
 
 
 def _ply_triangle_strips(cloud: object) -> np.ndarray | None:

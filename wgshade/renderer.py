@@ -192,7 +192,7 @@ class Renderer:
         for index, obj in enumerate(scene.objects):
             closed = obj.cull
             if closed is None:
-                winding = closed_winding(obj.mesh.faces, obj.mesh.vertices)
+                winding = closed_winding(obj.mesh.faces, obj.mesh.vertices, obj.mesh.point_ids)
                 closed = winding > 0
                 if winding < 0:
                     warnings.warn(f"{obj.mesh.name or 'mesh'} is closed but wound inside out "
@@ -629,7 +629,7 @@ class Renderer:
         self.device.queue.submit([encoder.finish()])
         self._peak_readback.map_sync(self._wgpu.MapMode.READ)
         try:
-            return np.frombuffer(self._peak_readback.read_mapped(copy=True), np.uint32).copy()
+            return np.frombuffer(self._peak_readback.read_mapped(copy=False), np.uint32).copy()
         finally:
             self._peak_readback.unmap()
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from dataclasses import dataclass, field, replace
@@ -302,6 +303,14 @@ class Mesh:
                 self.quads = None  # its corners were numbered before the split
         if self.normals is not None:
             self.faces = orient_by_normals(self.vertices, self.faces, self.normals)
+
+    @functools.cached_property
+    def point_ids(self) -> np.ndarray:
+        """Each vertex's point (geometry.position_ids): found once, for the normals, the
+        closedness test and the wire frame's edges alike."""
+        from wgshade.geometry import position_ids
+
+        return position_ids(self.vertices)
 
     @classmethod
     def from_polygons(cls, vertices: np.ndarray, polygons: list[list[int]],

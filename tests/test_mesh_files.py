@@ -230,7 +230,7 @@ def test_a_colour_above_one_warns():
         Material(diffuse=(1.0, 0.5, 0.0))
 
 
-def test_a_file_with_colours_or_materials_says_they_are_not_read(tmp_path):
+def test_a_merged_file_with_colours_or_materials_says_they_are_not_read(tmp_path):
     from wgshade.geometry import GeometryWarning
 
     coloured = trimesh.creation.box()
@@ -241,8 +241,8 @@ def test_a_file_with_colours_or_materials_says_they_are_not_read(tmp_path):
         material=trimesh.visual.material.PBRMaterial(baseColorFactor=[0, 0, 255, 255]))
     trimesh.Scene([coloured, shiny]).export(str(tmp_path / "parts.glb"))
     trimesh.creation.box().export(str(tmp_path / "plain.ply"))
-    for name, words in (("red.ply", "vertex colours are not read"),
-                        ("parts.glb", "its 2 parts are drawn as one object")):
+    for name, words in (("red.ply", "colours and materials are not read here: it is"),
+                        ("parts.glb", "are not read here: its 2 parts are drawn as one mesh")):
         with pytest.warns(GeometryWarning, match=words):
             Mesh.from_file(str(tmp_path / name))
     with warnings.catch_warnings():
@@ -263,3 +263,97 @@ def test_a_closed_mesh_wound_inside_out_warns_and_is_drawn_lit(renderer):
     assert np.abs(turned.astype(int) - outward.astype(int)).max() <= 1
     far = vertices * 0.01 + 1e7
     assert is_closed(faces, far) and closed_winding(faces[:, ::-1], far) == -1
+
+
+def _pbr_box(colour: tuple[int, int, int], x: float, metallic: float = 0.0,
+             roughness: float = 0.5) -> trimesh.Trimesh:
+    box = trimesh.creation.box(extents=(0.8, 0.8, 0.8))
+    box.apply_translation((x, 0.0, 0.0))
+    box.visual = trimesh.visual.TextureVisuals(material=trimesh.visual.material.PBRMaterial(
+        baseColorFactor=[*colour, 255], metallicFactor=metallic, roughnessFactor=roughness))
+    return box
+
+
+def test_a_glb_of_parts_becomes_objects_in_their_own_materials(renderer, tmp_path):
+    path = tmp_path / "parts.glb"
+    colours = [(255, 0, 0), (0, 255, 0), (0, 0, 255)]
+    trimesh.Scene([_pbr_box(colour, 1.2 * (k - 1)) for k, colour in enumerate(colours)]
+                  ).export(str(path))
+    objects = wgshade.load_objects(str(path))
+    assert len(objects) == 3
+    by_colour = {tuple(np.round(obj.material.diffuse, 6)): obj for obj in objects}
+    for colour in colours:
+        base = np.array(colour) / 255.0
+        material = by_colour[tuple(base)].material
+        # glTF metallic 0, roughness 0.5: diffuse B, specular 0.04, n = 2 / (0.5^2)^2 - 2 = 30
+        np.testing.assert_allclose(material.specular, 0.04)
+        assert material.specpow == pytest.approx(30.0)
+        np.testing.assert_allclose(material.ambient, base / 6.0)
+    scene = frame(objects, 240, 96, view="front", up="y")
+    image = renderer.render(scene)[..., :3].astype(int)
+    for obj, colour in zip(objects, [tuple(np.round(np.array(o.material.diffuse) * 255))
+                                     for o in objects]):
+        centre = scene.camera.project(obj.mesh.vertices.mean(axis=0, keepdims=True))[0]
+        pixel = image[int(centre[1]), int(centre[0])]
+        assert int(np.argmax(pixel)) == int(np.argmax(colour))           # its own colour
+        assert pixel.max() > 60 and sorted(pixel)[1] < pixel.max() / 3
+
+
+def test_metal_and_roughness_map_onto_the_notes_model():
+    from wgshade.materials import pbr_material
+
+    gold = pbr_material((1.0, 0.78, 0.34), metallic=1.0, roughness=0.3)
+    np.testing.assert_allclose(gold.diffuse, 0.0)
+    np.testing.assert_allclose(gold.specular, (1.0, 0.78, 0.34))
+    assert gold.specpow == pytest.approx(2.0 / 0.09 ** 2 - 2.0)
+    half = pbr_material((1.0, 0.5, 0.0), metallic=0.5, roughness=0.05)
+    np.testing.assert_allclose(half.diffuse, (0.5, 0.25, 0.0))
+    np.testing.assert_allclose(half.specular, (0.52, 0.27, 0.02))
+    assert half.specpow == 1000.0                       # a mirror's exponent, held at 1000
+    unspecified = pbr_material((0.5, 0.5, 0.5), metallic=None, roughness=None)  # glTF: 1 and 1
+    np.testing.assert_allclose(unspecified.diffuse, 0.0)
+    assert unspecified.specpow == 1.0
+
+
+def test_an_obj_with_mtl_materials_is_read_per_material(tmp_path):
+    (tmp_path / "two.mtl").write_text("newmtl red\nKa 1 1 1\nKd 0.8 0.1 0.1\nKs 0.5 0.5 0.5\n"
+                                      "Ns 40\nnewmtl blue\nKd 0.1 0.1 0.8\n")
+    first, second = trimesh.creation.box(), trimesh.creation.box()
+    second.apply_translation((2.0, 0.0, 0.0))
+    lines = ["mtllib two.mtl", "o first", "usemtl red"]
+    lines += [f"v {x} {y} {z}" for x, y, z in first.vertices]
+    lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in first.faces]
+    lines += ["o second", "usemtl blue"] + [f"v {x} {y} {z}" for x, y, z in second.vertices]
+    lines += [f"f {a + 9} {b + 9} {c + 9}" for a, b, c in second.faces]
+    (tmp_path / "two.obj").write_text("\n".join(lines) + "\n")
+    materials = {obj.material.name: obj.material
+                 for obj in wgshade.load_objects(str(tmp_path / "two.obj"))}
+    red, blue = materials["red"], materials["blue"]
+    assert red.diffuse == (0.8, 0.1, 0.1) and red.specular == (0.5, 0.5, 0.5)
+    assert red.specpow == 40.0
+    np.testing.assert_allclose(red.ambient, np.array(red.diffuse) / 6.0)  # not Ka 1 1 1
+    assert blue.diffuse == (0.1, 0.1, 0.8) and blue.specular == (0.0, 0.0, 0.0)
+
+
+def test_one_vertex_colour_is_read_and_varying_colours_or_textures_say_they_are_not(tmp_path):
+    from PIL import Image
+
+    from wgshade.geometry import GeometryWarning
+
+    uniform = trimesh.creation.box()
+    uniform.visual.vertex_colors = [51, 102, 204, 255]
+    uniform.export(str(tmp_path / "uniform.ply"))
+    (only,) = wgshade.load_objects(str(tmp_path / "uniform.ply"))
+    np.testing.assert_allclose(only.material.diffuse, (0.2, 0.4, 0.8))
+    varying = trimesh.creation.box()
+    varying.visual.vertex_colors = np.tile([[255, 0, 0, 255], [0, 0, 255, 255]], (4, 1))
+    varying.export(str(tmp_path / "varying.ply"))
+    with pytest.warns(GeometryWarning, match="vertex colours are not drawn"):
+        wgshade.load_objects(str(tmp_path / "varying.ply"))
+    textured = trimesh.creation.box()
+    textured.visual = trimesh.visual.TextureVisuals(
+        uv=np.random.default_rng(1).random((8, 2)),
+        image=Image.fromarray(np.full((4, 4, 3), 200, np.uint8)))
+    textured.export(str(tmp_path / "textured.obj"))
+    with pytest.warns(GeometryWarning, match="textures are not drawn"):
+        wgshade.load_objects(str(tmp_path / "textured.obj"))

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Any
 from wgshade.framing import frame
 from wgshade.scene import (
     ATTENUATION_PRESETS,
+    MESH_FILE_CREASE,
     Camera,
     InputError,
     Light,
@@ -26,8 +27,8 @@ if TYPE_CHECKING:
 __version__ = "0.1.0"
 
 __all__ = ["ATTENUATION_PRESETS", "Camera", "InputError", "Light", "Material", "Mesh", "Object",
-           "Renderer", "RenderOptions", "Scene", "frame", "render", "default_renderer",
-           "__version__"]
+           "Renderer", "RenderOptions", "Scene", "frame", "load_objects", "render",
+           "default_renderer", "__version__"]
 
 
 def __getattr__(name: str) -> Any:
@@ -36,6 +37,16 @@ def __getattr__(name: str) -> Any:
 
         return Renderer
     raise AttributeError(f"module 'wgshade' has no attribute {name!r}")
+
+def load_objects(path: str, crease: float | None = MESH_FILE_CREASE) -> list[Object]:
+    """A mesh file as objects, each part in its own material from the file (OBJ's MTL, glTF's
+    metallic-roughness, one vertex or face colour), parts sharing a material as one object;
+    normals averaged within `crease` degrees where the file has none. wgshade.frame() frames
+    and lights them; `wgshade render FILE` does both."""
+    from wgshade.geometry import load_mesh_objects
+
+    return load_mesh_objects(path, crease)
+
 
 _renderer: Renderer | None = None
 _renderer_lock = threading.Lock()

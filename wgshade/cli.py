@@ -214,7 +214,7 @@ def load_input(args: argparse.Namespace) -> Scene:
     from dataclasses import replace
 
     from wgshade.framing import DEFAULT_FOV, DEFAULT_UP, DEFAULT_VIEW, frame
-    from wgshade.geometry import load_mesh_file
+    from wgshade.geometry import load_mesh_objects
     from wgshade.scene import MESH_FILE_CREASE
 
     scene_file = args.input.lower().endswith(".ray")
@@ -230,10 +230,10 @@ def load_input(args: argparse.Namespace) -> Scene:
         if args.fov is not None:
             scene = replace(scene, camera=replace(scene.camera, fov=args.fov, vfov=None))
     else:
-        mesh = load_mesh_file(args.input, MESH_FILE_CREASE if args.crease is CREASE_UNSET
-                              else args.crease)
+        objects = load_mesh_objects(args.input, MESH_FILE_CREASE
+                                    if args.crease is CREASE_UNSET else args.crease)
         width, height = args.size if args.size is not None else (512, 512)
-        scene = frame(mesh, width, height, view=args.view or DEFAULT_VIEW,
+        scene = frame(objects, width, height, view=args.view or DEFAULT_VIEW,
                       up=args.up or DEFAULT_UP,
                       fov=args.fov if args.fov is not None else DEFAULT_FOV)
     if args.eye is not None or args.look is not None:

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wgshade.scene import MAX_COORDINATE, InputError, Mesh
+from wgshade.scene import MAX_COORDINATE, InputError, Material, Mesh, Object
 
 
 class GeometryWarning(UserWarning):
@@ -427,14 +427,19 @@ def mesh_from_trimesh(mesh: object, name: str = "") -> Mesh:
     return Mesh(vertices, faces, normals, name=name)
 
 
-# trimesh's kinds of visual that wgshade does not draw yet, as the warning names them.
-UNREAD_STYLES = {"vertex": "vertex colours", "face": "face colours",
-                 "texture": "materials and textures"}
+@dataclass
+class FilePart:
+    """One triangle mesh of a file, placed by the file's scene graph, with its trimesh visual
+    (colours, material) or None."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    normals: np.ndarray | None
+    visual: object
 
 
-def load_mesh_file(path: str, crease: float | None = None) -> Mesh:
-    """Any mesh file trimesh reads (OBJ, PLY, STL, GLB, ...), all parts merged into one mesh;
-    where the file has no normals, averaged within `crease` degrees (None: across every edge)."""
+def read_mesh_parts(path: str) -> list[FilePart]:
+    """Every triangle mesh of a file trimesh reads (OBJ, PLY, STL, GLB, ...), unchecked."""
     if os.path.isdir(path):
         raise InputError(f"{path}: is a directory, not a mesh file")
     if not os.path.isfile(path):
@@ -447,33 +452,65 @@ def load_mesh_file(path: str, crease: float | None = None) -> Mesh:
         loaded = trimesh.load(path, process=False)
     except Exception as error:  # trimesh raises many kinds for broken files
         raise InputError(f"{path}: cannot read mesh ({type(error).__name__}: {error})") from None
-    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]] = []
-    styles: set[str] = set()   # what the file carries that is not read: colours, materials
+    parts: list[FilePart] = []
     if isinstance(loaded, trimesh.Scene):
         for node in loaded.graph.nodes_geometry:
             transform, geometry_name = loaded.graph[node]
             geometry = loaded.geometry[geometry_name]
             if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
                 continue
-            parts.append(transform_mesh(*trimesh_arrays(geometry), transform))
-            styles.add(str(getattr(geometry.visual, "kind", None)))
+            parts.append(FilePart(*transform_mesh(*trimesh_arrays(geometry), transform),
+                                  geometry.visual))
     elif isinstance(loaded, trimesh.Trimesh) and len(loaded.faces):
-        parts.append(trimesh_arrays(loaded))
-        styles.add(str(getattr(loaded.visual, "kind", None)))
+        parts.append(FilePart(*trimesh_arrays(loaded), loaded.visual))
     elif isinstance(loaded, trimesh.PointCloud):
         strips = _ply_triangle_strips(loaded)
         if strips is not None:
-            parts.append((np.asarray(loaded.vertices), strips, None))
+            parts.append(FilePart(np.asarray(loaded.vertices), strips, None, None))
     if not parts:
         raise InputError(f"{path}: the file holds no triangle mesh")
-    unread = sorted(UNREAD_STYLES[kind] for kind in styles if kind in UNREAD_STYLES)
-    if unread:
-        warnings.warn(f"{path}: its {' and '.join(unread)} are not read: "
-                      f"{'its ' + str(len(parts)) + ' parts are' if len(parts) > 1 else 'it is'}"
-                      " drawn as one object in the default material", GeometryWarning,
-                      stacklevel=3)
-    return merge_parts(parts, path, crease)
+    return parts
 
+
+def load_mesh_file(path: str, crease: float | None = None) -> Mesh:
+    """A mesh file's parts merged into one mesh; where the file has no normals, averaged
+    within `crease` degrees (None: across every edge). Its materials are not read: a file
+    that has them says so (load_mesh_objects reads them)."""
+    parts = read_mesh_parts(path)
+    styled = [part for part in parts if getattr(part.visual, "kind", None) is not None]
+    if styled:
+        warnings.warn(f"{path}: its colours and materials are not read here: "
+                      f"{'its ' + str(len(parts)) + ' parts are' if len(parts) > 1 else 'it is'}"
+                      " drawn as one mesh", GeometryWarning, stacklevel=3)
+    return merge_parts([(part.vertices, part.faces, part.normals) for part in parts], path,
+                       crease)
+
+
+def load_mesh_objects(path: str, crease: float | None = None) -> list[Object]:
+    """A mesh file as objects: its parts with one material each (MTL, glTF metallic-roughness,
+    or one colour for all vertices or faces, as wgshade.materials maps them), merged where
+    they share one; parts with none in the default material. What is not drawn (textures,
+    colours that vary over a part) is named in one warning."""
+    from wgshade.materials import file_material
+
+    groups: dict[tuple[object, ...], tuple[Material, list[FilePart]]] = {}
+    unread: set[str] = set()
+    for part in read_mesh_parts(path):
+        material, left_out = file_material(part.visual)
+        if left_out is not None:
+            unread.add(left_out)
+        material = material if material is not None else Material()
+        key = (material.ambient, material.diffuse, material.specular, material.specpow)
+        groups.setdefault(key, (material, []))[1].append(part)
+    if unread:
+        warnings.warn(f"{path}: its {' and '.join(sorted(unread))} are not drawn (each part "
+                      "takes its material's colour)", GeometryWarning, stacklevel=3)
+    objects = []
+    for material, members in groups.values():
+        name = f"{path}:{material.name}" if material.name and len(groups) > 1 else path
+        objects.append(Object(merge_parts([(part.vertices, part.faces, part.normals)
+                                           for part in members], name, crease), material))
+    return objects
 
 
 def _ply_triangle_strips(cloud: object) -> np.ndarray | None:

@@ -48,12 +48,14 @@ def hits_for(scene: Scene) -> Hits:
     return raycast(scene.camera, mesh.vertices, mesh.faces)
 
 
-def _model(scene: Scene, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+def _model(scene: Scene, points: np.ndarray, normals: np.ndarray,
+           colours: np.ndarray | None = None) -> np.ndarray:
     options = scene.options
     views = view_vectors(points, scene.camera, options.viewer)
     limit = 1.0 / len(scene.lights) if options.normalise == "clamp" and scene.lights else None
     return illuminate(points, normals, views, scene.objects[0].material, scene.lights,
-                      scene.ambient, options.specular, options.power, light_limit=limit)
+                      scene.ambient, options.specular, options.power, light_limit=limit,
+                      colours=colours)
 
 
 def _facing(normals: np.ndarray, hits: Hits, scene: Scene, faces: np.ndarray) -> np.ndarray:
@@ -71,19 +73,21 @@ def expected_intensity(scene: Scene, hits: Hits, mode: str) -> np.ndarray:
     faces = mesh.faces
     face = np.maximum(hits.face, 0)
     weights = hits.screen_weights if scene.options.interpolation == "screen" else hits.weights
+    colours = mesh.colours  # None: white
     if mode == "flat":
         corners = mesh.vertices[faces].astype(np.float64)
         centroids = corners.mean(axis=1)
         normals = face_normals(mesh.vertices, faces)
-        per_face = _model(scene, centroids, normals)
-        back = _model(scene, centroids, -normals)
+        face_colours = None if colours is None else colours[faces].mean(axis=1)
+        per_face = _model(scene, centroids, normals, face_colours)
+        back = _model(scene, centroids, -normals, face_colours)
         flip = _facing(np.ones(hits.face.shape + (1,)), hits, scene, faces)[..., 0] < 0
         return np.where(flip[..., None], back[face], per_face[face])
     vertex_normal = vertex_normals(mesh).astype(np.float64)
     if mode == "gouraud":
         vertices = mesh.vertices.astype(np.float64)
-        front = _model(scene, vertices, vertex_normal)
-        back = _model(scene, vertices, -vertex_normal)
+        front = _model(scene, vertices, vertex_normal, colours)
+        back = _model(scene, vertices, -vertex_normal, colours)
         flip = _facing(np.ones(hits.face.shape + (1,)), hits, scene, faces)[..., 0] < 0
         colours = np.where(flip[..., None, None], back[faces[face]], front[faces[face]])
         return np.sum(weights[..., None] * colours, axis=-2)
@@ -95,7 +99,9 @@ def expected_intensity(scene: Scene, hits: Hits, mode: str) -> np.ndarray:
                             axis=-2)
         else:
             points = hits.points
-        return _model(scene, points, normal)
+        pixel_colours = None if colours is None else np.sum(
+            weights[..., None] * colours[faces[face]], axis=-2)
+        return _model(scene, points, normal, pixel_colours)
     raise ValueError(mode)
 
 

@@ -241,7 +241,7 @@ def test_a_merged_file_with_colours_or_materials_says_they_are_not_read(tmp_path
         material=trimesh.visual.material.PBRMaterial(baseColorFactor=[0, 0, 255, 255]))
     trimesh.Scene([coloured, shiny]).export(str(tmp_path / "parts.glb"))
     trimesh.creation.box().export(str(tmp_path / "plain.ply"))
-    for name, words in (("red.ply", "colours and materials are not read here: it is"),
+    for name, words in (("red.ply", "materials are not read here: it is"),
                         ("parts.glb", "are not read here: its 2 parts are drawn as one mesh")):
         with pytest.warns(GeometryWarning, match=words):
             Mesh.from_file(str(tmp_path / name))
@@ -335,7 +335,7 @@ def test_an_obj_with_mtl_materials_is_read_per_material(tmp_path):
     assert blue.diffuse == (0.1, 0.1, 0.8) and blue.specular == (0.0, 0.0, 0.0)
 
 
-def test_one_vertex_colour_is_read_and_varying_colours_or_textures_say_they_are_not(tmp_path):
+def test_one_vertex_colour_is_a_material_and_textures_say_they_are_not_drawn(tmp_path):
     from PIL import Image
 
     from wgshade.geometry import GeometryWarning
@@ -348,8 +348,10 @@ def test_one_vertex_colour_is_read_and_varying_colours_or_textures_say_they_are_
     varying = trimesh.creation.box()
     varying.visual.vertex_colors = np.tile([[255, 0, 0, 255], [0, 0, 255, 255]], (4, 1))
     varying.export(str(tmp_path / "varying.ply"))
-    with pytest.warns(GeometryWarning, match="vertex colours are not drawn"):
-        wgshade.load_objects(str(tmp_path / "varying.ply"))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")                      # drawn, so nothing to say
+        (painted,) = wgshade.load_objects(str(tmp_path / "varying.ply"))
+    assert painted.mesh.colours is not None
     textured = trimesh.creation.box()
     textured.visual = trimesh.visual.TextureVisuals(
         uv=np.random.default_rng(1).random((8, 2)),
@@ -357,3 +359,67 @@ def test_one_vertex_colour_is_read_and_varying_colours_or_textures_say_they_are_
     textured.export(str(tmp_path / "textured.obj"))
     with pytest.warns(GeometryWarning, match="textures are not drawn"):
         wgshade.load_objects(str(tmp_path / "textured.obj"))
+
+
+def _painted_sphere() -> Mesh:
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    vertices = np.asarray(sphere.vertices)
+    colours = np.clip(0.5 + 0.5 * vertices[:, [0, 2, 1]] * (1.0, -1.0, 1.0), 0.0, 1.0)
+    return Mesh(vertices, np.asarray(sphere.faces), colours=colours)
+
+
+@pytest.mark.parametrize("mode,interpolation", [
+    ("flat", "perspective"), ("gouraud", "perspective"), ("phong", "perspective"),
+    ("gouraud", "screen"), ("phong", "screen"), ("gouraud", "scanline"), ("phong", "scanline")])
+def test_vertex_colours_scale_ambient_and_diffuse_in_every_mode(renderer, mode, interpolation):
+    mesh = _painted_sphere()
+    # over triangles the scan-line algorithm interpolates as screen space does
+    scene = _sphere_scene(mesh, mode=mode, interpolation=interpolation.replace("scanline",
+                                                                               "screen"))
+    hits = hits_for(scene)
+    image = renderer.render(scene, interpolation=interpolation)
+    assert_matches(image, expected_pixels(scene, hits, mode), hits.face >= 0)
+    plain = renderer.render(_sphere_scene(Mesh(mesh.vertices, mesh.faces), mode=mode,
+                                          interpolation=interpolation))
+    assert np.abs(image.astype(int) - plain.astype(int)).max() > 40   # the colours show
+
+
+def test_vertex_colours_follow_a_crease_split_and_transforms():
+    from wgshade.geometry import transformed
+
+    vertices, faces = _cube()
+    colours = (vertices + 0.5)                     # each corner of the unit cube its own colour
+    mesh = Mesh(vertices, faces, crease=45.0, colours=colours)
+    assert len(mesh.vertices) == 24
+    np.testing.assert_allclose(mesh.colours, mesh.vertices + 0.5)
+    moved = transformed(mesh, np.diag([2.0, 2.0, 2.0, 1.0]))
+    np.testing.assert_allclose(moved.colours, mesh.colours)
+    with pytest.raises(InputError, match="colours"):
+        Mesh(vertices, faces, colours=np.full((8, 3), 2.0))
+    with pytest.raises(InputError, match="colours"):
+        Mesh(vertices, faces, colours=np.ones((7, 3)))
+    np.testing.assert_allclose(Mesh(vertices, faces, colours=np.full((8, 4), 255, np.uint8)
+                                    ).colours, 1.0)
+
+
+def test_a_file_s_vertex_and_face_colours_are_drawn(renderer, tmp_path):
+    painted = _painted_sphere()
+    sphere = trimesh.Trimesh(painted.vertices, painted.faces, process=False)
+    sphere.visual.vertex_colors = np.round(painted.colours * 255).astype(np.uint8)
+    sphere.export(str(tmp_path / "painted.ply"))
+    (obj,) = wgshade.load_objects(str(tmp_path / "painted.ply"))
+    np.testing.assert_allclose(obj.mesh.colours, np.round(painted.colours * 255) / 255)
+    np.testing.assert_allclose(obj.material.diffuse, 1.0)       # a white surface under them
+    faced = trimesh.creation.box()
+    faced.visual.face_colors = np.repeat([[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255],
+                                          [255, 255, 0, 255], [0, 255, 255, 255],
+                                          [255, 0, 255, 255]], 2, axis=0)
+    faced.export(str(tmp_path / "faced.ply"))
+    (box,) = wgshade.load_objects(str(tmp_path / "faced.ply"))
+    assert len(box.mesh.vertices) == 24 or len(box.mesh.vertices) == 36
+    np.testing.assert_allclose(box.mesh.colours[box.mesh.faces[:, 0]],
+                               np.asarray(faced.visual.face_colors)[:, :3] / 255.0)
+    image = renderer.render(frame([box], 96, 96), mode="flat")[..., :3].astype(int)
+    covered = image.max(axis=-1) > 0
+    hues = {tuple(np.sign(pixel - pixel.max() + 1)) for pixel in image[covered]}
+    assert len(hues) >= 3                                       # three faces, three colours

@@ -172,10 +172,13 @@ def creased_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: flo
             corner_normals[first].astype(np.float32), source)
 
 
-def validate_mesh(vertices: object, faces: object, normals: object | None, name: str
-                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None]:
+def validate_mesh(vertices: object, faces: object, normals: object | None, name: str,
+                  colours: object | None = None
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None,
+                             np.ndarray | None]:
     """Check shapes and values; drop degenerate faces and repair bad normals, with a warning.
-    Returns vertices, faces, normals and the indices of the faces kept (None: all)."""
+    Returns vertices, faces, normals, the indices of the faces kept (None: all) and the
+    vertex colours (RGB, 0 to 1; 8-bit values are divided by 255)."""
     vertices = np.ascontiguousarray(vertices, dtype=np.float64)
     faces_array = np.asarray(faces)
     if vertices.ndim != 2 or vertices.shape[1] != 3:
@@ -191,6 +194,8 @@ def validate_mesh(vertices: object, faces: object, normals: object | None, name:
     if faces_array.min() < 0 or faces_array.max() >= len(vertices):
         raise InputError(f"{name}: face indices out of range (0..{len(vertices) - 1})")
     faces_array = np.ascontiguousarray(faces_array, dtype=np.uint32)
+    if colours is not None:
+        colours = _checked_colours(colours, len(vertices), name)
     if not np.all(np.isfinite(vertices)):
         # Non-finite vertices that no face uses would still poison the bounds: drop them all.
         referenced, remap = np.unique(faces_array, return_inverse=True)
@@ -201,6 +206,8 @@ def validate_mesh(vertices: object, faces: object, normals: object | None, name:
             faces_array = remap.reshape(-1, 3).astype(np.uint32)
             if normals is not None:
                 normals = np.asarray(normals)[referenced]
+            if colours is not None:
+                colours = colours[referenced]
         if not np.all(np.isfinite(vertices)):
             raise InputError(f"{name}: vertex coordinates must be finite (found NaN or "
                              "infinity)")
@@ -235,7 +242,21 @@ def validate_mesh(vertices: object, faces: object, normals: object | None, name:
                           "normals by averaged face normals", GeometryWarning, stacklevel=3)
             unit[bad] = averaged_vertex_normals(vertices, faces_array)[bad]
         normals = unit.astype(np.float32)
-    return vertices, faces_array, normals, kept
+    return vertices, faces_array, normals, kept, colours
+
+
+def _checked_colours(colours: object, vertex_count: int, name: str) -> np.ndarray:
+    array = np.asarray(colours)
+    if array.ndim != 2 or array.shape[0] != vertex_count or array.shape[1] not in (3, 4):
+        raise InputError(f"{name}: colours must have one RGB or RGBA row per vertex "
+                         f"({vertex_count}, 3), got {array.shape}")
+    if np.issubdtype(array.dtype, np.integer):
+        rgb = array[:, :3].astype(np.float64) / 255.0
+    else:
+        rgb = np.asarray(array[:, :3], dtype=np.float64)
+    if not np.all(np.isfinite(rgb)) or rgb.min() < 0.0 or rgb.max() > 1.0:
+        raise InputError(f"{name}: colours must run from 0 to 1 (or be 8-bit integers)")
+    return np.ascontiguousarray(rgb)
 
 
 def orient_by_normals(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> np.ndarray:
@@ -260,23 +281,27 @@ def _polygon_index(mesh: Mesh) -> tuple[np.ndarray, int]:
     return index.reshape(-1), len(labels)
 
 
-def polygon_shading(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
-    """Each face's polygon's centroid (the mean of its distinct corners) and unit normal (of
-    the polygon's summed cross products: its area vector), (F, 3) each."""
+def polygon_means(mesh: Mesh, values: np.ndarray) -> np.ndarray:
+    """Each face's polygon's mean of per-vertex `values` (V, k) over its distinct corners."""
+    values = np.asarray(values, np.float64)
     if mesh.face_polygon is None:  # every triangle its own polygon
-        return (mesh.vertices[mesh.faces].astype(np.float64).mean(axis=1),
-                face_normals(mesh.vertices, mesh.faces))
+        return values[mesh.faces].mean(axis=1)
     polygon, count = _polygon_index(mesh)
-    normal_sum = np.stack([np.bincount(polygon, weights=column, minlength=count) for column in
-                           face_cross_products(mesh.vertices, mesh.faces).T], axis=1)
     vertex_count = len(mesh.vertices)
     pairs = np.unique(np.repeat(polygon, 3) * vertex_count + mesh.faces.reshape(-1))
     owner, vertex = np.divmod(pairs, vertex_count)
-    corners = mesh.vertices[vertex].astype(np.float64)
     corner_count = np.bincount(owner, minlength=count)
-    centroid = np.stack([np.bincount(owner, weights=column, minlength=count)
-                         for column in corners.T], axis=1) / corner_count[:, None]
-    return centroid[polygon], _safe_normalise(normal_sum)[0][polygon]
+    return (_sum_rows(owner, values[vertex], count) / corner_count[:, None])[polygon]
+
+
+def polygon_shading(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Each face's polygon's centroid (the mean of its distinct corners) and unit normal (of
+    the polygon's summed cross products: its area vector), (F, 3) each."""
+    if mesh.face_polygon is None:
+        return polygon_means(mesh, mesh.vertices), face_normals(mesh.vertices, mesh.faces)
+    polygon, count = _polygon_index(mesh)
+    normal_sum = _sum_rows(polygon, face_cross_products(mesh.vertices, mesh.faces), count)
+    return polygon_means(mesh, mesh.vertices), _safe_normalise(normal_sum)[0][polygon]
 
 
 @dataclass
@@ -340,7 +365,7 @@ def flat_shading_vertices(mesh: Mesh, origin: np.ndarray
     one new vertex per face (a copy of its first corner, to be its provoking vertex), each
     with its polygon's (centroid, unit normal), zero for the shared vertices; and the faces
     re-indexed to start at their own vertex. Returns (positions, face data (N, 6), faces),
-    points relative to `origin`."""
+    points relative to `origin`. (flat_shading_colours gives the same vertices' colours.)"""
     vertices, faces = mesh.vertices, mesh.faces
     own = np.arange(len(vertices), len(vertices) + len(faces), dtype=np.uint32)
     positions = (np.concatenate([vertices, vertices[faces[:, 0]]]) - origin).astype(np.float32)
@@ -349,6 +374,13 @@ def flat_shading_vertices(mesh: Mesh, origin: np.ndarray
     face_data[len(vertices):, :3], face_data[len(vertices):, 3:] = centroids - origin, normals
     indexed = np.column_stack([own, faces[:, 1], faces[:, 2]]).astype(np.uint32)
     return positions, face_data, indexed
+
+
+def flat_shading_colours(mesh: Mesh) -> np.ndarray:
+    """The colours of flat_shading_vertices' vertices: each provoking vertex its polygon's
+    mean colour (white without vertex colours), the shared ones their own."""
+    colours = mesh.colours if mesh.colours is not None else np.ones((len(mesh.vertices), 3))
+    return np.concatenate([colours, polygon_means(mesh, colours)]).astype(np.float32)
 
 
 def face_polygons(mesh: Mesh, whole_polygons: bool = True) -> np.ndarray:
@@ -422,20 +454,42 @@ def trimesh_arrays(mesh: object) -> tuple[np.ndarray, np.ndarray, np.ndarray | N
 
 
 def mesh_from_trimesh(mesh: object, name: str = "") -> Mesh:
-    """A Mesh from a trimesh.Trimesh, keeping the normals only if the source carried them."""
-    vertices, faces, normals = trimesh_arrays(mesh)
-    return Mesh(vertices, faces, normals, name=name)
+    """A Mesh from a trimesh.Trimesh, keeping the normals only if the source carried them, and
+    its vertex or face colours where they vary."""
+    return merge_parts([FilePart.coloured(*trimesh_arrays(mesh), getattr(mesh, "visual", None))],
+                       name)
 
 
 @dataclass
 class FilePart:
     """One triangle mesh of a file, placed by the file's scene graph, with its trimesh visual
-    (colours, material) or None."""
+    (colours, material) or None, and its vertex colours where they vary over it."""
 
     vertices: np.ndarray
     faces: np.ndarray
     normals: np.ndarray | None
-    visual: object
+    visual: object = None
+    colours: np.ndarray | None = None
+
+    @classmethod
+    def coloured(cls, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
+                 visual: object) -> FilePart:
+        """The part with the vertex or face colours of its visual, where they vary (one colour
+        for all is a material: see materials.file_material). Face colours are given to each
+        face's own corners, unmerged; they share their points' averaged normals still."""
+        kind = getattr(visual, "kind", None)
+        if kind == "vertex":
+            colours = np.asarray(visual.vertex_colors)[:, :3]  # type: ignore[attr-defined]
+            if not np.all(colours == colours[0]):
+                return cls(vertices, faces, normals, visual, colours)
+        elif kind == "face":
+            colours = np.asarray(visual.face_colors)[:, :3]  # type: ignore[attr-defined]
+            if not np.all(colours == colours[0]):
+                corners = np.asarray(faces).reshape(-1)
+                return cls(np.asarray(vertices)[corners], np.arange(len(corners)).reshape(-1, 3),
+                           None if normals is None else np.asarray(normals)[corners], visual,
+                           np.repeat(colours, 3, axis=0))
+        return cls(vertices, faces, normals, visual)
 
 
 def read_mesh_parts(path: str) -> list[FilePart]:
@@ -459,10 +513,10 @@ def read_mesh_parts(path: str) -> list[FilePart]:
             geometry = loaded.geometry[geometry_name]
             if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
                 continue
-            parts.append(FilePart(*transform_mesh(*trimesh_arrays(geometry), transform),
-                                  geometry.visual))
+            parts.append(FilePart.coloured(*transform_mesh(*trimesh_arrays(geometry), transform),
+                                           geometry.visual))
     elif isinstance(loaded, trimesh.Trimesh) and len(loaded.faces):
-        parts.append(FilePart(*trimesh_arrays(loaded), loaded.visual))
+        parts.append(FilePart.coloured(*trimesh_arrays(loaded), loaded.visual))
     elif isinstance(loaded, trimesh.PointCloud):
         strips = _ply_triangle_strips(loaded)
         if strips is not None:
@@ -473,24 +527,23 @@ def read_mesh_parts(path: str) -> list[FilePart]:
 
 
 def load_mesh_file(path: str, crease: float | None = None) -> Mesh:
-    """A mesh file's parts merged into one mesh; where the file has no normals, averaged
-    within `crease` degrees (None: across every edge). Its materials are not read: a file
-    that has them says so (load_mesh_objects reads them)."""
+    """A mesh file's parts merged into one mesh, with their vertex colours; where the file has
+    no normals, averaged within `crease` degrees (None: across every edge). Its materials are
+    not read: a file that has them says so (load_mesh_objects reads them)."""
     parts = read_mesh_parts(path)
-    styled = [part for part in parts if getattr(part.visual, "kind", None) is not None]
-    if styled:
-        warnings.warn(f"{path}: its colours and materials are not read here: "
+    if any(part.colours is None and getattr(part.visual, "kind", None) is not None
+           for part in parts):
+        warnings.warn(f"{path}: its materials are not read here: "
                       f"{'its ' + str(len(parts)) + ' parts are' if len(parts) > 1 else 'it is'}"
                       " drawn as one mesh", GeometryWarning, stacklevel=3)
-    return merge_parts([(part.vertices, part.faces, part.normals) for part in parts], path,
-                       crease)
+    return merge_parts(parts, path, crease)
 
 
 def load_mesh_objects(path: str, crease: float | None = None) -> list[Object]:
     """A mesh file as objects: its parts with one material each (MTL, glTF metallic-roughness,
     or one colour for all vertices or faces, as wgshade.materials maps them), merged where
-    they share one; parts with none in the default material. What is not drawn (textures,
-    colours that vary over a part) is named in one warning."""
+    they share one; parts with none in the default material; colours that vary over a part
+    as its vertex colours. What is not drawn (textures) is named in one warning."""
     from wgshade.materials import file_material
 
     groups: dict[tuple[object, ...], tuple[Material, list[FilePart]]] = {}
@@ -508,8 +561,7 @@ def load_mesh_objects(path: str, crease: float | None = None) -> list[Object]:
     objects = []
     for material, members in groups.values():
         name = f"{path}:{material.name}" if material.name and len(groups) > 1 else path
-        objects.append(Object(merge_parts([(part.vertices, part.faces, part.normals)
-                                           for part in members], name, crease), material))
+        objects.append(Object(merge_parts(members, name, crease), material))
     return objects
 
 
@@ -551,24 +603,31 @@ def transform_mesh(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray 
 
 
 def transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
-    """The mesh moved by a 4x4 affine transform, its polygons kept."""
+    """The mesh moved by a 4x4 affine transform, its polygons and colours kept."""
     vertices, faces, normals = transform_mesh(mesh.vertices, mesh.faces, mesh.normals, transform)
-    return Mesh(vertices, faces, normals, name=mesh.name, face_polygon=mesh.face_polygon)
+    return Mesh(vertices, faces, normals, name=mesh.name, face_polygon=mesh.face_polygon,
+                colours=mesh.colours)
 
 
-def merge_parts(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray | None]], name: str,
-                crease: float | None = None) -> Mesh:
+def merge_parts(parts: list[FilePart], name: str, crease: float | None = None) -> Mesh:
+    """One mesh of the parts; normals kept where every part has them, colours where any has
+    (white for the others)."""
     if len(parts) == 1:
-        vertices, faces, normals = parts[0]
-        return Mesh(vertices, faces, normals, name=name, crease=crease)
-    offsets = np.cumsum([0] + [len(vertices) for vertices, _, _ in parts[:-1]])
-    all_normals = None
-    if all(normals is not None for _, _, normals in parts):
-        all_normals = np.concatenate([normals for _, _, normals in parts])  # type: ignore[misc]
-    return Mesh(np.concatenate([vertices for vertices, _, _ in parts]),
-                np.concatenate([faces.astype(np.int64) + offset
-                                for (_, faces, _), offset in zip(parts, offsets)]),
-                all_normals, name=name, crease=crease)
+        part = parts[0]
+        return Mesh(part.vertices, part.faces, part.normals, name=name, crease=crease,
+                    colours=part.colours)
+    offsets = np.cumsum([0] + [len(part.vertices) for part in parts[:-1]])
+    normals = None
+    if all(part.normals is not None for part in parts):
+        normals = np.concatenate([part.normals for part in parts])  # type: ignore[misc]
+    colours = None
+    if any(part.colours is not None for part in parts):
+        colours = np.concatenate([part.colours if part.colours is not None
+                                  else np.ones((len(part.vertices), 3)) for part in parts])
+    return Mesh(np.concatenate([part.vertices for part in parts]),
+                np.concatenate([part.faces.astype(np.int64) + offset
+                                for part, offset in zip(parts, offsets)]),
+                normals, name=name, crease=crease, colours=colours)
 
 
 def icosphere(subdivisions: int = 3, radius: float = 1.0,

@@ -69,15 +69,20 @@ def light_vector(points: np.ndarray, light: Light) -> tuple[np.ndarray, np.ndarr
 def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
                material: Material, lights: Sequence[Light], ambient: Sequence[float],
                specular: str = "phong", power: str = "exact",
-               light_limit: float | None = None) -> np.ndarray:
+               light_limit: float | None = None,
+               colours: np.ndarray | None = None) -> np.ndarray:
     """Linear, unclamped intensity (..., 3) at each point.
 
     `light_limit` clamps each light's contribution per channel (the notes' 1/m) before the
-    sum; the ambient term is added afterwards.
+    sum; the ambient term is added afterwards. `colours` (..., 3), the surface's own colour at
+    each point (a mesh's vertex colours), scales the material's ambient and diffuse colours:
+    Ka*Ca and Kd*Cd with Ca and Cd varying over the surface.
     """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
-    intensity = np.broadcast_to(np.multiply(ambient, material.ambient), points.shape).copy()
+    tint = np.ones(points.shape) if colours is None else np.asarray(colours, np.float64)
+    intensity = np.multiply(ambient, material.ambient) * tint
+    surface_diffuse = np.asarray(material.diffuse) * tint
     for light in lights:
         to_light, fatt = light_vector(points, light)
         n_dot_l = np.sum(normals * to_light, axis=-1)
@@ -90,7 +95,7 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
             cosine = np.sum(normals * halfway, axis=-1)
         spec = np.where(lit, cos_power(cosine, material.specpow, power), 0.0)
         diffuse = np.maximum(n_dot_l, 0.0)
-        term = (np.asarray(material.diffuse) * diffuse[..., None]
+        term = (surface_diffuse * diffuse[..., None]
                 + np.asarray(material.specular) * spec[..., None])
         contribution = fatt[..., None] * np.asarray(light.colour) * term
         if light_limit is not None:

@@ -87,7 +87,8 @@ def file_material(visual: object) -> tuple[Material | None, str | None]:
                              else visual.face_colors)[:, :3]  # type: ignore[attr-defined]
         if len(colours) and np.all(colours == colours[0]):
             return coloured_material(colours[0] / 255.0, f"{kind} colour"), None
-        return None, f"{kind} colours"
+        # Colours that vary are the mesh's vertex colours, on a white surface.
+        return coloured_material((1.0, 1.0, 1.0), f"{kind} colours"), None
     material = getattr(visual, "material", None)
     if material is None:
         return None, None

@@ -76,13 +76,16 @@ TECHNIQUES = (WIREFRAME, FLAT, GOURAUD, DEFERRED_PHONG, FORWARD_PHONG,
               Technique("phong scanline", SCANLINE_PHONG, "pulled", "fragment", True))
 
 
-def technique(mode: str, interpolation: str, object_count: int) -> Technique:
-    """How `mode` draws with `interpolation`, for a scene of `object_count` objects.
+def technique(mode: str, interpolation: str, object_count: int,
+              coloured: bool = False) -> Technique:
+    """How `mode` draws with `interpolation`, for a scene of `object_count` objects, with
+    vertex colours or (`coloured` False) without.
 
     The wire frame and constant shading interpolate nothing, so interpolation leaves them as
     they are. Screen-space and scan-line interpolation take their weights from each polygon's
     projected corners. Perspective Phong is lit once a pixel in the output pass, unless the
-    scene has more objects than the output pass's uniform array of materials holds."""
+    scene has more objects than the output pass's uniform array of materials holds, or vertex
+    colours, which the deferred surface target has no room for."""
     if mode == "wireframe":
         return WIREFRAME
     if mode == "flat":
@@ -91,7 +94,8 @@ def technique(mode: str, interpolation: str, object_count: int) -> Technique:
         return next(t for t in TECHNIQUES if t.name == f"{mode} {interpolation}")
     if mode == "gouraud":
         return GOURAUD
-    return DEFERRED_PHONG if object_count <= MAX_DEFERRED_OBJECTS else FORWARD_PHONG
+    return DEFERRED_PHONG if object_count <= MAX_DEFERRED_OBJECTS and not coloured \
+        else FORWARD_PHONG
 
 
 OUTPUT_WORKGROUP_SIZE = 64
@@ -144,11 +148,13 @@ def light_sum(light_kinds: tuple[int, ...], unrolled: bool) -> str:
         kind_code = "u32(lights[i].position.w)" if kind < 0 else f"{kind}u"
         if end - first == 1 and kind >= 0:
             statements.append(
-                f"intensity += light_term(lights[{first}], {kind}u, point, normal, view);")
+                f"intensity += light_term(lights[{first}], {kind}u, point, normal, view, "
+                "diffuse);")
         else:
             statements.append(
                 f"for (var i = {first}u; i < {end}u; i++) {{\n"
-                f"        intensity += light_term(lights[i], {kind_code}, point, normal, view);\n"
+                f"        intensity += light_term(lights[i], {kind_code}, point, normal, view, "
+                "diffuse);\n"
                 "    }")
     return "\n    ".join(statements)
 
@@ -201,6 +207,7 @@ class PipelineKey:
     model: Model | None   # None where the render pass does not light
     stage: str = "main"   # the wire frame's second stage: "bands"
     all_edges: bool = False
+    coloured: bool = False  # the scene has vertex colours: load_colour() reads them
 
 
 # Pipelines kept, the most recently used: each scene's light kinds are compiled in, so a
@@ -244,6 +251,7 @@ class PipelineCache:
                         "min_binding_size": layout.dtype(layout.MATERIAL).itemsize}},
             {"binding": 3, "visibility": stages, "buffer": storage},
             {"binding": 4, "visibility": stages, "buffer": storage},
+            {"binding": 5, "visibility": stages, "buffer": storage},
         ])
 
         def output_layout(source_format: str, deferred: bool) -> Any:
@@ -297,6 +305,7 @@ class PipelineCache:
         if key.model is not None:
             stage = vertex_constants if lit_in_vertex_stage else fragment_constants
             stage.update(key.model.constants())
+            vertex_constants["COLOURED"] = 1 if key.coloured else 0
 
         def attributes(stride: int, *locations: int) -> dict[str, Any]:
             return {"array_stride": stride, "step_mode": wgpu.VertexStepMode.vertex,

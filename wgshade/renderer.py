@@ -10,8 +10,8 @@ from typing import Any
 import numpy as np
 
 from wgshade import layout
-from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_vertices,
-                              vertex_normals, wire_edges)
+from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_colours,
+                              flat_shading_vertices, vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, MAX_DEFERRED_OBJECTS, MAX_LIGHTS,
@@ -95,10 +95,13 @@ class SceneGeometry:
     positions: Any
     indices: Any
     draws: list[Draw]
+    colours: Any          # each vertex's colour (a 16-byte stand-in where none has one)
+    coloured: bool        # some mesh has vertex colours
     normals: Any = None
     # normals and face polygons, for screen-space (False) and scan-line (True) interpolation
     polygon_groups: dict[bool, Any] = field(default_factory=dict)
-    flat: tuple[Any, Any, Any] | None = None  # positions, face data, indices for flat mode
+    # flat mode's positions, face data, indices and (with vertex colours) colours
+    flat: tuple[Any, Any, Any, Any] | None = None
     # the wire frame's: each mesh's edges, the bands' buffer and the bind group
     wire: tuple[list[WireEdges], Any, Any] | None = None
 
@@ -215,12 +218,18 @@ class Renderer:
         else:
             positions = np.zeros((1, 3), np.float32)
             index_data = np.zeros((1, 3), np.uint32)
+        coloured = any(mesh.colours is not None for mesh in meshes)
+        colours = np.concatenate([mesh.colours if mesh.colours is not None
+                                  else np.ones((len(mesh.vertices), 3)) for mesh in meshes]
+                                 ).astype(np.float32) if coloured else np.zeros(4, np.float32)
         geometry = SceneGeometry(
             meshes=meshes,
             origin=origin,
             positions=self._upload(positions, usage.VERTEX | usage.STORAGE),
             indices=self._upload(index_data, usage.INDEX | usage.STORAGE),
             draws=draws,
+            colours=self._upload(colours, usage.STORAGE),
+            coloured=coloured,
         )
         self._geometry = {key: geometry}  # the scene being animated is the one worth keeping
         self._bind_groups = {}
@@ -235,7 +244,7 @@ class Renderer:
                                             usage.VERTEX | usage.STORAGE)
         return geometry.normals
 
-    def _flat_buffers(self, geometry: SceneGeometry) -> tuple[Any, Any, Any]:
+    def _flat_buffers(self, geometry: SceneGeometry) -> tuple[Any, Any, Any, Any]:
         if geometry.flat is None:
             usage = self._wgpu.BufferUsage
             positions, data, faces = [], [], []
@@ -250,9 +259,14 @@ class Renderer:
             if not geometry.meshes:
                 positions, data, faces = [np.zeros((1, 3), np.float32)], \
                     [np.zeros((1, 6), np.float32)], [np.zeros((1, 3), np.uint32)]
+            colours = geometry.colours
+            if geometry.coloured:
+                colours = self._upload(np.concatenate([flat_shading_colours(mesh)
+                                                       for mesh in geometry.meshes]),
+                                       usage.STORAGE)
             geometry.flat = (self._upload(np.concatenate(positions), usage.VERTEX),
                              self._upload(np.concatenate(data), usage.VERTEX),
-                             self._upload(np.concatenate(faces), usage.INDEX))
+                             self._upload(np.concatenate(faces), usage.INDEX), colours)
         return geometry.flat
 
     def _vertex_offsets(self, geometry: SceneGeometry) -> np.ndarray:
@@ -355,12 +369,14 @@ class Renderer:
                                               for binding, resource in enumerate(resources)])
         return group
 
-    def _scene_bind_group(self, geometry: SceneGeometry) -> Any:
+    def _scene_bind_group(self, geometry: SceneGeometry, colours: Any) -> Any:
+        """Group 0 of the render pass, with `colours` for the vertices the draw indexes."""
         return self._buffer_group(self._bind_groups, self.pipelines.scene_layout, [
             {"buffer": self._frame_buffer}, {"buffer": self._lights},
             {"buffer": self._materials, "offset": 0,
              "size": layout.dtype(layout.MATERIAL).itemsize},
-            {"buffer": geometry.positions}, {"buffer": geometry.indices}])
+            {"buffer": geometry.positions}, {"buffer": geometry.indices},
+            {"buffer": colours}])
 
     def _lighting_group(self) -> Any:
         """Frame, lights and materials for the output pass of deferred lighting."""
@@ -444,7 +460,8 @@ class Renderer:
         wgpu = self._wgpu
         x, y, width, height = window
         targets = self._targets_for(width, height)
-        drawing = technique(options.mode, options.interpolation, len(scene.objects))
+        drawing = technique(options.mode, options.interpolation, len(scene.objects),
+                            geometry.coloured)
         deferred = drawing.deferred
         source = self._source(targets, deferred)
         model = scene_model(scene, options)
@@ -484,11 +501,11 @@ class Renderer:
         """Every object's draw with the technique's buffers; the wire frame draws all faces
         (into depth, unless every edge is shown) before any edge."""
         wgpu = self._wgpu
-        scene_group = self._scene_bind_group(geometry)
+        colours = geometry.colours
         if drawing.vertices == "pulled":
             render_pass.set_bind_group(1, self._polygon_group(geometry, drawing.whole_polygons))
         elif drawing.vertices == "provoking":
-            positions, face_data, flat_indices = self._flat_buffers(geometry)
+            positions, face_data, flat_indices, colours = self._flat_buffers(geometry)
             render_pass.set_vertex_buffer(0, positions)
             render_pass.set_vertex_buffer(1, face_data)
             render_pass.set_index_buffer(flat_indices, wgpu.IndexFormat.uint32)
@@ -496,6 +513,7 @@ class Renderer:
             render_pass.set_vertex_buffer(0, geometry.positions)
             render_pass.set_vertex_buffer(1, self._normals(geometry))
             render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
+        scene_group = self._scene_bind_group(geometry, colours)
         eye = np.asarray(scene.camera.eye)
         if drawing is WIREFRAME:
             wire_group, band_starts = self._wire_group(geometry, eye)
@@ -512,7 +530,7 @@ class Renderer:
             return
         for draw in geometry.draws:
             render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                drawing, draw.culled_from(eye), model)))
+                drawing, draw.culled_from(eye), model, coloured=geometry.coloured)))
             render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
             # The first instance is the object's index: deferred Phong records it per pixel.
             if drawing.vertices in ("indexed", "provoking"):

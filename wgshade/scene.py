@@ -264,6 +264,8 @@ class Mesh:
     round its point (corners at the same position are one point, as STL files store them).
     `crease` (degrees) keeps that average from crossing edges where faces meet at a sharper
     angle: the mesh's vertices are split there, and it carries the normals from then on.
+    `colours` (V, 3): each vertex's own colour (0 to 1, or 8-bit), which scales the
+    material's ambient and diffuse colours there, interpolated as the mode interpolates.
     Coordinates are kept in float64; the renderer uploads them relative to the scene.
     """
 
@@ -274,6 +276,7 @@ class Mesh:
     quads: np.ndarray | None = None
     face_polygon: np.ndarray | None = None
     crease: float | None = None
+    colours: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         from wgshade.geometry import creased_normals, orient_by_normals, validate_mesh
@@ -287,8 +290,8 @@ class Mesh:
             if len(self.face_polygon) != len(np.asarray(self.faces).reshape(-1, 3)):
                 raise InputError(f"{self.name or 'mesh'}: face_polygon needs one polygon "
                                  "index per face")
-        self.vertices, self.faces, self.normals, kept = validate_mesh(
-            self.vertices, self.faces, self.normals, self.name or "mesh")
+        self.vertices, self.faces, self.normals, kept, self.colours = validate_mesh(
+            self.vertices, self.faces, self.normals, self.name or "mesh", self.colours)
         if self.face_polygon is not None and kept is not None:
             self.face_polygon = self.face_polygon[kept]
         if self.quads is not None and len(self.faces) != 2 * len(self.quads):
@@ -298,8 +301,10 @@ class Mesh:
                 raise InputError(f"{self.name or 'mesh'}: crease must be an angle of 0 to 180 "
                                  f"degrees, got {self.crease!r}")
             if self.normals is None:
-                self.vertices, self.faces, self.normals, _ = creased_normals(
+                self.vertices, self.faces, self.normals, source = creased_normals(
                     self.vertices, self.faces, self.crease)
+                if self.colours is not None:
+                    self.colours = self.colours[source]
                 self.quads = None  # its corners were numbered before the split
         if self.normals is not None:
             self.faces = orient_by_normals(self.vertices, self.faces, self.normals)
@@ -314,7 +319,8 @@ class Mesh:
 
     @classmethod
     def from_polygons(cls, vertices: np.ndarray, polygons: list[list[int]],
-                      normals: np.ndarray | None = None, name: str = "") -> Mesh:
+                      normals: np.ndarray | None = None, name: str = "",
+                      colours: np.ndarray | None = None) -> Mesh:
         """A mesh of planar polygons (each a list of at least 3 vertex indices), each cut
         into a fan of triangles from its first corner."""
         faces, owner = [], []
@@ -325,12 +331,12 @@ class Mesh:
                 faces.append((corners[0], corners[k], corners[k + 1]))
                 owner.append(index)
         return cls(vertices, np.array(faces, dtype=np.int64).reshape(-1, 3), normals, name,
-                   face_polygon=np.array(owner, dtype=np.int64))
+                   face_polygon=np.array(owner, dtype=np.int64), colours=colours)
 
     def with_normals(self, normals: np.ndarray | None, crease: float | None = None) -> Mesh:
         """The same faces with other normals: given, or (None) averaged, within `crease`."""
         return Mesh(self.vertices, self.faces, normals, self.name,
-                    face_polygon=self.face_polygon, crease=crease)
+                    face_polygon=self.face_polygon, crease=crease, colours=self.colours)
 
     @classmethod
     def from_trimesh(cls, mesh: object, name: str = "") -> Mesh:

@@ -9,6 +9,10 @@
 @group(0) @binding(2) var<uniform> material: Material;
 @group(0) @binding(3) var<storage, read> positions: array<f32>;
 @group(0) @binding(4) var<storage, read> indices: array<u32>;
+// Each vertex's own colour (a mesh's vertex colours, 1 where a mesh has none), read only by
+// the pipelines of scenes that have some: elsewhere load_colour() folds to white.
+@group(0) @binding(5) var<storage, read> colours: array<f32>;
+override COLOURED: bool = false;
 
 // Open meshes are drawn without culling and lit on the side that faces the viewer.
 override TWO_SIDED: bool = true;
@@ -19,4 +23,11 @@ fn load_position(vertex: u32) -> vec3f {
 
 fn to_clip(world: vec3f) -> vec4f {
     return frame.view_proj * vec4f(world, 1.0);
+}
+
+fn load_colour(vertex: u32) -> vec3f {
+    if (COLOURED) {
+        return vec3f(colours[3u * vertex], colours[3u * vertex + 1u], colours[3u * vertex + 2u]);
+    }
+    return vec3f(1.0);
 }

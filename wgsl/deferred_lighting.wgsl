@@ -47,7 +47,8 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     let texel = textureLoad(surface, pixel);
     material = pixel_material(min(u32(max(texel.a, 0.0)), {{MATERIAL_CAPACITY}}u - 1u));
     let depth_value = textureLoad(depth, pixel, 0);
-    let colour = illuminate(world_point(pixel, depth_value), texel.xyz);
+    // Scenes with vertex colours are lit in the render pass (phong_forward), not here.
+    let colour = illuminate(world_point(pixel, depth_value), texel.xyz, vec3f(1.0));
     return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);
 }
 

@@ -2,17 +2,20 @@
 // Each face has a vertex of its own as its first corner, the provoking vertex of flat
 // interpolation, which carries the face's centroid and normal; the face's other corners are
 // the mesh's shared vertices, which carry a zero normal and whose colours are not used.
+// With vertex colours, `colours` holds each of these vertices' colour: the provoking ones
+// their polygon's mean colour.
 @vertex
 fn vs_main(@location(0) position: vec3f, @location(1) centroid: vec3f,
-           @location(2) face_normal: vec3f) -> LitVertex {
+           @location(2) face_normal: vec3f, @builtin(vertex_index) vertex: u32) -> LitVertex {
+    let colour = load_colour(vertex);
     var out: LitVertex;
     out.clip = to_clip(position);
     // Every vertex lights, branch-free: under a branch lavapipe lit the provoking vertices
     // more slowly than it lights them all (see normalise.wgsl).
-    out.front = illuminate(centroid, face_normal);
+    out.front = illuminate(centroid, face_normal, colour);
     out.back = vec3f(0.0);
     if (TWO_SIDED) {
-        out.back = illuminate(centroid, -face_normal);
+        out.back = illuminate(centroid, -face_normal, colour);
     }
     return out;
 }

@@ -45,9 +45,11 @@ fn view_vector(point: vec3f) -> vec3f {
 // at infinity (constant L, fatt = 1), point with fatt = 1, point with attenuation.
 {{LIGHT_KINDS}}
 
-// One light's term: fatt * Ip * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec], clamped at 1/m for `clamp`.
-// For a handful of lights `kind` is a constant of the pipeline and its branches fold away.
-fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f) -> vec3f {
+// One light's term: fatt * Ip * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec], clamped at 1/m for `clamp`;
+// `diffuse` is Kd*Cd at the point. For a handful of lights `kind` is a constant of the
+// pipeline and its branches fold away.
+fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
+              diffuse: vec3f) -> vec3f {
     var to_light = light.position.xyz;
     var fatt = 1.0;
     if (kind != LIGHT_DIRECTIONAL) {
@@ -66,7 +68,7 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f)
     }
     // Branch-free on N.L: a light behind the surface adds nothing, diffuse or specular.
     let specular = select(0.0, cos_power(cosine, material.specular.w), n_dot_l > 0.0);
-    let term = material.diffuse.rgb * max(n_dot_l, 0.0) + material.specular.rgb * specular;
+    let term = diffuse * max(n_dot_l, 0.0) + material.specular.rgb * specular;
     let contribution = fatt * light.colour.rgb * term;
     if (CLAMP_LIGHTS) {
         return min(contribution, vec3f(frame.light_limit));
@@ -75,9 +77,12 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f)
 }
 
 // Linear, unclamped intensity at `point` with unit normal `normal`: ambient plus every light.
-fn illuminate(point: vec3f, normal: vec3f) -> vec3f {
+// `colour` is the surface's own colour there (a mesh's vertex colours; 1 without them), which
+// scales the material's ambient and diffuse colours.
+fn illuminate(point: vec3f, normal: vec3f, colour: vec3f) -> vec3f {
     let view = view_vector(point);
-    var intensity = frame.ambient.rgb * material.ambient.rgb;
+    let diffuse = material.diffuse.rgb * colour;
+    var intensity = frame.ambient.rgb * material.ambient.rgb * colour;
     {{LIGHT_SUM}}
     return intensity;
 }

@@ -2,5 +2,5 @@
 // (screen-space interpolation, which depth cannot give back).
 @fragment
 fn fs_main(vertex: PhongVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
-    return vec4f(illuminate(vertex.world, facing_normal(vertex, is_front)), 1.0);
+    return vec4f(illuminate(vertex.world, facing_normal(vertex, is_front), vertex.colour), 1.0);
 }

@@ -5,17 +5,20 @@ struct PhongVertex {
     @location(0) {{INTERPOLATE}} world: vec3f,
     @location(1) {{INTERPOLATE}} normal: vec3f,
     @location(2) @interpolate(flat) object_index: u32,
+    @location(3) {{INTERPOLATE}} colour: vec3f,
 }
 
 // Each draw's first instance is its object's index, which selects the material.
 @vertex
 fn vs_main(@location(0) position: vec3f, @location(1) normal: vec3f,
-           @builtin(instance_index) object_index: u32) -> PhongVertex {
+           @builtin(instance_index) object_index: u32,
+           @builtin(vertex_index) vertex: u32) -> PhongVertex {
     var out: PhongVertex;
     out.clip = to_clip(position);
     out.world = position;
     out.normal = normal;
     out.object_index = object_index;
+    out.colour = load_colour(vertex);
     return out;
 }
 

@@ -35,10 +35,11 @@ fn vs_main(@builtin(vertex_index) corner_index: u32) -> ScanVertex {
     for (var k = 0u; k < 4u; k++) {
         let point = load_position(polygon[k]);
         let normal = safe_normalise(load_normal(polygon[k]));
-        front[k] = illuminate(point, normal);
+        let colour = load_colour(polygon[k]);
+        front[k] = illuminate(point, normal, colour);
         back[k] = vec3f(0.0);
         if (TWO_SIDED) {
-            back[k] = illuminate(point, -normal);
+            back[k] = illuminate(point, -normal, colour);
         }
     }
     out.front0 = front[0];

@@ -15,6 +15,10 @@ struct ScanVertex {
     @location(9) @interpolate(flat) normal1: vec3f,
     @location(10) @interpolate(flat) normal2: vec3f,
     @location(11) @interpolate(flat) normal3: vec3f,
+    @location(12) @interpolate(flat) colour0: vec3f,
+    @location(13) @interpolate(flat) colour1: vec3f,
+    @location(14) @interpolate(flat) colour2: vec3f,
+    @location(15) @interpolate(flat) colour3: vec3f,
 }
 
 @vertex
@@ -39,6 +43,10 @@ fn vs_main(@builtin(vertex_index) corner_index: u32) -> ScanVertex {
     out.normal1 = safe_normalise(load_normal(polygon.y));
     out.normal2 = safe_normalise(load_normal(polygon.z));
     out.normal3 = safe_normalise(load_normal(polygon.w));
+    out.colour0 = load_colour(polygon.x);
+    out.colour1 = load_colour(polygon.y);
+    out.colour2 = load_colour(polygon.z);
+    out.colour3 = load_colour(polygon.w);
     return out;
 }
 
@@ -50,5 +58,7 @@ fn fs_main(vertex: ScanVertex, @builtin(front_facing) is_front: bool) -> @locati
         + w.w * vertex.point3;
     let normal = safe_normalise(w.x * vertex.normal0 + w.y * vertex.normal1
                                 + w.z * vertex.normal2 + w.w * vertex.normal3);
-    return vec4f(illuminate(point, select(-normal, normal, is_front)), 1.0);
+    let colour = w.x * vertex.colour0 + w.y * vertex.colour1 + w.z * vertex.colour2
+        + w.w * vertex.colour3;
+    return vec4f(illuminate(point, select(-normal, normal, is_front), colour), 1.0);
 }

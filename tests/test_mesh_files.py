@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import warnings
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -335,7 +336,7 @@ def test_an_obj_with_mtl_materials_is_read_per_material(tmp_path):
     assert blue.diffuse == (0.1, 0.1, 0.8) and blue.specular == (0.0, 0.0, 0.0)
 
 
-def test_one_vertex_colour_is_a_material_and_textures_say_they_are_not_drawn(tmp_path):
+def test_one_vertex_colour_is_a_material_and_a_texture_needs_coordinates(tmp_path):
     from PIL import Image
 
     from wgshade.geometry import GeometryWarning
@@ -357,8 +358,15 @@ def test_one_vertex_colour_is_a_material_and_textures_say_they_are_not_drawn(tmp
         uv=np.random.default_rng(1).random((8, 2)),
         image=Image.fromarray(np.full((4, 4, 3), 200, np.uint8)))
     textured.export(str(tmp_path / "textured.obj"))
-    with pytest.warns(GeometryWarning, match="textures are not drawn"):
-        wgshade.load_objects(str(tmp_path / "textured.obj"))
+    (drawn,) = wgshade.load_objects(str(tmp_path / "textured.obj"))
+    assert drawn.material.texture is not None and drawn.mesh.uvs is not None
+    untextured = trimesh.creation.box()
+    untextured.visual = trimesh.visual.TextureVisuals(
+        material=trimesh.visual.material.PBRMaterial(
+            baseColorTexture=Image.fromarray(np.full((4, 4, 3), 200, np.uint8))))
+    trimesh.Scene([untextured]).export(str(tmp_path / "no_uvs.glb"))
+    with pytest.warns(GeometryWarning, match="no texture coordinates"):
+        wgshade.load_objects(str(tmp_path / "no_uvs.glb"))
 
 
 def _painted_sphere() -> Mesh:
@@ -423,3 +431,116 @@ def test_a_file_s_vertex_and_face_colours_are_drawn(renderer, tmp_path):
     covered = image.max(axis=-1) > 0
     hues = {tuple(np.sign(pixel - pixel.max() + 1)) for pixel in image[covered]}
     assert len(hues) >= 3                                       # three faces, three colours
+
+
+def _bilinear(texels: np.ndarray, uv: np.ndarray) -> np.ndarray:
+    """WebGPU's linear filtering of an (H, W, 4) 8-bit texture at OBJ-convention `uv`,
+    repeating: the independent reference for the sampler."""
+    height, width = texels.shape[:2]
+    x = uv[..., 0] * width - 0.5
+    y = (1.0 - uv[..., 1]) * height - 0.5
+    x0, y0 = np.floor(x).astype(int), np.floor(y).astype(int)
+    fx, fy = (x - x0)[..., None], (y - y0)[..., None]
+    image = texels[..., :3].astype(np.float64) / 255.0
+
+    def at(row: np.ndarray, column: np.ndarray) -> np.ndarray:
+        return image[row % height, column % width]
+
+    return ((1 - fy) * ((1 - fx) * at(y0, x0) + fx * at(y0, x0 + 1))
+            + fy * ((1 - fx) * at(y0 + 1, x0) + fx * at(y0 + 1, x0 + 1)))
+
+
+def _textured_quad_scene(mode: str) -> tuple[Scene, np.ndarray]:
+    from scenes import quad_mesh, quad_scene
+
+    quad = quad_mesh()
+    uvs = 0.1 + 0.8 * (quad.vertices[:, :2] + 1.0) / 2.0     # clear of the wrapped border
+    ramp = np.linspace(0.0, 1.0, 16)
+    texels = np.zeros((16, 16, 3))
+    texels[..., 0] = ramp[None, :]                           # red along u
+    texels[..., 1] = ramp[::-1, None]                        # green along v (row 0 at the top)
+    texels[..., 2] = 0.4
+    material = replace(PLASTIC, texture=texels)
+    scene = quad_scene(mode=mode)
+    mesh = Mesh(quad.vertices, quad.faces, quad.normals, uvs=uvs)
+    return replace(scene, objects=[Object(mesh, material)]), uvs
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+def test_a_texture_scales_ambient_and_diffuse_per_pixel(renderer, mode):
+    from wgshade.illumination import illuminate, to_pixels, view_vectors
+
+    scene, uvs = _textured_quad_scene(mode)
+    obj = scene.objects[0]
+    hits = hits_for(scene)
+    covered = hits.face >= 0
+    face = np.maximum(hits.face, 0)
+    corners = obj.mesh.faces[face]
+    pixel_uv = np.sum(hits.weights[..., None] * uvs[corners], axis=-2)
+    texel = _bilinear(obj.material.texture, pixel_uv)
+    normals = np.broadcast_to((0.0, 0.0, 1.0), hits.points.shape)
+
+    def model(points: np.ndarray, colours: np.ndarray | None) -> np.ndarray:
+        shape = points.shape
+        flat_points = points.reshape(-1, 3)
+        return illuminate(flat_points, np.broadcast_to((0.0, 0.0, 1.0), flat_points.shape),
+                          view_vectors(flat_points, scene.camera), obj.material, scene.lights,
+                          scene.ambient, colours=None if colours is None
+                          else colours.reshape(-1, 3)).reshape(shape)
+
+    if mode == "phong":
+        expected = model(hits.points, texel)
+    else:
+        # the model lit white and black where flat or Gouraud evaluates it, then per pixel
+        # dark + texel * (lit - dark): exactly the model with the texel as surface colour
+        if mode == "gouraud":
+            points = obj.mesh.vertices[corners]
+            weights = hits.weights[..., None]
+            lit = np.sum(weights * model(points, None), axis=-2)
+            dark = np.sum(weights * model(points, np.zeros(points.shape)), axis=-2)
+        else:                                    # each triangle lit once, at its centroid
+            centroids = obj.mesh.vertices[corners].mean(axis=-2)
+            lit, dark = model(centroids, None), model(centroids, np.zeros(centroids.shape))
+        expected = dark + texel * (lit - dark)
+    image = renderer.render(scene)
+    # inside the outline: a pixel centre on it is the ray caster's and not the rasteriser's
+    padded = np.pad(covered, 1)
+    inside = covered & padded[:-2, 1:-1] & padded[2:, 1:-1] & padded[1:-1, :-2] & padded[1:-1, 2:]
+    assert_matches(image, to_pixels(expected), inside, tolerance=2)
+    untextured = renderer.render(replace(scene, objects=[
+        Object(obj.mesh, replace(obj.material, texture=None))]))
+    assert np.abs(image.astype(int) - untextured.astype(int))[covered].max() > 40
+
+
+def test_a_textured_obj_file_is_drawn_with_its_texture(renderer, tmp_path):
+    from PIL import Image
+
+    halves = np.zeros((8, 8, 3), np.uint8)
+    halves[:, :4] = (230, 20, 20)                 # left half red, right half blue
+    halves[:, 4:] = (20, 20, 230)
+    quad = trimesh.Trimesh([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]],
+                           [[0, 1, 2], [0, 2, 3]], process=False)
+    quad.visual = trimesh.visual.TextureVisuals(uv=[[0, 0], [1, 0], [1, 1], [0, 1]],
+                                                image=Image.fromarray(halves))
+    quad.export(str(tmp_path / "halves.obj"))
+    objects = wgshade.load_objects(str(tmp_path / "halves.obj"))
+    scene = frame(objects, 96, 96, view="front")
+    image = renderer.render(scene, mode="phong")[..., :3].astype(int)
+    left, right = image[48, 20], image[48, 76]
+    # trimesh writes Ks 0.4 Ns 1 with it: a broad white highlight over both halves
+    assert left[0] > left[2] + 40 and right[2] > right[0] + 40
+
+
+def test_textures_that_cannot_be_drawn_say_so(renderer):
+    scene, _ = _textured_quad_scene("gouraud")
+    with pytest.warns(SceneWarning, match="perspective interpolation only"):
+        renderer.render(scene, interpolation="screen")
+    obj = scene.objects[0]
+    bare = Mesh(obj.mesh.vertices, obj.mesh.faces, obj.mesh.normals)
+    with pytest.warns(SceneWarning, match="without texture coordinates"):
+        image = renderer.render(replace(scene, objects=[Object(bare, obj.material)]))
+    plain = renderer.render(replace(scene, objects=[
+        Object(bare, replace(obj.material, texture=None))]))
+    assert np.array_equal(image, plain)                        # its colours alone
+    with pytest.raises(InputError, match="texture"):
+        Material(texture=np.full((4, 4, 3), 2.0))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import os
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -172,13 +172,12 @@ def creased_normals(vertices: np.ndarray, faces: np.ndarray, crease_degrees: flo
             corner_normals[first].astype(np.float32), source)
 
 
-def validate_mesh(vertices: object, faces: object, normals: object | None, name: str,
-                  colours: object | None = None
+def validate_mesh(vertices: object, faces: object, normals: object | None, name: str
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray | None,
                              np.ndarray | None]:
     """Check shapes and values; drop degenerate faces and repair bad normals, with a warning.
-    Returns vertices, faces, normals, the indices of the faces kept (None: all) and the
-    vertex colours (RGB, 0 to 1; 8-bit values are divided by 255)."""
+    Returns vertices, faces, normals, and the indices of the faces and of the vertices kept
+    (None: all)."""
     vertices = np.ascontiguousarray(vertices, dtype=np.float64)
     faces_array = np.asarray(faces)
     if vertices.ndim != 2 or vertices.shape[1] != 3:
@@ -194,8 +193,7 @@ def validate_mesh(vertices: object, faces: object, normals: object | None, name:
     if faces_array.min() < 0 or faces_array.max() >= len(vertices):
         raise InputError(f"{name}: face indices out of range (0..{len(vertices) - 1})")
     faces_array = np.ascontiguousarray(faces_array, dtype=np.uint32)
-    if colours is not None:
-        colours = _checked_colours(colours, len(vertices), name)
+    kept_vertices = None
     if not np.all(np.isfinite(vertices)):
         # Non-finite vertices that no face uses would still poison the bounds: drop them all.
         referenced, remap = np.unique(faces_array, return_inverse=True)
@@ -204,10 +202,9 @@ def validate_mesh(vertices: object, faces: object, normals: object | None, name:
                           "face uses", GeometryWarning, stacklevel=3)
             vertices = np.ascontiguousarray(vertices[referenced])
             faces_array = remap.reshape(-1, 3).astype(np.uint32)
+            kept_vertices = referenced
             if normals is not None:
                 normals = np.asarray(normals)[referenced]
-            if colours is not None:
-                colours = colours[referenced]
         if not np.all(np.isfinite(vertices)):
             raise InputError(f"{name}: vertex coordinates must be finite (found NaN or "
                              "infinity)")
@@ -242,14 +239,15 @@ def validate_mesh(vertices: object, faces: object, normals: object | None, name:
                           "normals by averaged face normals", GeometryWarning, stacklevel=3)
             unit[bad] = averaged_vertex_normals(vertices, faces_array)[bad]
         normals = unit.astype(np.float32)
-    return vertices, faces_array, normals, kept, colours
+    return vertices, faces_array, normals, kept, kept_vertices
 
 
-def _checked_colours(colours: object, vertex_count: int, name: str) -> np.ndarray:
+def checked_colours(colours: object, rows: int, name: str) -> np.ndarray:
+    """RGB rows (0 to 1; 8-bit values divided by 255) of `rows` RGB or RGBA colours."""
     array = np.asarray(colours)
-    if array.ndim != 2 or array.shape[0] != vertex_count or array.shape[1] not in (3, 4):
+    if array.ndim != 2 or array.shape[0] != rows or array.shape[1] not in (3, 4):
         raise InputError(f"{name}: colours must have one RGB or RGBA row per vertex "
-                         f"({vertex_count}, 3), got {array.shape}")
+                         f"({rows}, 3), got {array.shape}")
     if np.issubdtype(array.dtype, np.integer):
         rgb = array[:, :3].astype(np.float64) / 255.0
     else:
@@ -257,6 +255,15 @@ def _checked_colours(colours: object, vertex_count: int, name: str) -> np.ndarra
     if not np.all(np.isfinite(rgb)) or rgb.min() < 0.0 or rgb.max() > 1.0:
         raise InputError(f"{name}: colours must run from 0 to 1 (or be 8-bit integers)")
     return np.ascontiguousarray(rgb)
+
+
+def checked_uvs(uvs: object, rows: int, name: str) -> np.ndarray:
+    """Finite (U, V) rows, one per vertex."""
+    array = np.asarray(uvs, dtype=np.float64)
+    if array.ndim != 2 or array.shape != (rows, 2) or not np.all(np.isfinite(array)):
+        raise InputError(f"{name}: uvs must be finite (U, V) pairs, one per vertex ({rows}, 2), "
+                         f"got {array.shape}")
+    return np.ascontiguousarray(array)
 
 
 def orient_by_normals(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray) -> np.ndarray:
@@ -470,13 +477,15 @@ class FilePart:
     normals: np.ndarray | None
     visual: object = None
     colours: np.ndarray | None = None
+    uvs: np.ndarray | None = None
 
     @classmethod
     def coloured(cls, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
                  visual: object) -> FilePart:
-        """The part with the vertex or face colours of its visual, where they vary (one colour
-        for all is a material: see materials.file_material). Face colours are given to each
-        face's own corners, unmerged; they share their points' averaged normals still."""
+        """The part with its visual's texture coordinates, and its vertex or face colours
+        where they vary (one colour for all is a material: see materials.file_material).
+        Face colours are given to each face's own corners, unmerged; they share their points'
+        averaged normals still."""
         kind = getattr(visual, "kind", None)
         if kind == "vertex":
             colours = np.asarray(visual.vertex_colors)[:, :3]  # type: ignore[attr-defined]
@@ -489,6 +498,9 @@ class FilePart:
                 return cls(np.asarray(vertices)[corners], np.arange(len(corners)).reshape(-1, 3),
                            None if normals is None else np.asarray(normals)[corners], visual,
                            np.repeat(colours, 3, axis=0))
+        uvs = getattr(visual, "uv", None)
+        if uvs is not None and np.asarray(uvs).shape == (len(vertices), 2):
+            return cls(vertices, faces, normals, visual, uvs=np.asarray(uvs, np.float64))
         return cls(vertices, faces, normals, visual)
 
 
@@ -543,7 +555,8 @@ def load_mesh_objects(path: str, crease: float | None = None) -> list[Object]:
     """A mesh file as objects: its parts with one material each (MTL, glTF metallic-roughness,
     or one colour for all vertices or faces, as wgshade.materials maps them), merged where
     they share one; parts with none in the default material; colours that vary over a part
-    as its vertex colours. What is not drawn (textures) is named in one warning."""
+    as its vertex colours; base-colour textures over the part's texture coordinates. What is
+    not drawn (a texture without coordinates) is named in one warning."""
     from wgshade.materials import file_material
 
     groups: dict[tuple[object, ...], tuple[Material, list[FilePart]]] = {}
@@ -553,7 +566,11 @@ def load_mesh_objects(path: str, crease: float | None = None) -> list[Object]:
         if left_out is not None:
             unread.add(left_out)
         material = material if material is not None else Material()
-        key = (material.ambient, material.diffuse, material.specular, material.specpow)
+        if material.texture is not None and part.uvs is None:
+            unread.add("textures (the part has no texture coordinates)")
+            material = replace(material, texture=None)
+        key = (material.ambient, material.diffuse, material.specular, material.specpow,
+               id(material.texture) if material.texture is not None else None)
         groups.setdefault(key, (material, []))[1].append(part)
     if unread:
         warnings.warn(f"{path}: its {' and '.join(sorted(unread))} are not drawn (each part "
@@ -606,16 +623,16 @@ def transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
     """The mesh moved by a 4x4 affine transform, its polygons and colours kept."""
     vertices, faces, normals = transform_mesh(mesh.vertices, mesh.faces, mesh.normals, transform)
     return Mesh(vertices, faces, normals, name=mesh.name, face_polygon=mesh.face_polygon,
-                colours=mesh.colours)
+                colours=mesh.colours, uvs=mesh.uvs)
 
 
 def merge_parts(parts: list[FilePart], name: str, crease: float | None = None) -> Mesh:
     """One mesh of the parts; normals kept where every part has them, colours where any has
-    (white for the others)."""
+    (white for the others), texture coordinates where all have them."""
     if len(parts) == 1:
         part = parts[0]
         return Mesh(part.vertices, part.faces, part.normals, name=name, crease=crease,
-                    colours=part.colours)
+                    colours=part.colours, uvs=part.uvs)
     offsets = np.cumsum([0] + [len(part.vertices) for part in parts[:-1]])
     normals = None
     if all(part.normals is not None for part in parts):
@@ -624,10 +641,13 @@ def merge_parts(parts: list[FilePart], name: str, crease: float | None = None) -
     if any(part.colours is not None for part in parts):
         colours = np.concatenate([part.colours if part.colours is not None
                                   else np.ones((len(part.vertices), 3)) for part in parts])
+    uvs = None
+    if all(part.uvs is not None for part in parts):
+        uvs = np.concatenate([part.uvs for part in parts])  # type: ignore[misc]
     return Mesh(np.concatenate([part.vertices for part in parts]),
                 np.concatenate([part.faces.astype(np.int64) + offset
                                 for part, offset in zip(parts, offsets)]),
-                normals, name=name, crease=crease, colours=colours)
+                normals, name=name, crease=crease, colours=colours, uvs=uvs)
 
 
 def icosphere(subdivisions: int = 3, radius: float = 1.0,

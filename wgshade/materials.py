@@ -97,10 +97,15 @@ def file_material(visual: object) -> tuple[Material | None, str | None]:
         factor = material.baseColorFactor
         base = (1.0, 1.0, 1.0) if factor is None else np.asarray(factor, float)[:3] / (
             255.0 if np.asarray(factor).dtype.kind in "ui" else 1.0)
-        textured = getattr(material, "baseColorTexture", None) is not None
-        return (pbr_material(base, material.metallicFactor, material.roughnessFactor, name),
-                "textures" if textured else None)
-    statements = {key.lower(): value for key, value in
-                  (getattr(material, "kwargs", None) or {}).items()}
-    textured = getattr(material, "image", None) is not None
-    return mtl_material(statements, name), "textures" if textured else None
+        mapped = pbr_material(base, material.metallicFactor, material.roughnessFactor, name)
+        image = getattr(material, "baseColorTexture", None)
+    else:                                             # OBJ's MTL, through SimpleMaterial
+        statements = {key.lower(): value for key, value in
+                      (getattr(material, "kwargs", None) or {}).items()}
+        mapped = mtl_material(statements, name)
+        image = getattr(material, "image", None)
+    if image is None:
+        return mapped, None
+    # The base-colour texture: glTF multiplies it by the base colour, MTL's map_Kd replaces
+    # Kd (trimesh leaves Kd as the file says), so both scale the mapped colours as given.
+    return replace(mapped, texture=np.asarray(image.convert("RGB"))), None

@@ -79,13 +79,13 @@ TECHNIQUES = (WIREFRAME, FLAT, GOURAUD, DEFERRED_PHONG, FORWARD_PHONG,
 def technique(mode: str, interpolation: str, object_count: int,
               coloured: bool = False) -> Technique:
     """How `mode` draws with `interpolation`, for a scene of `object_count` objects, with
-    vertex colours or (`coloured` False) without.
+    vertex colours or textures or (`coloured` False) without.
 
     The wire frame and constant shading interpolate nothing, so interpolation leaves them as
     they are. Screen-space and scan-line interpolation take their weights from each polygon's
     projected corners. Perspective Phong is lit once a pixel in the output pass, unless the
     scene has more objects than the output pass's uniform array of materials holds, or vertex
-    colours, which the deferred surface target has no room for."""
+    colours or textures, which the deferred surface target has no room for."""
     if mode == "wireframe":
         return WIREFRAME
     if mode == "flat":
@@ -208,6 +208,7 @@ class PipelineKey:
     stage: str = "main"   # the wire frame's second stage: "bands"
     all_edges: bool = False
     coloured: bool = False  # the scene has vertex colours: load_colour() reads them
+    textured: bool = False  # the scene has textures: load_uv() and texture_colour() read them
 
 
 # Pipelines kept, the most recently used: each scene's light kinds are compiled in, so a
@@ -252,7 +253,17 @@ class PipelineCache:
             {"binding": 3, "visibility": stages, "buffer": storage},
             {"binding": 4, "visibility": stages, "buffer": storage},
             {"binding": 5, "visibility": stages, "buffer": storage},
+            {"binding": 6, "visibility": stages, "buffer": storage},
         ])
+        # Group 2 of every lit render pipeline: the drawn object's texture (1x1 white where
+        # it has none; read only by the pipelines of scenes with textures).
+        self.texture_layout = device.create_bind_group_layout(entries=[
+            {"binding": 0, "visibility": wgpu.ShaderStage.FRAGMENT,
+             "texture": {"sample_type": wgpu.TextureSampleType.float}},
+            {"binding": 1, "visibility": wgpu.ShaderStage.FRAGMENT,
+             "sampler": {"type": wgpu.SamplerBindingType.filtering}},
+        ])
+        self.empty_layout = device.create_bind_group_layout(entries=[])
 
         def output_layout(source_format: str, deferred: bool) -> Any:
             return device.create_bind_group_layout(entries=[
@@ -291,7 +302,10 @@ class PipelineCache:
         wgpu = self._wgpu
         technique = key.technique
         lit_in_vertex_stage = technique.lit == "vertex"
-        code = compose(technique.modules, {
+        modules = technique.modules
+        if key.textured:  # the textured interstage struct, only where a texture is drawn
+            modules = tuple("lit_texture" if name == "lit_colour" else name for name in modules)
+        code = compose(modules, {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
             "INTERPOLATE": ("@interpolate(flat)" if technique is FLAT
                             else "@interpolate(perspective)"),
@@ -306,6 +320,8 @@ class PipelineCache:
             stage = vertex_constants if lit_in_vertex_stage else fragment_constants
             stage.update(key.model.constants())
             vertex_constants["COLOURED"] = 1 if key.coloured else 0
+            vertex_constants["TEXTURED"] = fragment_constants["TEXTURED"] = \
+                1 if key.textured else 0
 
         def attributes(stride: int, *locations: int) -> dict[str, Any]:
             return {"array_stride": stride, "step_mode": wgpu.VertexStepMode.vertex,
@@ -324,6 +340,10 @@ class PipelineCache:
         elif technique is WIREFRAME:
             groups.append(self.edge_layout)
             fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
+        else:
+            groups.append(self.empty_layout)
+        if technique is not WIREFRAME:
+            groups.append(self.texture_layout)
         # Reversed depth: 1 at the near plane, 0 at infinity, so nearer is greater.
         depth_stencil: dict[str, Any] = {"format": DEPTH_FORMAT, "depth_write_enabled": True,
                                          "depth_compare": wgpu.CompareFunction.greater}

@@ -61,6 +61,45 @@ def near_plane(camera: Camera, draws: list[Draw]) -> float:
     return farthest * NEAREST_FRACTION
 
 
+def texture_coordinates(meshes: Sequence[Mesh], corners: Sequence[np.ndarray | None]
+                        ) -> np.ndarray:
+    """The meshes' texture coordinates for the device, each mesh's vertices followed by those
+    of `corners` (flat mode's provoking vertices; None: none), v turned so that 0 is the
+    image's top row; zeros for meshes without, a stand-in where none has any."""
+    if not any(mesh.uvs is not None for mesh in meshes):
+        return np.zeros(4, np.float32)
+    rows = []
+    for mesh, extra in zip(meshes, corners):
+        uvs = mesh.uvs if mesh.uvs is not None else np.zeros((len(mesh.vertices), 2))
+        rows += [uvs] + ([] if extra is None else [uvs[extra]])
+    uvs = np.concatenate(rows)
+    return np.column_stack([uvs[:, 0], 1.0 - uvs[:, 1]]).astype(np.float32)
+
+
+def scene_textured(scene: Scene) -> bool:
+    """Whether an object of the scene has a texture and the coordinates to draw it."""
+    return any(obj.material.texture is not None and obj.mesh.uvs is not None
+               for obj in scene.objects)
+
+
+def drawn_textures(scene: Scene, drawing: Technique) -> list[np.ndarray | None]:
+    """Each object's texture as this technique draws it: textures are drawn with perspective-
+    correct interpolation (screen-space and scan-line Gouraud and Phong, and the wire frame,
+    draw the material's colours), on meshes with texture coordinates."""
+    textures = [obj.material.texture if obj.mesh.uvs is not None else None
+                for obj in scene.objects]
+    if any(obj.material.texture is not None and obj.mesh.uvs is None for obj in scene.objects):
+        warnings.warn("a textured material is on a mesh without texture coordinates (uvs): it "
+                      "is drawn in its colours alone", SceneWarning, stacklevel=5)
+    if drawing.vertices in ("pulled", "edges"):
+        if drawing.vertices == "pulled" and any(t is not None for t in textures):
+            warnings.warn("textures are drawn with perspective interpolation only: with screen "
+                          "or scanline interpolation the textured objects show their "
+                          "materials' colours", SceneWarning, stacklevel=5)
+        return [None] * len(textures)
+    return textures
+
+
 def relative_camera(camera: Camera, origin: np.ndarray) -> Camera:
     """The camera with its points relative to `origin`, as the device sees the scene: its
     coordinates are 32-bit, so they are kept small near the geometry (worked out in float64)."""
@@ -97,11 +136,12 @@ class SceneGeometry:
     draws: list[Draw]
     colours: Any          # each vertex's colour (a 16-byte stand-in where none has one)
     coloured: bool        # some mesh has vertex colours
+    uvs: Any              # each vertex's texture coordinates, v turned to WebGPU's (or stand-in)
     normals: Any = None
     # normals and face polygons, for screen-space (False) and scan-line (True) interpolation
     polygon_groups: dict[bool, Any] = field(default_factory=dict)
-    # flat mode's positions, face data, indices and (with vertex colours) colours
-    flat: tuple[Any, Any, Any, Any] | None = None
+    # flat mode's positions, face data, indices, colours and texture coordinates
+    flat: tuple[Any, Any, Any, Any, Any] | None = None
     # the wire frame's: each mesh's edges, the bands' buffer and the bind group
     wire: tuple[list[WireEdges], Any, Any] | None = None
 
@@ -168,6 +208,13 @@ class Renderer:
                                              * layout.dtype(layout.MATERIAL).itemsize)
         self._bind_groups: dict[tuple[int, ...], Any] = {}
         self._lighting_groups: dict[tuple[int, ...], Any] = {}
+        # Textures by the id of their texels, with the texels: those of the last scene drawn.
+        self._textures: dict[int | None, tuple[np.ndarray | None, Any]] = {}
+        # glTF's defaults: linear filtering, repeating beyond 0..1.
+        self._empty_group = gpu.create_bind_group(layout=self.pipelines.empty_layout,
+                                                  entries=[])
+        self._sampler = gpu.create_sampler(address_mode_u="repeat", address_mode_v="repeat",
+                                           mag_filter="linear", min_filter="linear")
 
     # ----- buffers
 
@@ -230,6 +277,7 @@ class Renderer:
             draws=draws,
             colours=self._upload(colours, usage.STORAGE),
             coloured=coloured,
+            uvs=self._upload(texture_coordinates(meshes, [None] * len(meshes)), usage.STORAGE),
         )
         self._geometry = {key: geometry}  # the scene being animated is the one worth keeping
         self._bind_groups = {}
@@ -264,9 +312,12 @@ class Renderer:
                 colours = self._upload(np.concatenate([flat_shading_colours(mesh)
                                                        for mesh in geometry.meshes]),
                                        usage.STORAGE)
+            # The provoking vertices copy their face's first corner, its coordinates too.
+            uvs = self._upload(texture_coordinates(
+                geometry.meshes, [mesh.faces[:, 0] for mesh in geometry.meshes]), usage.STORAGE)
             geometry.flat = (self._upload(np.concatenate(positions), usage.VERTEX),
                              self._upload(np.concatenate(data), usage.VERTEX),
-                             self._upload(np.concatenate(faces), usage.INDEX), colours)
+                             self._upload(np.concatenate(faces), usage.INDEX), colours, uvs)
         return geometry.flat
 
     def _vertex_offsets(self, geometry: SceneGeometry) -> np.ndarray:
@@ -369,14 +420,41 @@ class Renderer:
                                               for binding, resource in enumerate(resources)])
         return group
 
-    def _scene_bind_group(self, geometry: SceneGeometry, colours: Any) -> Any:
-        """Group 0 of the render pass, with `colours` for the vertices the draw indexes."""
+    def _scene_bind_group(self, geometry: SceneGeometry, colours: Any, uvs: Any) -> Any:
+        """Group 0 of the render pass, with `colours` and `uvs` for the vertices the draw
+        indexes."""
         return self._buffer_group(self._bind_groups, self.pipelines.scene_layout, [
             {"buffer": self._frame_buffer}, {"buffer": self._lights},
             {"buffer": self._materials, "offset": 0,
              "size": layout.dtype(layout.MATERIAL).itemsize},
             {"buffer": geometry.positions}, {"buffer": geometry.indices},
-            {"buffer": colours}])
+            {"buffer": colours}, {"buffer": uvs}])
+
+    def _texture_group(self, texture: np.ndarray | None) -> Any:
+        """Group 2: a texture's bind group (uploaded on first use, kept while a scene uses
+        it), or the 1x1 white one."""
+        key = id(texture) if texture is not None else None
+        cached = self._textures.get(key)
+        if cached is not None:
+            return cached[1]
+        texels = texture if texture is not None else np.full((1, 1, 4), 255, np.uint8)
+        height, width = texels.shape[:2]
+        if max(width, height) > self.device.max_texture_side:
+            raise InputError(f"a texture of {width}x{height} is larger than this device takes "
+                             f"({self.device.max_texture_side} a side)")
+        usage = self._wgpu.TextureUsage
+        gpu_texture = self.device.device.create_texture(
+            size=(width, height, 1), format="rgba8unorm",
+            usage=usage.TEXTURE_BINDING | usage.COPY_DST)
+        self.device.queue.write_texture({"texture": gpu_texture}, np.ascontiguousarray(texels),
+                                        {"bytes_per_row": 4 * width, "rows_per_image": height},
+                                        (width, height, 1))
+        group = self.device.device.create_bind_group(
+            layout=self.pipelines.texture_layout,
+            entries=[{"binding": 0, "resource": gpu_texture.create_view()},
+                     {"binding": 1, "resource": self._sampler}])
+        self._textures[key] = (texture, group)  # the array kept, so that its id stays its own
+        return group
 
     def _lighting_group(self) -> Any:
         """Frame, lights and materials for the output pass of deferred lighting."""
@@ -460,8 +538,9 @@ class Renderer:
         wgpu = self._wgpu
         x, y, width, height = window
         targets = self._targets_for(width, height)
+        textured = scene_textured(scene)
         drawing = technique(options.mode, options.interpolation, len(scene.objects),
-                            geometry.coloured)
+                            geometry.coloured or textured)
         deferred = drawing.deferred
         source = self._source(targets, deferred)
         model = scene_model(scene, options)
@@ -501,11 +580,11 @@ class Renderer:
         """Every object's draw with the technique's buffers; the wire frame draws all faces
         (into depth, unless every edge is shown) before any edge."""
         wgpu = self._wgpu
-        colours = geometry.colours
+        colours, uvs = geometry.colours, geometry.uvs
         if drawing.vertices == "pulled":
             render_pass.set_bind_group(1, self._polygon_group(geometry, drawing.whole_polygons))
         elif drawing.vertices == "provoking":
-            positions, face_data, flat_indices, colours = self._flat_buffers(geometry)
+            positions, face_data, flat_indices, colours, uvs = self._flat_buffers(geometry)
             render_pass.set_vertex_buffer(0, positions)
             render_pass.set_vertex_buffer(1, face_data)
             render_pass.set_index_buffer(flat_indices, wgpu.IndexFormat.uint32)
@@ -513,7 +592,9 @@ class Renderer:
             render_pass.set_vertex_buffer(0, geometry.positions)
             render_pass.set_vertex_buffer(1, self._normals(geometry))
             render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
-        scene_group = self._scene_bind_group(geometry, colours)
+        if drawing.vertices != "pulled" and drawing is not WIREFRAME:
+            render_pass.set_bind_group(1, self._empty_group)
+        scene_group = self._scene_bind_group(geometry, colours, uvs)
         eye = np.asarray(scene.camera.eye)
         if drawing is WIREFRAME:
             wire_group, band_starts = self._wire_group(geometry, eye)
@@ -528,10 +609,16 @@ class Renderer:
                 drawing, False, None, "bands", all_edges=options.all_edges)))
             render_pass.draw(6 * band_starts[-1], 1, 0)
             return
+        textures = drawn_textures(scene, drawing)
+        in_use = {id(texture) for texture in textures if texture is not None} | {None}
+        for key in [key for key in self._textures if key not in in_use]:
+            del self._textures[key]     # a texture no object draws any more
         for draw in geometry.draws:
             render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                drawing, draw.culled_from(eye), model, coloured=geometry.coloured)))
+                drawing, draw.culled_from(eye), model, coloured=geometry.coloured,
+                textured=any(texture is not None for texture in textures))))
             render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
+            render_pass.set_bind_group(2, self._texture_group(textures[draw.object_index]))
             # The first instance is the object's index: deferred Phong records it per pixel.
             if drawing.vertices in ("indexed", "provoking"):
                 render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,

@@ -66,6 +66,8 @@ class Material:
 
     `ambient`, `diffuse` and `specular` are the products Ka*Ca, Kd*Cd and Ks*Cs of the notes.
     `reflect` is stored for a future reflection pass; the rasteriser does not use it.
+    `texture` (H, W, 3 or 4; 8-bit, or 0 to 1), row 0 the image's top: the surface's colour
+    over the mesh's uvs, which scales ambient and diffuse as vertex colours do.
     The defaults are Rayshade's default surface (its surfdef.c), the one default of wgshade:
     for objects of scene files with no surface, bare mesh files and the API alike.
     """
@@ -76,8 +78,11 @@ class Material:
     specpow: float = 12.0
     reflect: float = 0.0
     name: str = ""
+    texture: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
+        if self.texture is not None:
+            self.texture = _texture_texels(self.texture, self.name or "material")
         self.ambient = _vec3(self.ambient, "material ambient")
         self.diffuse = _vec3(self.diffuse, "material diffuse")
         self.specular = _vec3(self.specular, "material specular")
@@ -89,6 +94,23 @@ class Material:
                               "(divide 0-255 values by 255)", SceneWarning, stacklevel=3)
         if not math.isfinite(self.specpow) or self.specpow < 0:
             raise InputError(f"specpow must be a finite number >= 0, got {self.specpow!r}")
+
+
+def _texture_texels(image: object, name: str) -> np.ndarray:
+    """An image as (H, W, 4) 8-bit RGBA texels, the texture's upload format."""
+    array = np.asarray(image)
+    if array.ndim == 2:
+        array = array[..., None]
+    if array.ndim != 3 or array.shape[2] not in (1, 3, 4) or min(array.shape[:2]) < 1:
+        raise InputError(f"{name}: a texture must be an (H, W, 3) or (H, W, 4) image, got "
+                         f"{array.shape}")
+    if not np.issubdtype(array.dtype, np.integer):
+        if not np.all(np.isfinite(array)) or array.min() < 0.0 or array.max() > 1.0:
+            raise InputError(f"{name}: texture values must run from 0 to 1 (or be 8-bit)")
+        array = np.round(array * 255.0)
+    rgb = np.broadcast_to(array[..., :3], array.shape[:2] + (3,)).astype(np.uint8)
+    return np.ascontiguousarray(np.concatenate([rgb, np.full(rgb.shape[:2] + (1,), 255,
+                                                             np.uint8)], axis=2))
 
 
 @dataclass
@@ -266,6 +288,8 @@ class Mesh:
     angle: the mesh's vertices are split there, and it carries the normals from then on.
     `colours` (V, 3): each vertex's own colour (0 to 1, or 8-bit), which scales the
     material's ambient and diffuse colours there, interpolated as the mode interpolates.
+    `uvs` (V, 2): each vertex's texture coordinates for the material's `texture` (OBJ's
+    convention: (0, 0) the image's bottom-left corner, repeating beyond 0..1).
     Coordinates are kept in float64; the renderer uploads them relative to the scene.
     """
 
@@ -277,9 +301,11 @@ class Mesh:
     face_polygon: np.ndarray | None = None
     crease: float | None = None
     colours: np.ndarray | None = None
+    uvs: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        from wgshade.geometry import creased_normals, orient_by_normals, validate_mesh
+        from wgshade.geometry import (checked_colours, checked_uvs, creased_normals,
+                                      orient_by_normals, validate_mesh)
 
         if self.quads is not None:
             self.quads = np.ascontiguousarray(self.quads, dtype=np.int64).reshape(-1, 4)
@@ -290,8 +316,16 @@ class Mesh:
             if len(self.face_polygon) != len(np.asarray(self.faces).reshape(-1, 3)):
                 raise InputError(f"{self.name or 'mesh'}: face_polygon needs one polygon "
                                  "index per face")
-        self.vertices, self.faces, self.normals, kept, self.colours = validate_mesh(
-            self.vertices, self.faces, self.normals, self.name or "mesh", self.colours)
+        name = self.name or "mesh"
+        vertex_count = len(np.asarray(self.vertices).reshape(-1, 3))
+        if self.colours is not None:
+            self.colours = checked_colours(self.colours, vertex_count, name)
+        if self.uvs is not None:
+            self.uvs = checked_uvs(self.uvs, vertex_count, name)
+        self.vertices, self.faces, self.normals, kept, kept_vertices = validate_mesh(
+            self.vertices, self.faces, self.normals, name)
+        if kept_vertices is not None:
+            self._keep_vertices(kept_vertices)
         if self.face_polygon is not None and kept is not None:
             self.face_polygon = self.face_polygon[kept]
         if self.quads is not None and len(self.faces) != 2 * len(self.quads):
@@ -303,11 +337,17 @@ class Mesh:
             if self.normals is None:
                 self.vertices, self.faces, self.normals, source = creased_normals(
                     self.vertices, self.faces, self.crease)
-                if self.colours is not None:
-                    self.colours = self.colours[source]
+                self._keep_vertices(source)
                 self.quads = None  # its corners were numbered before the split
         if self.normals is not None:
             self.faces = orient_by_normals(self.vertices, self.faces, self.normals)
+
+    def _keep_vertices(self, source: np.ndarray) -> None:
+        """The per-vertex data that rides with the vertices, for vertices taken from `source`."""
+        if self.colours is not None:
+            self.colours = self.colours[source]
+        if self.uvs is not None:
+            self.uvs = self.uvs[source]
 
     @functools.cached_property
     def point_ids(self) -> np.ndarray:
@@ -320,7 +360,8 @@ class Mesh:
     @classmethod
     def from_polygons(cls, vertices: np.ndarray, polygons: list[list[int]],
                       normals: np.ndarray | None = None, name: str = "",
-                      colours: np.ndarray | None = None) -> Mesh:
+                      colours: np.ndarray | None = None, uvs: np.ndarray | None = None
+                      ) -> Mesh:
         """A mesh of planar polygons (each a list of at least 3 vertex indices), each cut
         into a fan of triangles from its first corner."""
         faces, owner = [], []
@@ -331,12 +372,13 @@ class Mesh:
                 faces.append((corners[0], corners[k], corners[k + 1]))
                 owner.append(index)
         return cls(vertices, np.array(faces, dtype=np.int64).reshape(-1, 3), normals, name,
-                   face_polygon=np.array(owner, dtype=np.int64), colours=colours)
+                   face_polygon=np.array(owner, dtype=np.int64), colours=colours, uvs=uvs)
 
     def with_normals(self, normals: np.ndarray | None, crease: float | None = None) -> Mesh:
         """The same faces with other normals: given, or (None) averaged, within `crease`."""
         return Mesh(self.vertices, self.faces, normals, self.name,
-                    face_polygon=self.face_polygon, crease=crease, colours=self.colours)
+                    face_polygon=self.face_polygon, crease=crease, colours=self.colours,
+                    uvs=self.uvs)
 
     @classmethod
     def from_trimesh(cls, mesh: object, name: str = "") -> Mesh:

@@ -13,6 +13,12 @@
 // the pipelines of scenes that have some: elsewhere load_colour() folds to white.
 @group(0) @binding(5) var<storage, read> colours: array<f32>;
 override COLOURED: bool = false;
+// Texture coordinates and the object's texture, read only by the pipelines of scenes that
+// have textures (the texture already in WebGPU's convention: v = 0 at the image's top row).
+@group(0) @binding(6) var<storage, read> uvs: array<f32>;
+@group(2) @binding(0) var surface_texture: texture_2d<f32>;
+@group(2) @binding(1) var surface_sampler: sampler;
+override TEXTURED: bool = false;
 
 // Open meshes are drawn without culling and lit on the side that faces the viewer.
 override TWO_SIDED: bool = true;
@@ -23,6 +29,21 @@ fn load_position(vertex: u32) -> vec3f {
 
 fn to_clip(world: vec3f) -> vec4f {
     return frame.view_proj * vec4f(world, 1.0);
+}
+
+fn load_uv(vertex: u32) -> vec2f {
+    if (TEXTURED) {
+        return vec2f(uvs[2u * vertex], uvs[2u * vertex + 1u]);
+    }
+    return vec2f(0.0);
+}
+
+// The texture's colour at `uv` (fragment stage only), 1 without textures.
+fn texture_colour(uv: vec2f) -> vec3f {
+    if (TEXTURED) {
+        return textureSample(surface_texture, surface_sampler, uv).rgb;
+    }
+    return vec3f(1.0);
 }
 
 fn load_colour(vertex: u32) -> vec3f {

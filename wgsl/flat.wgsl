@@ -17,5 +17,6 @@ fn vs_main(@location(0) position: vec3f, @location(1) centroid: vec3f,
     if (TWO_SIDED) {
         out.back = illuminate(centroid, -face_normal, colour);
     }
+    lit_texture(&out, centroid, face_normal, vertex);
     return out;
 }

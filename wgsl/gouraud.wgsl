@@ -11,5 +11,6 @@ fn vs_main(@location(0) position: vec3f, @location(1) normal: vec3f,
     if (TWO_SIDED) {
         out.back = illuminate(position, -unit_normal, colour);
     }
+    lit_texture(&out, position, unit_normal, vertex);
     return out;
 }

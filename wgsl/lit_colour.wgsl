@@ -1,5 +1,6 @@
 // Flat and Gouraud shading: the model is evaluated in the vertex stage and the colour
 // interpolated; `back` is the colour of the face's other side for two-sided meshes.
+// (lit_texture.wgsl stands in for this module where the scene has textures.)
 struct LitVertex {
     @builtin(position) clip: vec4f,
     @location(0) {{INTERPOLATE}} front: vec3f,
@@ -10,3 +11,5 @@ struct LitVertex {
 fn fs_main(vertex: LitVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
     return vec4f(select(vertex.back, vertex.front, is_front), 1.0);
 }
+
+fn lit_texture(out: ptr<function, LitVertex>, point: vec3f, normal: vec3f, vertex: u32) {}

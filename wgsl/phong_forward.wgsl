@@ -2,5 +2,6 @@
 // (screen-space interpolation, which depth cannot give back).
 @fragment
 fn fs_main(vertex: PhongVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
-    return vec4f(illuminate(vertex.world, facing_normal(vertex, is_front), vertex.colour), 1.0);
+    let colour = vertex.colour * texture_colour(vertex.uv);
+    return vec4f(illuminate(vertex.world, facing_normal(vertex, is_front), colour), 1.0);
 }

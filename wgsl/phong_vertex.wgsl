@@ -6,6 +6,7 @@ struct PhongVertex {
     @location(1) {{INTERPOLATE}} normal: vec3f,
     @location(2) @interpolate(flat) object_index: u32,
     @location(3) {{INTERPOLATE}} colour: vec3f,
+    @location(4) {{INTERPOLATE}} uv: vec2f,
 }
 
 // Each draw's first instance is its object's index, which selects the material.
@@ -19,6 +20,7 @@ fn vs_main(@location(0) position: vec3f, @location(1) normal: vec3f,
     out.normal = normal;
     out.object_index = object_index;
     out.colour = load_colour(vertex);
+    out.uv = load_uv(vertex);
     return out;
 }
 

@@ -418,6 +418,15 @@ def test_a_file_s_vertex_and_face_colours_are_drawn(renderer, tmp_path):
     (obj,) = wgshade.load_objects(str(tmp_path / "painted.ply"))
     np.testing.assert_allclose(obj.mesh.colours, np.round(painted.colours * 255) / 255)
     np.testing.assert_allclose(obj.material.diffuse, 1.0)       # a white surface under them
+    beside = trimesh.creation.box()
+    beside.apply_translation((3.0, 0.0, 0.0))
+    trimesh.Scene([sphere, beside]).export(str(tmp_path / "painted.glb"))
+    parts = wgshade.load_objects(str(tmp_path / "painted.glb"))
+    assert len(parts) == 2
+    (glb_sphere,) = [part for part in parts if part.mesh.colours is not None]
+    assert len(glb_sphere.mesh.vertices) == len(painted.vertices)
+    np.testing.assert_allclose(np.sort(glb_sphere.mesh.colours, axis=0),
+                               np.sort(np.round(painted.colours * 255) / 255, axis=0))
     faced = trimesh.creation.box()
     faced.visual.face_colors = np.repeat([[255, 0, 0, 255], [0, 255, 0, 255], [0, 0, 255, 255],
                                           [255, 255, 0, 255], [0, 255, 255, 255],

@@ -365,7 +365,7 @@ def test_one_vertex_colour_is_a_material_and_a_texture_needs_coordinates(tmp_pat
         material=trimesh.visual.material.PBRMaterial(
             baseColorTexture=Image.fromarray(np.full((4, 4, 3), 200, np.uint8))))
     trimesh.Scene([untextured]).export(str(tmp_path / "no_uvs.glb"))
-    with pytest.warns(GeometryWarning, match="no texture coordinates"):
+    with pytest.warns(GeometryWarning, match="1 textured part.s. have no texture coordinates"):
         wgshade.load_objects(str(tmp_path / "no_uvs.glb"))
 
 

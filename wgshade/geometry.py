@@ -463,7 +463,7 @@ def trimesh_arrays(mesh: object) -> tuple[np.ndarray, np.ndarray, np.ndarray | N
 def mesh_from_trimesh(mesh: object, name: str = "") -> Mesh:
     """A Mesh from a trimesh.Trimesh, keeping the normals only if the source carried them, and
     its vertex or face colours where they vary."""
-    return merge_parts([FilePart.coloured(*trimesh_arrays(mesh), getattr(mesh, "visual", None))],
+    return merge_parts([FilePart.from_visual(*trimesh_arrays(mesh), getattr(mesh, "visual", None))],
                        name)
 
 
@@ -480,7 +480,7 @@ class FilePart:
     uvs: np.ndarray | None = None
 
     @classmethod
-    def coloured(cls, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
+    def from_visual(cls, vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray | None,
                  visual: object) -> FilePart:
         """The part with its visual's texture coordinates, and its vertex or face colours
         where they vary (one colour for all is a material: see materials.file_material).
@@ -525,10 +525,10 @@ def read_mesh_parts(path: str) -> list[FilePart]:
             geometry = loaded.geometry[geometry_name]
             if not isinstance(geometry, trimesh.Trimesh) or len(geometry.faces) == 0:
                 continue
-            parts.append(FilePart.coloured(*transform_mesh(*trimesh_arrays(geometry), transform),
-                                           geometry.visual))
+            parts.append(FilePart.from_visual(
+                *transform_mesh(*trimesh_arrays(geometry), transform), geometry.visual))
     elif isinstance(loaded, trimesh.Trimesh) and len(loaded.faces):
-        parts.append(FilePart.coloured(*trimesh_arrays(loaded), loaded.visual))
+        parts.append(FilePart.from_visual(*trimesh_arrays(loaded), loaded.visual))
     elif isinstance(loaded, trimesh.PointCloud):
         strips = _ply_triangle_strips(loaded)
         if strips is not None:
@@ -560,21 +560,18 @@ def load_mesh_objects(path: str, crease: float | None = None) -> list[Object]:
     from wgshade.materials import file_material
 
     groups: dict[tuple[object, ...], tuple[Material, list[FilePart]]] = {}
-    unread: set[str] = set()
+    uncovered = 0   # parts with a texture and no texture coordinates to put it on
     for part in read_mesh_parts(path):
-        material, left_out = file_material(part.visual)
-        if left_out is not None:
-            unread.add(left_out)
-        material = material if material is not None else Material()
+        material = file_material(part.visual) or Material()
         if material.texture is not None and part.uvs is None:
-            unread.add("textures (the part has no texture coordinates)")
+            uncovered += 1
             material = replace(material, texture=None)
         key = (material.ambient, material.diffuse, material.specular, material.specpow,
                id(material.texture) if material.texture is not None else None)
         groups.setdefault(key, (material, []))[1].append(part)
-    if unread:
-        warnings.warn(f"{path}: its {' and '.join(sorted(unread))} are not drawn (each part "
-                      "takes its material's colour)", GeometryWarning, stacklevel=3)
+    if uncovered:
+        warnings.warn(f"{path}: {uncovered} textured part(s) have no texture coordinates: "
+                      "drawn in their materials' colours alone", GeometryWarning, stacklevel=3)
     objects = []
     for material, members in groups.values():
         name = f"{path}:{material.name}" if material.name and len(groups) > 1 else path

@@ -78,20 +78,20 @@ def pbr_material(base_colour: Sequence[float], metallic: float | None,
                     name=name)
 
 
-def file_material(visual: object) -> tuple[Material | None, str | None]:
-    """A trimesh visual's material on the notes' model (None: the file gives none), and what
-    of the visual is not drawn (None: nothing left out)."""
+def file_material(visual: object) -> Material | None:
+    """A trimesh visual's material on the notes' model, its base-colour texture with it (None:
+    the file gives none)."""
     kind = getattr(visual, "kind", None)
     if kind in ("vertex", "face"):
         colours = np.asarray(visual.vertex_colors if kind == "vertex"  # type: ignore[attr-defined]
                              else visual.face_colors)[:, :3]  # type: ignore[attr-defined]
         if len(colours) and np.all(colours == colours[0]):
-            return coloured_material(colours[0] / 255.0, f"{kind} colour"), None
+            return coloured_material(colours[0] / 255.0, f"{kind} colour")
         # Colours that vary are the mesh's vertex colours, on a white surface.
-        return coloured_material((1.0, 1.0, 1.0), f"{kind} colours"), None
+        return coloured_material((1.0, 1.0, 1.0), f"{kind} colours")
     material = getattr(visual, "material", None)
     if material is None:
-        return None, None
+        return None
     name = str(getattr(material, "name", "") or "")
     if hasattr(material, "baseColorFactor"):          # glTF's PBRMaterial
         factor = material.baseColorFactor
@@ -105,7 +105,7 @@ def file_material(visual: object) -> tuple[Material | None, str | None]:
         mapped = mtl_material(statements, name)
         image = getattr(material, "image", None)
     if image is None:
-        return mapped, None
+        return mapped
     # The base-colour texture: glTF multiplies it by the base colour, MTL's map_Kd replaces
     # Kd (trimesh leaves Kd as the file says), so both scale the mapped colours as given.
-    return replace(mapped, texture=np.asarray(image.convert("RGB"))), None
+    return replace(mapped, texture=np.asarray(image.convert("RGB")))

@@ -45,20 +45,28 @@ class Hits:
 
 
 def _project(camera: Camera, points: np.ndarray) -> np.ndarray:
-    """Pixel coordinates (x right, y down, pixel centres at +0.5) of world points."""
+    """Pixel coordinates (x right, y down, pixel centres at +0.5) of world points, for
+    centred cameras."""
     right, up, forward = camera.basis()
     offset = points - np.asarray(camera.eye)
-    depth = offset @ forward
-    tx = np.tan(np.radians(camera.fov) / 2.0)
-    ty = np.tan(np.radians(camera.vertical_fov) / 2.0)
-    ndc_x = (offset @ right) / (depth * tx)
-    ndc_y = (offset @ up) / (depth * ty)
+    if camera.orthographic:
+        half_x, half_y = camera.half_extent()
+        ndc_x, ndc_y = (offset @ right) / half_x, (offset @ up) / half_y
+    else:
+        depth = offset @ forward
+        tx = np.tan(np.radians(camera.fov) / 2.0)
+        ty = np.tan(np.radians(camera.vertical_fov) / 2.0)
+        ndc_x = (offset @ right) / (depth * tx)
+        ndc_y = (offset @ up) / (depth * ty)
     return np.stack([(ndc_x + 1.0) / 2.0 * camera.width,
                      (1.0 - ndc_y) / 2.0 * camera.height], axis=-1)
 
 
-def raycast(camera: Camera, vertices: np.ndarray, faces: np.ndarray) -> Hits:
-    origin, directions = camera.pixel_rays()
+def raycast(camera: Camera, vertices: np.ndarray, faces: np.ndarray,
+            rays: tuple[np.ndarray, np.ndarray] | None = None) -> Hits:
+    """The first face hit by each pixel's ray: the camera's own rays, or `rays` (origins and
+    unit directions, (H, W, 3) each or broadcastable) worked out by the test."""
+    origin, directions = camera.pixel_rays() if rays is None else rays
     height, width = camera.height, camera.width
     best_t = np.full((height, width), np.inf)
     face_of = np.full((height, width), -1)
@@ -71,9 +79,9 @@ def raycast(camera: Camera, vertices: np.ndarray, faces: np.ndarray) -> Hits:
         with np.errstate(divide="ignore", invalid="ignore"):
             inverse = 1.0 / det
             s = origin - a
-            u = (p @ s) * inverse
+            u = np.sum(p * s, axis=-1) * inverse
             q = np.cross(s, edge1)
-            v = (directions @ q) * inverse
+            v = np.sum(directions * q, axis=-1) * inverse
             t = (q @ edge2) * inverse
         hit = (np.abs(det) > 1e-12) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t < best_t)
         best_t = np.where(hit, t, best_t)

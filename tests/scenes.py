@@ -62,7 +62,10 @@ def _facing(normals: np.ndarray, hits: Hits, scene: Scene, faces: np.ndarray) ->
     """Turn normals to the side of the face that the eye sees (two-sided lighting)."""
     mesh = scene.objects[0].mesh
     geometric = face_normals(mesh.vertices, mesh.faces)[np.maximum(hits.face, 0)]
-    towards_eye = np.asarray(scene.camera.eye) - hits.points
+    if scene.camera.orthographic:  # the viewer at infinity, along the view axis
+        towards_eye = -scene.camera.basis()[2]
+    else:
+        towards_eye = np.asarray(scene.camera.eye) - hits.points
     sign = np.where(np.sum(geometric * towards_eye, axis=-1) >= 0, 1.0, -1.0)
     return normals * sign[..., None]
 

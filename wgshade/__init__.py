@@ -27,8 +27,8 @@ if TYPE_CHECKING:
 __version__ = "0.1.0"
 
 __all__ = ["ATTENUATION_PRESETS", "Camera", "InputError", "Light", "Material", "Mesh", "Object",
-           "Renderer", "RenderOptions", "Scene", "frame", "load_objects", "render",
-           "default_renderer", "__version__"]
+           "Renderer", "RenderOptions", "Scene", "frame", "load_camera", "load_objects",
+           "render", "default_renderer", "__version__"]
 
 
 def __getattr__(name: str) -> Any:
@@ -37,6 +37,15 @@ def __getattr__(name: str) -> Any:
 
         return Renderer
     raise AttributeError(f"module 'wgshade' has no attribute {name!r}")
+
+
+def load_camera(path: str) -> Camera:
+    """A calibrated pinhole Camera from a JSON file of intrinsics and a pose (see
+    wgshade.cameras.load_camera)."""
+    from wgshade.cameras import load_camera as load
+
+    return load(path)
+
 
 def load_objects(path: str, crease: float | None = MESH_FILE_CREASE) -> list[Object]:
     """A mesh file as objects, each part in its own material from the file (OBJ's MTL, glTF's
@@ -66,5 +75,6 @@ def default_renderer() -> Renderer:
 
 def render(scene: Scene, size: tuple[int, int] | None = None, **options: Any) -> np.ndarray:
     """Render `scene` to an (H, W, 4) uint8 array. Keyword options override scene.options,
-    e.g. render(scene, mode="gouraud", specular="blinn", power="approx")."""
+    e.g. render(scene, mode="gouraud", specular="blinn", power="approx"); outputs=(...)
+    returns a dict of the arrays named (see Renderer.render)."""
     return default_renderer().render(scene, size=size, **options)

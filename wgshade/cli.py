@@ -10,11 +10,11 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, NoReturn
 
 if TYPE_CHECKING:
-    from wgshade.scene import RenderOptions, Scene
+    from wgshade.scene import Camera, RenderOptions, Scene
 
 from wgshade.framing import AXES, VIEWS
-from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, SHADING_MODES,
-                           SPECULAR_MODELS)
+from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, PROJECTIONS,
+                           SHADING_MODES, SPECULAR_MODELS)
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 CREASE_UNSET = object()  # --crease not given: each input's own default
@@ -89,10 +89,11 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
 
 
 def _add_input(parser: argparse.ArgumentParser,
-               output_help: str = "picture to write (.png, .jpg, ...)") -> None:
+               output_help: str = "picture to write (.png, .jpg, ...)",
+               output_required: bool = True) -> None:
     parser.add_argument("input", help="a Rayshade scene file (.ray), or a mesh file (OBJ, PLY, "
                                       "STL, GLB, ... through trimesh)")
-    parser.add_argument("-o", "--output", required=True, help=output_help)
+    parser.add_argument("-o", "--output", required=output_required, help=output_help)
     parser.add_argument("--tessellation", type=_tessellation, metavar="S,N",
                         help="scene files: sphere subdivisions S and N segments around "
                              "cylinders, cones, discs and tori (default 4,64)")
@@ -111,6 +112,17 @@ def _add_input(parser: argparse.ArgumentParser,
     parser.add_argument("--fov", type=float, metavar="DEG",
                         help="field of view: mesh files, of the picture's narrower side "
                              "(default 40); scene files, Rayshade's horizontal fov")
+    parser.add_argument("--projection", choices=PROJECTIONS,
+                        help="perspective (a pinhole; the default) or orthographic (parallel "
+                             "rays along the view direction)")
+    parser.add_argument("--view-height", type=float, metavar="H",
+                        help="orthographic: the picture's height in scene units (default: "
+                             "fitted to a mesh file; for scene files what the fov spans at "
+                             "the look point)")
+    parser.add_argument("--camera", metavar="FILE.json",
+                        help="a calibrated pinhole camera: intrinsics fx, fy, cx, cy (pixels, "
+                             "OpenCV's convention), width, height and a 4x4 camera_to_world "
+                             "or world_to_camera pose, convention opencv or opengl")
     _add_shading_options(parser)
 
 
@@ -161,7 +173,22 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     render = commands.add_parser("render", help="render a scene or mesh file to a picture")
-    _add_input(render)
+    _add_input(render, output_required=False)
+    render.add_argument("--depth", metavar="FILE",
+                        help="also write the depth along the view axis: .npy or .exr "
+                             "(float32, inf for background) or a 16-bit .png "
+                             "(depth x --depth-scale, 0 for background)")
+    render.add_argument("--depth-scale", type=float, metavar="S", default=None,
+                        help="16-bit depth PNG: levels per scene unit (default 1000)")
+    render.add_argument("--normals", metavar="FILE",
+                        help="also write the shaded unit normals: .npy or .exr (float32), or "
+                             "an 8-bit .png of (n + 1) / 2")
+    render.add_argument("--ids", metavar="FILE",
+                        help="also write object and face indices: .npy ((H, W, 2) int32, -1 "
+                             "for background), or a 16-bit .png of object index + 1")
+    render.add_argument("--positions", metavar="FILE",
+                        help="also write world-space points: .npy (float64) or .exr, NaN for "
+                             "background")
 
     compare = commands.add_parser("compare", help="a labelled sheet of the scene in each "
                                                   "shading mode, or each variant")
@@ -215,7 +242,7 @@ def load_input(args: argparse.Namespace) -> Scene:
 
     from wgshade.framing import DEFAULT_FOV, DEFAULT_UP, DEFAULT_VIEW, frame
     from wgshade.geometry import load_mesh_objects
-    from wgshade.scene import MESH_FILE_CREASE
+    from wgshade.scene import MESH_FILE_CREASE, InputError
 
     scene_file = args.input.lower().endswith(".ray")
     if scene_file:
@@ -236,21 +263,96 @@ def load_input(args: argparse.Namespace) -> Scene:
         scene = frame(objects, width, height, view=args.view or DEFAULT_VIEW,
                       up=args.up or DEFAULT_UP,
                       fov=args.fov if args.fov is not None else DEFAULT_FOV)
+    if args.camera is not None:
+        from wgshade.cameras import load_camera
+
+        for flag, value in (("--eye", args.eye), ("--look", args.look), ("--fov", args.fov),
+                            ("--size", args.size), ("--projection", args.projection)):
+            if value is not None:
+                raise InputError(f"{flag} and --camera both give the camera: the camera file's "
+                                 "intrinsics are for its own size and pose")
+        scene = replace(scene, camera=load_camera(args.camera))
     if args.eye is not None or args.look is not None:
         scene = replace(scene, camera=replace(
             scene.camera, eye=args.eye if args.eye is not None else scene.camera.eye,
             look=args.look if args.look is not None else scene.camera.look))
+    if args.projection is not None or args.view_height is not None:
+        scene = replace(scene, camera=_projected(scene, args, scene_file))
     options = _chosen_options(args, scene.options)
     _warn_of_idle_flags(args, options, scene_file)
     return replace(scene, options=options)
 
 
-def command_render(args: argparse.Namespace) -> int:
-    from wgshade.output import check_output_path, write_image
-    from wgshade.renderer import Renderer
+def _projected(scene: Scene, args: argparse.Namespace, scene_file: bool) -> Camera:
+    """The camera with --projection and --view-height: a mesh file's orthographic camera
+    fitted to it unless --view-height is given."""
+    from dataclasses import replace
 
-    check_output_path(args.output)
-    write_image(args.output, Renderer().render(load_input(args)))
+    import numpy as np
+
+    from wgshade.framing import orthographic_framing
+    from wgshade.scene import InputError
+
+    camera = scene.camera
+    projection = args.projection or camera.projection
+    if args.view_height is not None and projection != "orthographic":
+        raise InputError("--view-height is for the orthographic projection (add "
+                         "--projection orthographic)")
+    if projection == "orthographic" and args.view_height is None and not scene_file \
+            and not camera.orthographic:
+        points = [obj.mesh.vertices for obj in scene.objects]
+        return orthographic_framing(camera, np.concatenate(points))
+    return replace(camera, projection=projection,
+                   view_height=args.view_height if args.view_height is not None
+                   else camera.view_height)
+
+
+# --flag: (the output it asks for, the kind of file it writes)
+ARRAY_FLAGS = {"depth": ("depth", "depth"), "normals": ("normal", "normal"),
+               "ids": ("object", "ids"), "positions": ("position", "position")}
+
+
+def command_render(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from wgshade.output import (DEFAULT_DEPTH_SCALE, check_array_path, check_output_path,
+                                encode_depth, encode_ids, encode_normals, encode_positions,
+                                write_bytes_atomically, write_image)
+    from wgshade.renderer import Renderer
+    from wgshade.scene import InputError
+
+    arrays = {flag: getattr(args, flag) for flag in ARRAY_FLAGS if getattr(args, flag)}
+    if args.output is None and not arrays:
+        raise InputError("nothing to write: give -o PICTURE, or --depth, --normals, --ids or "
+                         "--positions")
+    if args.depth_scale is not None and not (args.depth is not None
+                                             and args.depth.lower().endswith(".png")):
+        warnings.warn("--depth-scale is for a 16-bit depth PNG (--depth FILE.png)", UserWarning)
+    scale = args.depth_scale if args.depth_scale is not None else DEFAULT_DEPTH_SCALE
+    if not (np.isfinite(scale) and scale > 0):
+        raise InputError(f"--depth-scale must be a number above 0, got {scale:g}")
+    if args.output is not None:
+        check_output_path(args.output)
+    for flag, path in arrays.items():
+        check_array_path(path, ARRAY_FLAGS[flag][1])
+    scene = load_input(args)
+    if not arrays:
+        write_image(args.output, Renderer().render(scene))
+        return EXIT_OK
+    outputs = (["colour"] if args.output is not None else []) + \
+        [ARRAY_FLAGS[flag][0] for flag in arrays] + (["face"] if "ids" in arrays else [])
+    result = Renderer().render(scene, outputs=outputs)
+    # Every file is encoded before any is written: a failure leaves none of them behind.
+    encoded = {path: encode(path) for path, encode in {
+        arrays.get("depth"): lambda path: encode_depth(result["depth"], path, scale),
+        arrays.get("normals"): lambda path: encode_normals(result["normal"], path),
+        arrays.get("ids"): lambda path: encode_ids(result["object"], result["face"], path),
+        arrays.get("positions"): lambda path: encode_positions(result["position"], path),
+    }.items() if path is not None}
+    if args.output is not None:
+        write_image(args.output, result["colour"])
+    for path, data in encoded.items():
+        write_bytes_atomically(path, data)
     return EXIT_OK
 
 

@@ -96,6 +96,21 @@ def framing_camera(points: np.ndarray, width: int, height: int, view: str = DEFA
                   height=height)
 
 
+def orthographic_framing(camera: Camera, points: np.ndarray) -> Camera:
+    """`camera` made orthographic, looking the same way from the same distance, its line of
+    sight moved sideways to the middle of the points and its view height fitted to them
+    (the same margin as the perspective framing)."""
+    right, up, forward = camera.basis()
+    relative = np.asarray(points, np.float64).reshape(-1, 3) - np.asarray(camera.look)
+    across, above = relative @ right, relative @ up
+    shift = right * (across.max() + across.min()) / 2.0 + up * (above.max() + above.min()) / 2.0
+    width, height = float(np.ptp(across)), float(np.ptp(above))
+    view_height = max(height, width * camera.height / camera.width, 1e-12) * MARGIN
+    return replace(camera, eye=tuple(np.asarray(camera.eye) + shift),
+                   look=tuple(np.asarray(camera.look) + shift), projection="orthographic",
+                   view_height=view_height)
+
+
 def default_lights(camera: Camera) -> list[Light]:
     """A white key light at infinity from the upper left behind the eye, and a dim point fill
     light from the lower right: the lights a bare mesh file is rendered with."""
@@ -111,10 +126,12 @@ Subject = Scene | Mesh | Object | Sequence[Mesh | Object]
 
 
 def frame(subject: Subject, width: int | None = None, height: int | None = None, *,
-          view: str = DEFAULT_VIEW, up: str = DEFAULT_UP, fov: float = DEFAULT_FOV) -> Scene:
+          view: str = DEFAULT_VIEW, up: str = DEFAULT_UP, fov: float = DEFAULT_FOV,
+          projection: str = "perspective") -> Scene:
     """A scene that shows `subject` whole: a Scene (its camera replaced, its lights kept, or
     the default lights where it has none), a Mesh, an Object or a list of them (in the
     default material). The picture is `width` x `height` (default: the scene's, or 512x512).
+    With `projection` "orthographic" the framed camera's view height fits the subject.
     This is how the command line renders a bare mesh file."""
     if isinstance(subject, Scene):
         scene = subject
@@ -137,4 +154,9 @@ def frame(subject: Subject, width: int | None = None, height: int | None = None,
     height = height if height is not None else (scene.camera.height if given else 512)
     points = np.concatenate([obj.mesh.vertices for obj in scene.objects])
     camera = framing_camera(points, width, height, view, up, fov)
+    if projection == "orthographic":
+        camera = orthographic_framing(camera, points)
+    elif projection != "perspective":
+        raise InputError(f"unknown projection {projection!r}; choose perspective or "
+                         "orthographic")
     return replace(scene, camera=camera, lights=scene.lights or default_lights(camera))

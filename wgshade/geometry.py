@@ -326,10 +326,11 @@ class WireEdges:
     face_masks: np.ndarray   # (F,) uint32
     face_planes: np.ndarray  # (F, 4) unit normal n and -n.p: n.eye - n.p > 0 faces the eye
 
-    def banded(self, eye: np.ndarray) -> np.ndarray:
-        """The edges seen from `eye` with faces on one side only: boundaries and silhouettes
-        (between a face turned to the eye and one turned away)."""
-        facing = self.face_planes @ np.append(np.asarray(eye, np.float64), 1.0) > 0.0
+    def banded(self, viewer: np.ndarray) -> np.ndarray:
+        """The edges seen from `viewer` with faces on one side only: boundaries and
+        silhouettes (between a face turned to the viewer and one turned away). `viewer` is
+        homogeneous: the eye (x, y, z, 1), or a direction towards a viewer at infinity (w 0)."""
+        facing = self.face_planes @ np.asarray(viewer, np.float64) > 0.0
         silhouette = facing[self.first_face] != facing[self.second_face]
         return np.ascontiguousarray(self.edges[self.always | silhouette])
 

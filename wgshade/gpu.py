@@ -34,6 +34,8 @@ class Device:
     mappable_storage: bool     # storage buffers can be mapped directly (no copy for readback)
     max_texture_side: int
     max_storage_bytes: int
+    # WGSL's primitive_index: each pixel's face, for the object and face outputs
+    primitive_index: bool = False
     # Held for each frame: the Renderers that share this device (and threads that share a
     # Renderer) take turns, since a frame's buffers are mapped and reused between submits.
     lock: threading.RLock = field(default_factory=threading.RLock, repr=False)
@@ -116,7 +118,8 @@ def create_device() -> Device:
                               f"({', '.join(backends)}): other code made wgpu's instance "
                               "without the Vulkan backend")
         raise DeviceError(INSTALL_HINT)
-    wanted = [feature for feature in ("mappable-primary-buffers",) if feature in adapter.features]
+    wanted = [feature for feature in ("mappable-primary-buffers", "primitive-index")
+              if feature in adapter.features]
     limits = adapter.limits
     try:
         device = adapter.request_device_sync(
@@ -130,6 +133,7 @@ def create_device() -> Device:
         raise DeviceError(f"the Vulkan adapter refused a device: {error}".splitlines()[0]) from None
     return Device(adapter=adapter, device=device,
                   mappable_storage="mappable-primary-buffers" in wanted,
+                  primitive_index="primitive-index" in wanted,
                   max_texture_side=int(limits["max-texture-dimension-2d"]),
                   max_storage_bytes=int(min(limits["max-storage-buffer-binding-size"],
                                             limits["max-buffer-size"])))

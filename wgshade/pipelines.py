@@ -16,6 +16,9 @@ COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the rende
 # 5e-4, a few levels of a highlight at specular power 100.
 SURFACE_FORMAT = "rgba32float"
 DEPTH_FORMAT = "depth32float"
+# The attribute pass's targets: object and face indices (-1 for background), unit normals.
+IDS_FORMAT = "rg32sint"
+NORMAL_FORMAT = "rgba32float"
 # A uniform binding holds at most 64 KiB: it bounds the lights, and the objects that deferred
 # lighting finds materials for (a scene with more objects is lit in the render pass).
 UNIFORM_BINDING_BYTES = 65536
@@ -47,6 +50,7 @@ class Technique:
     vertices: str
     lit: str
     whole_polygons: bool = False   # pulled: scan-line interpolation over whole quads
+    varyings: str = "LitVertex"    # the struct its vertex stage hands its shade()
 
     @property
     def deferred(self) -> bool:
@@ -63,17 +67,23 @@ GOURAUD = Technique("gouraud", ("common", "illumination", "lit_colour", "gouraud
                     "vertex")
 DEFERRED_PHONG = Technique("phong deferred",
                            ("common", "illumination", "phong_vertex", "phong_deferred"),
-                           "indexed", "output")
+                           "indexed", "output", varyings="PhongVertex")
 FORWARD_PHONG = Technique("phong forward",
                           ("common", "illumination", "phong_vertex", "phong_forward"),
-                          "indexed", "fragment")
+                          "indexed", "fragment", varyings="PhongVertex")
 SCANLINE_GOURAUD = ("common", "illumination", "scanline", "scanline_gouraud")
 SCANLINE_PHONG = ("common", "illumination", "scanline", "scanline_phong")
 TECHNIQUES = (WIREFRAME, FLAT, GOURAUD, DEFERRED_PHONG, FORWARD_PHONG,
-              Technique("gouraud screen", SCANLINE_GOURAUD, "pulled", "vertex"),
-              Technique("gouraud scanline", SCANLINE_GOURAUD, "pulled", "vertex", True),
-              Technique("phong screen", SCANLINE_PHONG, "pulled", "fragment"),
-              Technique("phong scanline", SCANLINE_PHONG, "pulled", "fragment", True))
+              Technique("gouraud screen", SCANLINE_GOURAUD, "pulled", "vertex",
+                        varyings="ScanVertex"),
+              Technique("gouraud scanline", SCANLINE_GOURAUD, "pulled", "vertex", True,
+                        "ScanVertex"),
+              Technique("phong screen", SCANLINE_PHONG, "pulled", "fragment",
+                        varyings="ScanVertex"),
+              Technique("phong scanline", SCANLINE_PHONG, "pulled", "fragment", True,
+                        "ScanVertex"))
+# WGSL's extension for the primitive's index, which object and face outputs read.
+PRIMITIVE_INDEX = "enable primitive_index;\n"
 
 
 def technique(mode: str, interpolation: str, object_count: int,
@@ -209,6 +219,7 @@ class PipelineKey:
     all_edges: bool = False
     coloured: bool = False  # the scene has vertex colours: load_colour() reads them
     textured: bool = False  # the scene has textures: load_uv() and texture_colour() read them
+    ids: bool = False       # each pixel's object and face into a second target too
 
 
 # Pipelines kept, the most recently used: each scene's light kinds are compiled in, so a
@@ -294,6 +305,7 @@ class PipelineCache:
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
+        self._attributes: dict[tuple[bool, bool, str], Any] = {}
 
     def render(self, key: PipelineKey) -> Any:
         return self._render.get_or_build(key, self._build_render)
@@ -305,10 +317,13 @@ class PipelineCache:
         modules = technique.modules
         if key.textured:  # the textured interstage struct, only where a texture is drawn
             modules = tuple("lit_texture" if name == "lit_colour" else name for name in modules)
-        code = compose(modules, {
+        if technique is not WIREFRAME:
+            modules += ("fragment", "fragment_ids") if key.ids else ("fragment",)
+        code = (PRIMITIVE_INDEX if key.ids else "") + compose(modules, {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
             "INTERPOLATE": ("@interpolate(flat)" if technique is FLAT
                             else "@interpolate(perspective)"),
+            "VARYINGS": technique.varyings,
             **model_substitutions(key.model, per_vertex=lit_in_vertex_stage),
         })
         module = self.device.create_shader_module(label=f"wgshade {technique.name}", code=code)
@@ -347,7 +362,9 @@ class PipelineCache:
         # Reversed depth: 1 at the near plane, 0 at infinity, so nearer is greater.
         depth_stencil: dict[str, Any] = {"format": DEPTH_FORMAT, "depth_write_enabled": True,
                                          "depth_compare": wgpu.CompareFunction.greater}
-        entry_points = ("vs_main", "fs_main")
+        entry_points = ("vs_main", "fs_ids" if key.ids else "fs_main")
+        targets = [{"format": technique.target_format}] + (
+            [{"format": IDS_FORMAT}] if key.ids else [])
         if technique is WIREFRAME and key.all_edges:
             depth_stencil.update(depth_write_enabled=False,
                                  depth_compare=wgpu.CompareFunction.always)
@@ -366,9 +383,51 @@ class PipelineCache:
                        "cull_mode": wgpu.CullMode.back if key.cull else wgpu.CullMode.none},
             depth_stencil=depth_stencil,
             multisample={"count": 1},
-            fragment={"module": module, "entry_point": entry_points[1],
-                      "targets": [{"format": technique.target_format}],
+            fragment={"module": module, "entry_point": entry_points[1], "targets": targets,
                       "constants": fragment_constants},
+        )
+
+    def attributes(self, cull: bool, smooth: bool, targets: str) -> Any:
+        """The attribute pass's pipeline: `targets` "depth" (depth alone), "ids" (object and
+        face indices) or "surface" (the indices and the shaded normals: `smooth`, vertex
+        normals interpolated; else flat mode's provoking vertices, each face's own)."""
+        key = (cull, smooth, targets)
+        if key not in self._attributes:
+            self._attributes[key] = self._build_attributes(*key)
+        return self._attributes[key]
+
+    def _build_attributes(self, cull: bool, smooth: bool, targets: str) -> Any:
+        wgpu = self._wgpu
+        code = PRIMITIVE_INDEX + compose(("common", "illumination", "attributes"), {
+            "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
+            "INTERPOLATE": "@interpolate(perspective)" if smooth else "@interpolate(flat)",
+            **model_substitutions(None)})
+        module = self.device.create_shader_module(label="wgshade attributes", code=code)
+        fragment = None
+        if targets != "depth":
+            formats = [IDS_FORMAT] + ([NORMAL_FORMAT] if targets == "surface" else [])
+            fragment = {"module": module, "entry_point": f"fs_{targets}",
+                        "targets": [{"format": f} for f in formats]}
+
+        def vertex_buffer(stride: int, location: int, offset: int = 0) -> dict[str, Any]:
+            return {"array_stride": stride, "step_mode": wgpu.VertexStepMode.vertex,
+                    "attributes": [{"format": wgpu.VertexFormat.float32x3, "offset": offset,
+                                    "shader_location": location}]}
+
+        # positions; vertex normals, or flat mode's (centroid, normal) of the provoked face
+        normals = vertex_buffer(12, 1) if smooth else vertex_buffer(24, 1, 12)
+        return self.device.create_render_pipeline(
+            label=f"wgshade attributes {targets}",
+            layout=self.device.create_pipeline_layout(bind_group_layouts=[self.scene_layout]),
+            vertex={"module": module, "entry_point": "vs_main",
+                    "buffers": [vertex_buffer(12, 0), normals]},
+            primitive={"topology": wgpu.PrimitiveTopology.triangle_list,
+                       "front_face": wgpu.FrontFace.ccw,
+                       "cull_mode": wgpu.CullMode.back if cull else wgpu.CullMode.none},
+            depth_stencil={"format": DEPTH_FORMAT, "depth_write_enabled": True,
+                           "depth_compare": wgpu.CompareFunction.greater},
+            multisample={"count": 1},
+            fragment=fragment,
         )
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,

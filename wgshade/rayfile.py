@@ -17,9 +17,9 @@ import numpy as np
 
 from wgshade import primitives
 from wgshade.geometry import load_mesh_file, transformed
-from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, SHADING_MODES,
-                           SPECULAR_MODELS, Camera, InputError, Light, Material, Mesh, Object,
-                           RenderOptions, Scene)
+from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, PROJECTIONS,
+                           SHADING_MODES, SPECULAR_MODELS, Camera, InputError, Light, Material,
+                           Mesh, Object, RenderOptions, Scene)
 
 
 class SceneFileWarning(UserWarning):
@@ -384,6 +384,15 @@ class _Parser:
                 raise ParseError(token, f"screen size must be whole numbers >= 1, got "
                                         f"{width:g} {height:g}")
             state.camera["width"], state.camera["height"] = int(width), int(height)
+        elif keyword == "projection":  # wgshade's: Rayshade's camera is a pinhole
+            state.camera["projection"] = self.choice(PROJECTIONS)
+            state.camera["view_height"] = None
+            if state.camera["projection"] == "orthographic" and self.at_number():
+                height_token = self.peek()
+                state.camera["view_height"] = self.number("view height")
+                if not state.camera["view_height"] > 0.0:
+                    raise ParseError(height_token, "the view height must be above 0, got "
+                                                   f"{state.camera['view_height']:g}")
         elif keyword == "background":
             state.background = tuple(self.vector("background colour"))
         elif keyword == "surface":
@@ -736,7 +745,8 @@ class _Parser:
 
     def skip_to_keyword(self) -> None:
         known = set(PRIMITIVES) | {"end", "light", "surface", "name", "eyep", "lookp", "up",
-                                   "fov", "screen", "define", "applysurf", "background"}
+                                   "fov", "screen", "define", "applysurf", "background",
+                                   "projection"}
         while (token := self.peek()) is not None and token.text not in known:
             self.position += 1
 

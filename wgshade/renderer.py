@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field, replace
 from collections.abc import Iterator, Sequence
@@ -9,12 +10,13 @@ from typing import Any
 
 import numpy as np
 
-from wgshade import layout
+from wgshade import attributes as attribute_outputs, layout
 from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_colours,
                               flat_shading_vertices, vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
-from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, MAX_DEFERRED_OBJECTS, MAX_LIGHTS,
+from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFERRED_OBJECTS,
+                               MAX_LIGHTS, NORMAL_FORMAT,
                                SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
                                Technique, light_capacity, output_workgroups, technique)
 from wgshade.scene import (Camera, InputError, Mesh, RenderOptions, Scene, SceneWarning,
@@ -40,12 +42,16 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
                  options.normalise == "clamp")
 
 
-def near_plane(camera: Camera, draws: list[Draw]) -> float:
-    """The near plane's distance for this view: half the depth of the nearest object's bounds
+def depth_range(camera: Camera, draws: list[Draw]) -> tuple[float, float]:
+    """The (near, far) planes' distances along the view axis for this view.
+
+    Perspective (far is infinite): near is half the depth of the nearest object's bounds
     where every object lies wholly in front of the eye, else (an object reaches the eye's
-    plane, or holds the eye) a sliver of the farthest depth. Nothing in front is cut away."""
+    plane, or holds the eye) a sliver of the farthest depth. Orthographic: the bounds' nearest
+    and farthest depths with a little room, behind the eye too. Nothing in view is cut away.
+    """
     if not draws:
-        return 1.0
+        return 1.0, 2.0 if camera.orthographic else math.inf
     _, _, forward = camera.basis()
     eye = np.asarray(camera.eye)
     # A box's depths run, axis by axis, between its low and high ends along `forward`.
@@ -54,11 +60,16 @@ def near_plane(camera: Camera, draws: list[Draw]) -> float:
     eye_depth = float(eye @ forward)
     nearest = float(np.minimum(low, high).sum(axis=1).min()) - eye_depth
     farthest = float(np.maximum(low, high).sum(axis=1).max()) - eye_depth
+    if camera.orthographic:
+        size = float(np.linalg.norm(np.max([d.high for d in draws], axis=0)
+                                    - np.min([d.low for d in draws], axis=0)))
+        room = 1e-3 * max(farthest - nearest, size, 1e-30)
+        return nearest - room, farthest + room
     if farthest <= 0.0:
-        return 1.0  # everything behind the eye: nothing to draw
+        return 1.0, math.inf  # everything behind the eye: nothing to draw
     if nearest > 0.0:
-        return 0.5 * nearest
-    return farthest * NEAREST_FRACTION
+        return 0.5 * nearest, math.inf
+    return farthest * NEAREST_FRACTION, math.inf
 
 
 def texture_coordinates(meshes: Sequence[Mesh], corners: Sequence[np.ndarray | None]
@@ -116,10 +127,13 @@ class Draw:
     low: np.ndarray       # the object's bounds
     high: np.ndarray
 
-    def culled_from(self, eye: np.ndarray) -> bool:
-        """Whether back faces are culled seen from `eye`: a closed mesh seen from outside.
-        From inside (or on) its bounds the inner walls face the eye and are drawn lit."""
-        return self.closed and not bool(np.all((self.low <= eye) & (eye <= self.high)))
+    def culled_from(self, camera: Camera) -> bool:
+        """Whether back faces are culled seen from `camera`: a closed mesh seen from outside.
+        From inside (or on) its bounds the inner walls face the eye and are drawn lit; an
+        orthographic camera's viewer is at infinity, outside."""
+        eye = np.asarray(camera.eye)
+        return self.closed and (camera.orthographic or not bool(
+            np.all((self.low <= eye) & (eye <= self.high))))
 
 
 @dataclass
@@ -166,6 +180,10 @@ class FrameTargets:
     # by whether the frame is lit deferred: the colour target, or the surface target (made on
     # first use; the deferred source also writes the colour target, to find a frame's peak)
     sources: dict[bool, FrameSource] = field(default_factory=dict)
+    depth_texture: Any = None
+    # the attribute pass's targets and their readback buffers, by name (made on first use)
+    attribute_views: dict[str, Any] = field(default_factory=dict)
+    attribute_readback: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -338,9 +356,11 @@ class Renderer:
                 ])
         return geometry.polygon_groups[whole_polygons]
 
-    def _wire_group(self, geometry: SceneGeometry, eye: np.ndarray) -> tuple[Any, list[int]]:
+    def _wire_group(self, geometry: SceneGeometry, viewer: np.ndarray
+                    ) -> tuple[Any, list[int]]:
         """The wire frame's bind group, with the bands of the edges that need one seen from
-        `eye` written into it; and where each draw's bands start (one more: the end)."""
+        `viewer` (Camera.towards_viewer) written into it; and where each draw's bands start
+        (one more: the end)."""
         if geometry.wire is None:
             meshes = [wire_edges(mesh) for mesh in geometry.meshes]
             usage = self._wgpu.BufferUsage
@@ -353,7 +373,7 @@ class Renderer:
                          {"binding": 1, "resource": {"buffer": masks}}])
             geometry.wire = (meshes, bands, group)
         meshes, bands, group = geometry.wire
-        banded = [edges.banded(eye) + np.uint32(offset)
+        banded = [edges.banded(viewer) + np.uint32(offset)
                   for edges, offset in zip(meshes, self._vertex_offsets(geometry))]
         starts = np.cumsum([0] + [len(b) for b in banded]).tolist()
         if starts[-1]:
@@ -367,7 +387,8 @@ class Renderer:
         wgpu, gpu = self._wgpu, self.device.device
         depth = gpu.create_texture(size=(width, height, 1), format=DEPTH_FORMAT,
                                    usage=wgpu.TextureUsage.RENDER_ATTACHMENT
-                                   | wgpu.TextureUsage.TEXTURE_BINDING)
+                                   | wgpu.TextureUsage.TEXTURE_BINDING
+                                   | wgpu.TextureUsage.COPY_SRC)
         size = width * height * 4
         if self.device.mappable_storage:
             pixels = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.STORAGE
@@ -378,9 +399,29 @@ class Renderer:
                                        | wgpu.BufferUsage.COPY_SRC)
             readback = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.MAP_READ
                                          | wgpu.BufferUsage.COPY_DST)
-        targets = FrameTargets(width, height, depth.create_view(), pixels, readback)
+        targets = FrameTargets(width, height, depth.create_view(), pixels, readback,
+                               depth_texture=depth)
         self._targets = {(width, height): targets}
         return targets
+
+    def _attribute_target(self, targets: FrameTargets, name: str) -> tuple[Any, Any, Any]:
+        """The attribute pass's texture `name` ("depth": the frame's depth texture, "ids",
+        "normal"), its view, and the buffer it is copied into for readback."""
+        wgpu, gpu = self._wgpu, self.device.device
+        if name not in targets.attribute_readback:
+            if name == "depth":
+                targets.attribute_views[name] = (targets.depth_texture, targets.depth_view)
+            else:
+                texture = gpu.create_texture(
+                    size=(targets.width, targets.height, 1),
+                    format=IDS_FORMAT if name == "ids" else NORMAL_FORMAT,
+                    usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
+                targets.attribute_views[name] = (texture, texture.create_view())
+            row = attribute_outputs.bytes_per_row(targets.width, name)
+            targets.attribute_readback[name] = gpu.create_buffer(
+                size=row * targets.height,
+                usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
+        return (*targets.attribute_views[name], targets.attribute_readback[name])
 
     def _source(self, targets: FrameTargets, deferred: bool) -> FrameSource:
         source = targets.sources.get(deferred)
@@ -481,8 +522,9 @@ class Renderer:
         self.device.queue.write_buffer(self._lights, 0, lights)
 
         table = np.zeros(max(len(scene.objects), 1), layout.dtype(layout.MATERIAL))
-        for row, obj in zip(table, scene.objects):
-            row["ambient"] = (*obj.material.ambient, 0.0)
+        for index, (row, obj) in enumerate(zip(table, scene.objects)):
+            # w: the object's index, which the colour pass's object output reads
+            row["ambient"] = (*obj.material.ambient, float(index))
             row["diffuse"] = (*obj.material.diffuse, 0.0)
             row["specular"] = (*obj.material.specular, obj.material.specpow)
         slots = np.zeros((len(table), MATERIAL_STRIDE), np.uint8)
@@ -495,17 +537,17 @@ class Renderer:
 
     def _frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
                        window: tuple[int, int, int, int]) -> np.ndarray:
-        near = near_plane(scene.camera, geometry.draws)
+        near, far = depth_range(scene.camera, geometry.draws)
         camera = relative_camera(scene.camera, geometry.origin)
         frame = np.zeros((), layout.dtype(layout.FRAME))
-        frame["view_proj"] = camera.view_projection(near, window).T
+        frame["view_proj"] = camera.view_projection(near, window, far).T
         # From the whole image's pixels, not the tile's, so that a pixel's point depends on
         # the tiling only through its depth.
         pixels_to_ndc = np.array([[2.0 / camera.width, 0.0, 0.0, -1.0],
                                   [0.0, -2.0 / camera.height, 0.0, 1.0],
                                   [0.0, 0.0, 1.0, 0.0],
                                   [0.0, 0.0, 0.0, 1.0]])
-        frame["pixel_to_world"] = (np.linalg.inv(camera.view_projection(near))
+        frame["pixel_to_world"] = (np.linalg.inv(camera.view_projection(near, far=far))
                                    @ pixels_to_ndc).T
         frame["eye"] = (*camera.eye, 1.0)
         towards_eye = np.subtract(camera.eye, camera.look)
@@ -529,15 +571,42 @@ class Renderer:
 
     def _encode_tile(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
                      window: tuple[int, int, int, int], *, reset_peak: bool, reduce: bool,
-                     to_pixels: bool) -> FrameTargets:
-        """One submit: the render pass, then the output passes asked for.
+                     to_pixels: bool, colour: bool = True, attributes: str | None = None
+                     ) -> FrameTargets:
+        """One submit: the render pass, then the output passes asked for, then copies of the
+        `attributes` (see attributes.attribute_targets) for readback.
 
         `reduce` folds the tile's largest channel into the peak (zeroed first with
-        `reset_peak`); `to_pixels` normalises into the pixel buffer.
+        `reset_peak`); `to_pixels` normalises into the pixel buffer. Depth and ids are left
+        by the colour pass itself; normals, or attributes without `colour`, take an attribute
+        pass of their own.
         """
-        wgpu = self._wgpu
         x, y, width, height = window
         targets = self._targets_for(width, height)
+        queue = self.device.queue
+        queue.write_buffer(self._frame_buffer, 0, self._frame_uniform(scene, options, geometry,
+                                                                      window))
+        encoder = self.device.device.create_command_encoder()
+        separate = attributes == "surface" or not colour
+        if colour:
+            self._encode_colour(encoder, scene, options, geometry, targets, reset_peak=reset_peak,
+                                reduce=reduce, to_pixels=to_pixels,
+                                carried=None if separate else attributes)
+        if attributes is not None and separate:
+            self._encode_attributes(encoder, scene, geometry, targets, attributes,
+                                    smooth=options.mode != "flat")
+        if attributes is not None:
+            self._encode_attribute_copies(encoder, targets, attributes)
+        queue.submit([encoder.finish()])
+        return targets
+
+    def _encode_colour(self, encoder: Any, scene: Scene, options: RenderOptions,
+                       geometry: SceneGeometry, targets: FrameTargets, *, reset_peak: bool,
+                       reduce: bool, to_pixels: bool, carried: str | None = None) -> None:
+        """The colour pass and its output passes; `carried` "depth" keeps its depth, "ids"
+        its depth and each pixel's object and face too."""
+        wgpu = self._wgpu
+        width, height = targets.width, targets.height
         textured = scene_textured(scene)
         drawing = technique(options.mode, options.interpolation, len(scene.objects),
                             geometry.coloured or textured)
@@ -545,26 +614,30 @@ class Renderer:
         source = self._source(targets, deferred)
         model = scene_model(scene, options)
         queue = self.device.queue
-        queue.write_buffer(self._frame_buffer, 0, self._frame_uniform(scene, options, geometry,
-                                                                      window))
         queue.write_buffer(self._output_buffer, 0,
                            self._output_uniform(scene, options, width, height))
         if reset_peak:
             queue.write_buffer(self._peak, 0, np.zeros(4, np.uint32))
-        encoder = self.device.device.create_command_encoder()
+        # Deferred lighting tells background by its depth, so the surface target is not
+        # cleared: on lavapipe a clear is a pass over the whole target's memory.
+        attachments = [{"view": source.view, "clear_value": (0.0, 0.0, 0.0, 0.0),
+                        "load_op": wgpu.LoadOp.load if deferred else wgpu.LoadOp.clear,
+                        "store_op": wgpu.StoreOp.store}]
+        if carried == "ids":
+            attachments.append({"view": self._attribute_target(targets, "ids")[1],
+                                "clear_value": (-1.0, -1.0, 0.0, 0.0),
+                                "load_op": wgpu.LoadOp.clear, "store_op": wgpu.StoreOp.store})
         render_pass = encoder.begin_render_pass(
-            # Deferred lighting tells background by its depth, so the surface target is not
-            # cleared: on lavapipe a clear is a pass over the whole target's memory.
-            color_attachments=[{"view": source.view, "clear_value": (0.0, 0.0, 0.0, 0.0),
-                                "load_op": wgpu.LoadOp.load if deferred else wgpu.LoadOp.clear,
-                                "store_op": wgpu.StoreOp.store}],
+            color_attachments=attachments,
             depth_stencil_attachment={"view": targets.depth_view, "depth_clear_value": 0.0,
                                       "depth_load_op": wgpu.LoadOp.clear,
-                                      "depth_store_op": (wgpu.StoreOp.store if deferred
+                                      "depth_store_op": (wgpu.StoreOp.store
+                                                         if deferred or carried
                                                          else wgpu.StoreOp.discard)})
         if geometry.draws:
             self._encode_draws(render_pass, scene, options, geometry, drawing,
-                               model if drawing.lit in ("vertex", "fragment") else None)
+                               model if drawing.lit in ("vertex", "fragment") else None,
+                               ids=carried == "ids")
         render_pass.end()
         entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
         self._encode_output(encoder, targets, options, entry_points,
@@ -572,11 +645,72 @@ class Renderer:
         if to_pixels and targets.readback is not targets.pixels:
             encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
                                           width * height * 4)
-        queue.submit([encoder.finish()])
-        return targets
+
+    def _encode_attributes(self, encoder: Any, scene: Scene, geometry: SceneGeometry,
+                           targets: FrameTargets, kind: str, smooth: bool) -> None:
+        """The attribute pass into the frame's depth and the `kind`'s targets."""
+        wgpu = self._wgpu
+        names = attribute_outputs.target_names(kind)
+        clears = {"ids": (-1.0, -1.0, 0.0, 0.0), "normal": (0.0, 0.0, 0.0, 0.0)}
+        render_pass = encoder.begin_render_pass(
+            color_attachments=[{"view": self._attribute_target(targets, name)[1],
+                                "clear_value": clears[name], "load_op": wgpu.LoadOp.clear,
+                                "store_op": wgpu.StoreOp.store}
+                               for name in names if name != "depth"],
+            depth_stencil_attachment={"view": targets.depth_view, "depth_clear_value": 0.0,
+                                      "depth_load_op": wgpu.LoadOp.clear,
+                                      "depth_store_op": wgpu.StoreOp.store})
+        if geometry.draws:
+            render_pass.set_bind_group(0, self._scene_bind_group(geometry, geometry.colours,
+                                                                 geometry.uvs), [0])
+            if smooth:
+                buffers = geometry.positions, self._normals(geometry), geometry.indices
+            else:
+                buffers = self._flat_buffers(geometry)[:3]
+            render_pass.set_vertex_buffer(0, buffers[0])
+            render_pass.set_vertex_buffer(1, buffers[1])
+            render_pass.set_index_buffer(buffers[2], wgpu.IndexFormat.uint32)
+            for draw in geometry.draws:
+                render_pass.set_pipeline(self.pipelines.attributes(
+                    draw.culled_from(scene.camera), smooth, kind))
+                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,
+                                         draw.object_index)
+        render_pass.end()
+
+    def _encode_attribute_copies(self, encoder: Any, targets: FrameTargets, kind: str) -> None:
+        """The `kind`'s targets copied into their readback buffers."""
+        wgpu = self._wgpu
+        for name in attribute_outputs.target_names(kind):
+            texture, _, buffer = self._attribute_target(targets, name)
+            encoder.copy_texture_to_buffer(
+                {"texture": texture,
+                 "aspect": wgpu.TextureAspect.depth_only if name == "depth"
+                 else wgpu.TextureAspect.all},
+                {"buffer": buffer, "offset": 0,
+                 "bytes_per_row": attribute_outputs.bytes_per_row(targets.width, name),
+                 "rows_per_image": targets.height},
+                (targets.width, targets.height, 1))
+
+    def _read_attributes(self, targets: FrameTargets, kind: str,
+                         into: dict[str, np.ndarray], window: tuple[int, int, int, int]) -> None:
+        """The tile's attribute targets, read back into the picture's arrays `into`."""
+        x, y, width, height = window
+        for name in attribute_outputs.target_names(kind):
+            buffer = self._attribute_target(targets, name)[2]
+            row = attribute_outputs.bytes_per_row(width, name)
+            dtype = np.int32 if name == "ids" else np.float32
+            buffer.map_sync(self._wgpu.MapMode.READ)
+            try:
+                data = np.frombuffer(buffer.read_mapped(copy=False), np.uint8)
+                rows = data.reshape(height, row)[:, :width * attribute_outputs.TARGET_BYTES[name]]
+                tile = into[name][y:y + height, x:x + width]
+                tile[...] = rows.view(dtype).reshape(tile.shape)
+            finally:
+                buffer.unmap()
 
     def _encode_draws(self, render_pass: Any, scene: Scene, options: RenderOptions,
-                      geometry: SceneGeometry, drawing: Technique, model: Model | None) -> None:
+                      geometry: SceneGeometry, drawing: Technique, model: Model | None,
+                      ids: bool = False) -> None:
         """Every object's draw with the technique's buffers; the wire frame draws all faces
         (into depth, unless every edge is shown) before any edge."""
         wgpu = self._wgpu
@@ -595,12 +729,11 @@ class Renderer:
         if drawing.vertices != "pulled" and drawing is not WIREFRAME:
             render_pass.set_bind_group(1, self._empty_group)
         scene_group = self._scene_bind_group(geometry, colours, uvs)
-        eye = np.asarray(scene.camera.eye)
         if drawing is WIREFRAME:
-            wire_group, band_starts = self._wire_group(geometry, eye)
+            wire_group, band_starts = self._wire_group(geometry, scene.camera.towards_viewer())
             render_pass.set_bind_group(1, wire_group)
             for draw in geometry.draws:
-                cull = draw.culled_from(eye) and not options.all_edges
+                cull = draw.culled_from(scene.camera) and not options.all_edges
                 render_pass.set_pipeline(self.pipelines.render(PipelineKey(
                     drawing, cull, None, all_edges=options.all_edges)))
                 render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
@@ -615,8 +748,8 @@ class Renderer:
             del self._textures[key]     # a texture no object draws any more
         for draw in geometry.draws:
             render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                drawing, draw.culled_from(eye), model, coloured=geometry.coloured,
-                textured=any(texture is not None for texture in textures))))
+                drawing, draw.culled_from(scene.camera), model, coloured=geometry.coloured,
+                textured=any(texture is not None for texture in textures), ids=ids)))
             render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
             render_pass.set_bind_group(2, self._texture_group(textures[draw.object_index]))
             # The first instance is the object's index: deferred Phong records it per pixel.
@@ -660,25 +793,36 @@ class Renderer:
         finally:
             targets.readback.unmap()
 
-    def tiles(self, width: int, height: int) -> list[tuple[int, int, int, int]]:
-        """(x, y, w, h) windows that cover the picture, each within the device's limits."""
+    def tiles(self, width: int, height: int, bytes_per_pixel: int = 4
+              ) -> list[tuple[int, int, int, int]]:
+        """(x, y, w, h) windows that cover the picture, each within the device's limits for
+        buffers of `bytes_per_pixel`."""
         side = min(self.tile_side, self.device.max_texture_side)
-        while side * side * 4 > self.device.max_storage_bytes:
+        while side * side * max(bytes_per_pixel, 4) > self.device.max_storage_bytes:
             side //= 2
         return [(x, y, min(side, width - x), min(side, height - y))
                 for y in range(0, height, side) for x in range(0, width, side)]
 
     def render(self, scene: Scene, options: RenderOptions | None = None,
-               size: tuple[int, int] | None = None, **overrides: Any) -> np.ndarray:
+               size: tuple[int, int] | None = None, outputs: Sequence[str] | None = None,
+               **overrides: Any) -> Any:
         """The scene as an (H, W, 4) uint8 array; row 0 is the top of the picture.
 
         `options` (default scene.options) with any keyword `overrides`, e.g. mode="flat".
+        `outputs` (names from attributes.OUTPUTS) returns a dict of those arrays instead:
+        "colour" the picture, "depth" (H, W) float32 distances along the view axis (+inf
+        where nothing is drawn), "normal" (H, W, 3) float32 unit world-space normals as
+        shaded, turned to the viewer (0 where nothing is drawn), "object" (H, W) int32 index
+        into scene.objects and "face" the face's index in its mesh (-1 where nothing is
+        drawn), "position" (H, W, 3) float64 world points (NaN where nothing is drawn).
         """
-        return next(self.frames([scene], options, size, **overrides))
+        return next(self.frames([scene], options, size, outputs, **overrides))
 
     def frames(self, scenes: Sequence[Scene], options: RenderOptions | None = None,
-               size: tuple[int, int] | None = None, **overrides: Any) -> Iterator[np.ndarray]:
-        """Each scene's picture in turn, on this one device (meshes uploaded once).
+               size: tuple[int, int] | None = None, outputs: Sequence[str] | None = None,
+               **overrides: Any) -> Iterator[Any]:
+        """Each scene's picture in turn (or with `outputs`, as `render` says, its dict of
+        arrays), on this one device (meshes uploaded once).
 
         With normalise="sequence" every frame is first rendered to linear colour to find the
         largest value over the whole sequence, then rendered again and divided by it: one
@@ -689,7 +833,13 @@ class Renderer:
         options = options if options is not None else scenes[0].options
         if overrides:
             options = replace(options, **overrides)
-        if not scenes[0].lights and scenes[0].objects and options.mode != "wireframe":
+        asked = None if outputs is None else attribute_outputs.checked_outputs(outputs,
+                                                                               options.mode)
+        if asked and {"object", "face"} & set(asked) and not self.device.primitive_index:
+            raise DeviceError("this Vulkan device does not number primitives (WebGPU's "
+                              "primitive-index feature): the object and face outputs need it")
+        if not scenes[0].lights and scenes[0].objects and options.mode != "wireframe" \
+                and (asked is None or "colour" in asked):
             warnings.warn("the scene has no light: only the ambient term shows (add lights, or "
                           "frame it with wgshade.frame(), which adds the default ones)",
                           SceneWarning, stacklevel=3)
@@ -698,7 +848,7 @@ class Renderer:
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]
         try:
             peak = None
-            if options.normalise == "sequence":
+            if options.normalise == "sequence" and (asked is None or "colour" in asked):
                 with self.device.lock:
                     self._reduce_peak(scenes, options)
                     peak = self._read_peak()
@@ -708,8 +858,8 @@ class Renderer:
                 with self.device.lock:
                     if peak is not None:
                         self.device.queue.write_buffer(self._peak, 0, peak)
-                    image = self._render_frame(scene, options)
-                yield image
+                    frame = self._render_frame(scene, options, asked)
+                yield frame
         except self._wgpu.GPUError as error:
             if "lost" in str(error):
                 raise DeviceError("the Vulkan device was lost; make a new Renderer (with "
@@ -738,21 +888,38 @@ class Renderer:
         finally:
             self._peak_readback.unmap()
 
-    def _render_frame(self, scene: Scene, options: RenderOptions) -> np.ndarray:
+    def _render_frame(self, scene: Scene, options: RenderOptions,
+                      outputs: tuple[str, ...] | None = None) -> Any:
+        """The picture, or with `outputs` the dict of the arrays asked for."""
         width, height = scene.camera.width, scene.camera.height
-        windows = self.tiles(width, height)
+        colour = outputs is None or "colour" in outputs
+        kind = None if outputs is None else attribute_outputs.attribute_targets(outputs)
+        names = attribute_outputs.target_names(kind) if kind is not None else ()
+        windows = self.tiles(width, height, max([attribute_outputs.TARGET_BYTES[name]
+                                                 for name in names] or [4]))
         # `frame` needs the peak of the whole picture before any tile is normalised: in one
         # submit when the picture is one tile, otherwise in a first pass over the tiles.
         reduce_in_place = options.normalise == "frame" and len(windows) == 1
-        if options.normalise == "frame" and not reduce_in_place:
+        if colour and options.normalise == "frame" and not reduce_in_place:
             self._reduce_peak([scene], options)
         geometry = self.geometry(scene)
         self._write_scene_data(scene, geometry.origin)
-        image = np.empty((height, width, 4), np.uint8)
+        image = np.empty((height, width, 4), np.uint8) if colour else None
+        shapes = {"depth": (height, width), "ids": (height, width, 2),
+                  "normal": (height, width, 4)}
+        attributes = {name: np.empty(shapes[name], np.int32 if name == "ids" else np.float32)
+                      for name in names}
         for window in windows:
             x, y, tile_width, tile_height = window
             targets = self._encode_tile(scene, options, geometry, window,
                                         reset_peak=reduce_in_place, reduce=reduce_in_place,
-                                        to_pixels=True)
-            self._read_tile(targets, image[y:y + tile_height, x:x + tile_width])
-        return image
+                                        to_pixels=colour, colour=colour, attributes=kind)
+            if image is not None:
+                self._read_tile(targets, image[y:y + tile_height, x:x + tile_width])
+            if kind is not None:
+                self._read_attributes(targets, kind, attributes, window)
+        if outputs is None:
+            return image
+        near, far = depth_range(scene.camera, geometry.draws)
+        return attribute_outputs.frame_outputs(outputs, image, attributes, scene.camera,
+                                               near, far)

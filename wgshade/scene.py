@@ -155,12 +155,26 @@ class Light:
         return self.position is not None
 
 
+PROJECTIONS: tuple[str, ...] = ("perspective", "orthographic")
+# A camera pose's axes: OpenCV's (x right, y down, z forward, the way the camera looks) or
+# OpenGL's (x right, y up, z backward).
+POSE_CONVENTIONS: tuple[str, ...] = ("opencv", "opengl")
+POSE_KINDS: tuple[str, ...] = ("camera_to_world", "world_to_camera")
+
+
 @dataclass
 class Camera:
     """Rayshade's camera: eye point, look point, up vector and the full horizontal field of view.
 
     With no `vfov`, the vertical angle is fov * height / width degrees (Rayshade's linear rule).
     Image right is view direction x up; image row 0 is the top of the picture.
+
+    `principal` (cx, cy): the principal point in pixels, OpenCV's convention (pixel (i, j)'s
+    centre at (i, j)); None puts it at the picture's centre, ((W - 1) / 2, (H - 1) / 2).
+    `Camera.from_intrinsics` makes one from fx, fy, cx, cy and a pose.
+    `projection` "orthographic": parallel rays along the view direction through a picture
+    `view_height` scene units high (None: the height the vertical fov spans at the look
+    point), centred on the eye's line of sight; the fov then only sets that default.
     """
 
     eye: Vec3 = (0.0, -10.0, 0.0)
@@ -170,6 +184,9 @@ class Camera:
     vfov: float | None = None
     width: int = 512
     height: int = 512
+    projection: str = "perspective"
+    view_height: float | None = None
+    principal: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         self.eye = _vec3(self.eye, "camera eye")
@@ -190,10 +207,77 @@ class Camera:
             raise InputError("camera eye and look point coincide")
         if np.linalg.norm(np.cross(forward, self.up)) < 1e-12 * np.linalg.norm(forward):
             raise InputError("camera up vector is parallel to the view direction")
+        if self.projection not in PROJECTIONS:
+            raise InputError(f"unknown projection {self.projection!r}; choose one of "
+                             f"{', '.join(PROJECTIONS)}")
+        if self.view_height is not None and not (math.isfinite(self.view_height)
+                                                 and self.view_height > 0.0):
+            raise InputError(f"the view height must be a number above 0, got {self.view_height}")
+        if self.principal is not None:
+            principal = np.asarray(self.principal, np.float64).reshape(-1)
+            if principal.shape != (2,) or not np.all(np.isfinite(principal)):
+                raise InputError(f"the principal point must be two finite numbers (cx, cy), "
+                                 f"got {self.principal!r}")
+            self.principal = (float(principal[0]), float(principal[1]))
+
+    @classmethod
+    def from_intrinsics(cls, fx: float, fy: float, cx: float, cy: float, width: int,
+                        height: int, pose: object, kind: str = "camera_to_world",
+                        convention: str = "opencv") -> Camera:
+        """A pinhole camera from its intrinsics (focal lengths and principal point in pixels,
+        OpenCV's convention: pixel (i, j)'s centre at (i, j)) and a 4x4 rigid `pose`, either
+        camera-to-world or world-to-camera (`kind`), in OpenCV's axes (x right, y down, z
+        forward) or OpenGL's (x right, y up, z backward)."""
+        if kind not in POSE_KINDS:
+            raise InputError(f"unknown pose kind {kind!r}; choose one of {', '.join(POSE_KINDS)}")
+        if convention not in POSE_CONVENTIONS:
+            raise InputError(f"unknown pose convention {convention!r}; choose one of "
+                             f"{', '.join(POSE_CONVENTIONS)}")
+        values = (fx, fy, cx, cy)
+        if not all(isinstance(v, (int, float, np.number)) and math.isfinite(v) for v in values):
+            raise InputError(f"intrinsics must be finite numbers, got fx={fx!r}, fy={fy!r}, "
+                             f"cx={cx!r}, cy={cy!r}")
+        if fx <= 0.0 or fy <= 0.0:
+            raise InputError(f"focal lengths must be above 0, got fx={fx}, fy={fy}")
+        matrix = np.asarray(pose, np.float64)
+        if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
+            raise InputError(f"a camera pose must be a 4x4 matrix of finite numbers, got "
+                             f"shape {matrix.shape}")
+        if not np.allclose(matrix[3], (0.0, 0.0, 0.0, 1.0)):
+            raise InputError("a camera pose's last row must be 0 0 0 1")
+        rotation = matrix[:3, :3]
+        if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-6) \
+                or np.linalg.det(rotation) <= 0.0:
+            raise InputError("a camera pose's 3x3 part must be a rotation (orthonormal, "
+                             "determinant +1): no scale, shear or mirror")
+        if kind == "world_to_camera":
+            rotation, centre = rotation.T, -rotation.T @ matrix[:3, 3]
+        else:
+            centre = matrix[:3, 3]
+        right, second, third = rotation.T
+        forward, up = (third, -second) if convention == "opencv" else (-third, second)
+        check_size(width, height)
+        return cls(eye=tuple(centre), look=tuple(centre + forward), up=tuple(up),
+                   fov=math.degrees(2.0 * math.atan(width / (2.0 * fx))),
+                   vfov=math.degrees(2.0 * math.atan(height / (2.0 * fy))),
+                   width=width, height=height, principal=(float(cx), float(cy)))
 
     @property
     def vertical_fov(self) -> float:
         return self.vfov if self.vfov is not None else self.fov * self.height / self.width
+
+    @property
+    def orthographic(self) -> bool:
+        return self.projection == "orthographic"
+
+    @property
+    def intrinsics(self) -> np.ndarray:
+        """The perspective camera's 3x3 matrix K (OpenCV's convention for cx, cy)."""
+        cx, cy = self._principal()
+        return np.array([[self.width / 2.0 / math.tan(math.radians(self.fov) / 2.0), 0.0, cx],
+                         [0.0, self.height / 2.0 / math.tan(math.radians(self.vertical_fov)
+                                                            / 2.0), cy],
+                         [0.0, 0.0, 1.0]])
 
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Unit (right, up, forward) vectors of the view, in world space."""
@@ -206,23 +290,66 @@ class Camera:
     def with_size(self, width: int, height: int) -> Camera:
         return replace(self, width=width, height=height)
 
-    def view_projection(self, near: float,
-                        window: tuple[int, int, int, int] | None = None) -> np.ndarray:
-        """World -> clip matrix (4x4, acts on column vectors) with reversed, infinite depth.
+    def _principal(self) -> tuple[float, float]:
+        if self.principal is None:
+            return (self.width - 1) / 2.0, (self.height - 1) / 2.0
+        return self.principal
 
-        Depth is near / distance: 1 on the near plane, 0 at infinity. `window` = (x, y, w, h)
-        in pixels of the full image selects a tile: the tile's pixels are the image's pixels.
+    def _principal_shift(self) -> tuple[float, float]:
+        """Where the view's axis meets the picture, in normalised device coordinates."""
+        cx, cy = self._principal()
+        return 2.0 * (cx + 0.5) / self.width - 1.0, 1.0 - 2.0 * (cy + 0.5) / self.height
+
+    def half_extent(self) -> tuple[float, float]:
+        """Orthographic: half the picture's width and height in scene units."""
+        height = self.view_height
+        if height is None:
+            distance = float(np.linalg.norm(np.subtract(self.look, self.eye)))
+            height = 2.0 * distance * math.tan(math.radians(self.vertical_fov) / 2.0)
+        return height / 2.0 * self.width / self.height, height / 2.0
+
+    def towards_viewer(self) -> np.ndarray:
+        """(x, y, z, w): the eye as a point (w = 1), or for an orthographic camera the unit
+        direction towards the viewer at infinity (w = 0); a plane (n, d) faces it where
+        n.xyz + d w > 0."""
+        if self.orthographic:
+            return np.append(-self.basis()[2], 0.0)
+        return np.append(np.asarray(self.eye, np.float64), 1.0)
+
+    def view_projection(self, near: float,
+                        window: tuple[int, int, int, int] | None = None,
+                        far: float | None = None) -> np.ndarray:
+        """World -> clip matrix (4x4, acts on column vectors) with reversed depth.
+
+        Perspective: infinite, depth near / distance (1 on the near plane, 0 at infinity).
+        Orthographic: depth (far - distance) / (far - near), distance along the view axis
+        from the eye's plane (it may be negative: nothing behind the eye is cut off).
+        `window` = (x, y, w, h) in pixels of the full image selects a tile: the tile's pixels
+        are the image's pixels.
         """
         right, up, forward = self.basis()
         eye = np.asarray(self.eye)
-        sx = 1.0 / math.tan(math.radians(self.fov) / 2.0)
-        sy = 1.0 / math.tan(math.radians(self.vertical_fov) / 2.0)
-        view_proj = np.array([
-            [*(sx * right), -sx * right @ eye],
-            [*(sy * up), -sy * up @ eye],
-            [0.0, 0.0, 0.0, near],
-            [*forward, -forward @ eye],
-        ])
+        shift_x, shift_y = self._principal_shift()
+        if self.orthographic:
+            if far is None:
+                raise ValueError("an orthographic projection needs its far plane")
+            half_x, half_y = self.half_extent()
+            span = far - near
+            view_proj = np.array([
+                [*(right / half_x), -right @ eye / half_x + shift_x],
+                [*(up / half_y), -up @ eye / half_y + shift_y],
+                [*(-forward / span), (far + forward @ eye) / span],
+                [0.0, 0.0, 0.0, 1.0],
+            ])
+        else:
+            sx = 1.0 / math.tan(math.radians(self.fov) / 2.0)
+            sy = 1.0 / math.tan(math.radians(self.vertical_fov) / 2.0)
+            view_proj = np.array([
+                [*(sx * right + shift_x * forward), -(sx * right + shift_x * forward) @ eye],
+                [*(sy * up + shift_y * forward), -(sy * up + shift_y * forward) @ eye],
+                [0.0, 0.0, 0.0, near],
+                [*forward, -forward @ eye],
+            ])
         if window is not None:
             x, y, w, h = window
             width, height = self.width, self.height
@@ -239,20 +366,28 @@ class Camera:
         """Pixel coordinates (x right, y down; a pixel's centre at +0.5) of world points (N, 3)."""
         points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
         clip = np.concatenate([points, np.ones((len(points), 1))], axis=1) @ \
-            self.view_projection(1.0).T
+            self.view_projection(1.0, far=2.0).T
         ndc = clip[:, :2] / clip[:, 3:]
         return np.stack([(ndc[:, 0] + 1.0) / 2.0 * self.width,
                          (1.0 - ndc[:, 1]) / 2.0 * self.height], axis=1)
 
     def pixel_rays(self) -> tuple[np.ndarray, np.ndarray]:
-        """(origin, unit direction (H, W, 3)) of the ray through each pixel centre."""
+        """(origin, unit direction) of the ray through each pixel centre: the eye and (H, W, 3)
+        directions, or for an orthographic camera (H, W, 3) origins in the eye's plane and the
+        view direction."""
         right, up, forward = self.basis()
+        shift_x, shift_y = self._principal_shift()
+        ndc_x = (np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0 - shift_x
+        ndc_y = 1.0 - (np.arange(self.height) + 0.5) / self.height * 2.0 - shift_y
+        across = ndc_x[None, :, None] * right
+        above = ndc_y[:, None, None] * up
+        if self.orthographic:
+            half_x, half_y = self.half_extent()
+            origins = np.asarray(self.eye) + across * half_x + above * half_y
+            return origins, np.broadcast_to(forward, origins.shape)
         tx = math.tan(math.radians(self.fov) / 2.0)
         ty = math.tan(math.radians(self.vertical_fov) / 2.0)
-        ndc_x = (np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0
-        ndc_y = 1.0 - (np.arange(self.height) + 0.5) / self.height * 2.0
-        directions = (forward + ndc_x[None, :, None] * tx * right
-                      + ndc_y[:, None, None] * ty * up)
+        directions = forward + across * tx + above * ty
         directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
         return np.asarray(self.eye), directions
 

@@ -7,8 +7,7 @@ struct LitVertex {
     @location(1) {{INTERPOLATE}} back: vec3f,
 }
 
-@fragment
-fn fs_main(vertex: LitVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
+fn shade(vertex: LitVertex, is_front: bool) -> vec4f {
     return vec4f(select(vertex.back, vertex.front, is_front), 1.0);
 }
 

@@ -11,8 +11,7 @@ struct LitVertex {
     @location(4) @interpolate(perspective) uv: vec2f,
 }
 
-@fragment
-fn fs_main(vertex: LitVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
+fn shade(vertex: LitVertex, is_front: bool) -> vec4f {
     let lit = select(vertex.back, vertex.front, is_front);
     let dark = select(vertex.back_dark, vertex.front_dark, is_front);
     return vec4f(dark + texture_colour(vertex.uv) * (lit - dark), 1.0);

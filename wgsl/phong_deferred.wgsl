@@ -2,7 +2,6 @@
 // object's index in the surface target, and its depth; deferred_lighting.wgsl lights each
 // pixel once in the output pass, however many small triangles the rasteriser shaded along
 // their edges to cover it.
-@fragment
-fn fs_main(vertex: PhongVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
+fn shade(vertex: PhongVertex, is_front: bool) -> vec4f {
     return vec4f(facing_normal(vertex, is_front), f32(vertex.object_index));
 }

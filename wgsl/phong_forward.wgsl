@@ -1,7 +1,6 @@
 // Phong shading lit in the render pass, where the point must be the interpolated one
 // (screen-space interpolation, which depth cannot give back).
-@fragment
-fn fs_main(vertex: PhongVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
+fn shade(vertex: PhongVertex, is_front: bool) -> vec4f {
     let colour = vertex.colour * texture_colour(vertex.uv);
     return vec4f(illuminate(vertex.world, facing_normal(vertex, is_front), colour), 1.0);
 }

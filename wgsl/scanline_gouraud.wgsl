@@ -53,8 +53,7 @@ fn vs_main(@builtin(vertex_index) corner_index: u32) -> ScanVertex {
     return out;
 }
 
-@fragment
-fn fs_main(vertex: ScanVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
+fn shade(vertex: ScanVertex, is_front: bool) -> vec4f {
     let w = corner_weights(vertex.clip.xy, vertex.pixels01, vertex.pixels23, vertex.projectable,
                            vertex.slots);
     var colour = w.x * vertex.front0 + w.y * vertex.front1 + w.z * vertex.front2

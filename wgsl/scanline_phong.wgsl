@@ -50,8 +50,7 @@ fn vs_main(@builtin(vertex_index) corner_index: u32) -> ScanVertex {
     return out;
 }
 
-@fragment
-fn fs_main(vertex: ScanVertex, @builtin(front_facing) is_front: bool) -> @location(0) vec4f {
+fn shade(vertex: ScanVertex, is_front: bool) -> vec4f {
     let w = corner_weights(vertex.clip.xy, vertex.pixels01, vertex.pixels23, vertex.projectable,
                            vertex.slots);
     let point = w.x * vertex.point0 + w.y * vertex.point1 + w.z * vertex.point2

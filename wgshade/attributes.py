@@ -1,0 +1,109 @@
+"""Outputs beyond colour: what the attribute pass leaves per pixel, and the arrays made of it.
+
+The attribute pass (wgsl/attributes.wgsl) draws the scene's triangles once more into depth,
+object and face indices and shaded normals, only when such outputs are asked for; depth is
+turned into distances and points here, in float64, on the host.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+from wgshade.scene import Camera, InputError
+
+OUTPUTS: tuple[str, ...] = ("colour", "depth", "normal", "object", "face", "position")
+# Bytes per pixel of each attribute target, as read back.
+TARGET_BYTES: dict[str, int] = {"depth": 4, "ids": 8, "normal": 16}
+# WebGPU copies textures to buffers in rows of a multiple of this many bytes.
+COPY_ROW_ALIGNMENT = 256
+
+
+def checked_outputs(outputs: Iterable[str] | str, mode: str) -> tuple[str, ...]:
+    """The outputs asked for, in OUTPUTS' order, refused where unknown or where the mode
+    draws no surface (the wire frame draws lines, which have no normal, and leaves its hidden
+    surfaces undrawn)."""
+    asked = (outputs,) if isinstance(outputs, str) else tuple(outputs)
+    unknown = [name for name in asked if name not in OUTPUTS]
+    if unknown:
+        raise InputError(f"unknown output {unknown[0]!r}; choose from {', '.join(OUTPUTS)}")
+    if not asked:
+        raise InputError(f"no output asked for; choose from {', '.join(OUTPUTS)}")
+    if mode == "wireframe" and set(asked) - {"colour"}:
+        raise InputError("the wire frame draws lines, not surfaces: depth, normal, object, "
+                         "face and position outputs need flat, gouraud or phong")
+    return tuple(name for name in OUTPUTS if name in asked)
+
+
+def attribute_targets(outputs: tuple[str, ...]) -> str | None:
+    """What the attribute pass draws for these outputs: "surface" (indices and normals),
+    "ids" (indices), "depth" (depth alone) or None (no attribute pass)."""
+    if "normal" in outputs:
+        return "surface"
+    if "object" in outputs or "face" in outputs:
+        return "ids"
+    if "depth" in outputs or "position" in outputs:
+        return "depth"
+    return None
+
+
+def target_names(targets: str) -> tuple[str, ...]:
+    return {"depth": ("depth",), "ids": ("depth", "ids"),
+            "surface": ("depth", "ids", "normal")}[targets]
+
+
+def bytes_per_row(width: int, target: str) -> int:
+    row = width * TARGET_BYTES[target]
+    return -(-row // COPY_ROW_ALIGNMENT) * COPY_ROW_ALIGNMENT
+
+
+def linear_depth(depth_values: np.ndarray, camera: Camera, near: float, far: float
+                 ) -> np.ndarray:
+    """Distance along the view axis from the eye's plane (float32), +inf where nothing was
+    drawn, from the depth buffer's reversed values (see Camera.view_projection)."""
+    drawn = depth_values > 0.0
+    distance = np.full(depth_values.shape, np.inf, np.float32)
+    if camera.orthographic:
+        np.subtract(np.float32(far), depth_values * np.float32(far - near), out=distance,
+                    where=drawn)
+    else:
+        np.divide(np.float32(near), depth_values, out=distance, where=drawn)
+    return distance
+
+
+def points_at_depth(camera: Camera, depth: np.ndarray) -> np.ndarray:
+    """World points (H, W, 3, float64) under each pixel's centre at its distance `depth`
+    along the view axis; NaN where the depth is infinite (background)."""
+    right, up, forward = camera.basis()
+    origins, directions = camera.pixel_rays()
+    along = directions / (directions @ forward)[..., None]   # unit length along the view axis
+    finite = np.isfinite(depth)
+    distance = np.where(finite, depth, 0.0).astype(np.float64)[..., None]
+    points = origins + along * distance
+    points[~finite] = np.nan
+    return points
+
+
+def frame_outputs(outputs: tuple[str, ...], colour: np.ndarray | None,
+                  attributes: dict[str, np.ndarray], camera: Camera, near: float, far: float
+                  ) -> dict[str, np.ndarray]:
+    """The arrays asked for, by name, from the colour picture and the attribute targets."""
+    result: dict[str, np.ndarray] = {}
+    depth = None
+    if "depth" in attributes:
+        depth = linear_depth(attributes["depth"], camera, near, far)
+    for name in outputs:
+        if name == "colour":
+            assert colour is not None
+            result[name] = colour
+        elif name == "depth":
+            result[name] = depth
+        elif name == "position":
+            assert depth is not None
+            result[name] = points_at_depth(camera, depth)
+        elif name in ("object", "face"):   # views of the one (H, W, 2) array read back
+            result[name] = attributes["ids"][..., 0 if name == "object" else 1]
+        elif name == "normal":
+            result[name] = attributes["normal"][..., :3]
+    return result

@@ -477,3 +477,23 @@ def test_scene_files_choose_the_projection():
     assert scene.camera.half_extent()[1] == pytest.approx(5 * math.tan(math.radians(20)))
     with pytest.raises(InputError, match=r"x.ray:2:25: the view height must be above 0"):
         parse_scene("sphere 1 0 0 0\nprojection orthographic 0", "x.ray")
+
+
+@pytest.mark.parametrize("count", [3, 10])
+def test_object_ids_of_many_objects_in_every_mode(renderer, count):
+    """Deferred Phong carries faces in its surface for up to 8 objects, a second target beyond
+    (as the other modes do): both give the ray caster's objects and faces."""
+    objects = [Object(icosphere(1, radius=0.4, centre=(x, 0.0, 0.0)), PLASTIC)
+               for x in np.linspace(-2.7, 2.7, count)]
+    scene = Scene(objects=objects, lights=[Light.point((0.0, -4.0, 3.0))],
+                  camera=Camera(eye=(0.0, -6.0, 1.0), look=(0.0, 0.0, 0.0), fov=60.0,
+                                width=160, height=64))
+    expected = reference(scene, None)
+    interior = same_within(expected["face"] * 16 + expected["object"]) & (expected["face"] >= 0)
+    assert set(np.unique(expected["object"][interior])) == set(range(count))
+    for mode in ("phong", "gouraud", "flat"):
+        out = renderer.render(scene, outputs=("colour", "object", "face", "depth"), mode=mode)
+        np.testing.assert_array_equal(out["object"][interior], expected["object"][interior])
+        np.testing.assert_array_equal(out["face"][interior], expected["face"][interior])
+        inside = same_within(expected["object"]) & (expected["object"] >= 0)
+        assert np.abs(out["depth"][inside] - expected["depth"][inside]).max() < 1e-4 * 6

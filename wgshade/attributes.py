@@ -61,27 +61,32 @@ def bytes_per_row(width: int, target: str) -> int:
 def linear_depth(depth_values: np.ndarray, camera: Camera, near: float, far: float
                  ) -> np.ndarray:
     """Distance along the view axis from the eye's plane (float32), +inf where nothing was
-    drawn, from the depth buffer's reversed values (see Camera.view_projection)."""
-    drawn = depth_values > 0.0
-    distance = np.full(depth_values.shape, np.inf, np.float32)
+    drawn, from the depth buffer's reversed values (see Camera.view_projection), in place."""
     if camera.orthographic:
-        np.subtract(np.float32(far), depth_values * np.float32(far - near), out=distance,
+        drawn = depth_values > 0.0
+        np.subtract(np.float32(far), depth_values * np.float32(far - near), out=depth_values,
                     where=drawn)
+        depth_values[~drawn] = np.inf
     else:
-        np.divide(np.float32(near), depth_values, out=distance, where=drawn)
-    return distance
+        with np.errstate(divide="ignore"):   # background, 0: near / 0 is +inf
+            np.divide(np.float32(near), depth_values, out=depth_values)
+    return depth_values
 
 
 def points_at_depth(camera: Camera, depth: np.ndarray) -> np.ndarray:
     """World points (H, W, 3, float64) under each pixel's centre at its distance `depth`
     along the view axis; NaN where the depth is infinite (background)."""
     right, up, forward = camera.basis()
-    origins, directions = camera.pixel_rays()
-    along = directions / (directions @ forward)[..., None]   # unit length along the view axis
-    finite = np.isfinite(depth)
-    distance = np.where(finite, depth, 0.0).astype(np.float64)[..., None]
-    points = origins + along * distance
-    points[~finite] = np.nan
+    across, above = camera.pixel_offsets()
+    drawn = np.isfinite(depth)
+    distance = np.where(drawn, depth, np.nan).astype(np.float64)
+    points = np.empty(depth.shape + (3,))
+    for axis in range(3):   # a plane at a time: (H, W) temporaries, not (H, W, 3) ones
+        sideways = across[None, :] * right[axis] + above[:, None] * up[axis]
+        if camera.orthographic:
+            points[..., axis] = camera.eye[axis] + sideways + distance * forward[axis]
+        else:
+            points[..., axis] = camera.eye[axis] + distance * (forward[axis] + sideways)
     return points
 
 

@@ -27,6 +27,9 @@ MAX_DEFERRED_OBJECTS = UNIFORM_BINDING_BYTES // layout.dtype(layout.MATERIAL).it
 # Deferred lighting picks among up to this many materials by selects between uniform loads;
 # more are read by indexing (a lane-by-lane gather on llvmpipe).
 PICKED_MATERIALS = 8
+# Deferred Phong carries each pixel's face in the surface target's f32 w (surface_faces.wgsl):
+# exact below this, for scenes of up to PICKED_MATERIALS objects.
+SURFACE_FACE_LIMIT = 2 ** 24
 
 COLOUR_OUTPUT = ("normalise", "colour_target")
 DEFERRED_OUTPUT = ("normalise", "deferred_lighting", "illumination")
@@ -219,7 +222,9 @@ class PipelineKey:
     all_edges: bool = False
     coloured: bool = False  # the scene has vertex colours: load_colour() reads them
     textured: bool = False  # the scene has textures: load_uv() and texture_colour() read them
-    ids: bool = False       # each pixel's object and face into a second target too
+    # each pixel's object and face: "target", into a second target (the primitive's index);
+    # "surface", deferred Phong's, into the surface target's w (surface_faces.wgsl)
+    ids: str = ""
 
 
 # Pipelines kept, the most recently used: each scene's light kinds are compiled in, so a
@@ -276,7 +281,7 @@ class PipelineCache:
         ])
         self.empty_layout = device.create_bind_group_layout(entries=[])
 
-        def output_layout(source_format: str, deferred: bool) -> Any:
+        def output_layout(source_format: str, deferred: bool, faces: bool = False) -> Any:
             return device.create_bind_group_layout(entries=[
                 {"binding": 0, "visibility": compute, "buffer": uniform},
                 {"binding": 1, "visibility": compute,
@@ -291,11 +296,15 @@ class PipelineCache:
                   {"binding": 5, "visibility": compute,
                    "storage_texture": {"access": wgpu.StorageTextureAccess.write_only,
                                        "format": COLOUR_FORMAT}}]
-                 if deferred else []))
+                 if deferred else [])
+              + ([{"binding": 6, "visibility": compute,
+                   "buffer": {"type": wgpu.BufferBindingType.storage}}] if faces else []))
 
-        # The output pass's group 0, by whether it lights (the deferred source) or not.
-        self.output_layouts = {False: output_layout(COLOUR_FORMAT, False),
-                               True: output_layout(SURFACE_FORMAT, True)}
+        # The output pass's group 0, by whether it lights (the deferred source) or not, and
+        # whether it records objects, faces and depth (surface_faces.wgsl).
+        self.output_layouts = {(False, False): output_layout(COLOUR_FORMAT, False),
+                               (True, False): output_layout(SURFACE_FORMAT, True),
+                               (True, True): output_layout(SURFACE_FORMAT, True, True)}
         self.lighting_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": uniform}
             for binding in (0, 1, 2)])
@@ -318,8 +327,8 @@ class PipelineCache:
         if key.textured:  # the textured interstage struct, only where a texture is drawn
             modules = tuple("lit_texture" if name == "lit_colour" else name for name in modules)
         if technique is not WIREFRAME:
-            modules += ("fragment", "fragment_ids") if key.ids else ("fragment",)
-        code = (PRIMITIVE_INDEX if key.ids else "") + compose(modules, {
+            modules += ("fragment", "fragment_ids") if key.ids == "target" else ("fragment",)
+        code = (PRIMITIVE_INDEX if key.ids == "target" else "") + compose(modules, {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
             "INTERPOLATE": ("@interpolate(flat)" if technique is FLAT
                             else "@interpolate(perspective)"),
@@ -331,6 +340,8 @@ class PipelineCache:
         fragment_constants: dict[str, float] = {}
         if lit_in_vertex_stage:
             vertex_constants["TWO_SIDED"] = 0 if key.cull else 1
+        if key.ids == "surface":
+            fragment_constants["SURFACE_FACES"] = 1
         if key.model is not None:
             stage = vertex_constants if lit_in_vertex_stage else fragment_constants
             stage.update(key.model.constants())
@@ -349,6 +360,11 @@ class PipelineCache:
             buffers = [attributes(12, 0), attributes(24, 1, 2)]
         elif technique.vertices == "indexed":  # positions; vertex normals
             buffers = [attributes(12, 0), attributes(12, 1)]
+        if key.ids == "surface":   # flat mode's positions; vertex normals; faces
+            buffers = [attributes(12, 0), attributes(12, 1),
+                       {"array_stride": 4, "step_mode": wgpu.VertexStepMode.vertex,
+                        "attributes": [{"format": wgpu.VertexFormat.uint32, "offset": 0,
+                                        "shader_location": 2}]}]
         groups = [self.scene_layout]
         if technique.vertices == "pulled":
             groups.append(self.polygon_layout)
@@ -362,9 +378,10 @@ class PipelineCache:
         # Reversed depth: 1 at the near plane, 0 at infinity, so nearer is greater.
         depth_stencil: dict[str, Any] = {"format": DEPTH_FORMAT, "depth_write_enabled": True,
                                          "depth_compare": wgpu.CompareFunction.greater}
-        entry_points = ("vs_main", "fs_ids" if key.ids else "fs_main")
+        entry_points = ("vs_faces" if key.ids == "surface" else "vs_main",
+                        "fs_ids" if key.ids == "target" else "fs_main")
         targets = [{"format": technique.target_format}] + (
-            [{"format": IDS_FORMAT}] if key.ids else [])
+            [{"format": IDS_FORMAT}] if key.ids == "target" else [])
         if technique is WIREFRAME and key.all_edges:
             depth_stencil.update(depth_write_enabled=False,
                                  depth_compare=wgpu.CompareFunction.always)
@@ -431,29 +448,31 @@ class PipelineCache:
         )
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
-               model: Model | None = None, material_count: int = 1) -> Any:
+               model: Model | None = None, material_count: int = 1,
+               faces: bool = False) -> Any:
         """The output pass; with a `model` it lights each pixel from the deferred surface,
-        whose objects have `material_count` materials."""
+        whose objects have `material_count` materials, and with `faces` (the surface holds
+        faces, not objects) it records objects, faces and depth."""
         # Beyond the materials picked by selects, every count reads the array alike.
         material_count = 1 if model is None else min(material_count, PICKED_MATERIALS + 1)
-        key = (entry_point, normalise_mode, apply_gamma, model, material_count)
+        key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces)
         return self._output.get_or_build(key, self._build_output)
 
-    def _build_output(self, key: tuple[str, int, bool, Model | None, int]) -> Any:
-        entry_point, normalise_mode, apply_gamma, model, material_count = key
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool]) -> Any:
+        entry_point, normalise_mode, apply_gamma, model, material_count, faces = key
         if model is None:
             code = compose(COLOUR_OUTPUT,
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
-            groups = [self.output_layouts[False]]
+            groups = [self.output_layouts[False, False]]
         else:
-            code = compose(DEFERRED_OUTPUT, {
+            code = compose(DEFERRED_OUTPUT + ("surface_faces" if faces else "surface_objects",), {
                 "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
                                                 **layout.OUTPUT_STRUCTS}),
                 "MATERIAL_COUNT": str(material_count),
                 "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
                 "PICKED_MATERIALS": str(PICKED_MATERIALS),
                 **model_substitutions(model)})
-            groups = [self.output_layouts[True], self.lighting_layout]
+            groups = [self.output_layouts[True, faces], self.lighting_layout]
         module = self.device.create_shader_module(label="wgshade output", code=code)
         constants = {"NORMALISE_MODE": normalise_mode,
                      "APPLY_GAMMA": 1 if apply_gamma else 0,

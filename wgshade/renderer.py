@@ -16,7 +16,7 @@ from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_sha
 from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFERRED_OBJECTS,
-                               MAX_LIGHTS, NORMAL_FORMAT,
+                               MAX_LIGHTS, NORMAL_FORMAT, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
                                SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
                                Technique, light_capacity, output_workgroups, technique)
 from wgshade.scene import (Camera, InputError, Mesh, RenderOptions, Scene, SceneWarning,
@@ -111,6 +111,13 @@ def drawn_textures(scene: Scene, drawing: Technique) -> list[np.ndarray | None]:
     return textures
 
 
+def faces_in_surface(geometry: SceneGeometry) -> bool:
+    """Whether deferred Phong can carry each pixel's face in its surface target
+    (surface_faces.wgsl): few enough objects and faces."""
+    return len(geometry.draws) <= PICKED_MATERIALS and sum(
+        draw.face_count for draw in geometry.draws) < SURFACE_FACE_LIMIT
+
+
 def relative_camera(camera: Camera, origin: np.ndarray) -> Camera:
     """The camera with its points relative to `origin`, as the device sees the scene: its
     coordinates are 32-bit, so they are kept small near the geometry (worked out in float64)."""
@@ -156,6 +163,9 @@ class SceneGeometry:
     polygon_groups: dict[bool, Any] = field(default_factory=dict)
     # flat mode's positions, face data, indices, colours and texture coordinates
     flat: tuple[Any, Any, Any, Any, Any] | None = None
+    # deferred Phong's, with object and face outputs: the normals and faces of flat mode's
+    # vertices (each face's first corner copied, its provoking vertex)
+    provoking: tuple[Any, Any] | None = None
     # the wire frame's: each mesh's edges, the bands' buffer and the bind group
     wire: tuple[list[WireEdges], Any, Any] | None = None
 
@@ -177,13 +187,17 @@ class FrameTargets:
     depth_view: Any
     pixels: Any
     readback: Any
-    # by whether the frame is lit deferred: the colour target, or the surface target (made on
-    # first use; the deferred source also writes the colour target, to find a frame's peak)
-    sources: dict[bool, FrameSource] = field(default_factory=dict)
+    # by whether the frame is lit deferred, and whether its surface carries faces: the colour
+    # target, or the surface target (made on first use; the deferred source also writes the
+    # colour target, to find a frame's peak)
+    sources: dict[tuple[bool, bool], FrameSource] = field(default_factory=dict)
     depth_texture: Any = None
     # the attribute pass's targets and their readback buffers, by name (made on first use)
     attribute_views: dict[str, Any] = field(default_factory=dict)
     attribute_readback: dict[str, Any] = field(default_factory=dict)
+    # what the last tile encoded recorded: objects, faces and depth in the `recorded` buffer
+    # (surface_faces.wgsl), rather than in targets copied out
+    recorded_ids: bool = False
 
 
 @dataclass
@@ -338,6 +352,25 @@ class Renderer:
                              self._upload(np.concatenate(faces), usage.INDEX), colours, uvs)
         return geometry.flat
 
+    def _provoking_buffers(self, geometry: SceneGeometry) -> tuple[Any, Any]:
+        """Vertex normals and faces for flat mode's vertices (see _flat_buffers): each mesh's
+        vertices with their own normals and no face, then each face's provoking copy of its
+        first corner, with that corner's normal and the face's index in the scene."""
+        if geometry.provoking is None:
+            normals, faces, first_face = [], [], 0
+            for mesh in geometry.meshes:
+                vertex = vertex_normals(mesh)
+                normals += [vertex, vertex[mesh.faces[:, 0]]]
+                faces += [np.zeros(len(mesh.vertices), np.uint32),
+                          np.arange(first_face, first_face + len(mesh.faces), dtype=np.uint32)]
+                first_face += len(mesh.faces)
+            usage = self._wgpu.BufferUsage.VERTEX
+            geometry.provoking = (
+                self._upload(np.concatenate(normals or [np.zeros((1, 3))]).astype(np.float32),
+                             usage),
+                self._upload(np.concatenate(faces or [np.zeros(1, np.uint32)]), usage))
+        return geometry.provoking
+
     def _vertex_offsets(self, geometry: SceneGeometry) -> np.ndarray:
         return np.cumsum([0] + [len(mesh.vertices) for mesh in geometry.meshes[:-1]])
 
@@ -423,15 +456,35 @@ class Renderer:
                 usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
         return (*targets.attribute_views[name], targets.attribute_readback[name])
 
-    def _source(self, targets: FrameTargets, deferred: bool) -> FrameSource:
-        source = targets.sources.get(deferred)
+    def _recorded(self, targets: FrameTargets) -> tuple[Any, Any]:
+        """The buffer deferred lighting records objects, faces and depths in (12 bytes a
+        pixel), and the one it is read back from (the same where storage maps)."""
+        if "recorded" not in targets.attribute_readback:
+            usage, gpu = self._wgpu.BufferUsage, self.device.device
+            size = targets.width * targets.height * 12
+            if self.device.mappable_storage:
+                recorded = gpu.create_buffer(size=size, usage=usage.STORAGE | usage.MAP_READ)
+                readback = recorded
+            else:
+                recorded = gpu.create_buffer(size=size, usage=usage.STORAGE | usage.COPY_SRC)
+                readback = gpu.create_buffer(size=size, usage=usage.MAP_READ | usage.COPY_DST)
+            targets.attribute_views["recorded"] = (recorded, None)
+            targets.attribute_readback["recorded"] = readback
+        return targets.attribute_views["recorded"][0], targets.attribute_readback["recorded"]
+
+    def _source(self, targets: FrameTargets, deferred: bool, faces: bool = False
+                ) -> FrameSource:
+        source = targets.sources.get((deferred, faces))
         if source is not None:
             return source
         wgpu, gpu = self._wgpu, self.device.device
-        view = gpu.create_texture(size=(targets.width, targets.height, 1),
-                                  format=SURFACE_FORMAT if deferred else COLOUR_FORMAT,
-                                  usage=wgpu.TextureUsage.RENDER_ATTACHMENT
-                                  | wgpu.TextureUsage.STORAGE_BINDING).create_view()
+        if faces:  # the same surface target, recorded from
+            view = self._source(targets, True).view
+        else:
+            view = gpu.create_texture(size=(targets.width, targets.height, 1),
+                                      format=SURFACE_FORMAT if deferred else COLOUR_FORMAT,
+                                      usage=wgpu.TextureUsage.RENDER_ATTACHMENT
+                                      | wgpu.TextureUsage.STORAGE_BINDING).create_view()
         entries = [
             {"binding": 0, "resource": {"buffer": self._output_buffer}},
             {"binding": 1, "resource": view},
@@ -443,9 +496,11 @@ class Renderer:
             # into the colour target, which the colour source then reduces and encodes.
             entries += [{"binding": 4, "resource": targets.depth_view},
                         {"binding": 5, "resource": self._source(targets, False).view}]
+        if faces:
+            entries.append({"binding": 6, "resource": {"buffer": self._recorded(targets)[0]}})
         source = FrameSource(view, gpu.create_bind_group(
-            layout=self.pipelines.output_layouts[deferred], entries=entries))
-        targets.sources[deferred] = source
+            layout=self.pipelines.output_layouts[deferred, faces], entries=entries))
+        targets.sources[deferred, faces] = source
         return source
 
     def _buffer_group(self, cache: dict[tuple[int, ...], Any], group_layout: Any,
@@ -505,7 +560,8 @@ class Renderer:
 
     # ----- per-frame data
 
-    def _write_scene_data(self, scene: Scene, origin: np.ndarray) -> None:
+    def _write_scene_data(self, scene: Scene, geometry: SceneGeometry) -> None:
+        origin = geometry.origin
         if len(scene.lights) > MAX_LIGHTS:
             raise InputError(f"{len(scene.lights)} lights: at most {MAX_LIGHTS} in one scene")
         lights = np.zeros(light_capacity(len(scene.lights)), layout.dtype(layout.LIGHT))
@@ -525,7 +581,8 @@ class Renderer:
         for index, (row, obj) in enumerate(zip(table, scene.objects)):
             # w: the object's index, which the colour pass's object output reads
             row["ambient"] = (*obj.material.ambient, float(index))
-            row["diffuse"] = (*obj.material.diffuse, 0.0)
+            # w: the object's first face, by which surface_faces.wgsl tells objects apart
+            row["diffuse"] = (*obj.material.diffuse, float(geometry.draws[index].first_face))
             row["specular"] = (*obj.material.specular, obj.material.specpow)
         slots = np.zeros((len(table), MATERIAL_STRIDE), np.uint8)
         slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
@@ -587,6 +644,7 @@ class Renderer:
         queue.write_buffer(self._frame_buffer, 0, self._frame_uniform(scene, options, geometry,
                                                                       window))
         encoder = self.device.device.create_command_encoder()
+        targets.recorded_ids = False
         separate = attributes == "surface" or not colour
         if colour:
             self._encode_colour(encoder, scene, options, geometry, targets, reset_peak=reset_peak,
@@ -611,6 +669,9 @@ class Renderer:
         drawing = technique(options.mode, options.interpolation, len(scene.objects),
                             geometry.coloured or textured)
         deferred = drawing.deferred
+        ids = "" if carried != "ids" else "surface" if deferred and faces_in_surface(
+            geometry) else "target"
+        targets.recorded_ids = ids == "surface"
         source = self._source(targets, deferred)
         model = scene_model(scene, options)
         queue = self.device.queue
@@ -623,7 +684,7 @@ class Renderer:
         attachments = [{"view": source.view, "clear_value": (0.0, 0.0, 0.0, 0.0),
                         "load_op": wgpu.LoadOp.load if deferred else wgpu.LoadOp.clear,
                         "store_op": wgpu.StoreOp.store}]
-        if carried == "ids":
+        if ids == "target":
             attachments.append({"view": self._attribute_target(targets, "ids")[1],
                                 "clear_value": (-1.0, -1.0, 0.0, 0.0),
                                 "load_op": wgpu.LoadOp.clear, "store_op": wgpu.StoreOp.store})
@@ -636,12 +697,12 @@ class Renderer:
                                                          else wgpu.StoreOp.discard)})
         if geometry.draws:
             self._encode_draws(render_pass, scene, options, geometry, drawing,
-                               model if drawing.lit in ("vertex", "fragment") else None,
-                               ids=carried == "ids")
+                               model if drawing.lit in ("vertex", "fragment") else None, ids)
         render_pass.end()
         entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
         self._encode_output(encoder, targets, options, entry_points,
-                            model if deferred else None, len(scene.objects))
+                            model if deferred else None, len(scene.objects),
+                            faces=ids == "surface")
         if to_pixels and targets.readback is not targets.pixels:
             encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
                                           width * height * 4)
@@ -678,8 +739,14 @@ class Renderer:
         render_pass.end()
 
     def _encode_attribute_copies(self, encoder: Any, targets: FrameTargets, kind: str) -> None:
-        """The `kind`'s targets copied into their readback buffers."""
+        """The `kind`'s targets (or what deferred lighting recorded) copied into their
+        readback buffers."""
         wgpu = self._wgpu
+        if targets.recorded_ids:
+            recorded, readback = self._recorded(targets)
+            if readback is not recorded:
+                encoder.copy_buffer_to_buffer(recorded, 0, readback, 0, recorded.size)
+            return
         for name in attribute_outputs.target_names(kind):
             texture, _, buffer = self._attribute_target(targets, name)
             encoder.copy_texture_to_buffer(
@@ -695,6 +762,19 @@ class Renderer:
                          into: dict[str, np.ndarray], window: tuple[int, int, int, int]) -> None:
         """The tile's attribute targets, read back into the picture's arrays `into`."""
         x, y, width, height = window
+        if targets.recorded_ids:
+            buffer = self._recorded(targets)[1]
+            buffer.map_sync(self._wgpu.MapMode.READ)
+            try:
+                words = np.frombuffer(buffer.read_mapped(copy=False), np.uint32)
+                pixels = width * height
+                into["ids"][y:y + height, x:x + width] = \
+                    words[:2 * pixels].view(np.int32).reshape(height, width, 2)
+                into["depth"][y:y + height, x:x + width] = \
+                    words[2 * pixels:].view(np.float32).reshape(height, width)
+            finally:
+                buffer.unmap()
+            return
         for name in attribute_outputs.target_names(kind):
             buffer = self._attribute_target(targets, name)[2]
             row = attribute_outputs.bytes_per_row(width, name)
@@ -710,12 +790,19 @@ class Renderer:
 
     def _encode_draws(self, render_pass: Any, scene: Scene, options: RenderOptions,
                       geometry: SceneGeometry, drawing: Technique, model: Model | None,
-                      ids: bool = False) -> None:
+                      ids: str = "") -> None:
         """Every object's draw with the technique's buffers; the wire frame draws all faces
         (into depth, unless every edge is shown) before any edge."""
         wgpu = self._wgpu
         colours, uvs = geometry.colours, geometry.uvs
-        if drawing.vertices == "pulled":
+        pulled = drawing.vertices == "pulled"
+        if ids == "surface":
+            positions, _, flat_indices, _, _ = self._flat_buffers(geometry)
+            render_pass.set_vertex_buffer(0, positions)
+            for slot, buffer in enumerate(self._provoking_buffers(geometry), start=1):
+                render_pass.set_vertex_buffer(slot, buffer)
+            render_pass.set_index_buffer(flat_indices, wgpu.IndexFormat.uint32)
+        elif pulled:
             render_pass.set_bind_group(1, self._polygon_group(geometry, drawing.whole_polygons))
         elif drawing.vertices == "provoking":
             positions, face_data, flat_indices, colours, uvs = self._flat_buffers(geometry)
@@ -726,7 +813,7 @@ class Renderer:
             render_pass.set_vertex_buffer(0, geometry.positions)
             render_pass.set_vertex_buffer(1, self._normals(geometry))
             render_pass.set_index_buffer(geometry.indices, wgpu.IndexFormat.uint32)
-        if drawing.vertices != "pulled" and drawing is not WIREFRAME:
+        if not pulled and drawing is not WIREFRAME:
             render_pass.set_bind_group(1, self._empty_group)
         scene_group = self._scene_bind_group(geometry, colours, uvs)
         if drawing is WIREFRAME:
@@ -753,7 +840,7 @@ class Renderer:
             render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
             render_pass.set_bind_group(2, self._texture_group(textures[draw.object_index]))
             # The first instance is the object's index: deferred Phong records it per pixel.
-            if drawing.vertices in ("indexed", "provoking"):
+            if not pulled:
                 render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,
                                          draw.object_index)
             else:
@@ -761,7 +848,7 @@ class Renderer:
 
     def _encode_output(self, encoder: Any, targets: FrameTargets, options: RenderOptions,
                        entry_points: list[str], model: Model | None,
-                       object_count: int = 1) -> None:
+                       object_count: int = 1, faces: bool = False) -> None:
         """The output passes (`reduce_peak`, `to_pixels`) over a tile's render target; with a
         `model` they light the deferred surface of the scene's `object_count` objects.
 
@@ -769,15 +856,17 @@ class Renderer:
         each pixel is lit once and the reduction runs over colours, as in the other modes.
         """
         if model is not None and "reduce_peak" in entry_points:
-            self._encode_output(encoder, targets, options, ["light_pixels"], model, object_count)
+            self._encode_output(encoder, targets, options, ["light_pixels"], model, object_count,
+                                faces)
             model = None
         deferred = model is not None
-        source = self._source(targets, deferred)
+        faces = faces and deferred
+        source = self._source(targets, deferred, faces)
         for entry_point in entry_points:
             compute_pass = encoder.begin_compute_pass()
             compute_pass.set_pipeline(self.pipelines.output(
                 entry_point, normalise_mode_id(options.normalise), options.gamma != 1.0, model,
-                max(object_count, 1)))
+                max(object_count, 1), faces))
             compute_pass.set_bind_group(0, source.output_group)
             if deferred:
                 compute_pass.set_bind_group(1, self._lighting_group())
@@ -871,7 +960,7 @@ class Renderer:
         first = True
         for scene in scenes:
             geometry = self.geometry(scene)
-            self._write_scene_data(scene, geometry.origin)
+            self._write_scene_data(scene, geometry)
             for window in self.tiles(scene.camera.width, scene.camera.height):
                 self._encode_tile(scene, options, geometry, window, reset_peak=first,
                                   reduce=True, to_pixels=False)
@@ -903,7 +992,7 @@ class Renderer:
         if colour and options.normalise == "frame" and not reduce_in_place:
             self._reduce_peak([scene], options)
         geometry = self.geometry(scene)
-        self._write_scene_data(scene, geometry.origin)
+        self._write_scene_data(scene, geometry)
         image = np.empty((height, width, 4), np.uint8) if colour else None
         shapes = {"depth": (height, width), "ids": (height, width, 2),
                   "normal": (height, width, 4)}

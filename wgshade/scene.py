@@ -371,23 +371,30 @@ class Camera:
         return np.stack([(ndc[:, 0] + 1.0) / 2.0 * self.width,
                          (1.0 - ndc[:, 1]) / 2.0 * self.height], axis=1)
 
+    def pixel_offsets(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each pixel centre's offset from the view axis along right (W,) and up (H,): in
+        scene units (orthographic), or per unit of depth along the view axis (perspective)."""
+        shift_x, shift_y = self._principal_shift()
+        ndc_x = (np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0 - shift_x
+        ndc_y = 1.0 - (np.arange(self.height) + 0.5) / self.height * 2.0 - shift_y
+        if self.orthographic:
+            half_x, half_y = self.half_extent()
+        else:
+            half_x = math.tan(math.radians(self.fov) / 2.0)
+            half_y = math.tan(math.radians(self.vertical_fov) / 2.0)
+        return ndc_x * half_x, ndc_y * half_y
+
     def pixel_rays(self) -> tuple[np.ndarray, np.ndarray]:
         """(origin, unit direction) of the ray through each pixel centre: the eye and (H, W, 3)
         directions, or for an orthographic camera (H, W, 3) origins in the eye's plane and the
         view direction."""
         right, up, forward = self.basis()
-        shift_x, shift_y = self._principal_shift()
-        ndc_x = (np.arange(self.width) + 0.5) / self.width * 2.0 - 1.0 - shift_x
-        ndc_y = 1.0 - (np.arange(self.height) + 0.5) / self.height * 2.0 - shift_y
-        across = ndc_x[None, :, None] * right
-        above = ndc_y[:, None, None] * up
+        across, above = self.pixel_offsets()
+        offsets = across[None, :, None] * right + above[:, None, None] * up
         if self.orthographic:
-            half_x, half_y = self.half_extent()
-            origins = np.asarray(self.eye) + across * half_x + above * half_y
+            origins = np.asarray(self.eye) + offsets
             return origins, np.broadcast_to(forward, origins.shape)
-        tx = math.tan(math.radians(self.fov) / 2.0)
-        ty = math.tan(math.radians(self.vertical_fov) / 2.0)
-        directions = forward + across * tx + above * ty
+        directions = forward + offsets
         directions /= np.linalg.norm(directions, axis=-1, keepdims=True)
         return np.asarray(self.eye), directions
 

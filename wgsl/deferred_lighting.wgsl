@@ -43,10 +43,13 @@ fn world_point(pixel: vec2u, depth_value: f32) -> vec3f {
 // Branch-free (see normalise.wgsl): background is lit too, as nonsense, and then dropped.
 // Background is where nothing was drawn: depth 0, its clear value. (The surface target is not
 // cleared: there it holds whatever the pixel had before.)
+// surface_objects.wgsl or surface_faces.wgsl tells the pixel's object from the surface's w.
 fn linear_pixel(pixel: vec2u) -> vec4f {
     let texel = textureLoad(surface, pixel);
-    material = pixel_material(min(u32(max(texel.a, 0.0)), {{MATERIAL_CAPACITY}}u - 1u));
+    let object = surface_object(texel.a);
+    material = pixel_material(min(object.x, {{MATERIAL_CAPACITY}}u - 1u));
     let depth_value = textureLoad(depth, pixel, 0);
+    record_attributes(pixel, texel.a, object, depth_value);
     // Scenes with vertex colours are lit in the render pass (phong_forward), not here.
     let colour = illuminate(world_point(pixel, depth_value), texel.xyz, vec3f(1.0));
     return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);

@@ -2,6 +2,10 @@
 // object's index in the surface target, and its depth; deferred_lighting.wgsl lights each
 // pixel once in the output pass, however many small triangles the rasteriser shaded along
 // their edges to cover it.
+// With object and face outputs w is the face instead (see surface_faces.wgsl).
+override SURFACE_FACES: bool = false;
+
 fn shade(vertex: PhongVertex, is_front: bool) -> vec4f {
-    return vec4f(facing_normal(vertex, is_front), f32(vertex.object_index));
+    return vec4f(facing_normal(vertex, is_front),
+                 select(f32(vertex.object_index), f32(vertex.face), SURFACE_FACES));
 }

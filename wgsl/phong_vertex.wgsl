@@ -7,6 +7,7 @@ struct PhongVertex {
     @location(2) @interpolate(flat) object_index: u32,
     @location(3) {{INTERPOLATE}} colour: vec3f,
     @location(4) {{INTERPOLATE}} uv: vec2f,
+    @location(5) @interpolate(flat) face: u32,   // vs_faces': the face in the scene
 }
 
 // Each draw's first instance is its object's index, which selects the material.
@@ -21,6 +22,21 @@ fn vs_main(@location(0) position: vec3f, @location(1) normal: vec3f,
     out.object_index = object_index;
     out.colour = load_colour(vertex);
     out.uv = load_uv(vertex);
+    return out;
+}
+
+// With object and face outputs deferred Phong draws flat mode's vertices (each face's first
+// corner a vertex of its own, its provoking vertex), which carry their face in the scene's
+// numbering: flat interpolation hands it to every pixel of the face.
+@vertex
+fn vs_faces(@location(0) position: vec3f, @location(1) normal: vec3f,
+            @location(2) face: u32, @builtin(instance_index) object_index: u32) -> PhongVertex {
+    var out: PhongVertex;
+    out.clip = to_clip(position);
+    out.world = position;
+    out.normal = normal;
+    out.object_index = object_index;
+    out.face = face;
     return out;
 }
 

@@ -16,6 +16,9 @@ from wgshade.scene import Camera, InputError
 OUTPUTS: tuple[str, ...] = ("colour", "depth", "normal", "object", "face", "position")
 # Bytes per pixel of each attribute target, as read back.
 TARGET_BYTES: dict[str, int] = {"depth": 4, "ids": 8, "normal": 16}
+# The most any one buffer of a kind's holds per pixel, which bounds its tiles: deferred Phong
+# records ids and depth in one buffer.
+KIND_BYTES: dict[str, int] = {"depth": 4, "ids": 12, "surface": 16}
 # WebGPU copies textures to buffers in rows of a multiple of this many bytes.
 COPY_ROW_ALIGNMENT = 256
 

@@ -984,8 +984,8 @@ class Renderer:
         colour = outputs is None or "colour" in outputs
         kind = None if outputs is None else attribute_outputs.attribute_targets(outputs)
         names = attribute_outputs.target_names(kind) if kind is not None else ()
-        windows = self.tiles(width, height, max([attribute_outputs.TARGET_BYTES[name]
-                                                 for name in names] or [4]))
+        windows = self.tiles(width, height,
+                             4 if kind is None else attribute_outputs.KIND_BYTES[kind])
         # `frame` needs the peak of the whole picture before any tile is normalised: in one
         # submit when the picture is one tile, otherwise in a first pass over the tiles.
         reduce_in_place = options.normalise == "frame" and len(windows) == 1

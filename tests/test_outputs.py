@@ -487,7 +487,7 @@ def test_object_ids_of_many_objects_in_every_mode(renderer, count):
                for x in np.linspace(-2.7, 2.7, count)]
     scene = Scene(objects=objects, lights=[Light.point((0.0, -4.0, 3.0))],
                   camera=Camera(eye=(0.0, -6.0, 1.0), look=(0.0, 0.0, 0.0), fov=60.0,
-                                width=160, height=64))
+                                width=161, height=63))  # odd: no padding assumed
     expected = reference(scene, None)
     interior = same_within(expected["face"] * 16 + expected["object"]) & (expected["face"] >= 0)
     assert set(np.unique(expected["object"][interior])) == set(range(count))

@@ -61,19 +61,18 @@ def bytes_per_row(width: int, target: str) -> int:
     return -(-row // COPY_ROW_ALIGNMENT) * COPY_ROW_ALIGNMENT
 
 
-def linear_depth(depth_values: np.ndarray, camera: Camera, near: float, far: float
-                 ) -> np.ndarray:
-    """Distance along the view axis from the eye's plane (float32), +inf where nothing was
-    drawn, from the depth buffer's reversed values (see Camera.view_projection), in place."""
+def linear_depth(depth_values: np.ndarray, camera: Camera, near: float, far: float,
+                 out: np.ndarray) -> None:
+    """Distance along the view axis from the eye's plane into `out` (float32), +inf where
+    nothing was drawn, from the depth buffer's reversed values (see Camera.view_projection),
+    read once (they may be the mapped buffer itself)."""
     if camera.orthographic:
-        drawn = depth_values > 0.0
-        np.subtract(np.float32(far), depth_values * np.float32(far - near), out=depth_values,
-                    where=drawn)
-        depth_values[~drawn] = np.inf
+        np.multiply(depth_values, np.float32(near - far), out=out)
+        out += np.float32(far)
+        out[depth_values <= 0.0] = np.inf
     else:
         with np.errstate(divide="ignore"):   # background, 0: near / 0 is +inf
-            np.divide(np.float32(near), depth_values, out=depth_values)
-    return depth_values
+            np.divide(np.float32(near), depth_values, out=out)
 
 
 def points_at_depth(camera: Camera, depth: np.ndarray) -> np.ndarray:
@@ -94,13 +93,11 @@ def points_at_depth(camera: Camera, depth: np.ndarray) -> np.ndarray:
 
 
 def frame_outputs(outputs: tuple[str, ...], colour: np.ndarray | None,
-                  attributes: dict[str, np.ndarray], camera: Camera, near: float, far: float
-                  ) -> dict[str, np.ndarray]:
-    """The arrays asked for, by name, from the colour picture and the attribute targets."""
+                  attributes: dict[str, np.ndarray], camera: Camera) -> dict[str, np.ndarray]:
+    """The arrays asked for, by name, from the colour picture and the attribute targets
+    (depth already linear)."""
     result: dict[str, np.ndarray] = {}
-    depth = None
-    if "depth" in attributes:
-        depth = linear_depth(attributes["depth"], camera, near, far)
+    depth = attributes.get("depth")
     for name in outputs:
         if name == "colour":
             assert colour is not None

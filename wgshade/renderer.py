@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field, replace
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
@@ -759,8 +759,10 @@ class Renderer:
                 (targets.width, targets.height, 1))
 
     def _read_attributes(self, targets: FrameTargets, kind: str,
-                         into: dict[str, np.ndarray], window: tuple[int, int, int, int]) -> None:
-        """The tile's attribute targets, read back into the picture's arrays `into`."""
+                         into: dict[str, np.ndarray], window: tuple[int, int, int, int],
+                         depth_to: Callable[[np.ndarray, np.ndarray], None]) -> None:
+        """The tile's attribute targets, read back into the picture's arrays `into`; the raw
+        depth turned into distances by `depth_to(raw, out)` as it is read."""
         x, y, width, height = window
         if targets.recorded_ids:
             buffer = self._recorded(targets)[1]
@@ -770,8 +772,8 @@ class Renderer:
                 pixels = width * height
                 into["ids"][y:y + height, x:x + width] = \
                     words[:2 * pixels].view(np.int32).reshape(height, width, 2)
-                into["depth"][y:y + height, x:x + width] = \
-                    words[2 * pixels:].view(np.float32).reshape(height, width)
+                depth_to(words[2 * pixels:].view(np.float32).reshape(height, width),
+                         into["depth"][y:y + height, x:x + width])
             finally:
                 buffer.unmap()
             return
@@ -784,7 +786,10 @@ class Renderer:
                 data = np.frombuffer(buffer.read_mapped(copy=False), np.uint8)
                 rows = data.reshape(height, row)[:, :width * attribute_outputs.TARGET_BYTES[name]]
                 tile = into[name][y:y + height, x:x + width]
-                tile[...] = rows.view(dtype).reshape(tile.shape)
+                if name == "depth":
+                    depth_to(rows.view(dtype), tile)
+                else:
+                    tile[...] = rows.view(dtype).reshape(tile.shape)
             finally:
                 buffer.unmap()
 
@@ -998,6 +1003,11 @@ class Renderer:
                   "normal": (height, width, 4)}
         attributes = {name: np.empty(shapes[name], np.int32 if name == "ids" else np.float32)
                       for name in names}
+        near, far = depth_range(scene.camera, geometry.draws)
+
+        def depth_to(raw: np.ndarray, out: np.ndarray) -> None:
+            attribute_outputs.linear_depth(raw, scene.camera, near, far, out)
+
         for window in windows:
             x, y, tile_width, tile_height = window
             targets = self._encode_tile(scene, options, geometry, window,
@@ -1006,9 +1016,7 @@ class Renderer:
             if image is not None:
                 self._read_tile(targets, image[y:y + tile_height, x:x + tile_width])
             if kind is not None:
-                self._read_attributes(targets, kind, attributes, window)
+                self._read_attributes(targets, kind, attributes, window, depth_to)
         if outputs is None:
             return image
-        near, far = depth_range(scene.camera, geometry.draws)
-        return attribute_outputs.frame_outputs(outputs, image, attributes, scene.camera,
-                                               near, far)
+        return attribute_outputs.frame_outputs(outputs, image, attributes, scene.camera)

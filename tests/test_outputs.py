@@ -322,7 +322,7 @@ def _pose_of(camera: Camera) -> np.ndarray:
 
 SCENE_FILE = """
 eyep 0.8 -5.5 2  lookp 0.6 0 0  up 0 0 1  fov 42 30  screen 120 96
-light 1 point 2 -3 3
+light 1 point 2 -3 3 noshadow
 surface plastic ambient .05 .08 .1 diffuse .6 .4 .3 specular .5 .6 .7 specpow 12
 sphere plastic 1 0 0 0
 box 1.2 0.3 -0.8 2.4 1.5 0.4

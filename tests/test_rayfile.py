@@ -132,9 +132,10 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
                             "intersect sphere 1 0 0 0 end\n"
                             "sphere 1 0 0 0 texture checker glass\n", "w.ray")
     messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
-    for word in ("maxdepth", "sample", "refraction", "spot", "extended", "CSG", "texture",
+    for word in ("maxdepth", "sample", "refraction", "shadows", "extended", "CSG", "texture",
                  "reflect"):
         assert sum(word in message for message in messages) == 1, (word, messages)
+    assert not any("spot" in message for message in messages)   # spot lights are drawn
     assert all(message.startswith("w.ray:") for message in messages)
     assert len(scene.objects) == 4 and len(scene.lights) == 2
 
@@ -325,3 +326,29 @@ def test_a_vertical_angle_from_rayshades_rule_past_180_is_refused():
     scene = parse_scene("fov 60\nsphere 1 0 0 0\n")
     with pytest.raises(InputError, match="240 degrees"):
         scene.camera.with_size(100, 400)
+
+
+def test_transforms_after_a_texture_belong_to_the_texture():
+    """Rayshade's grammar: Object Transforms Texture* with each Texture's own Transforms."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scene = parse_scene("sphere 1 0 0 0 translate 1 0 0 texture checker red translate 5 0 0 "
+                            "scale 2 2 2 texture wood rotate 0 0 1 90\n"
+                            "sphere 1 0 0 0 texture image IMAGES/face.rle translate 0 9 0\n"
+                            '#define PIC IMAGES/face.rle\nsphere 1 0 0 0 texture image PIC\n'
+                            'sphere 1 0 0 0 texture image "face.rle" map cylindrical\n'
+                            "sphere 0.5 0 0 3")
+    centres = [obj.mesh.vertices.mean(axis=0) for obj in scene.objects]
+    np.testing.assert_allclose(centres, [[1, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0],
+                                         [0, 0, 3]], atol=1e-9)
+    assert np.ptp(scene.objects[0].mesh.vertices[:, 0]) == pytest.approx(2.0)  # not scaled
+
+
+def test_rayshades_other_spellings_and_three_value_cutoff():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        scene = parse_scene("cutoff 0.1 0.2 0.3\nsurface glass diffuse 0.2 0.2 0.2 "
+                            "transparent 0.9 index 1.5 reflective 0.3 translucency 0.5 1 1 1 10 "
+                            "noshadow\nsphere glass 1 0 0 0\nsphere glass reflective 0.7 1 3 0 0")
+    assert scene.objects[0].material.reflect == 0.3 and not scene.objects[0].material.shadowed
+    assert scene.objects[1].material.reflect == 0.7

@@ -63,7 +63,31 @@ def light_vector(points: np.ndarray, light: Light) -> tuple[np.ndarray, np.ndarr
         return unit, np.ones(points.shape[:-1])
     offset = np.asarray(light.position) - points
     distance = np.linalg.norm(offset, axis=-1)
-    return normalise(offset), attenuation(distance, light.attenuation)
+    to_light = normalise(offset)
+    fatt = attenuation(distance, light.attenuation)
+    if light.spot_direction is not None:
+        fatt = fatt * spot_factor(to_light, light)
+    return to_light, fatt
+
+
+def rampup(left: float, right: float, at: np.ndarray) -> np.ndarray:
+    """Rayshade's rampup (spot.c): 0 below `left`, 1 above `right`, (3 - 2t) t^2 between."""
+    if right == left:
+        return np.where(at > right, 1.0, 0.0)
+    t = np.clip((at - left) / (right - left), 0.0, 1.0)
+    return (3.0 - 2.0 * t) * t * t
+
+
+def spot_factor(to_light: np.ndarray, light: Light) -> np.ndarray:
+    """A spot light's share at each point: cos^power off its axis (0 behind it), faded by its
+    cone where it has one."""
+    cosine = -np.sum(to_light * np.asarray(light.spot_direction), axis=-1)
+    ahead = cosine > 0.0
+    factor = np.where(ahead, np.maximum(cosine, 1e-300) ** light.spot_power, 0.0)
+    if light.spot_cone is not None:
+        inner, outer = np.radians(light.spot_cone)
+        factor = factor * rampup(np.cos(outer), np.cos(inner), cosine)
+    return factor
 
 
 def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,

@@ -31,6 +31,8 @@ LIGHT: Fields = (
                                    # vector towards a light at infinity
     ("colour", "vec4f"),
     ("attenuation", "vec4f"),      # c1, c2, c3
+    ("spot", "vec4f"),             # a spot light's unit axis, w: its power
+    ("cone", "vec4f"),             # cos(outer), cos(inner) of a spot light's cone
 )
 
 MATERIAL: Fields = (
@@ -51,7 +53,7 @@ MATERIAL_STRIDE = 256
 
 # Numbered kinds that WGSL and Python share, written into the shaders as constants.
 LIGHT_KINDS: dict[str, int] = {"LIGHT_DIRECTIONAL": 0, "LIGHT_POINT": 1,
-                               "LIGHT_POINT_ATTENUATED": 2}
+                               "LIGHT_POINT_ATTENUATED": 2, "LIGHT_SPOT": 3}
 NORMALISE_MODES: dict[str, int] = {"NORMALISE_SATURATE": 0, "NORMALISE_CLAMP": 1,
                                    "NORMALISE_MAX": 2, "NORMALISE_FRAME": 3,
                                    "NORMALISE_SEQUENCE": 4}

@@ -147,6 +147,8 @@ def tokenize(text: str, file: str, depth: int = 0, including: tuple[str, ...] | 
 SURFACE_PROPERTIES = {"ambient": 3, "diffuse": 3, "specular": 3, "specpow": 1, "reflect": 1,
                       "transp": 1, "index": 1, "body": 3, "extinct": 1, "translu": 5,
                       "noshadow": 0}
+# Rayshade's lexer's other spellings of surface properties (lex.l).
+SURFACE_SYNONYMS = {"reflective": "reflect", "transparent": "transp", "translucency": "translu"}
 PRIMITIVES = ("sphere", "triangle", "poly", "polygon", "plane", "box", "cylinder", "cone",
               "disc", "torus", "mesh", "triangles", "list", "grid", "object", "union",
               "intersect", "difference", "blob", "heightfield")
@@ -157,11 +159,18 @@ BLOCK_STATEMENTS = ("surface", "applysurf", "name")
 # Words that can follow a primitive's keyword without being a surface name.
 RESERVED_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | {"end", "v", "n", "t", "name", "texture"}
 # Statements of Rayshade's that only a ray tracer uses, with the number of values they take.
+# (cutoff: 1 or 3, Rayshade's Intensity)
 RAY_TRACER_OPTIONS = {"maxdepth": 1, "sample": 1, "jittered": 0, "aperture": 1,
                       "focaldist": 1, "shadowtransp": 0, "cutoff": 1, "contrast": 3,
                       "report": 0, "verbose": 0, "quiet": 0, "window": 4, "crop": 4,
                       "frames": 1, "starttime": 1, "shutter": 1, "framelength": 1,
                       "eyesep": 1, "outfile": 1, "filter": 0}
+# The words that start a statement (or an object's transform or texture): where skipping
+# what wgshade does not draw stops.
+STATEMENT_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | set(RAY_TRACER_OPTIONS) | {
+    "end", "light", "surface", "name", "texture", "eyep", "lookp", "up", "fov", "screen",
+    "resolution", "define", "applysurf", "background", "projection", "shading", "specpower",
+    "normalise", "viewer", "interpolation", "tessellation", "normals", "crease"}
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
              "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
@@ -213,6 +222,7 @@ class _State:
     options: dict[str, object] = field(default_factory=dict)
     parts: list[Part] = field(default_factory=list)
     fov_token: Token | None = None
+    shadow_token: Token | None = None   # the first light that casts shadows
     warned: set[str] = field(default_factory=set)
     averaged_normals: bool = False
     crease: float | None = None   # degrees; None: the notes' plain averaging
@@ -452,6 +462,8 @@ class _Parser:
             else:
                 for _ in range(RAY_TRACER_OPTIONS[keyword]):
                     self.number(f"{keyword} value")
+                if keyword == "cutoff" and self.at_number():
+                    self.numbers(2, "cutoff value")
             self.warn_once(keyword, token, f"'{keyword}' is for a ray tracer; ignored")
         else:
             raise ParseError(token, f"unknown keyword {keyword!r}")
@@ -478,8 +490,11 @@ class _Parser:
 
     def surface_properties(self, surface: Material, start: Token) -> Material:
         values: dict[str, object] = {}
-        while (token := self.peek()) is not None and token.text in SURFACE_PROPERTIES:
+        while (token := self.peek()) is not None and (token.text in SURFACE_PROPERTIES
+                                                      or token.text in SURFACE_SYNONYMS):
             self.position += 1
+            if token.text in SURFACE_SYNONYMS:
+                token = replace(token, text=SURFACE_SYNONYMS[token.text])
             count = SURFACE_PROPERTIES[token.text]
             numbers = self.numbers(count, f"{token.text} value")
             if token.text in ("ambient", "diffuse", "specular"):
@@ -496,7 +511,8 @@ class _Parser:
             elif token.text in ("transp", "index", "body", "extinct", "translu"):
                 self.warn_once("refraction", token,
                                f"'{token.text}' (transparency and refraction) is not rendered")
-            # noshadow: there are no shadows to turn off
+            elif token.text == "noshadow":
+                values["shadowed"] = False
         return replace(surface, **values)  # type: ignore[arg-type]
 
     def surface_spec(self, required: bool = False) -> Material | None:
@@ -510,7 +526,7 @@ class _Parser:
         if token.kind == "word" and token.text in self.state.surfaces:
             self.position += 1
             return self.surface_properties(self.state.surfaces[token.text], token)
-        if token.text in SURFACE_PROPERTIES:
+        if token.text in SURFACE_PROPERTIES or token.text in SURFACE_SYNONYMS:
             return self.surface_properties(NEW_SURFACE, token)
         if token.text in RESERVED_WORDS and not required:
             return None
@@ -551,12 +567,15 @@ class _Parser:
             self.state.lights.append(Light(colour=colour, direction=tuple(direction)))
         elif kind.text == "spot":
             position = self.vector("spot position")
-            self.vector("spot target")
-            self.number("spot coefficient")
-            if self.at_number():
-                self.numbers(2, "spot angles")
-            self.warn_once("spot", kind, "spot lights are drawn as point lights (no cone)")
-            self.state.lights.append(Light(colour=colour, position=tuple(position)))
+            target = self.vector("spot target")
+            power_token = self.peek()
+            power = self.number("spot coefficient")
+            cone = tuple(self.numbers(2, "spot angle")) if self.at_number() else None
+            try:
+                self.state.lights.append(Light.spot(tuple(position), tuple(target), colour,
+                                                    power, cone))
+            except InputError as error:
+                raise ParseError(power_token or kind, str(error)) from None
         elif kind.text == "extended":
             self.number("extended light radius")
             position = self.vector("light position")
@@ -574,6 +593,11 @@ class _Parser:
                                            position=tuple(corner + (u + v) / 2.0)))
         else:
             raise ParseError(kind, f"unknown light type {kind.text!r}")
+        if self.peek() is not None and self.peek().text == "noshadow":
+            self.position += 1
+            self.state.lights[-1] = replace(self.state.lights[-1], shadows=False)
+        elif self.state.shadow_token is None:
+            self.state.shadow_token = token
 
     # ----- objects
 
@@ -744,14 +768,16 @@ class _Parser:
         return [part.with_surface(surface) for part in parts]
 
     def skip_to_keyword(self) -> None:
-        known = set(PRIMITIVES) | {"end", "light", "surface", "name", "eyep", "lookp", "up",
-                                   "fov", "screen", "define", "applysurf", "background",
-                                   "projection"}
-        while (token := self.peek()) is not None and token.text not in known:
+        """Past what a skipped object holds (its transforms too), to the next statement."""
+        while (token := self.peek()) is not None and (
+                token.text not in STATEMENT_WORDS or token.text in TRANSFORMS + ("texture",)):
             self.position += 1
 
     def transforms(self, parts: list[Part]) -> list[Part]:
+        """The transforms written after an object, applied to it. As in Rayshade's grammar,
+        those written after a `texture` belong to that texture (which is not drawn)."""
         matrix = np.eye(4)
+        textured = False
         while (token := self.peek()) is not None and token.text in TRANSFORMS + ("texture",):
             self.position += 1
             step = np.eye(4)
@@ -777,9 +803,11 @@ class _Parser:
                     raise ParseError(token, "transform matrix is singular")
             else:
                 self.warn_once("texture", token, "textures are not rendered")
-                self.skip_to_keyword_or_transform()
+                self.skip_texture_arguments()
+                textured = True
                 continue
-            matrix = step @ matrix
+            if not textured:
+                matrix = step @ matrix
         if np.array_equal(matrix, np.eye(4)):
             return parts
         moved = []
@@ -794,12 +822,11 @@ class _Parser:
                 moved.append(replace(part, mesh=transformed(part.mesh, matrix)))
         return moved
 
-    def skip_to_keyword_or_transform(self) -> None:
+    def skip_texture_arguments(self) -> None:
+        """A texture's name and arguments, whatever they are (numbers, words, file names
+        quoted or not), up to the next statement, transform or texture."""
         self.next("a texture name")
-        while self.peek() is not None and (self.at_number() or (
-                self.peek().kind == "word" and self.peek().text not in TRANSFORMS
-                and self.peek().text not in PRIMITIVES and self.peek().text != "end"
-                and self.peek().text not in ("light", "surface", "name", "texture"))):
+        while (token := self.peek()) is not None and token.text not in STATEMENT_WORDS:
             self.position += 1
 
 
@@ -847,6 +874,11 @@ def parse_scene(text: str, file: str = "<scene>",
             mesh = mesh.with_normals(None, state.crease)
         objects.append(Object(mesh, rayshade_surface(part.surface or DEFAULT_SURFACE)))
     lights = state.lights or [Light.directional((1.0, -1.0, 1.0))]
+    if len(objects) >= 2 and any(light.shadows for light in lights):
+        where = state.shadow_token.where() if state.shadow_token is not None else file
+        warnings.warn(f"{where}: shadows are not drawn (a rasteriser casts no shadow rays; "
+                      "'noshadow' after a light turns its shadows off)", SceneFileWarning,
+                      stacklevel=2)
     try:
         options = RenderOptions(**state.options)  # type: ignore[arg-type]
     except InputError as error:

@@ -32,6 +32,7 @@ NEAREST_FRACTION = 1e-9
 def light_kinds(scene: Scene) -> tuple[int, ...]:
     """Each light's kind, as LIGHT_KINDS numbers them."""
     return tuple(LIGHT_KINDS["LIGHT_DIRECTIONAL"] if light.position is None
+                 else LIGHT_KINDS["LIGHT_SPOT"] if light.spot_direction is not None
                  else LIGHT_KINDS["LIGHT_POINT"] if light.attenuation == (1.0, 0.0, 0.0)
                  else LIGHT_KINDS["LIGHT_POINT_ATTENUATED"] for light in scene.lights)
 
@@ -573,6 +574,12 @@ class Renderer:
                 row["position"] = (*light.direction, kind)
             row["colour"] = (*light.colour, 0.0)
             row["attenuation"] = (*light.attenuation, 0.0)
+            if light.spot_direction is not None:
+                row["spot"] = (*light.spot_direction, light.spot_power)
+                inner, outer = light.spot_cone if light.spot_cone is not None else (None, None)
+                # no cone: cosines -2 and -1, below any angle's, so the fade is always 1
+                row["cone"] = (-2.0, -1.0, 0.0, 0.0) if inner is None else (
+                    np.cos(np.radians(outer)), np.cos(np.radians(inner)), 0.0, 0.0)
         if lights.nbytes > self._lights.size:
             self._lights = self._uniform(lights.nbytes)
         self.device.queue.write_buffer(self._lights, 0, lights)

@@ -42,8 +42,18 @@ fn view_vector(point: vec3f) -> vec3f {
 }
 
 // Light kinds, stored in Light.position.w (generated from wgshade/layout.py's LIGHT_KINDS):
-// at infinity (constant L, fatt = 1), point with fatt = 1, point with attenuation.
+// at infinity (constant L, fatt = 1), point with fatt = 1, point with attenuation, spot.
 {{LIGHT_KINDS}}
+
+// Rayshade's spot (spot.c): cos^power of the angle between the spot's axis and the way its
+// light travels to the point, 0 behind it, times a smooth step (3 - 2t) t^2 from 0 at the
+// outer cone's cosine to 1 at the inner's (a spot with no cone has cos -2 and -1: always 1).
+fn spot_factor(light: Light, to_light: vec3f) -> f32 {
+    let cosine = -dot(to_light, light.spot.xyz);
+    let c = select(1.0, cosine, cosine > 0.0);
+    let t = saturate((cosine - light.cone.x) / max(light.cone.y - light.cone.x, 1e-30));
+    return select(0.0, pow(c, light.spot.w) * (3.0 - 2.0 * t) * t * t, cosine > 0.0);
+}
 
 // One light's term: fatt * Ip * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec], clamped at 1/m for `clamp`;
 // `diffuse` is Kd*Cd at the point. For a handful of lights `kind` is a constant of the
@@ -55,8 +65,11 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
     if (kind != LIGHT_DIRECTIONAL) {
         let offset = light.position.xyz - point;
         to_light = safe_normalise(offset);
-        if (kind == LIGHT_POINT_ATTENUATED) {
+        if (kind == LIGHT_POINT_ATTENUATED || kind == LIGHT_SPOT) {
             fatt = attenuation(length(offset), light.attenuation.xyz);
+        }
+        if (kind == LIGHT_SPOT) {
+            fatt *= spot_factor(light, to_light);
         }
     }
     let n_dot_l = dot(normal, to_light);

@@ -44,6 +44,18 @@ class Hits:
         return keep
 
 
+def same_within(labels: np.ndarray, margin: int = 1) -> np.ndarray:
+    """Pixels whose neighbours within `margin` all carry the same label."""
+    keep = np.ones(labels.shape, bool)
+    padded = np.pad(labels, margin, constant_values=-99)
+    height, width = labels.shape
+    for dy in range(-margin, margin + 1):
+        for dx in range(-margin, margin + 1):
+            keep &= padded[margin + dy:margin + dy + height, margin + dx:margin + dx + width] \
+                == labels
+    return keep
+
+
 def _project(camera: Camera, points: np.ndarray) -> np.ndarray:
     """Pixel coordinates (x right, y down, pixel centres at +0.5) of world points, for
     centred cameras."""

@@ -14,7 +14,7 @@ from wgshade.illumination import normalise
 from wgshade.renderer import Renderer
 from wgshade.scene import Camera, InputError, Light, Material, Mesh, Object, Scene
 
-from reference import raycast
+from reference import raycast, same_within
 from scenes import PLASTIC, assert_matches, expected_pixels, sphere_scene
 
 WIDTH, HEIGHT = 120, 96
@@ -88,18 +88,6 @@ def orthographic_rays(eye=EYE, look=LOOK, width=WIDTH, height=HEIGHT, view_heigh
 
 CAMERAS = {"fov": (fov_camera, lambda: None), "intrinsics": (intrinsics_camera, intrinsics_rays),
            "orthographic": (orthographic_camera, orthographic_rays)}
-
-
-def same_within(labels: np.ndarray, margin: int = 1) -> np.ndarray:
-    """Pixels whose neighbours within `margin` all carry the same label."""
-    keep = np.ones(labels.shape, bool)
-    padded = np.pad(labels, margin, constant_values=-99)
-    height, width = labels.shape
-    for dy in range(-margin, margin + 1):
-        for dx in range(-margin, margin + 1):
-            keep &= padded[margin + dy:margin + dy + height, margin + dx:margin + dx + width] \
-                == labels
-    return keep
 
 
 def reference(scene: Scene, rays) -> dict[str, np.ndarray]:

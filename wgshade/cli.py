@@ -251,7 +251,8 @@ def load_input(args: argparse.Namespace) -> Scene:
         tessellation = Tessellation(*args.tessellation) if args.tessellation is not None \
             else None
         scene = load_scene(args.input, tessellation,
-                           KEEP_FILE_CREASE if args.crease is CREASE_UNSET else args.crease)
+                           KEEP_FILE_CREASE if args.crease is CREASE_UNSET else args.crease,
+                           getattr(args, "mode", None))
         if args.size is not None:
             scene = replace(scene, camera=scene.camera.with_size(*args.size))
         if args.fov is not None:

@@ -7,6 +7,7 @@ MODE_TITLES = {
     "flat": "Constant Shading",
     "gouraud": "Gouraud Shading",
     "phong": "Phong Shading",
+    "trace": "Ray Traced",
 }
 
 NORMALISE_TITLES = {

@@ -94,21 +94,25 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
                material: Material, lights: Sequence[Light], ambient: Sequence[float],
                specular: str = "phong", power: str = "exact",
                light_limit: float | None = None,
-               colours: np.ndarray | None = None) -> np.ndarray:
+               colours: np.ndarray | None = None,
+               visibility: Sequence[np.ndarray] | None = None) -> np.ndarray:
     """Linear, unclamped intensity (..., 3) at each point.
 
     `light_limit` clamps each light's contribution per channel (the notes' 1/m) before the
     sum; the ambient term is added afterwards. `colours` (..., 3), the surface's own colour at
     each point (a mesh's vertex colours), scales the material's ambient and diffuse colours:
-    Ka*Ca and Kd*Cd with Ca and Cd varying over the surface.
+    Ka*Ca and Kd*Cd with Ca and Cd varying over the surface. `visibility`, one array per
+    light (...), 1 where the point sees the light and 0 where it is in shadow (the trace mode).
     """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
     tint = np.ones(points.shape) if colours is None else np.asarray(colours, np.float64)
     intensity = np.multiply(ambient, material.ambient) * tint
     surface_diffuse = np.asarray(material.diffuse) * tint
-    for light in lights:
+    for index, light in enumerate(lights):
         to_light, fatt = light_vector(points, light)
+        if visibility is not None:
+            fatt = fatt * visibility[index]
         n_dot_l = np.sum(normals * to_light, axis=-1)
         lit = n_dot_l > 0.0
         if specular == "phong":

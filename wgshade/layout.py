@@ -24,6 +24,7 @@ FRAME: Fields = (
     ("wire", "vec4f"),             # wire-frame colour, line width in pixels
     ("viewport", "vec4f"),         # the target's width and height, its origin in the image
     ("light_limit", "f32"),        # 1/m: each light's share under normalise=clamp
+    ("ray_offset", "f32"),         # trace: how far off a surface its shadow rays start
 )
 
 LIGHT: Fields = (
@@ -32,13 +33,15 @@ LIGHT: Fields = (
     ("colour", "vec4f"),
     ("attenuation", "vec4f"),      # c1, c2, c3
     ("spot", "vec4f"),             # a spot light's unit axis, w: its power
-    ("cone", "vec4f"),             # cos(outer), cos(inner) of a spot light's cone
+    ("cone", "vec4f"),             # cos(outer), cos(inner) of a spot light's cone; z: 1 where
+                                   # the light casts shadows (trace)
 )
 
 MATERIAL: Fields = (
     ("ambient", "vec4f"),
     ("diffuse", "vec4f"),
     ("specular", "vec4f"),         # w = specular power
+    ("surface", "vec4f"),          # x: 1 where the surface can be in shadow (trace)
 )
 
 OUTPUT: Fields = (

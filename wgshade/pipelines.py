@@ -9,7 +9,9 @@ from functools import cache
 from typing import Any
 
 from wgshade import layout
+from wgshade.bvh import LEAF_SIZE
 from wgshade.resources import packaged_file
+from wgshade.scene import InputError
 
 COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the render pass
 # Deferred Phong's unit normal and object index: 16-bit floats would put the normal off by up to
@@ -96,13 +98,19 @@ def technique(mode: str, interpolation: str, object_count: int,
 
     The wire frame and constant shading interpolate nothing, so interpolation leaves them as
     they are. Screen-space and scan-line interpolation take their weights from each polygon's
-    projected corners. Perspective Phong is lit once a pixel in the output pass, unless the
+    projected corners. Perspective Phong (and the trace mode, whose rays start from its
+    surface) is lit once a pixel in the output pass, unless the
     scene has more objects than the output pass's uniform array of materials holds, or vertex
     colours or textures, which the deferred surface target has no room for."""
     if mode == "wireframe":
         return WIREFRAME
     if mode == "flat":
         return FLAT
+    if mode == "trace":   # deferred Phong's surface, then rays from each pixel's point
+        if object_count > MAX_DEFERRED_OBJECTS or coloured:
+            raise InputError(f"trace mode draws up to {MAX_DEFERRED_OBJECTS} objects without "
+                             "vertex colours or textures")
+        return DEFERRED_PHONG
     if interpolation in ("screen", "scanline"):
         return next(t for t in TECHNIQUES if t.name == f"{mode} {interpolation}")
     if mode == "gouraud":
@@ -179,6 +187,10 @@ def wgsl_source(name: str) -> str:
 
 
 def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
+    """The modules' WGSL, substituted; the model's light_visibility() is the trace mode's
+    where "trace" is among them, else every light is seen ("unshadowed")."""
+    if "illumination" in modules and "trace" not in modules:
+        modules += ("unshadowed",)
     text = "\n".join(wgsl_source(module) for module in modules)
     for key, value in {**substitutions, "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
                        "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES)
@@ -312,6 +324,9 @@ class PipelineCache:
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self.edge_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
+        # The trace mode's hierarchy: nodes and triangles (wgsl/trace.wgsl).
+        self.trace_layout = device.create_bind_group_layout(entries=[
+            {"binding": binding, "visibility": compute, "buffer": storage} for binding in (0, 1)])
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
         self._attributes: dict[tuple[bool, bool, str], Any] = {}
@@ -449,30 +464,35 @@ class PipelineCache:
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,
-               faces: bool = False) -> Any:
+               faces: bool = False, traced: bool = False) -> Any:
         """The output pass; with a `model` it lights each pixel from the deferred surface,
-        whose objects have `material_count` materials, and with `faces` (the surface holds
-        faces, not objects) it records objects, faces and depth."""
+        whose objects have `material_count` materials, with `faces` (the surface holds
+        faces, not objects) it records objects, faces and depth, and `traced` it casts the
+        trace mode's shadow rays."""
         # Beyond the materials picked by selects, every count reads the array alike.
         material_count = 1 if model is None else min(material_count, PICKED_MATERIALS + 1)
-        key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces)
+        key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced)
         return self._output.get_or_build(key, self._build_output)
 
-    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool]) -> Any:
-        entry_point, normalise_mode, apply_gamma, model, material_count, faces = key
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, bool]) -> Any:
+        entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced = key
         if model is None:
             code = compose(COLOUR_OUTPUT,
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
             groups = [self.output_layouts[False, False]]
         else:
-            code = compose(DEFERRED_OUTPUT + ("surface_faces" if faces else "surface_objects",), {
+            modules = DEFERRED_OUTPUT + ("surface_faces" if faces else "surface_objects",) + (
+                ("trace",) if traced else ())
+            code = compose(modules, {
+                "LEAF_SIZE": str(LEAF_SIZE),
                 "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
                                                 **layout.OUTPUT_STRUCTS}),
                 "MATERIAL_COUNT": str(material_count),
                 "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
                 "PICKED_MATERIALS": str(PICKED_MATERIALS),
                 **model_substitutions(model)})
-            groups = [self.output_layouts[True, faces], self.lighting_layout]
+            groups = [self.output_layouts[True, faces], self.lighting_layout] + (
+                [self.trace_layout] if traced else [])
         module = self.device.create_shader_module(label="wgshade output", code=code)
         constants = {"NORMALISE_MODE": normalise_mode,
                      "APPLY_GAMMA": 1 if apply_gamma else 0,

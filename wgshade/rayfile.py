@@ -845,10 +845,12 @@ KEEP_FILE_CREASE = "file"
 
 def parse_scene(text: str, file: str = "<scene>",
                 tessellation: Tessellation | None = None,
-                crease: float | None | str = KEEP_FILE_CREASE) -> Scene:
+                crease: float | None | str = KEEP_FILE_CREASE,
+                mode: str | None = None) -> Scene:
     """A Scene from the text of a .ray file (`file` names it in errors, and anchors includes).
     A `tessellation` or `crease` (degrees, or None for none) given here overrides the file's
-    own statement."""
+    own statement; `mode`, the shading mode it will be drawn in where not the file's own,
+    only tells what to warn of."""
     state = _Parser(tokenize(text, file), file, tessellation).parse()
     if crease != KEEP_FILE_CREASE:
         state.crease = crease  # type: ignore[assignment]
@@ -874,7 +876,8 @@ def parse_scene(text: str, file: str = "<scene>",
             mesh = mesh.with_normals(None, state.crease)
         objects.append(Object(mesh, rayshade_surface(part.surface or DEFAULT_SURFACE)))
     lights = state.lights or [Light.directional((1.0, -1.0, 1.0))]
-    if len(objects) >= 2 and any(light.shadows for light in lights):
+    drawn_in = mode or state.options.get("mode", "phong")
+    if drawn_in != "trace" and len(objects) >= 2 and any(light.shadows for light in lights):
         where = state.shadow_token.where() if state.shadow_token is not None else file
         warnings.warn(f"{where}: shadows are not drawn (a rasteriser casts no shadow rays; "
                       "'noshadow' after a light turns its shadows off)", SceneFileWarning,
@@ -896,7 +899,7 @@ def rayshade_surface(surface: Material) -> Material:
 
 
 def load_scene(path: str, tessellation: Tessellation | None = None,
-               crease: float | None | str = KEEP_FILE_CREASE) -> Scene:
+               crease: float | None | str = KEEP_FILE_CREASE, mode: str | None = None) -> Scene:
     """A Scene from a .ray file."""
     if os.path.isdir(path):
         raise InputError(f"{path}: is a directory, not a scene file")
@@ -907,4 +910,4 @@ def load_scene(path: str, tessellation: Tessellation | None = None,
             text = stream.read()
     except OSError as error:
         raise InputError(f"{path}: cannot read scene file ({error.strerror})") from None
-    return parse_scene(text, path, tessellation, crease)
+    return parse_scene(text, path, tessellation, crease, mode)

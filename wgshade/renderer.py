@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from wgshade import attributes as attribute_outputs, layout
+from wgshade import attributes as attribute_outputs, bvh, layout
 from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_colours,
                               flat_shading_vertices, vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
@@ -112,6 +112,21 @@ def drawn_textures(scene: Scene, drawing: Technique) -> list[np.ndarray | None]:
     return textures
 
 
+# The trace mode's rays start this far off a surface, as a fraction of the scene's size: far
+# enough past the 32-bit rounding of a point rebuilt from depth (about 1e-7 of its distance)
+# that a surface does not shadow itself, near enough that a shadow cast by a touching object
+# starts where it touches.
+RAY_OFFSET = 1e-4
+
+
+def ray_offset(geometry: SceneGeometry) -> float:
+    if not geometry.draws:
+        return 0.0
+    low = np.min([draw.low for draw in geometry.draws], axis=0)
+    high = np.max([draw.high for draw in geometry.draws], axis=0)
+    return RAY_OFFSET * float(np.linalg.norm(high - low))
+
+
 def faces_in_surface(geometry: SceneGeometry) -> bool:
     """Whether deferred Phong can carry each pixel's face in its surface target
     (surface_faces.wgsl): few enough objects and faces."""
@@ -167,6 +182,8 @@ class SceneGeometry:
     # deferred Phong's, with object and face outputs: the normals and faces of flat mode's
     # vertices (each face's first corner copied, its provoking vertex)
     provoking: tuple[Any, Any] | None = None
+    # the trace mode's bind group of the hierarchy over every triangle (built on first use)
+    trace_group: Any = None
     # the wire frame's: each mesh's edges, the bands' buffer and the bind group
     wire: tuple[list[WireEdges], Any, Any] | None = None
 
@@ -372,6 +389,22 @@ class Renderer:
                 self._upload(np.concatenate(faces or [np.zeros(1, np.uint32)]), usage))
         return geometry.provoking
 
+    def _trace_group(self, geometry: SceneGeometry) -> Any:
+        """Group 2 of the traced output pass: the hierarchy over the scene's triangles, in
+        the device's coordinates (relative to the scene's origin), built once per geometry."""
+        if geometry.trace_group is None:
+            corners = [(mesh.vertices[mesh.faces] - geometry.origin).astype(np.float32)
+                       for mesh in geometry.meshes]
+            hierarchy = bvh.build(np.concatenate(corners) if corners
+                                  else np.zeros((0, 3, 3), np.float32))
+            usage = self._wgpu.BufferUsage.STORAGE
+            geometry.trace_group = self.device.device.create_bind_group(
+                layout=self.pipelines.trace_layout, entries=[
+                    {"binding": 0, "resource": {"buffer": self._upload(hierarchy.nodes, usage)}},
+                    {"binding": 1,
+                     "resource": {"buffer": self._upload(hierarchy.triangles, usage)}}])
+        return geometry.trace_group
+
     def _vertex_offsets(self, geometry: SceneGeometry) -> np.ndarray:
         return np.cumsum([0] + [len(mesh.vertices) for mesh in geometry.meshes[:-1]])
 
@@ -574,12 +607,14 @@ class Renderer:
                 row["position"] = (*light.direction, kind)
             row["colour"] = (*light.colour, 0.0)
             row["attenuation"] = (*light.attenuation, 0.0)
+            row["cone"] = (-2.0, -1.0, float(light.shadows), 0.0)
             if light.spot_direction is not None:
                 row["spot"] = (*light.spot_direction, light.spot_power)
                 inner, outer = light.spot_cone if light.spot_cone is not None else (None, None)
                 # no cone: cosines -2 and -1, below any angle's, so the fade is always 1
-                row["cone"] = (-2.0, -1.0, 0.0, 0.0) if inner is None else (
-                    np.cos(np.radians(outer)), np.cos(np.radians(inner)), 0.0, 0.0)
+                if inner is not None:
+                    row["cone"] = (np.cos(np.radians(outer)), np.cos(np.radians(inner)),
+                                   float(light.shadows), 0.0)
         if lights.nbytes > self._lights.size:
             self._lights = self._uniform(lights.nbytes)
         self.device.queue.write_buffer(self._lights, 0, lights)
@@ -591,6 +626,7 @@ class Renderer:
             # w: the object's first face, by which surface_faces.wgsl tells objects apart
             row["diffuse"] = (*obj.material.diffuse, float(geometry.draws[index].first_face))
             row["specular"] = (*obj.material.specular, obj.material.specpow)
+            row["surface"] = (float(obj.material.shadowed), obj.material.reflect, 0.0, 0.0)
         slots = np.zeros((len(table), MATERIAL_STRIDE), np.uint8)
         slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
         if slots.nbytes > self._materials.size:
@@ -620,6 +656,7 @@ class Renderer:
         frame["wire"] = (*options.wire_colour, options.line_width)
         frame["viewport"] = (window[2], window[3], window[0], window[1])
         frame["light_limit"] = 1.0 / max(len(scene.lights), 1)
+        frame["ray_offset"] = ray_offset(geometry)
         return frame
 
     def _output_uniform(self, scene: Scene, options: RenderOptions,
@@ -707,9 +744,10 @@ class Renderer:
                                model if drawing.lit in ("vertex", "fragment") else None, ids)
         render_pass.end()
         entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
+        trace_group = self._trace_group(geometry) if options.mode == "trace" else None
         self._encode_output(encoder, targets, options, entry_points,
                             model if deferred else None, len(scene.objects),
-                            faces=ids == "surface")
+                            faces=ids == "surface", trace_group=trace_group)
         if to_pixels and targets.readback is not targets.pixels:
             encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
                                           width * height * 4)
@@ -860,7 +898,8 @@ class Renderer:
 
     def _encode_output(self, encoder: Any, targets: FrameTargets, options: RenderOptions,
                        entry_points: list[str], model: Model | None,
-                       object_count: int = 1, faces: bool = False) -> None:
+                       object_count: int = 1, faces: bool = False,
+                       trace_group: Any = None) -> None:
         """The output passes (`reduce_peak`, `to_pixels`) over a tile's render target; with a
         `model` they light the deferred surface of the scene's `object_count` objects.
 
@@ -869,19 +908,22 @@ class Renderer:
         """
         if model is not None and "reduce_peak" in entry_points:
             self._encode_output(encoder, targets, options, ["light_pixels"], model, object_count,
-                                faces)
+                                faces, trace_group)
             model = None
         deferred = model is not None
         faces = faces and deferred
         source = self._source(targets, deferred, faces)
         for entry_point in entry_points:
             compute_pass = encoder.begin_compute_pass()
+            traced = deferred and trace_group is not None
             compute_pass.set_pipeline(self.pipelines.output(
                 entry_point, normalise_mode_id(options.normalise), options.gamma != 1.0, model,
-                max(object_count, 1), faces))
+                max(object_count, 1), faces, traced))
             compute_pass.set_bind_group(0, source.output_group)
             if deferred:
                 compute_pass.set_bind_group(1, self._lighting_group())
+            if traced:
+                compute_pass.set_bind_group(2, trace_group)
             compute_pass.dispatch_workgroups(*output_workgroups(entry_point, deferred,
                                                                 targets.width, targets.height))
             compute_pass.end()

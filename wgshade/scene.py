@@ -13,13 +13,15 @@ import numpy as np
 RGB = tuple[float, float, float]
 Vec3 = tuple[float, float, float]
 
-ShadingMode = Literal["wireframe", "flat", "gouraud", "phong"]
+ShadingMode = Literal["wireframe", "flat", "gouraud", "phong", "trace"]
 SpecularModel = Literal["phong", "blinn"]
 PowerModel = Literal["exact", "approx"]
 Interpolation = Literal["perspective", "screen", "scanline"]
 NormaliseMode = Literal["saturate", "clamp", "max", "frame", "sequence"]
 
-SHADING_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong")
+SHADING_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong", "trace")
+# The raster modes: the notes' four (the trace mode adds rays to Phong's surface).
+RASTER_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong")
 SPECULAR_MODELS: tuple[str, ...] = ("phong", "blinn")
 POWER_MODELS: tuple[str, ...] = ("exact", "approx")
 INTERPOLATIONS: tuple[str, ...] = ("perspective", "screen", "scanline")

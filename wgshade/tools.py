@@ -17,7 +17,7 @@ import numpy as np
 from wgshade.figures import MODE_TITLES, NORMALISE_TITLES
 from wgshade.output import check_output_path, write_bytes_atomically
 from wgshade.renderer import Renderer
-from wgshade.scene import InputError, Light, Scene
+from wgshade.scene import RASTER_MODES, InputError, Light, Scene
 from wgshade.sheets import labelled_row
 
 VARIATIONS: dict[str, list[tuple[str, dict[str, Any]]]] = {
@@ -35,7 +35,7 @@ def variants(vary: str | None = None,
     """(title, render options) for each panel: one per shading mode, or one per value of
     `vary` (in the scene's own mode, or in each of `modes`)."""
     if vary is None:
-        return [(MODE_TITLES[mode], {"mode": mode}) for mode in (modes or MODE_TITLES)]
+        return [(MODE_TITLES[mode], {"mode": mode}) for mode in (modes or RASTER_MODES)]
     if vary not in VARIATIONS:
         raise InputError(f"unknown variation {vary!r}; choose one of {', '.join(VARIATIONS)}")
     if not modes:

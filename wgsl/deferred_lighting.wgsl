@@ -29,7 +29,8 @@ fn pixel_material(index: u32) -> Material {
         let take = index == slot;
         chosen = Material(select(chosen.ambient, candidate.ambient, take),
                           select(chosen.diffuse, candidate.diffuse, take),
-                          select(chosen.specular, candidate.specular, take));
+                          select(chosen.specular, candidate.specular, take),
+                          select(chosen.surface, candidate.surface, take));
     }
     return chosen;
 }
@@ -50,8 +51,10 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     material = pixel_material(min(object.x, {{MATERIAL_CAPACITY}}u - 1u));
     let depth_value = textureLoad(depth, pixel, 0);
     record_attributes(pixel, texel.a, object, depth_value);
-    // Scenes with vertex colours are lit in the render pass (phong_forward), not here.
-    let colour = illuminate(world_point(pixel, depth_value), texel.xyz, vec3f(1.0));
+    // Scenes with vertex colours are lit in the render pass (phong_forward), not here. The
+    // background's stale normal is zeroed: it sends the trace mode no shadow rays.
+    let normal = select(vec3f(0.0), texel.xyz, depth_value > 0.0);
+    let colour = illuminate(world_point(pixel, depth_value), normal, vec3f(1.0));
     return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);
 }
 

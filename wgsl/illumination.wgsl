@@ -62,11 +62,13 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
               diffuse: vec3f) -> vec3f {
     var to_light = light.position.xyz;
     var fatt = 1.0;
+    var distance = 1e20;   // to a light at infinity
     if (kind != LIGHT_DIRECTIONAL) {
         let offset = light.position.xyz - point;
         to_light = safe_normalise(offset);
+        distance = length(offset);
         if (kind == LIGHT_POINT_ATTENUATED || kind == LIGHT_SPOT) {
-            fatt = attenuation(length(offset), light.attenuation.xyz);
+            fatt = attenuation(distance, light.attenuation.xyz);
         }
         if (kind == LIGHT_SPOT) {
             fatt *= spot_factor(light, to_light);
@@ -82,7 +84,9 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
     // Branch-free on N.L: a light behind the surface adds nothing, diffuse or specular.
     let specular = select(0.0, cos_power(cosine, material.specular.w), n_dot_l > 0.0);
     let term = diffuse * max(n_dot_l, 0.0) + material.specular.rgb * specular;
-    let contribution = fatt * light.colour.rgb * term;
+    // 1 but where the trace mode finds the light hidden (unshadowed.wgsl, trace.wgsl)
+    let visible = light_visibility(point, normal, to_light, distance, light);
+    let contribution = fatt * visible * light.colour.rgb * term;
     if (CLAMP_LIGHTS) {
         return min(contribution, vec3f(frame.light_limit));
     }

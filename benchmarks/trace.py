@@ -1,0 +1,63 @@
+"""The trace mode's cost against the raster Phong frame of the same scene, measured in turn.
+
+    .venv/bin/python benchmarks/trace.py [--repeats N] [--size S]
+
+Scene: the benchmark's 82k-triangle icosphere standing on a floor, a point light and a light at
+infinity, both casting shadows (a shadow ray per light and pixel, through the BVH), and the
+time to build the BVH over 1.3M triangles.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(__file__))
+
+import wgshade  # noqa: E402
+from floor import interleaved_ms  # noqa: E402
+from wgshade import bvh  # noqa: E402
+from wgshade.geometry import icosphere  # noqa: E402
+from wgshade.primitives import box  # noqa: E402
+from wgshade.renderer import Renderer  # noqa: E402
+
+
+def sphere_on_floor(size: int) -> wgshade.Scene:
+    return wgshade.Scene(
+        objects=[wgshade.Object(icosphere(6, 1.0, (0.0, 0.0, 1.0)), wgshade.Material(specpow=30)),
+                 wgshade.Object(box(np.array([-4.0, -4.0, -0.1]), np.array([4.0, 4.0, 0.0])))],
+        lights=[wgshade.Light.point((3.0, -4.0, 5.0)),
+                wgshade.Light.directional((-1.0, -1.0, 0.8), (0.3, 0.3, 0.3))],
+        camera=wgshade.Camera(eye=(0.0, -6.0, 3.5), look=(0.0, 0.0, 0.8), fov=45.0,
+                              width=size, height=size))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--repeats", type=int, default=11)
+    parser.add_argument("--size", type=int, default=1024)
+    args = parser.parse_args()
+    renderer = Renderer()
+    scene = sphere_on_floor(args.size)
+    times = interleaved_ms({mode: (lambda mode=mode: renderer.render(scene, mode=mode))
+                            for mode in ("phong", "trace")}, args.repeats)
+    ratio = float(np.median(times["trace"] / times["phong"]))
+    print(f"{args.size}x{args.size}, 82k-triangle sphere on a floor, 2 shadowing lights, "
+          f"median of {args.repeats} rounds")
+    print(f"{'phong (raster)':24s} {float(np.median(times['phong'])):9.2f} ms")
+    print(f"{'trace (shadow rays)':24s} {float(np.median(times['trace'])):9.2f} ms  "
+          f"{ratio:.2f}x phong")
+    big = icosphere(8)
+    corners = big.vertices[big.faces].astype(np.float32)
+    start = time.perf_counter()
+    bvh.build(corners)
+    print(f"{'BVH build, ' + str(len(corners)) + ' triangles':24s} "
+          f"{time.perf_counter() - start:9.2f} s")
+
+
+if __name__ == "__main__":
+    main()

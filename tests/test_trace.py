@@ -1,0 +1,163 @@
+"""The trace mode's shadows against an independent numpy ray tracer: which points see each
+light, by brute force over every triangle, and the model lit by those alone."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from wgshade.geometry import icosphere, vertex_normals
+from wgshade.illumination import illuminate, normalise, to_pixels, view_vectors
+from wgshade.primitives import box
+from wgshade.scene import Camera, Light, Material, Object, Scene
+
+from reference import raycast, same_within
+
+BALL = Material(ambient=(0.1, 0.05, 0.05), diffuse=(0.8, 0.3, 0.2), specular=(0.5, 0.5, 0.5),
+                specpow=20.0)
+FLOOR = Material(ambient=(0.1, 0.1, 0.1), diffuse=(0.7, 0.7, 0.7), specular=(0.0, 0.0, 0.0))
+
+
+def ball_on_floor(lights: list[Light], floor: Material = FLOOR, size: int = 96) -> Scene:
+    return Scene(objects=[Object(icosphere(2, 0.8, (0.0, 0.0, 0.8)), BALL),
+                          Object(box(np.array([-3.0, -3.0, -0.1]), np.array([3.0, 3.0, 0.0])),
+                                 floor)],
+                 lights=lights,
+                 camera=Camera(eye=(0.5, -6.0, 3.5), look=(0.0, 0.0, 0.4), fov=50.0,
+                               width=size, height=size * 3 // 4))
+
+
+def sees_light(points: np.ndarray, normals: np.ndarray, light: Light, vertices: np.ndarray,
+               faces: np.ndarray, offset: float) -> np.ndarray:
+    """1 where the segment from each point (moved off its surface) to the light crosses no
+    triangle, by testing every triangle."""
+    if light.position is None:
+        direction = np.broadcast_to(np.asarray(light.direction), points.shape)
+        reach = np.full(len(points), 1e20)
+    else:
+        towards = np.asarray(light.position) - points
+        reach = np.linalg.norm(towards, axis=-1)
+        direction = towards / reach[:, None]
+    side = np.where(np.sum(normals * direction, axis=-1, keepdims=True) >= 0, normals, -normals)
+    origins = points + side * offset
+    blocked = np.zeros(len(points), bool)
+    for a, b, c in vertices[faces]:
+        edge1, edge2 = b - a, c - a
+        p = np.cross(direction, edge2)
+        det = p @ edge1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = origins - a
+            u = np.sum(p * s, axis=-1) / det
+            q = np.cross(s, edge1)
+            v = np.sum(direction * q, axis=-1) / det
+            t = (q @ edge2) / det
+        blocked |= (np.abs(det) > 1e-12) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) \
+            & (t < reach - 2 * offset)
+    return (~blocked).astype(float)
+
+
+def traced_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Expected pixels, a mask of pixels away from edges and shadow edges, and each light's
+    visibility per pixel."""
+    meshes = [obj.mesh for obj in scene.objects]
+    offsets = np.cumsum([0] + [len(m.vertices) for m in meshes])
+    first_faces = np.cumsum([0] + [len(m.faces) for m in meshes])
+    vertices = np.concatenate([m.vertices for m in meshes]).astype(np.float64)
+    faces = np.concatenate([m.faces + o for m, o in zip(meshes, offsets)])
+    hits = raycast(scene.camera, vertices, faces)
+    hit = hits.face >= 0
+    obj = np.where(hit, np.searchsorted(first_faces, hits.face, side="right") - 1, -1)
+    smooth = np.concatenate([vertex_normals(m) for m in meshes]).astype(np.float64)
+    normal = normalise(np.sum(hits.weights[..., None] * smooth[faces[np.maximum(hits.face, 0)]],
+                              axis=-2))
+    diagonal = np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
+    points, normals = hits.points[hit], normal[hit]
+    visible = [sees_light(points, normals, light, vertices, faces, 1e-4 * diagonal)
+               for light in scene.lights]
+    expected = np.zeros(hits.face.shape + (3,))
+    views = view_vectors(points, scene.camera, scene.options.viewer)
+    for index, item in enumerate(scene.objects):
+        mine = obj[hit] == index
+        light_masks = [v[mine] for v in visible]
+        expected[np.flatnonzero(hit.ravel())[mine] // hit.shape[1],
+                 np.flatnonzero(hit.ravel())[mine] % hit.shape[1]] = illuminate(
+            points[mine], normals[mine], views[mine], item.material, scene.lights,
+            scene.ambient, scene.options.specular, scene.options.power,
+            visibility=light_masks if item.material.shadowed else None)
+    visibility = np.zeros((len(scene.lights),) + hit.shape)
+    for index, v in enumerate(visible):
+        visibility[index][hit] = v
+    keep = same_within(obj) & hit
+    for v in visibility:
+        keep &= same_within((v * 2).astype(int))
+    return to_pixels(expected), keep, visibility
+
+
+LIGHTS = [Light.point((2.0, -1.0, 4.0), (0.9, 0.85, 0.8)),
+          Light.directional((-1.0, -0.5, 1.0), (0.3, 0.3, 0.4))]
+
+
+def test_shadows_match_the_numpy_ray_tracer(renderer):
+    scene = ball_on_floor(LIGHTS)
+    image = renderer.render(scene, mode="trace")[..., :3].astype(int)
+    expected, keep, visibility = traced_reference(scene)
+    # both lights cast a shadow on the floor in view, and their shadows overlap
+    on_floor_in_shadow = [(v == 0) & keep for v in visibility]
+    assert all(mask.sum() > 30 for mask in on_floor_in_shadow)
+    assert (on_floor_in_shadow[0] & on_floor_in_shadow[1]).sum() > 2
+    difference = np.abs(image - expected.astype(int))[keep]
+    assert keep.sum() > 2000 and difference.max() <= 1, difference.max()
+    # and the raster Phong picture of the same scene has no shadow there
+    phong = renderer.render(scene, mode="phong")[..., :3].astype(int)
+    assert np.abs(phong - image)[on_floor_in_shadow[0]].max() > 40
+
+
+def test_noshadow_on_a_light_and_on_a_surface(renderer):
+    from dataclasses import replace
+
+    # a light with noshadow casts none: traced, the scene is the raster Phong picture
+    unshadowed = ball_on_floor([replace(LIGHTS[0], shadows=False)])
+    np.testing.assert_array_equal(renderer.render(unshadowed, mode="trace"),
+                                  renderer.render(unshadowed, mode="phong"))
+    # a floor that is never in shadow (it still casts shadows: the reference says so)
+    never = ball_on_floor(LIGHTS, floor=replace(FLOOR, shadowed=False))
+    traced = renderer.render(never, mode="trace")[..., :3].astype(int)
+    expected, keep, visibility = traced_reference(never)
+    assert np.abs(traced - expected.astype(int))[keep].max() <= 1
+    phong = renderer.render(never, mode="phong")[..., :3].astype(int)
+    would_be_shadow = keep & (visibility[0] == 0)
+    assert would_be_shadow.sum() > 30
+    # where the ball would shadow the floor, the floor is lit as in raster Phong
+    assert (would_be_shadow & (np.abs(traced - phong).max(axis=-1) == 0)).sum() > 30
+
+
+@pytest.mark.parametrize("normalise", ["frame", "clamp"])
+def test_trace_mode_keeps_the_normalisations(renderer, normalise):
+    scene = ball_on_floor(LIGHTS)
+    traced = renderer.render(scene, mode="trace", normalise=normalise)
+    assert traced.shape[:2] == (72, 96)
+    if normalise == "frame":
+        assert traced[..., :3].max() == 255
+
+
+def test_shadows_match_rayshades_own_picture(renderer):
+    """tests/rayshade/shadow.png is Rayshade 4.0's picture of shadow.ray (ray -S 1 -j): two
+    boxes' shadows from a point light and a light at infinity. With the principal point moved
+    a pixel (Rayshade samples pixel i at i - 0.5) the same rays give the same picture, within
+    Rayshade's truncation where wgshade rounds."""
+    import os
+    from dataclasses import replace
+
+    import imageio.v3 as iio
+
+    from wgshade.rayfile import load_scene
+
+    folder = os.path.join(os.path.dirname(__file__), "rayshade")
+    scene = load_scene(os.path.join(folder, "shadow.ray"), mode="trace")
+    width, height = scene.camera.width, scene.camera.height
+    camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
+    traced = renderer.render(replace(scene, camera=camera), mode="trace")[..., :3].astype(int)
+    rayshade = iio.imread(os.path.join(folder, "shadow.png")).astype(int)
+    assert np.abs(traced - rayshade).max() <= 1
+    raster = renderer.render(replace(scene, camera=camera), mode="phong")[..., :3].astype(int)
+    assert (np.abs(raster - rayshade).max(axis=-1) > 20).sum() > 200   # the shadows

@@ -1,0 +1,87 @@
+"""A bounding volume hierarchy over a scene's triangles for the trace mode's rays (wgsl/trace.wgsl).
+
+A linear BVH: the triangles sorted by size class and then along a 30-bit Morton curve of their
+centroids, cut into
+leaves of LEAF_SIZE in that order, with a complete binary tree over the leaves (padded to a
+power of two) stored breadth first: node i's children are 2i + 1 and 2i + 2, so the tree
+needs no pointers and is built level by level in vectorised numpy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+LEAF_SIZE = 4
+# Where an empty leaf's box sits: beyond any ray's reach, so that no ray enters it.
+EMPTY_BOX = 3e30
+
+
+@dataclass
+class Hierarchy:
+    nodes: np.ndarray       # (2 * node count, 4) float32: each node's low corner, high corner
+    triangles: np.ndarray   # (3 * leaf count * LEAF_SIZE, 4) float32: each slot's corners
+    leaf_count: int
+
+
+def _spread_bits(values: np.ndarray) -> np.ndarray:
+    """10-bit integers with two zero bits between each of their bits (for Morton codes)."""
+    v = values.astype(np.uint32) & np.uint32(0x3FF)
+    v = (v | (v << np.uint32(16))) & np.uint32(0x030000FF)
+    v = (v | (v << np.uint32(8))) & np.uint32(0x0300F00F)
+    v = (v | (v << np.uint32(4))) & np.uint32(0x030C30C3)
+    return (v | (v << np.uint32(2))) & np.uint32(0x09249249)
+
+
+def morton_codes(points: np.ndarray) -> np.ndarray:
+    """30-bit Morton codes of points (N, 3) within their own bounds."""
+    low, high = points.min(axis=0), points.max(axis=0)
+    scaled = (points - low) / np.maximum(high - low, 1e-30)
+    cells = np.clip(scaled * 1024.0, 0, 1023).astype(np.uint32)
+    return (_spread_bits(cells[:, 0]) << np.uint32(2)) | (_spread_bits(cells[:, 1])
+                                                          << np.uint32(1)) | _spread_bits(
+        cells[:, 2])
+
+
+def sorted_order(triangles: np.ndarray) -> np.ndarray:
+    """The triangles' order in the leaves: by size class (powers of two of their boxes'
+    diagonals, the largest first), then along the Morton curve. A few large triangles (a
+    floor) among many small ones would otherwise swell the boxes of every subtree they fall
+    in; grouped, they swell only one."""
+    if not len(triangles):
+        return np.zeros(0, np.int64)
+    extent = np.linalg.norm(triangles.max(axis=1) - triangles.min(axis=1), axis=1)
+    size_class = np.floor(np.log2(np.maximum(extent, 1e-30)))
+    return np.lexsort((morton_codes(triangles.mean(axis=1)), -size_class))
+
+
+def build(triangles: np.ndarray) -> Hierarchy:
+    """The hierarchy over triangles (N, 3 corners, 3) in the device's coordinates."""
+    triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
+    count = len(triangles)
+    leaves = max(1, -(-count // LEAF_SIZE))
+    leaf_count = 1 << (leaves - 1).bit_length()
+    order = sorted_order(triangles)
+    slots = np.zeros((leaf_count * LEAF_SIZE, 3, 3), np.float32)
+    slots[:count] = triangles[order]
+    # Each leaf's box over its filled slots; an empty leaf's far out of every ray's way.
+    filled = (np.arange(leaf_count * LEAF_SIZE) < count).reshape(leaf_count, LEAF_SIZE)
+    corners = slots.reshape(leaf_count, LEAF_SIZE, 3, 3)
+    mask = filled[:, :, None, None]
+    low = np.where(mask, corners, np.inf).min(axis=(1, 2))
+    high = np.where(mask, corners, -np.inf).max(axis=(1, 2))
+    empty = ~filled.any(axis=1)
+    low[empty] = high[empty] = EMPTY_BOX
+    levels = [(low, high)]
+    while len(levels[-1][0]) > 1:
+        below_low, below_high = levels[-1]
+        levels.append((np.minimum(below_low[0::2], below_low[1::2]),
+                       np.maximum(below_high[0::2], below_high[1::2])))
+    node_low = np.concatenate([level[0] for level in reversed(levels)])
+    node_high = np.concatenate([level[1] for level in reversed(levels)])
+    nodes = np.zeros((2 * len(node_low), 4), np.float32)
+    nodes[0::2, :3], nodes[1::2, :3] = node_low, node_high
+    corners_out = np.zeros((len(slots) * 3, 4), np.float32)
+    corners_out[:, :3] = slots.reshape(-1, 3)
+    return Hierarchy(nodes, corners_out, leaf_count)

@@ -1,0 +1,80 @@
+// The trace mode's rays, through the scene's bounding volume hierarchy (wgshade/bvh.py): a
+// complete binary tree stored breadth first (node i's children 2i + 1 and 2i + 2), each node
+// its box's low and high corners, each leaf LEAF_SIZE triangle slots in Morton order.
+@group(2) @binding(0) var<storage, read> bvh_nodes: array<vec4f>;
+@group(2) @binding(1) var<storage, read> bvh_triangles: array<vec4f>;
+const LEAF_SIZE: u32 = {{LEAF_SIZE}}u;
+
+// Whether the ray meets the node's box before `reach` (the slab test).
+fn meets_box(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> bool {
+    let t0 = (bvh_nodes[2u * node].xyz - origin) * inverse;
+    let t1 = (bvh_nodes[2u * node + 1u].xyz - origin) * inverse;
+    let near = max(max(min(t0.x, t1.x), min(t0.y, t1.y)), min(t0.z, t1.z));
+    let far = min(min(max(t0.x, t1.x), max(t0.y, t1.y)), max(t0.z, t1.z));
+    return near <= far && far >= 0.0 && near <= reach;
+}
+
+// Whether the ray meets the slot's triangle, either side, at 0 < t < reach (Moller-Trumbore).
+fn meets_triangle(slot: u32, origin: vec3f, direction: vec3f, reach: f32) -> bool {
+    let a = bvh_triangles[3u * slot].xyz;
+    let edge1 = bvh_triangles[3u * slot + 1u].xyz - a;
+    let edge2 = bvh_triangles[3u * slot + 2u].xyz - a;
+    let p = cross(direction, edge2);
+    let det = dot(p, edge1);
+    let inverse = 1.0 / det;
+    let s = origin - a;
+    let u = dot(p, s) * inverse;
+    let q = cross(s, edge1);
+    let v = dot(direction, q) * inverse;
+    let t = dot(q, edge2) * inverse;
+    return abs(det) > 1e-30 && u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < reach;
+}
+
+// Whether anything lies on the ray before `reach`. The tree is complete and stored breadth
+// first, so it is walked without a stack: down to the left child, or past a subtree to the
+// next node on its right (up while on a right child, then across to the sibling).
+fn occluded(origin: vec3f, direction: vec3f, reach: f32) -> bool {
+    let inverse = 1.0 / direction;
+    let first_leaf = arrayLength(&bvh_nodes) / 4u;   // 2 (2 L - 1) vec4s: L - 1
+    var node = 0u;
+    loop {
+        var descend = false;
+        if (meets_box(node, origin, inverse, reach)) {
+            if (node >= first_leaf) {
+                let first = (node - first_leaf) * LEAF_SIZE;
+                for (var k = 0u; k < LEAF_SIZE; k++) {
+                    if (meets_triangle(first + k, origin, direction, reach)) {
+                        return true;
+                    }
+                }
+            } else {
+                descend = true;
+            }
+        }
+        if (descend) {
+            node = 2u * node + 1u;
+            continue;
+        }
+        while (node != 0u && (node & 1u) == 0u) {   // a right child: up
+            node = (node - 1u) / 2u;
+        }
+        if (node == 0u) {
+            return false;
+        }
+        node += 1u;   // the right sibling
+    }
+    return false;
+}
+
+// Rayshade's shadows: a shadow ray to each light, none for a light with `noshadow` or from
+// a surface with `noshadow`. The ray starts frame.ray_offset off the surface, on the light's
+// side of it, and stops that far short of a point light.
+fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
+                    light: Light) -> f32 {
+    // (a point turned away from the light gets none of it anyway)
+    if (light.cone.z == 0.0 || material.surface.x == 0.0 || dot(normal, to_light) <= 0.0) {
+        return 1.0;
+    }
+    let origin = point + normal * frame.ray_offset;
+    return select(1.0, 0.0, occluded(origin, to_light, distance - 2.0 * frame.ray_offset));
+}

@@ -2,9 +2,9 @@
 
     .venv/bin/python benchmarks/trace.py [--repeats N] [--size S]
 
-Scene: the benchmark's 82k-triangle icosphere standing on a floor, a point light and a light at
-infinity, both casting shadows (a shadow ray per light and pixel, through the BVH), and the
-time to build the BVH over 1.3M triangles.
+Scene (the issue's): the benchmark's 82k-triangle icosphere standing on a floor, a point light
+and a light at infinity, both casting shadows, reflect 0.3 on the sphere and the floor, rays to
+depth 2; and the time to build the BVH over 1.3M triangles.
 """
 
 from __future__ import annotations
@@ -28,12 +28,15 @@ from wgshade.renderer import Renderer  # noqa: E402
 
 def sphere_on_floor(size: int) -> wgshade.Scene:
     return wgshade.Scene(
-        objects=[wgshade.Object(icosphere(6, 1.0, (0.0, 0.0, 1.0)), wgshade.Material(specpow=30)),
-                 wgshade.Object(box(np.array([-4.0, -4.0, -0.1]), np.array([4.0, 4.0, 0.0])))],
+        objects=[wgshade.Object(icosphere(6, 1.0, (0.0, 0.0, 1.0)),
+                                wgshade.Material(specpow=30, reflect=0.3)),
+                 wgshade.Object(box(np.array([-4.0, -4.0, -0.1]), np.array([4.0, 4.0, 0.0])),
+                                wgshade.Material(reflect=0.3))],
         lights=[wgshade.Light.point((3.0, -4.0, 5.0)),
                 wgshade.Light.directional((-1.0, -1.0, 0.8), (0.3, 0.3, 0.3))],
         camera=wgshade.Camera(eye=(0.0, -6.0, 3.5), look=(0.0, 0.0, 0.8), fov=45.0,
-                              width=size, height=size))
+                              width=size, height=size),
+        options=wgshade.RenderOptions(maxdepth=2))
 
 
 def main() -> None:
@@ -49,7 +52,7 @@ def main() -> None:
     print(f"{args.size}x{args.size}, 82k-triangle sphere on a floor, 2 shadowing lights, "
           f"median of {args.repeats} rounds")
     print(f"{'phong (raster)':24s} {float(np.median(times['phong'])):9.2f} ms")
-    print(f"{'trace (shadow rays)':24s} {float(np.median(times['trace'])):9.2f} ms  "
+    print(f"{'trace (depth 2)':24s} {float(np.median(times['trace'])):9.2f} ms  "
           f"{ratio:.2f}x phong")
     big = icosphere(8)
     corners = big.vertices[big.faces].astype(np.float32)

@@ -132,9 +132,9 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
                             "intersect sphere 1 0 0 0 end\n"
                             "sphere 1 0 0 0 texture checker glass\n", "w.ray")
     messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
-    for word in ("maxdepth", "sample", "refraction", "shadows", "extended", "CSG", "texture",
-                 "reflect"):
+    for word in ("sample", "refraction", "shadows", "extended", "CSG", "texture", "reflect"):
         assert sum(word in message for message in messages) == 1, (word, messages)
+    assert scene.options.maxdepth == 4   # the trace mode's, kept
     assert not any("spot" in message for message in messages)   # spot lights are drawn
     assert all(message.startswith("w.ray:") for message in messages)
     assert len(scene.objects) == 4 and len(scene.lights) == 2
@@ -352,3 +352,22 @@ def test_rayshades_other_spellings_and_three_value_cutoff():
                             "noshadow\nsphere glass 1 0 0 0\nsphere glass reflective 0.7 1 3 0 0")
     assert scene.objects[0].material.reflect == 0.3 and not scene.objects[0].material.shadowed
     assert scene.objects[1].material.reflect == 0.7
+
+
+def test_the_ray_tree_statements_and_the_trace_mode_warnings():
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        scene = parse_scene("maxdepth 2\ncutoff 0.01 0.02 0.03\nshading trace\n"
+                            "surface m diffuse 1 1 1 reflect 0.5\nsphere m 1 0 0 0\n"
+                            "sphere 1 3 0 0", "t.ray")
+    assert scene.options.mode == "trace" and scene.options.maxdepth == 2
+    assert scene.options.cutoff == (0.01, 0.02, 0.03)
+    assert not caught   # reflections and shadows are drawn: nothing to warn of
+    assert parse_scene("cutoff 0.05\nsphere 1 0 0 0").options.cutoff == (0.05,) * 3
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        parse_scene("shading trace\nsurface m reflect 0.5\nsphere m 1 0 0 0\nsphere 1 3 0 0",
+                    "t.ray", mode="phong")
+    messages = [str(w.message) for w in caught]
+    assert any("t.ray:2:11: 'reflect' is drawn in the trace mode only" in m for m in messages)
+    assert any("shadows are drawn in the trace mode only" in m for m in messages)

@@ -39,20 +39,8 @@ def sees_light(points: np.ndarray, normals: np.ndarray, light: Light, vertices: 
         reach = np.linalg.norm(towards, axis=-1)
         direction = towards / reach[:, None]
     side = np.where(np.sum(normals * direction, axis=-1, keepdims=True) >= 0, normals, -normals)
-    origins = points + side * offset
-    blocked = np.zeros(len(points), bool)
-    for a, b, c in vertices[faces]:
-        edge1, edge2 = b - a, c - a
-        p = np.cross(direction, edge2)
-        det = p @ edge1
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = origins - a
-            u = np.sum(p * s, axis=-1) / det
-            q = np.cross(s, edge1)
-            v = np.sum(direction * q, axis=-1) / det
-            t = (q @ edge2) / det
-        blocked |= (np.abs(det) > 1e-12) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) \
-            & (t < reach - 2 * offset)
+    distance, _, _ = nearest(points + side * offset, direction, vertices, faces)
+    blocked = distance < reach - 2 * offset
     return (~blocked).astype(float)
 
 
@@ -161,3 +149,144 @@ def test_shadows_match_rayshades_own_picture(renderer):
     assert np.abs(traced - rayshade).max() <= 1
     raster = renderer.render(replace(scene, camera=camera), mode="phong")[..., :3].astype(int)
     assert (np.abs(raster - rayshade).max(axis=-1) > 20).sum() > 200   # the shadows
+
+
+# ----- mirror reflection
+
+def nearest(origins: np.ndarray, directions: np.ndarray, vertices: np.ndarray,
+            faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, face, (u, v)) of the nearest triangle on each ray (N rays), by testing them all;
+    face -1 where a ray meets none."""
+    best = np.full(len(origins), np.inf)
+    face = np.full(len(origins), -1)
+    weights = np.zeros((len(origins), 2))
+    for index, (a, b, c) in enumerate(vertices[faces]):
+        edge1, edge2 = b - a, c - a
+        p = np.cross(directions, edge2)
+        det = p @ edge1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = origins - a
+            u = np.sum(p * s, axis=-1) / det
+            q = np.cross(s, edge1)
+            v = np.sum(directions * q, axis=-1) / det
+            t = (q @ edge2) / det
+        hit = (np.abs(det) > 1e-12) & (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0) & (t < best)
+        best = np.where(hit, t, best)
+        face = np.where(hit, index, face)
+        weights[hit] = np.stack([u, v], axis=-1)[hit]
+    return best, face, weights
+
+
+def reflected_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """Expected pixels of the trace mode with reflections (Rayshade's ray tree: colour +=
+    weight x local, weight x= reflect x specular, cut off as Rayshade does), and the pixels
+    away from edges: where the object hit at every level, and each hit's shadows, are the
+    same over a pixel's neighbours."""
+    meshes = [obj.mesh for obj in scene.objects]
+    offsets = np.cumsum([0] + [len(m.vertices) for m in meshes])
+    first_faces = np.cumsum([0] + [len(m.faces) for m in meshes])
+    vertices = np.concatenate([m.vertices for m in meshes]).astype(np.float64)
+    faces = np.concatenate([m.faces + o for m, o in zip(meshes, offsets)])
+    smooth = np.concatenate([vertex_normals(m) for m in meshes]).astype(np.float64)
+    diagonal = np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
+    offset = 1e-4 * diagonal
+    height, width = scene.camera.height, scene.camera.width
+    origins, directions = scene.camera.pixel_rays()
+    directions = directions.reshape(-1, 3)
+    at = np.broadcast_to(origins, directions.shape).copy()
+    colour = np.zeros((height * width, 3))
+    weight = np.ones((height * width, 3))
+    alive = np.ones(height * width, bool)
+    labels = []
+    options = scene.options
+    for depth in range(options.maxdepth + 1):
+        t, face, uv = nearest(at, directions, vertices, faces)
+        hit = alive & (face >= 0)
+        if depth > 0:
+            colour[alive & (face < 0)] += weight[alive & (face < 0)] * scene.background
+        obj = np.where(hit, np.searchsorted(first_faces, face, side="right") - 1, -1)
+        points = at + directions * np.where(hit, t, 0.0)[:, None]
+        corners = faces[np.maximum(face, 0)]
+        w = np.column_stack([1 - uv[:, 0] - uv[:, 1], uv])
+        normal = normalise(np.einsum("nk,nkj->nj", w, smooth[corners]))
+        normal = np.where(np.sum(normal * directions, axis=-1, keepdims=True) > 0, -normal,
+                          normal)
+        visible = np.zeros((len(scene.lights), len(points)))
+        for index, light in enumerate(scene.lights):
+            visible[index, hit] = sees_light(points[hit], normal[hit], light, vertices, faces,
+                                             offset)
+        label = obj.copy()
+        for index in range(len(scene.lights)):
+            label = label * 2 + (visible[index] > 0)
+        labels.append(np.where(alive, label, -7).reshape(height, width))
+        reflectivity = np.zeros((len(points), 3))
+        for index, item in enumerate(scene.objects):
+            mine = hit & (obj == index)
+            local = illuminate(points[mine], normal[mine], -directions[mine], item.material,
+                               scene.lights, scene.ambient, options.specular, options.power,
+                               visibility=[v[mine] for v in visible])
+            colour[mine] += weight[mine] * local
+            reflectivity[mine] = item.material.reflect * np.asarray(item.material.specular)
+        weight = weight * reflectivity
+        alive = hit & (reflectivity > 1e-5).any(axis=-1) & (weight > options.cutoff).any(axis=-1)
+        if depth == options.maxdepth or not alive.any():
+            break
+        directions = directions - 2 * np.sum(directions * normal, axis=-1,
+                                             keepdims=True) * normal
+        at = points + normal * offset
+    keep = np.ones((height, width), bool)
+    for label in labels:
+        keep &= same_within(label)
+    return to_pixels(colour.reshape(height, width, 3)), keep & (labels[0] >= 0)
+
+
+MIRROR = Material(ambient=(0.05, 0.05, 0.08), diffuse=(0.2, 0.25, 0.5),
+                  specular=(0.8, 0.8, 0.9), specpow=40.0, reflect=0.6)
+
+
+def mirror_scene(maxdepth: int = 3) -> Scene:
+    from dataclasses import replace
+
+    scene = ball_on_floor(LIGHTS, floor=replace(FLOOR, specular=(0.5, 0.5, 0.5), reflect=0.4))
+    scene.objects.append(Object(icosphere(2, 0.5, (1.3, -0.4, 0.5)), MIRROR))
+    scene.objects[0] = Object(scene.objects[0].mesh, replace(BALL, reflect=0.3))
+    scene.background = (0.2, 0.3, 0.5)
+    scene.options = replace(scene.options, maxdepth=maxdepth)
+    return scene
+
+
+@pytest.mark.parametrize("maxdepth", [1, 3])
+def test_reflections_match_the_numpy_ray_tracer(renderer, maxdepth):
+    scene = mirror_scene(maxdepth)
+    traced = renderer.render(scene, mode="trace")[..., :3].astype(int)
+    expected, keep = reflected_reference(scene)
+    assert keep.sum() > 1500
+    difference = np.abs(traced - expected.astype(int))[keep]
+    assert difference.max() <= 1, (difference.max(), (difference > 1).sum())
+    # the reflections are there: the trace differs from shadows alone
+    unreflected = renderer.render(scene, mode="trace", maxdepth=0)[..., :3].astype(int)
+    assert (np.abs(traced - unreflected)[keep].max(axis=-1) > 10).sum() > 300
+
+
+def test_reflections_match_rayshades_own_picture(renderer):
+    """tests/rayshade/mirror.png: Rayshade 4.0's picture of mirror.ray, a reflective floor and
+    boxes reflecting each other to its default depth of 5. Every pixel within a level but
+    where a reflected ray grazes an edge (a pixel or two)."""
+    import os
+    from dataclasses import replace
+
+    import imageio.v3 as iio
+
+    from wgshade.rayfile import load_scene
+
+    folder = os.path.join(os.path.dirname(__file__), "rayshade")
+    scene = load_scene(os.path.join(folder, "mirror.ray"), mode="trace")
+    assert scene.options.maxdepth == 5
+    width, height = scene.camera.width, scene.camera.height
+    camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
+    traced = renderer.render(replace(scene, camera=camera), mode="trace")[..., :3].astype(int)
+    rayshade = iio.imread(os.path.join(folder, "mirror.png")).astype(int)
+    off = np.abs(traced - rayshade).max(axis=-1)
+    assert (off > 1).sum() <= 3, (off > 1).sum()
+    shadows_only = renderer.render(replace(scene, camera=camera), mode="trace", maxdepth=0)
+    assert (np.abs(shadows_only[..., :3].astype(int) - rayshade).max(axis=-1) > 10).sum() > 500

@@ -23,6 +23,11 @@ class Hierarchy:
     nodes: np.ndarray       # (2 * node count, 4) float32: each node's low corner, high corner
     triangles: np.ndarray   # (3 * leaf count * LEAF_SIZE, 4) float32: each slot's corners
     leaf_count: int
+    slot_faces: np.ndarray  # (leaf count * LEAF_SIZE, 2) uint32: each slot's face in the
+                            # scene and its object (EMPTY_SLOT where none)
+
+
+EMPTY_SLOT = 0xFFFFFFFF
 
 
 def _spread_bits(values: np.ndarray) -> np.ndarray:
@@ -56,8 +61,9 @@ def sorted_order(triangles: np.ndarray) -> np.ndarray:
     return np.lexsort((morton_codes(triangles.mean(axis=1)), -size_class))
 
 
-def build(triangles: np.ndarray) -> Hierarchy:
-    """The hierarchy over triangles (N, 3 corners, 3) in the device's coordinates."""
+def build(triangles: np.ndarray, objects: np.ndarray | None = None) -> Hierarchy:
+    """The hierarchy over triangles (N, 3 corners, 3) in the device's coordinates, the n-th
+    the scene's face n, of object `objects[n]` (0 where not given)."""
     triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
     count = len(triangles)
     leaves = max(1, -(-count // LEAF_SIZE))
@@ -84,4 +90,8 @@ def build(triangles: np.ndarray) -> Hierarchy:
     nodes[0::2, :3], nodes[1::2, :3] = node_low, node_high
     corners_out = np.zeros((len(slots) * 3, 4), np.float32)
     corners_out[:, :3] = slots.reshape(-1, 3)
-    return Hierarchy(nodes, corners_out, leaf_count)
+    slot_faces = np.full((len(slots), 2), EMPTY_SLOT, np.uint32)
+    slot_faces[:count, 0] = order
+    slot_faces[:count, 1] = (np.zeros(count, np.uint32) if objects is None
+                             else np.asarray(objects, np.uint32)[order])
+    return Hierarchy(nodes, corners_out, leaf_count, slot_faces)

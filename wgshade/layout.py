@@ -24,7 +24,9 @@ FRAME: Fields = (
     ("wire", "vec4f"),             # wire-frame colour, line width in pixels
     ("viewport", "vec4f"),         # the target's width and height, its origin in the image
     ("light_limit", "f32"),        # 1/m: each light's share under normalise=clamp
-    ("ray_offset", "f32"),         # trace: how far off a surface its shadow rays start
+    ("ray_offset", "f32"),         # trace: how far off a surface its rays start
+    ("orthographic", "f32"),       # 1 for an orthographic camera: its rays are parallel
+    ("ray_tree", "vec4f"),         # trace: the cutoff per channel, w: maxdepth
 )
 
 LIGHT: Fields = (

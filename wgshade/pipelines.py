@@ -188,9 +188,9 @@ def wgsl_source(name: str) -> str:
 
 def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
     """The modules' WGSL, substituted; the model's light_visibility() is the trace mode's
-    where "trace" is among them, else every light is seen ("unshadowed")."""
+    where "trace" is among them, else every light is seen ("untraced")."""
     if "illumination" in modules and "trace" not in modules:
-        modules += ("unshadowed",)
+        modules += ("untraced",)
     text = "\n".join(wgsl_source(module) for module in modules)
     for key, value in {**substitutions, "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
                        "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES)
@@ -324,9 +324,11 @@ class PipelineCache:
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self.edge_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
-        # The trace mode's hierarchy: nodes and triangles (wgsl/trace.wgsl).
+        # The trace mode's hierarchy (nodes, triangles, their faces) and the scene's vertex
+        # normals and corners (wgsl/trace.wgsl).
         self.trace_layout = device.create_bind_group_layout(entries=[
-            {"binding": binding, "visibility": compute, "buffer": storage} for binding in (0, 1)])
+            {"binding": binding, "visibility": compute, "buffer": storage}
+            for binding in range(5)])
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
         self._attributes: dict[tuple[bool, bool, str], Any] = {}

@@ -159,9 +159,8 @@ BLOCK_STATEMENTS = ("surface", "applysurf", "name")
 # Words that can follow a primitive's keyword without being a surface name.
 RESERVED_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | {"end", "v", "n", "t", "name", "texture"}
 # Statements of Rayshade's that only a ray tracer uses, with the number of values they take.
-# (cutoff: 1 or 3, Rayshade's Intensity)
-RAY_TRACER_OPTIONS = {"maxdepth": 1, "sample": 1, "jittered": 0, "aperture": 1,
-                      "focaldist": 1, "shadowtransp": 0, "cutoff": 1, "contrast": 3,
+RAY_TRACER_OPTIONS = {"sample": 1, "jittered": 0, "aperture": 1,
+                      "focaldist": 1, "shadowtransp": 0, "contrast": 3,
                       "report": 0, "verbose": 0, "quiet": 0, "window": 4, "crop": 4,
                       "frames": 1, "starttime": 1, "shutter": 1, "framelength": 1,
                       "eyesep": 1, "outfile": 1, "filter": 0}
@@ -170,7 +169,8 @@ RAY_TRACER_OPTIONS = {"maxdepth": 1, "sample": 1, "jittered": 0, "aperture": 1,
 STATEMENT_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | set(RAY_TRACER_OPTIONS) | {
     "end", "light", "surface", "name", "texture", "eyep", "lookp", "up", "fov", "screen",
     "resolution", "define", "applysurf", "background", "projection", "shading", "specpower",
-    "normalise", "viewer", "interpolation", "tessellation", "normals", "crease"}
+    "normalise", "viewer", "interpolation", "tessellation", "normals", "crease", "maxdepth",
+    "cutoff"}
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
              "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
@@ -223,6 +223,7 @@ class _State:
     parts: list[Part] = field(default_factory=list)
     fov_token: Token | None = None
     shadow_token: Token | None = None   # the first light that casts shadows
+    reflect_token: Token | None = None  # the first surface that reflects
     warned: set[str] = field(default_factory=set)
     averaged_normals: bool = False
     crease: float | None = None   # degrees; None: the notes' plain averaging
@@ -456,14 +457,19 @@ class _Parser:
                 if not 0.0 <= state.crease <= 180.0:
                     raise ParseError(angle_token, f"crease angle must be 0 to 180 degrees, "
                                                   f"got {state.crease:g}")
+        elif keyword == "maxdepth":   # the trace mode's ray tree
+            state.options["maxdepth"] = self.count("maxdepth", 0, 64)
+        elif keyword == "cutoff":     # one value or R G B, as Rayshade's Intensity
+            values = [self.number("cutoff value")]
+            if self.at_number():
+                values += self.numbers(2, "cutoff value")
+            state.options["cutoff"] = tuple(values * 3 if len(values) == 1 else values)
         elif keyword in RAY_TRACER_OPTIONS:
             if keyword == "outfile":
                 self.next("a file name")
             else:
                 for _ in range(RAY_TRACER_OPTIONS[keyword]):
                     self.number(f"{keyword} value")
-                if keyword == "cutoff" and self.at_number():
-                    self.numbers(2, "cutoff value")
             self.warn_once(keyword, token, f"'{keyword}' is for a ray tracer; ignored")
         else:
             raise ParseError(token, f"unknown keyword {keyword!r}")
@@ -505,9 +511,8 @@ class _Parser:
                 values["specpow"] = numbers[0]
             elif token.text == "reflect":
                 values["reflect"] = numbers[0]
-                if numbers[0] > 0:
-                    self.warn_once("reflect", token, "'reflect' is stored but not rendered "
-                                                     "(a rasteriser casts no reflected rays)")
+                if numbers[0] > 0 and self.state.reflect_token is None:
+                    self.state.reflect_token = token
             elif token.text in ("transp", "index", "body", "extinct", "translu"):
                 self.warn_once("refraction", token,
                                f"'{token.text}' (transparency and refraction) is not rendered")
@@ -877,11 +882,15 @@ def parse_scene(text: str, file: str = "<scene>",
         objects.append(Object(mesh, rayshade_surface(part.surface or DEFAULT_SURFACE)))
     lights = state.lights or [Light.directional((1.0, -1.0, 1.0))]
     drawn_in = mode or state.options.get("mode", "phong")
+    if drawn_in != "trace" and state.reflect_token is not None:
+        warnings.warn(f"{state.reflect_token.where()}: 'reflect' is drawn in the trace mode "
+                      "only (a rasteriser casts no reflected rays)", SceneFileWarning,
+                      stacklevel=2)
     if drawn_in != "trace" and len(objects) >= 2 and any(light.shadows for light in lights):
         where = state.shadow_token.where() if state.shadow_token is not None else file
-        warnings.warn(f"{where}: shadows are not drawn (a rasteriser casts no shadow rays; "
-                      "'noshadow' after a light turns its shadows off)", SceneFileWarning,
-                      stacklevel=2)
+        warnings.warn(f"{where}: shadows are drawn in the trace mode only (a rasteriser casts "
+                      "no shadow rays; 'noshadow' after a light turns its shadows off)",
+                      SceneFileWarning, stacklevel=2)
     try:
         options = RenderOptions(**state.options)  # type: ignore[arg-type]
     except InputError as error:

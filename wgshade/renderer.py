@@ -395,14 +395,19 @@ class Renderer:
         if geometry.trace_group is None:
             corners = [(mesh.vertices[mesh.faces] - geometry.origin).astype(np.float32)
                        for mesh in geometry.meshes]
+            objects = [np.full(draw.face_count, draw.object_index) for draw in geometry.draws]
             hierarchy = bvh.build(np.concatenate(corners) if corners
-                                  else np.zeros((0, 3, 3), np.float32))
+                                  else np.zeros((0, 3, 3), np.float32),
+                                  np.concatenate(objects) if objects else None)
             usage = self._wgpu.BufferUsage.STORAGE
+            buffers = [self._upload(hierarchy.nodes, usage),
+                       self._upload(hierarchy.triangles, usage),
+                       self._upload(hierarchy.slot_faces, usage), self._normals(geometry),
+                       geometry.indices]
             geometry.trace_group = self.device.device.create_bind_group(
-                layout=self.pipelines.trace_layout, entries=[
-                    {"binding": 0, "resource": {"buffer": self._upload(hierarchy.nodes, usage)}},
-                    {"binding": 1,
-                     "resource": {"buffer": self._upload(hierarchy.triangles, usage)}}])
+                layout=self.pipelines.trace_layout,
+                entries=[{"binding": binding, "resource": {"buffer": buffer}}
+                         for binding, buffer in enumerate(buffers)])
         return geometry.trace_group
 
     def _vertex_offsets(self, geometry: SceneGeometry) -> np.ndarray:
@@ -657,6 +662,8 @@ class Renderer:
         frame["viewport"] = (window[2], window[3], window[0], window[1])
         frame["light_limit"] = 1.0 / max(len(scene.lights), 1)
         frame["ray_offset"] = ray_offset(geometry)
+        frame["orthographic"] = float(camera.orthographic)
+        frame["ray_tree"] = (*options.cutoff, options.maxdepth)
         return frame
 
     def _output_uniform(self, scene: Scene, options: RenderOptions,

@@ -67,7 +67,7 @@ class Material:
     """Per-channel reflection coefficients, as in the notes' brass surfaces.
 
     `ambient`, `diffuse` and `specular` are the products Ka*Ca, Kd*Cd and Ks*Cs of the notes.
-    `reflect` is stored for a future reflection pass; the rasteriser does not use it.
+    `reflect` weights what a mirrored ray sees, in the trace mode (the raster modes cast none).
     `texture` (H, W, 3 or 4; 8-bit, or 0 to 1), row 0 the image's top: the surface's colour
     over the mesh's uvs, which scales ambient and diffuse as vertex colours do.
     The defaults are Rayshade's default surface (its surfdef.c), the one default of wgshade:
@@ -609,8 +609,16 @@ class RenderOptions:
     all_edges: bool = False
     wire_colour: RGB = (1.0, 1.0, 1.0)
     line_width: float = 1.5
+    # the trace mode: Rayshade's ray tree, at most `maxdepth` reflections deep, a ray spawned
+    # only where its share of the pixel exceeds `cutoff` in some channel (its defaults)
+    maxdepth: int = 5
+    cutoff: RGB = (0.002, 0.002, 0.002)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.maxdepth, (int, np.integer)) or not 0 <= self.maxdepth <= 64:
+            raise InputError(f"maxdepth must be a whole number from 0 to 64, got "
+                             f"{self.maxdepth!r}")
+        self.cutoff = _vec3(self.cutoff, "cutoff")
         for value, allowed, what in (
             (self.mode, SHADING_MODES, "shading mode"),
             (self.specular, SPECULAR_MODELS, "specular model"),

@@ -54,7 +54,9 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     // Scenes with vertex colours are lit in the render pass (phong_forward), not here. The
     // background's stale normal is zeroed: it sends the trace mode no shadow rays.
     let normal = select(vec3f(0.0), texel.xyz, depth_value > 0.0);
-    let colour = illuminate(world_point(pixel, depth_value), normal, vec3f(1.0));
+    let point = world_point(pixel, depth_value);
+    // plus, in the trace mode, what the mirror reflects (untraced.wgsl, trace.wgsl)
+    let colour = reflected(point, normal, illuminate(point, normal, vec3f(1.0)));
     return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);
 }
 

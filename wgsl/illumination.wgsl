@@ -97,7 +97,11 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
 // `colour` is the surface's own colour there (a mesh's vertex colours; 1 without them), which
 // scales the material's ambient and diffuse colours.
 fn illuminate(point: vec3f, normal: vec3f, colour: vec3f) -> vec3f {
-    let view = view_vector(point);
+    return illuminate_from(point, normal, colour, view_vector(point));
+}
+
+// The same, seen along `view` (unit, towards the viewer): the trace mode's reflected rays.
+fn illuminate_from(point: vec3f, normal: vec3f, colour: vec3f, view: vec3f) -> vec3f {
     let diffuse = material.diffuse.rgb * colour;
     var intensity = frame.ambient.rgb * material.ambient.rgb * colour;
     {{LIGHT_SUM}}

@@ -138,7 +138,7 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         for obj in brass.objects)
     figures.append(Figure([_write_png(folder, "brass.png", renderer.render(brass))],
         "4. The five brass surfaces, left to right (ambient 0.17 0.10 0.01, diffuse 0.45 0.29 "
-        f"0.04 in all): {parameters}. reflect is stored, not rendered."))
+        f"0.04 in all): {parameters}. reflect shows in the traced figure 12."))
 
     floor = scene_file("attenuation.ray")
     rows = []
@@ -215,6 +215,14 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "steps at each facet; Gouraud is piecewise linear, and the eye exaggerates its kinks. "
         "Below, cos(t)^n beside cos/(n - n cos + cos) for n = 1, 2, 8, 64."
         + ("" if files else " (Plots need matplotlib: pip install 'wgshade[plots]'.)")))
+
+    standing = scene_file("brass_floor.ray")
+    figures.append(_panel_figure(folder, "brass_traced.png", [
+        (MODE_TITLES[mode], renderer.render(standing, mode=mode)) for mode in ("phong", "trace")],
+        "12. What the local model cannot show (the notes' lighting effects): the five brass "
+        "surfaces on a light floor, raster Phong shading beside the trace mode, which casts a "
+        "shadow ray to the light and follows each mirrored ray (reflect 0.1, 0.4, 0.1, 0, 0: "
+        "the second sphere shows the floor and its neighbours most)."))
     return figures
 
 

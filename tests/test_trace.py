@@ -177,67 +177,155 @@ def nearest(origins: np.ndarray, directions: np.ndarray, vertices: np.ndarray,
     return best, face, weights
 
 
-def reflected_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
-    """Expected pixels of the trace mode with reflections (Rayshade's ray tree: colour +=
-    weight x local, weight x= reflect x specular, cut off as Rayshade does), and the pixels
-    away from edges: where the object hit at every level, and each hit's shadows, are the
-    same over a pixel's neighbours."""
+def light_through(points: np.ndarray, normals: np.ndarray, light: Light, vertices: np.ndarray,
+                  faces: np.ndarray, offset: float, materials: list[Material],
+                  face_object: np.ndarray, smooth: np.ndarray) -> np.ndarray:
+    """(N, 3): how much of the light reaches each point, Rayshade's transparent shadows: the
+    segment towards the light continues through surfaces with transp, scaled by transp x body
+    at each and by extinct^distance inside a solid; an opaque surface stops it."""
+    if light.position is None:
+        direction = np.broadcast_to(np.asarray(light.direction), points.shape).copy()
+        reach = np.full(len(points), 1e20)
+    else:
+        towards = np.asarray(light.position) - points
+        distance = np.linalg.norm(towards, axis=-1)
+        direction = towards / distance[:, None]
+        reach = distance
+    side = np.where(np.sum(normals * direction, axis=-1, keepdims=True) >= 0, normals, -normals)
+    origin = points + side * offset
+    reach = reach - 2 * offset
+    seen = np.ones((len(points), 3))
+    inside = np.ones(len(points))
+    going = np.sum(normals * direction, axis=-1) > 0   # turned away: no ray (no light anyway)
+    for _ in range(16):
+        if not going.any():
+            break
+        t, face, uv = nearest(origin[going], direction[going], vertices, faces)
+        rows = np.flatnonzero(going)
+        blocked = face >= 0
+        blocked &= t < reach[rows]
+        going[rows[~blocked]] = False
+        rows, t, face, uv = rows[blocked], t[blocked], face[blocked], uv[blocked]
+        transp = np.array([materials[o].transp for o in face_object[face]])
+        body = np.array([materials[o].body for o in face_object[face]]).reshape(-1, 3)
+        extinct = np.array([materials[o].extinct for o in face_object[face]])
+        opaque = transp < 1e-5
+        seen[rows[opaque]] = 0.0
+        going[rows[opaque]] = False
+        keep = ~opaque
+        rows, t, face, uv = rows[keep], t[keep], face[keep], uv[keep]
+        seen[rows] *= (inside[rows] ** t)[:, None] * transp[keep, None] * body[keep]
+        w = np.column_stack([1 - uv[:, 0] - uv[:, 1], uv])
+        shading = np.einsum("nk,nkj->nj", w, smooth[faces[face]])
+        entering = np.sum(shading * direction[rows], axis=-1) < 0
+        inside[rows] = np.where(entering, extinct[keep], 1.0)
+        origin[rows] = origin[rows] + direction[rows] * (t + offset)[:, None]
+        reach[rows] -= t + offset
+        dark = np.all(seen[rows] < 1e-5, axis=-1)
+        seen[rows[dark]] = 0.0
+        going[rows[dark]] = False
+    return seen
+
+
+def tree_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """Expected pixels of the trace mode down Rayshade's ray tree (shade.c): each hit's local
+    colour (with transparent shadows) weighted by the ray's share, the transmitted ray with
+    transp x body (Snell's law; on total internal reflection added to the reflected one), the
+    mirrored ray with reflect x specular, extinct^distance inside solids, cut off as Rayshade
+    does. Also the pixels away from edges: where the object hit at every level, and each hit's
+    shadows, are the same over a pixel's neighbours."""
     meshes = [obj.mesh for obj in scene.objects]
+    materials = [obj.material for obj in scene.objects]
     offsets = np.cumsum([0] + [len(m.vertices) for m in meshes])
     first_faces = np.cumsum([0] + [len(m.faces) for m in meshes])
     vertices = np.concatenate([m.vertices for m in meshes]).astype(np.float64)
     faces = np.concatenate([m.faces + o for m, o in zip(meshes, offsets)])
+    face_object = np.searchsorted(first_faces, np.arange(len(faces)), side="right") - 1
     smooth = np.concatenate([vertex_normals(m) for m in meshes]).astype(np.float64)
-    diagonal = np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
-    offset = 1e-4 * diagonal
+    offset = 1e-4 * np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
+    options = scene.options
     height, width = scene.camera.height, scene.camera.width
     origins, directions = scene.camera.pixel_rays()
-    directions = directions.reshape(-1, 3)
-    at = np.broadcast_to(origins, directions.shape).copy()
-    colour = np.zeros((height * width, 3))
-    weight = np.ones((height * width, 3))
-    alive = np.ones(height * width, bool)
-    labels = []
-    options = scene.options
-    for depth in range(options.maxdepth + 1):
-        t, face, uv = nearest(at, directions, vertices, faces)
-        hit = alive & (face >= 0)
-        if depth > 0:
-            colour[alive & (face < 0)] += weight[alive & (face < 0)] * scene.background
-        obj = np.where(hit, np.searchsorted(first_faces, face, side="right") - 1, -1)
-        points = at + directions * np.where(hit, t, 0.0)[:, None]
-        corners = faces[np.maximum(face, 0)]
+    count = height * width
+    colour = np.zeros((count, 3))
+    labels = np.zeros(count, np.int64)
+    # pending rays: pixel, origin, direction, weight, share, depth, medium (index, extinct)
+    batches = [(np.arange(count), np.broadcast_to(origins, (count, 3)).copy(),
+                directions.reshape(-1, 3), np.ones((count, 3)), np.ones((count, 3)),
+                -1, np.ones((count, 2)))]
+    primary = True
+    while batches:
+        pixel, at, direction, weight, share, depth, medium = batches.pop()
+        t, face, uv = nearest(at, direction, vertices, faces)
+        hit = face >= 0
+        extinct = medium[:, 1]
+        travelled = np.where(hit, t, 1e14)
+        weight = weight * np.where(extinct != 1.0, extinct ** travelled, 1.0)[:, None]
+        np.add.at(colour, pixel[~hit], weight[~hit] * scene.background)
+        obj = np.where(hit, face_object[np.maximum(face, 0)], -1)
+        np.add.at(labels, pixel, (obj + 2) * (depth + 7) * 1009)
+        if primary:
+            labels[pixel] += (obj + 1) * 7919
+        primary = False
+        pixel, at, direction, weight, share, medium = (pixel[hit], at[hit], direction[hit],
+                                                       weight[hit], share[hit], medium[hit])
+        face, uv, t, obj = face[hit], uv[hit], t[hit], obj[hit]
+        points = at + direction * t[:, None]
         w = np.column_stack([1 - uv[:, 0] - uv[:, 1], uv])
-        normal = normalise(np.einsum("nk,nkj->nj", w, smooth[corners]))
-        normal = np.where(np.sum(normal * directions, axis=-1, keepdims=True) > 0, -normal,
-                          normal)
-        visible = np.zeros((len(scene.lights), len(points)))
-        for index, light in enumerate(scene.lights):
-            visible[index, hit] = sees_light(points[hit], normal[hit], light, vertices, faces,
-                                             offset)
-        label = obj.copy()
-        for index in range(len(scene.lights)):
-            label = label * 2 + (visible[index] > 0)
-        labels.append(np.where(alive, label, -7).reshape(height, width))
+        shading = normalise(np.einsum("nk,nkj->nj", w, smooth[faces[face]]))
+        entering = np.sum(shading * direction, axis=-1) < 0
+        facing = np.where(entering[:, None], shading, -shading)
+        seen = [light_through(points, facing, light, vertices, faces, offset, materials,
+                              face_object, smooth) for light in scene.lights]
+        for index, light_seen in enumerate(seen):
+            np.add.at(labels, pixel, (light_seen.sum(axis=-1) > 0).astype(np.int64)
+                      * (index + 3) * 104729 * (depth + 2))
         reflectivity = np.zeros((len(points), 3))
-        for index, item in enumerate(scene.objects):
-            mine = hit & (obj == index)
-            local = illuminate(points[mine], normal[mine], -directions[mine], item.material,
-                               scene.lights, scene.ambient, options.specular, options.power,
-                               visibility=[v[mine] for v in visible])
-            colour[mine] += weight[mine] * local
-            reflectivity[mine] = item.material.reflect * np.asarray(item.material.specular)
-        weight = weight * reflectivity
-        alive = hit & (reflectivity > 1e-5).any(axis=-1) & (weight > options.cutoff).any(axis=-1)
-        if depth == options.maxdepth or not alive.any():
-            break
-        directions = directions - 2 * np.sum(directions * normal, axis=-1,
-                                             keepdims=True) * normal
-        at = points + normal * offset
-    keep = np.ones((height, width), bool)
-    for label in labels:
-        keep &= same_within(label)
-    return to_pixels(colour.reshape(height, width, 3)), keep & (labels[0] >= 0)
+        intensity = np.zeros((len(points), 3))
+        index_here = np.ones(len(points))
+        extinct_here = np.ones(len(points))
+        for number, item in enumerate(materials):
+            mine = obj == number
+            local = illuminate(points[mine], facing[mine], -direction[mine], item, scene.lights,
+                               scene.ambient, options.specular, options.power,
+                               visibility=[v[mine] if item.shadowed else np.ones_like(v[mine])
+                                           for v in seen])
+            np.add.at(colour, pixel[mine], weight[mine] * local)
+            reflectivity[mine] = item.reflect * np.asarray(item.specular)
+            if item.transp > 1e-5:
+                intensity[mine] = item.transp * np.asarray(item.body)
+            index_here[mine], extinct_here[mine] = item.index, item.extinct
+        if depth + 1 >= options.maxdepth:
+            continue
+        cutoff = np.asarray(options.cutoff)
+        transmit = (intensity * share > cutoff).any(axis=-1) & (intensity > 0).any(axis=-1)
+        from_index = np.where(entering, medium[:, 0], index_here)
+        to_index = np.where(entering, index_here, 1.0)
+        cos1 = -np.sum(direction * facing, axis=-1)
+        kn = from_index / to_index
+        cos2 = 1 - kn * kn * (1 - cos1 * cos1)
+        total = transmit & (cos2 < 0)
+        reflectivity[total] += intensity[total]
+        bend = transmit & (cos2 >= 0)
+        if bend.any():
+            bent = (kn[bend, None] * direction[bend] + (kn[bend] * cos1[bend]
+                    - np.sqrt(cos2[bend]))[:, None] * facing[bend])
+            new_medium = np.where(entering[bend, None],
+                                  np.column_stack([index_here, extinct_here])[bend], 1.0)
+            batches.append((pixel[bend], points[bend] - facing[bend] * offset, bent,
+                            weight[bend] * intensity[bend], share[bend] * intensity[bend],
+                            depth + 1, new_medium))
+        mirror = (reflectivity > 1e-5).any(axis=-1) & (reflectivity * share > cutoff).any(
+            axis=-1)
+        if mirror.any():
+            mirrored = direction - 2 * np.sum(direction * facing, axis=-1,
+                                              keepdims=True) * facing
+            batches.append((pixel[mirror], points[mirror] + facing[mirror] * offset,
+                            mirrored[mirror], weight[mirror] * reflectivity[mirror],
+                            share[mirror] * reflectivity[mirror], depth + 1, medium[mirror]))
+    labels = labels.reshape(height, width)
+    return to_pixels(colour.reshape(height, width, 3)), same_within(labels)
+
 
 
 MIRROR = Material(ambient=(0.05, 0.05, 0.08), diffuse=(0.2, 0.25, 0.5),
@@ -259,7 +347,7 @@ def mirror_scene(maxdepth: int = 3) -> Scene:
 def test_reflections_match_the_numpy_ray_tracer(renderer, maxdepth):
     scene = mirror_scene(maxdepth)
     traced = renderer.render(scene, mode="trace")[..., :3].astype(int)
-    expected, keep = reflected_reference(scene)
+    expected, keep = tree_reference(scene)
     assert keep.sum() > 1500
     difference = np.abs(traced - expected.astype(int))[keep]
     assert difference.max() <= 1, (difference.max(), (difference > 1).sum())
@@ -290,3 +378,60 @@ def test_reflections_match_rayshades_own_picture(renderer):
     assert (off > 1).sum() <= 3, (off > 1).sum()
     shadows_only = renderer.render(replace(scene, camera=camera), mode="trace", maxdepth=0)
     assert (np.abs(shadows_only[..., :3].astype(int) - rayshade).max(axis=-1) > 10).sum() > 500
+
+
+GLASS = Material(ambient=(0.02, 0.02, 0.02), diffuse=(0.05, 0.05, 0.05),
+                 specular=(0.8, 0.8, 0.8), specpow=80.0, reflect=0.1, transp=0.85, index=1.5)
+TINTED = Material(ambient=(0.02, 0.02, 0.02), diffuse=(0.05, 0.05, 0.05),
+                  specular=(0.6, 0.6, 0.6), specpow=40.0, transp=0.9, index=1.3,
+                  body=(0.6, 0.9, 0.7), extinct=0.6)
+
+
+def test_refraction_through_glass_matches_the_numpy_ray_tracer(renderer):
+    """A glass sphere and a tinted one in front of an opaque ball on a floor: refracted views
+    (Snell's law in and out, total internal reflection), extinction inside, the shadows they
+    let through, to Rayshade's default depth."""
+    from dataclasses import replace
+
+    scene = ball_on_floor(LIGHTS)
+    scene.objects[0] = Object(scene.objects[0].mesh, BALL)
+    scene.objects += [Object(icosphere(2, 0.7, (-0.6, -1.6, 0.75)), GLASS),
+                      Object(icosphere(2, 0.5, (1.2, -1.2, 0.55)), TINTED)]
+    scene.background = (0.2, 0.3, 0.5)
+    scene.options = replace(scene.options, maxdepth=5)
+    traced = renderer.render(scene, mode="trace")[..., :3].astype(int)
+    expected, keep = tree_reference(scene)
+    assert keep.sum() > 1500
+    off = np.abs(traced - expected.astype(int)).max(axis=-1)
+    assert off[keep].max() <= 1, (off[keep].max(), (off[keep] > 1).sum())
+    # the glass shows what lies behind it, bent: unlike a scene with opaque spheres there
+    opaque = replace(scene, objects=scene.objects[:2] + [
+        Object(obj.mesh, replace(obj.material, transp=0.0)) for obj in scene.objects[2:]])
+    solid = renderer.render(opaque, mode="trace")[..., :3].astype(int)
+    assert (np.abs(traced - solid).max(axis=-1)[keep] > 20).sum() > 200
+
+
+def test_glass_matches_rayshades_own_picture(renderer):
+    """tests/rayshade/glass.png: Rayshade 4.0's picture of glass.ray, a glass block and a
+    tinted slab (extinct) before boxes on a floor. Within a level but along edges that the
+    rays bent by the glass graze (under 1% of the picture)."""
+    import os
+    from dataclasses import replace
+
+    import imageio.v3 as iio
+
+    from wgshade.rayfile import load_scene
+
+    folder = os.path.join(os.path.dirname(__file__), "rayshade")
+    scene = load_scene(os.path.join(folder, "glass.ray"), mode="trace")
+    assert scene.objects[3].material.transp == 0.85 and scene.objects[4].material.extinct == 0.7
+    width, height = scene.camera.width, scene.camera.height
+    camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
+    traced = renderer.render(replace(scene, camera=camera), mode="trace")[..., :3].astype(int)
+    rayshade = iio.imread(os.path.join(folder, "glass.png")).astype(int)
+    off = np.abs(traced - rayshade).max(axis=-1)
+    assert (off > 1).mean() < 0.01 and off.max() <= 25, ((off > 1).sum(), off.max())
+    opaque = replace(scene, objects=[replace(obj, material=replace(obj.material, transp=0.0))
+                                     for obj in scene.objects])
+    solid = renderer.render(replace(opaque, camera=camera), mode="trace")[..., :3].astype(int)
+    assert (np.abs(solid - rayshade).max(axis=-1) > 10).sum() > 300

@@ -102,7 +102,8 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
     sum; the ambient term is added afterwards. `colours` (..., 3), the surface's own colour at
     each point (a mesh's vertex colours), scales the material's ambient and diffuse colours:
     Ka*Ca and Kd*Cd with Ca and Cd varying over the surface. `visibility`, one array per
-    light (...), 1 where the point sees the light and 0 where it is in shadow (the trace mode).
+    light, (...) or (..., 3): how much of the light reaches each point, 1 where it sees the
+    light, 0 in shadow, between through transparent surfaces (the trace mode).
     """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
@@ -111,8 +112,6 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
     surface_diffuse = np.asarray(material.diffuse) * tint
     for index, light in enumerate(lights):
         to_light, fatt = light_vector(points, light)
-        if visibility is not None:
-            fatt = fatt * visibility[index]
         n_dot_l = np.sum(normals * to_light, axis=-1)
         lit = n_dot_l > 0.0
         if specular == "phong":
@@ -126,6 +125,9 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
         term = (surface_diffuse * diffuse[..., None]
                 + np.asarray(material.specular) * spec[..., None])
         contribution = fatt[..., None] * np.asarray(light.colour) * term
+        if visibility is not None:   # per point (...) or per point and channel (..., 3)
+            seen = np.asarray(visibility[index], np.float64)
+            contribution = contribution * (seen[..., None] if seen.ndim < points.ndim else seen)
         if light_limit is not None:
             contribution = np.minimum(contribution, light_limit)
         intensity += contribution

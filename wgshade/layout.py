@@ -43,7 +43,8 @@ MATERIAL: Fields = (
     ("ambient", "vec4f"),
     ("diffuse", "vec4f"),
     ("specular", "vec4f"),         # w = specular power
-    ("surface", "vec4f"),          # x: 1 where the surface can be in shadow (trace)
+    ("surface", "vec4f"),          # trace: 1 where it can be in shadow, reflect, transp, index
+    ("body", "vec4f"),             # trace: the body colour, w: extinct
 )
 
 OUTPUT: Fields = (

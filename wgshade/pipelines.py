@@ -466,18 +466,21 @@ class PipelineCache:
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,
-               faces: bool = False, traced: bool = False) -> Any:
+               faces: bool = False, traced: bool = False, transparent: bool = False) -> Any:
         """The output pass; with a `model` it lights each pixel from the deferred surface,
         whose objects have `material_count` materials, with `faces` (the surface holds
         faces, not objects) it records objects, faces and depth, and `traced` it casts the
-        trace mode's shadow rays."""
+        trace mode's rays (through surfaces that let light through where `transparent`)."""
         # Beyond the materials picked by selects, every count reads the array alike.
         material_count = 1 if model is None else min(material_count, PICKED_MATERIALS + 1)
-        key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced)
+        key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced,
+               transparent and traced)
         return self._output.get_or_build(key, self._build_output)
 
-    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, bool]) -> Any:
-        entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced = key
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, bool, bool]
+                      ) -> Any:
+        (entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced,
+         transparent) = key
         if model is None:
             code = compose(COLOUR_OUTPUT,
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
@@ -503,6 +506,8 @@ class PipelineCache:
                          OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]}
         if model is not None:
             constants.update(model.constants())
+        if traced:
+            constants["TRANSPARENT"] = 1 if transparent else 0
         return self.device.create_compute_pipeline(
             label=f"wgshade output {key}",
             layout=self.device.create_pipeline_layout(bind_group_layouts=groups),

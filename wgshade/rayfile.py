@@ -224,6 +224,7 @@ class _State:
     fov_token: Token | None = None
     shadow_token: Token | None = None   # the first light that casts shadows
     reflect_token: Token | None = None  # the first surface that reflects
+    transp_token: Token | None = None   # the first surface that lets light through
     warned: set[str] = field(default_factory=set)
     averaged_normals: bool = False
     crease: float | None = None   # degrees; None: the notes' plain averaging
@@ -458,7 +459,7 @@ class _Parser:
                     raise ParseError(angle_token, f"crease angle must be 0 to 180 degrees, "
                                                   f"got {state.crease:g}")
         elif keyword == "maxdepth":   # the trace mode's ray tree
-            state.options["maxdepth"] = self.count("maxdepth", 0, 64)
+            state.options["maxdepth"] = self.count("maxdepth", 0, 30)
         elif keyword == "cutoff":     # one value or R G B, as Rayshade's Intensity
             values = [self.number("cutoff value")]
             if self.at_number():
@@ -513,9 +514,15 @@ class _Parser:
                 values["reflect"] = numbers[0]
                 if numbers[0] > 0 and self.state.reflect_token is None:
                     self.state.reflect_token = token
-            elif token.text in ("transp", "index", "body", "extinct", "translu"):
-                self.warn_once("refraction", token,
-                               f"'{token.text}' (transparency and refraction) is not rendered")
+            elif token.text in ("transp", "index", "extinct"):
+                values[token.text] = numbers[0]
+                if token.text == "transp" and numbers[0] > 0 and self.state.transp_token is None:
+                    self.state.transp_token = token
+            elif token.text == "body":
+                values["body"] = tuple(numbers)
+            elif token.text == "translu":
+                self.warn_once("translucency", token, "'translu' (Rayshade's translucency, "
+                                                      "diffuse transmission) is not rendered")
             elif token.text == "noshadow":
                 values["shadowed"] = False
         return replace(surface, **values)  # type: ignore[arg-type]
@@ -886,6 +893,9 @@ def parse_scene(text: str, file: str = "<scene>",
         warnings.warn(f"{state.reflect_token.where()}: 'reflect' is drawn in the trace mode "
                       "only (a rasteriser casts no reflected rays)", SceneFileWarning,
                       stacklevel=2)
+    if drawn_in != "trace" and state.transp_token is not None:
+        warnings.warn(f"{state.transp_token.where()}: 'transp' (transparency and refraction) "
+                      "is drawn in the trace mode only", SceneFileWarning, stacklevel=2)
     if drawn_in != "trace" and len(objects) >= 2 and any(light.shadows for light in lights):
         where = state.shadow_token.where() if state.shadow_token is not None else file
         warnings.warn(f"{where}: shadows are drawn in the trace mode only (a rasteriser casts "

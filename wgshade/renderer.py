@@ -631,7 +631,10 @@ class Renderer:
             # w: the object's first face, by which surface_faces.wgsl tells objects apart
             row["diffuse"] = (*obj.material.diffuse, float(geometry.draws[index].first_face))
             row["specular"] = (*obj.material.specular, obj.material.specpow)
-            row["surface"] = (float(obj.material.shadowed), obj.material.reflect, 0.0, 0.0)
+            material = obj.material
+            row["surface"] = (float(material.shadowed), material.reflect, material.transp,
+                              material.index)
+            row["body"] = (*material.body, material.extinct)
         slots = np.zeros((len(table), MATERIAL_STRIDE), np.uint8)
         slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
         if slots.nbytes > self._materials.size:
@@ -754,7 +757,8 @@ class Renderer:
         trace_group = self._trace_group(geometry) if options.mode == "trace" else None
         self._encode_output(encoder, targets, options, entry_points,
                             model if deferred else None, len(scene.objects),
-                            faces=ids == "surface", trace_group=trace_group)
+                            faces=ids == "surface", trace_group=trace_group,
+                            transparent=any(obj.material.transp > 0.0 for obj in scene.objects))
         if to_pixels and targets.readback is not targets.pixels:
             encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
                                           width * height * 4)
@@ -906,7 +910,7 @@ class Renderer:
     def _encode_output(self, encoder: Any, targets: FrameTargets, options: RenderOptions,
                        entry_points: list[str], model: Model | None,
                        object_count: int = 1, faces: bool = False,
-                       trace_group: Any = None) -> None:
+                       trace_group: Any = None, transparent: bool = False) -> None:
         """The output passes (`reduce_peak`, `to_pixels`) over a tile's render target; with a
         `model` they light the deferred surface of the scene's `object_count` objects.
 
@@ -915,7 +919,7 @@ class Renderer:
         """
         if model is not None and "reduce_peak" in entry_points:
             self._encode_output(encoder, targets, options, ["light_pixels"], model, object_count,
-                                faces, trace_group)
+                                faces, trace_group, transparent)
             model = None
         deferred = model is not None
         faces = faces and deferred
@@ -925,7 +929,7 @@ class Renderer:
             traced = deferred and trace_group is not None
             compute_pass.set_pipeline(self.pipelines.output(
                 entry_point, normalise_mode_id(options.normalise), options.gamma != 1.0, model,
-                max(object_count, 1), faces, traced))
+                max(object_count, 1), faces, traced, transparent))
             compute_pass.set_bind_group(0, source.output_group)
             if deferred:
                 compute_pass.set_bind_group(1, self._lighting_group())

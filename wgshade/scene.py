@@ -82,6 +82,13 @@ class Material:
     name: str = ""
     texture: np.ndarray | None = field(default=None, compare=False, repr=False)
     shadowed: bool = True   # False: Rayshade's surface `noshadow`, never in shadow
+    # The trace mode's transmission, Rayshade's: the share `transp` of what lies behind seen
+    # through the surface, tinted by `body`, bent by the index of refraction `index`, and
+    # inside the solid scaled by `extinct` to the power of the distance travelled.
+    transp: float = 0.0
+    index: float = 1.0
+    body: RGB = (1.0, 1.0, 1.0)
+    extinct: float = 1.0
 
     def __post_init__(self) -> None:
         if self.texture is not None:
@@ -97,6 +104,13 @@ class Material:
                               "(divide 0-255 values by 255)", SceneWarning, stacklevel=3)
         if not math.isfinite(self.specpow) or self.specpow < 0:
             raise InputError(f"specpow must be a finite number >= 0, got {self.specpow!r}")
+        self.body = _vec3(self.body, "material body")
+        for name in ("reflect", "transp", "extinct"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise InputError(f"{name} must be a finite number >= 0, got {value!r}")
+        if not (math.isfinite(self.index) and self.index > 0.0):
+            raise InputError(f"index must be a number above 0, got {self.index!r}")
 
 
 def _texture_texels(image: object, name: str) -> np.ndarray:
@@ -615,8 +629,8 @@ class RenderOptions:
     cutoff: RGB = (0.002, 0.002, 0.002)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.maxdepth, (int, np.integer)) or not 0 <= self.maxdepth <= 64:
-            raise InputError(f"maxdepth must be a whole number from 0 to 64, got "
+        if not isinstance(self.maxdepth, (int, np.integer)) or not 0 <= self.maxdepth <= 30:
+            raise InputError(f"maxdepth must be a whole number from 0 to 30, got "
                              f"{self.maxdepth!r}")
         self.cutoff = _vec3(self.cutoff, "cutoff")
         for value, allowed, what in (

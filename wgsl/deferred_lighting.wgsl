@@ -30,7 +30,8 @@ fn pixel_material(index: u32) -> Material {
         chosen = Material(select(chosen.ambient, candidate.ambient, take),
                           select(chosen.diffuse, candidate.diffuse, take),
                           select(chosen.specular, candidate.specular, take),
-                          select(chosen.surface, candidate.surface, take));
+                          select(chosen.surface, candidate.surface, take),
+                          select(chosen.body, candidate.body, take));
     }
     return chosen;
 }

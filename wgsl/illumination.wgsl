@@ -84,7 +84,8 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
     // Branch-free on N.L: a light behind the surface adds nothing, diffuse or specular.
     let specular = select(0.0, cos_power(cosine, material.specular.w), n_dot_l > 0.0);
     let term = diffuse * max(n_dot_l, 0.0) + material.specular.rgb * specular;
-    // 1 but where the trace mode finds the light hidden (unshadowed.wgsl, trace.wgsl)
+    // 1 but where the trace mode finds the light hidden or seen through transparent
+    // surfaces (untraced.wgsl, trace.wgsl)
     let visible = light_visibility(point, normal, to_light, distance, light);
     let contribution = fatt * visible * light.colour.rgb * term;
     if (CLAMP_LIGHTS) {

@@ -8,7 +8,11 @@
 @group(2) @binding(3) var<storage, read> trace_normals: array<f32>;
 @group(2) @binding(4) var<storage, read> trace_indices: array<u32>;
 const MISSED: f32 = 1e30;
+// Where Rayshade puts a ray that meets nothing, for extinction along it (vector.h).
+const FAR_AWAY: f32 = 1e14;
 const LEAF_SIZE: u32 = {{LEAF_SIZE}}u;
+// Whether some surface of the scene lets light through (else a shadow ray stops at any hit).
+override TRANSPARENT: bool = false;
 
 // Whether the ray meets the node's box before `reach` (the slab test).
 fn meets_box(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> bool {
@@ -86,42 +90,109 @@ fn vertex_normal(vertex: u32) -> vec3f {
                  trace_normals[3u * vertex + 2u]);
 }
 
-// Rayshade's mirror (shade.c): the colour seen along the mirrored ray, weighted by the
-// surface's reflect x its specular colour, added to the local colour, and so on down the ray
-// tree: at most maxdepth reflections, none where the surface's reflectivity is below 1e-5 in
-// every channel or the ray's share of the pixel (the product of the reflectivities on its way)
-// is not above the cutoff in some channel. A reflected ray that meets nothing sees the
-// background. Each hit is lit by the one model, seen along the ray, with its own shadows.
+struct PendingRay {
+    origin: vec3f,
+    direction: vec3f,
+    weight: vec3f,    // what the colour it sees adds to the pixel, per channel
+    share: vec3f,     // Rayshade's contribution, for the cutoff (weight before extinction)
+    depth: u32,
+    medium: vec2f,    // the index of refraction and extinct of what it travels through
+}
+
+// Room for Rayshade's ray tree walked depth first: each ray adds at most one pending ray.
+const TREE_ROOM: u32 = 32u;
+const AIR: vec2f = vec2f(1.0, 1.0);
+const EPSILON: f32 = 1e-5;
+
+// The rays a hit spawns, Rayshade's shade.c and TransmitRay(): the transmitted one with
+// transp x body where transp > 1e-5 (refracted by Snell's law, or on total internal
+// reflection added to the reflected one), the mirrored one with reflect x specular; each only
+// above the cutoff, and below maxdepth. `facing` faces the incoming ray; `entering` says
+// whether it crosses into the solid (leaving it, it returns to air).
+fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, u32>,
+         at: vec3f, facing: vec3f, entering: bool, ray: PendingRay) {
+    if (ray.depth >= u32(frame.ray_tree.w)) {
+        return;
+    }
+    var reflectivity = material.surface.y * material.specular.rgb;
+    let transp = material.surface.z;
+    if (transp > EPSILON) {
+        let intensity = transp * material.body.rgb;
+        if (any(intensity * ray.share > frame.ray_tree.xyz)) {
+            let from_index = select(material.surface.w, ray.medium.x, entering);
+            let to_index = select(AIR.x, material.surface.w, entering);
+            let cos1 = -dot(ray.direction, facing);
+            let kn = from_index / to_index;
+            let cos2 = 1.0 - kn * kn * (1.0 - cos1 * cos1);
+            if (cos2 < 0.0) {
+                reflectivity += intensity;   // total internal reflection
+            } else if (*top < TREE_ROOM) {
+                let bent = kn * ray.direction + (kn * cos1 - sqrt(cos2)) * facing;
+                let medium = select(AIR, vec2f(material.surface.w, material.body.w), entering);
+                (*stack)[*top] = PendingRay(at - facing * frame.ray_offset, bent,
+                                            ray.weight * intensity, ray.share * intensity,
+                                            ray.depth + 1u, medium);
+                *top += 1u;
+            }
+        }
+    }
+    if (any(reflectivity > vec3f(EPSILON)) && any(reflectivity * ray.share > frame.ray_tree.xyz)
+            && *top < TREE_ROOM) {
+        let mirrored = ray.direction - 2.0 * dot(ray.direction, facing) * facing;
+        (*stack)[*top] = PendingRay(at + facing * frame.ray_offset, mirrored,
+                                    ray.weight * reflectivity, ray.share * reflectivity,
+                                    ray.depth + 1u, ray.medium);
+        *top += 1u;
+    }
+}
+
+// The surface at a ray's hit: (point, normal facing the ray, entering), its material made
+// the current one.
+struct Surface {
+    at: vec3f,
+    facing: vec3f,
+    entering: bool,
+}
+
+fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
+    let ids = bvh_slot_faces[hit.slot];
+    let corners = vec3u(trace_indices[3u * ids.x], trace_indices[3u * ids.x + 1u],
+                        trace_indices[3u * ids.x + 2u]);
+    let shading = safe_normalise((1.0 - hit.u - hit.v) * vertex_normal(corners.x)
+                                 + hit.u * vertex_normal(corners.y)
+                                 + hit.v * vertex_normal(corners.z));
+    material = materials[min(ids.y, {{MATERIAL_CAPACITY}}u - 1u)];
+    let entering = dot(shading, direction) < 0.0;
+    return Surface(origin + direction * hit.t, select(-shading, shading, entering), entering);
+}
+
+// The pixel's colour down Rayshade's ray tree, from its local colour at the primary point
+// (entered from the eye's side): each ray's hit lit by the one model seen along the ray, with
+// its own shadows, weighted by the ray's share and by extinct^distance inside a solid; a ray
+// that meets nothing sees the background.
 fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
     var colour = local;
-    var weight = vec3f(1.0);
-    var at = point;
-    var facing = normal;
-    var direction = select(safe_normalise(point - frame.eye.xyz), -frame.view_direction.xyz,
-                           frame.orthographic > 0.0);
-    for (var depth = 0u; depth < u32(frame.ray_tree.w); depth++) {
-        let reflectivity = material.surface.y * material.specular.rgb;
-        weight *= reflectivity;
-        if (!any(reflectivity > vec3f(1e-5)) || !any(weight > frame.ray_tree.xyz)) {
-            break;
-        }
-        direction = direction - 2.0 * dot(direction, facing) * facing;
-        let start = at + facing * frame.ray_offset;
-        let hit = nearest_hit(start, direction);
+    let eye_ray = select(safe_normalise(point - frame.eye.xyz), -frame.view_direction.xyz,
+                         frame.orthographic > 0.0);
+    var stack: array<PendingRay, TREE_ROOM>;
+    var top = 0u;
+    spawn(&stack, &top, point, normal, true,
+          PendingRay(point, eye_ray, vec3f(1.0), vec3f(1.0), 0u, AIR));
+    while (top > 0u) {
+        top -= 1u;
+        let ray = stack[top];
+        let hit = nearest_hit(ray.origin, ray.direction);
+        let travelled = min(hit.t, FAR_AWAY);
+        let weight = ray.weight * select(1.0, pow(ray.medium.y, travelled), ray.medium.y != 1.0);
         if (hit.t >= MISSED) {
             colour += weight * output.background.rgb;
-            break;
+            continue;
         }
-        let ids = bvh_slot_faces[hit.slot];
-        let corners = vec3u(trace_indices[3u * ids.x], trace_indices[3u * ids.x + 1u],
-                            trace_indices[3u * ids.x + 2u]);
-        let shading = safe_normalise((1.0 - hit.u - hit.v) * vertex_normal(corners.x)
-                                    + hit.u * vertex_normal(corners.y)
-                                    + hit.v * vertex_normal(corners.z));
-        facing = select(shading, -shading, dot(shading, direction) > 0.0);
-        at = start + direction * hit.t;
-        material = materials[min(ids.y, {{MATERIAL_CAPACITY}}u - 1u)];
-        colour += weight * illuminate_from(at, facing, vec3f(1.0), -direction);
+        let surface = hit_surface(ray.origin, ray.direction, hit);
+        colour += weight * illuminate_from(surface.at, surface.facing, vec3f(1.0),
+                                           -ray.direction);
+        spawn(&stack, &top, surface.at, surface.facing, surface.entering,
+              PendingRay(surface.at, ray.direction, weight, ray.share, ray.depth, ray.medium));
     }
     return colour;
 }
@@ -162,15 +233,44 @@ fn occluded(origin: vec3f, direction: vec3f, reach: f32) -> bool {
     return false;
 }
 
-// Rayshade's shadows: a shadow ray to each light, none for a light with `noshadow` or from
-// a surface with `noshadow`. The ray starts frame.ray_offset off the surface, on the light's
-// side of it, and stops that far short of a point light.
+// Rayshade's shadows (shadow.c): a shadow ray to each light, none for a light with `noshadow`
+// or from a surface with `noshadow`; through a transparent surface the light goes on, scaled
+// by its transp x body colour, and by extinct^distance between entering a solid and leaving it
+// (Rayshade's default, shadowtransp). The ray starts frame.ray_offset off the surface, on the
+// light's side of it, and stops that far short of a point light.
 fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
-                    light: Light) -> f32 {
+                    light: Light) -> vec3f {
     // (a point turned away from the light gets none of it anyway)
     if (light.cone.z == 0.0 || material.surface.x == 0.0 || dot(normal, to_light) <= 0.0) {
-        return 1.0;
+        return vec3f(1.0);
     }
-    let origin = point + normal * frame.ray_offset;
-    return select(1.0, 0.0, occluded(origin, to_light, distance - 2.0 * frame.ray_offset));
+    var origin = point + normal * frame.ray_offset;
+    var reach = distance - 2.0 * frame.ray_offset;
+    if (!TRANSPARENT) {   // any hit will do
+        return select(vec3f(1.0), vec3f(0.0), occluded(origin, to_light, reach));
+    }
+    var seen = vec3f(1.0);
+    var inside = 1.0;   // the extinct of the solid the ray is in
+    let shading = material;
+    for (var crossing = 0u; crossing < 16u; crossing++) {
+        let hit = nearest_hit(origin, to_light);
+        if (hit.t >= reach) {
+            break;
+        }
+        let surface = hit_surface(origin, to_light, hit);
+        if (material.surface.z < EPSILON) {
+            seen = vec3f(0.0);
+            break;
+        }
+        seen *= pow(inside, hit.t) * material.surface.z * material.body.rgb;
+        inside = select(1.0, material.body.w, surface.entering);
+        origin = surface.at + to_light * frame.ray_offset;
+        reach -= hit.t + frame.ray_offset;
+        if (all(seen < vec3f(EPSILON))) {
+            seen = vec3f(0.0);
+            break;
+        }
+    }
+    material = shading;
+    return seen;
 }

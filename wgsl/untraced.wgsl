@@ -1,8 +1,8 @@
 // The raster modes cast no rays: every light is seen, and nothing is reflected (both folded
 // away by the compiler). trace.wgsl stands in for this module in the trace mode.
 fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
-                    light: Light) -> f32 {
-    return 1.0;
+                    light: Light) -> vec3f {
+    return vec3f(1.0);
 }
 
 fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {

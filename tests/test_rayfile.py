@@ -132,9 +132,9 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
                             "intersect sphere 1 0 0 0 end\n"
                             "sphere 1 0 0 0 texture checker glass\n", "w.ray")
     messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
-    for word in ("sample", "refraction", "shadows", "extended", "CSG", "texture", "reflect"):
+    for word in ("transp", "shadows", "extended", "CSG", "texture", "reflect"):
         assert sum(word in message for message in messages) == 1, (word, messages)
-    assert scene.options.maxdepth == 4   # the trace mode's, kept
+    assert scene.options.maxdepth == 4 and scene.options.samples == 3   # kept
     assert not any("spot" in message for message in messages)   # spot lights are drawn
     assert all(message.startswith("w.ray:") for message in messages)
     assert len(scene.objects) == 4 and len(scene.lights) == 2

@@ -435,3 +435,51 @@ def test_glass_matches_rayshades_own_picture(renderer):
                                      for obj in scene.objects])
     solid = renderer.render(replace(opaque, camera=camera), mode="trace")[..., :3].astype(int)
     assert (np.abs(solid - rayshade).max(axis=-1) > 10).sum() > 300
+
+
+def test_samples_average_sub_pixel_pictures(renderer):
+    """samples N: the mean of N x N pictures, each sampled off the pixels' centres. Without
+    jitter, for N = 2, the four quarter-pixel offsets; with jitter the same every time."""
+    from dataclasses import replace
+
+    scene = ball_on_floor(LIGHTS, size=64)
+    width, height = scene.camera.width, scene.camera.height
+    total = np.zeros((height, width, 4))
+    for dx in (-0.25, 0.25):
+        for dy in (-0.25, 0.25):
+            camera = replace(scene.camera,
+                             principal=((width - 1) / 2 - dx, (height - 1) / 2 - dy))
+            total += renderer.render(replace(scene, camera=camera), mode="trace")
+    sampled = renderer.render(scene, mode="trace", samples=2, jitter=False)
+    np.testing.assert_array_equal(sampled, np.floor(total / 4 + 0.5).astype(np.uint8))
+    jittered = renderer.render(scene, mode="trace", samples=2)
+    np.testing.assert_array_equal(jittered, renderer.render(scene, mode="trace", samples=2))
+    assert not np.array_equal(jittered, sampled)
+    plain = renderer.render(scene, mode="trace")
+    # edges soften: values between the two sides appear along the ball's outline
+    assert len(np.unique(jittered[..., 0])) > len(np.unique(plain[..., 0]))
+    outputs = renderer.render(scene, mode="trace", samples=2, outputs=("colour", "object"))
+    np.testing.assert_array_equal(outputs["colour"], jittered)
+    np.testing.assert_array_equal(outputs["object"],
+                                  renderer.render(scene, outputs=("object",))["object"])
+
+
+def test_sample_and_ray_tree_statements_and_flags(tmp_path):
+    import imageio.v3 as iio
+
+    from test_cli import run
+    from wgshade.rayfile import parse_scene
+
+    scene = parse_scene("sample 3 nojitter\nmaxdepth 2\nsphere 1 0 0 0")
+    assert scene.options.samples == 3 and not scene.options.jitter
+    assert scene.options.maxdepth == 2
+    path = tmp_path / "s.ray"
+    path.write_text("shading trace\nscreen 48 32\neyep 0 -5 1\nsurface m diffuse 0.5 0.5 0.5 "
+                    "specular 0.8 0.8 0.8 reflect 0.5\nsphere m 1 0 0 0\nsphere m 0.5 1.5 -1 0\n")
+    plain, sampled, shallow = (tmp_path / name for name in ("a.png", "b.png", "c.png"))
+    for output, flags in ((plain, []), (sampled, ["--samples", "2"]),
+                          (shallow, ["--maxdepth", "0"])):
+        result = run("render", str(path), "-o", str(output), *flags)
+        assert result.returncode == 0, result.stderr
+    a, b, c = (iio.imread(p).astype(int) for p in (plain, sampled, shallow))
+    assert np.abs(a - b).max() > 10 and np.abs(a - c).max() > 10

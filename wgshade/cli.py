@@ -86,6 +86,11 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--wire-colour", "--wire-color", type=_triple, metavar="R,G,B",
                         dest="wire_colour", help="wire frame: line colour (default 1,1,1)")
     parser.add_argument("--size", type=_size, metavar="WxH", help="image size")
+    parser.add_argument("--samples", type=int, metavar="N",
+                        help="N x N jittered samples a pixel, averaged (default 1)")
+    parser.add_argument("--maxdepth", type=int, metavar="N",
+                        help="trace mode: reflected and refracted rays at most N deep "
+                             "(default 5, or the file's maxdepth)")
 
 
 def _add_input(parser: argparse.ArgumentParser,
@@ -131,7 +136,8 @@ def _chosen_options(args: argparse.Namespace, base: RenderOptions) -> RenderOpti
 
     chosen = {name: getattr(args, name) for name in
               ("mode", "specular", "power", "viewer", "interpolation", "normalise", "gamma",
-               "all_edges", "line_width", "wire_colour") if getattr(args, name, None) is not None}
+               "all_edges", "line_width", "wire_colour", "samples", "maxdepth")
+              if getattr(args, name, None) is not None}
     return replace(base, **chosen)
 
 

@@ -159,7 +159,7 @@ BLOCK_STATEMENTS = ("surface", "applysurf", "name")
 # Words that can follow a primitive's keyword without being a surface name.
 RESERVED_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | {"end", "v", "n", "t", "name", "texture"}
 # Statements of Rayshade's that only a ray tracer uses, with the number of values they take.
-RAY_TRACER_OPTIONS = {"sample": 1, "jittered": 0, "aperture": 1,
+RAY_TRACER_OPTIONS = {"jittered": 0, "aperture": 1,
                       "focaldist": 1, "shadowtransp": 0, "contrast": 3,
                       "report": 0, "verbose": 0, "quiet": 0, "window": 4, "crop": 4,
                       "frames": 1, "starttime": 1, "shutter": 1, "framelength": 1,
@@ -170,7 +170,7 @@ STATEMENT_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | set(RAY_TRACER_OPTIONS) | 
     "end", "light", "surface", "name", "texture", "eyep", "lookp", "up", "fov", "screen",
     "resolution", "define", "applysurf", "background", "projection", "shading", "specpower",
     "normalise", "viewer", "interpolation", "tessellation", "normals", "crease", "maxdepth",
-    "cutoff"}
+    "cutoff", "sample"}
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
              "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
@@ -458,6 +458,10 @@ class _Parser:
                 if not 0.0 <= state.crease <= 180.0:
                     raise ParseError(angle_token, f"crease angle must be 0 to 180 degrees, "
                                                   f"got {state.crease:g}")
+        elif keyword == "sample":     # samples per pixel side, Rayshade's
+            state.options["samples"] = self.count("samples", 1, 16)
+            if self.peek() is not None and self.peek().text in ("jitter", "nojitter"):
+                state.options["jitter"] = self.next("jitter").text == "jitter"
         elif keyword == "maxdepth":   # the trace mode's ray tree
             state.options["maxdepth"] = self.count("maxdepth", 0, 30)
         elif keyword == "cutoff":     # one value or R G B, as Rayshade's Intensity

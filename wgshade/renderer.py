@@ -127,6 +127,21 @@ def ray_offset(geometry: SceneGeometry) -> float:
     return RAY_OFFSET * float(np.linalg.norm(high - low))
 
 
+# The samples' jitter comes from this seed: the same in every frame, so nothing flickers.
+SAMPLE_SEED = 20261216
+
+
+def sample_offsets(samples: int, jitter: bool) -> list[tuple[float, float]]:
+    """Offsets from a pixel's centre (in pixels, -0.5 to 0.5) of samples x samples stratified
+    samples: each cell's centre, or a point drawn in it from a fixed seed."""
+    cells = (np.arange(samples) + 0.5) / samples - 0.5
+    grid = [(float(x), float(y)) for y in cells for x in cells]
+    if not jitter:
+        return grid
+    spread = np.random.default_rng(SAMPLE_SEED).uniform(-0.5, 0.5, (len(grid), 2)) / samples
+    return [(x + float(a), y + float(b)) for (x, y), (a, b) in zip(grid, spread)]
+
+
 def faces_in_surface(geometry: SceneGeometry) -> bool:
     """Whether deferred Phong can carry each pixel's face in its surface target
     (surface_faces.wgsl): few enough objects and faces."""
@@ -1020,6 +1035,27 @@ class Renderer:
                                   "wgshade.gpu.create_device()) to go on") from None
             raise
 
+    def _sampled_frame(self, scene: Scene, options: RenderOptions,
+                       outputs: tuple[str, ...] | None) -> Any:
+        """The picture as the mean of samples x samples pictures, each drawn with the camera
+        moved by a sub-pixel offset (sample_offsets); other outputs from the pixel centres."""
+        single = replace(options, samples=1)
+        total = None
+        for dx, dy in sample_offsets(options.samples, options.jitter):
+            cx, cy = scene.camera.principal or ((scene.camera.width - 1) / 2.0,
+                                                (scene.camera.height - 1) / 2.0)
+            # moving the principal point by -s samples each pixel at its centre + s
+            moved = replace(scene, camera=replace(scene.camera, principal=(cx - dx, cy - dy)))
+            picture = self._render_frame(moved, single).astype(np.float64)
+            total = picture if total is None else total + picture
+        assert total is not None
+        image = np.floor(total / options.samples ** 2 + 0.5).astype(np.uint8)
+        if outputs is None:
+            return image
+        rest = tuple(name for name in outputs if name != "colour")
+        result = self._render_frame(scene, single, rest) if rest else {}
+        return {name: image if name == "colour" else result[name] for name in outputs}
+
     def _reduce_peak(self, scenes: Sequence[Scene], options: RenderOptions) -> None:
         """The largest channel over every tile of every scene, left in the peak buffer."""
         first = True
@@ -1045,6 +1081,8 @@ class Renderer:
     def _render_frame(self, scene: Scene, options: RenderOptions,
                       outputs: tuple[str, ...] | None = None) -> Any:
         """The picture, or with `outputs` the dict of the arrays asked for."""
+        if options.samples > 1 and (outputs is None or "colour" in outputs):
+            return self._sampled_frame(scene, options, outputs)
         width, height = scene.camera.width, scene.camera.height
         colour = outputs is None or "colour" in outputs
         kind = None if outputs is None else attribute_outputs.attribute_targets(outputs)

@@ -627,12 +627,19 @@ class RenderOptions:
     # only where its share of the pixel exceeds `cutoff` in some channel (its defaults)
     maxdepth: int = 5
     cutoff: RGB = (0.002, 0.002, 0.002)
+    # samples x samples per pixel, averaged (Rayshade's -S / `sample N [jitter|nojitter]`):
+    # stratified over the pixel, each jittered within its cell by a fixed seed, or centred
+    samples: int = 1
+    jitter: bool = True
 
     def __post_init__(self) -> None:
         if not isinstance(self.maxdepth, (int, np.integer)) or not 0 <= self.maxdepth <= 30:
             raise InputError(f"maxdepth must be a whole number from 0 to 30, got "
                              f"{self.maxdepth!r}")
         self.cutoff = _vec3(self.cutoff, "cutoff")
+        if not isinstance(self.samples, (int, np.integer)) or not 1 <= self.samples <= 16:
+            raise InputError(f"samples must be a whole number from 1 to 16, got "
+                             f"{self.samples!r}")
         for value, allowed, what in (
             (self.mode, SHADING_MODES, "shading mode"),
             (self.specular, SPECULAR_MODELS, "specular model"),

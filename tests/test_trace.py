@@ -483,3 +483,18 @@ def test_sample_and_ray_tree_statements_and_flags(tmp_path):
         assert result.returncode == 0, result.stderr
     a, b, c = (iio.imread(p).astype(int) for p in (plain, sampled, shallow))
     assert np.abs(a - b).max() > 10 and np.abs(a - c).max() > 10
+
+
+def test_compare_takes_modes_with_commas(tmp_path):
+    import imageio.v3 as iio
+
+    from test_cli import run
+
+    path = tmp_path / "s.ray"
+    path.write_text("screen 40 30\neyep 0 -5 1\nsphere 1 0 0 0\nsphere 0.5 1.5 -1 0\n")
+    for modes in (["phong,trace"], ["phong", "trace"]):
+        output = tmp_path / f"{len(modes)}.png"
+        result = run("compare", str(path), "-o", str(output), "--modes", *modes)
+        assert result.returncode == 0, result.stderr
+    np.testing.assert_array_equal(iio.imread(tmp_path / "1.png"), iio.imread(tmp_path / "2.png"))
+    assert iio.imread(tmp_path / "1.png").shape[1] > 80   # two panels

@@ -61,6 +61,16 @@ def _crease(text: str) -> float | None:
     return angle
 
 
+def _modes(text: str) -> list[str]:
+    """Shading modes, given apart (--modes flat phong) or with commas (--modes flat,phong)."""
+    modes = [mode for mode in text.split(",") if mode]
+    for mode in modes:
+        if mode not in SHADING_MODES:
+            raise argparse.ArgumentTypeError(f"unknown mode {mode!r}; choose from "
+                                             f"{', '.join(SHADING_MODES)}")
+    return modes
+
+
 def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--mode", choices=SHADING_MODES, help="shading mode (default phong)")
     parser.add_argument("--specular", choices=SPECULAR_MODELS,
@@ -199,7 +209,7 @@ def build_parser() -> argparse.ArgumentParser:
     compare = commands.add_parser("compare", help="a labelled sheet of the scene in each "
                                                   "shading mode, or each variant")
     _add_input(compare)
-    compare.add_argument("--modes", nargs="+", choices=SHADING_MODES, metavar="MODE",
+    compare.add_argument("--modes", nargs="+", type=_modes, metavar="MODE",
                          help="shading modes to show (default all four)")
     compare.add_argument("--vary", choices=("specular", "power", "normalise", "interpolation"),
                          help="show each value of this instead of each mode")
@@ -219,7 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
                                                   "(the notes' Mach-band figure)")
     _add_input(profile, "plot to write (.png, .svg, .pdf; needs wgshade[plots])")
     profile.add_argument("--row", type=int, required=True, help="image row, 0 at the top")
-    profile.add_argument("--modes", nargs="+", choices=SHADING_MODES, metavar="MODE",
+    profile.add_argument("--modes", nargs="+", type=_modes, metavar="MODE",
                          help="modes to plot (default flat gouraud phong)")
     profile.add_argument("--csv", help="also write the numbers to this .csv file")
 
@@ -439,6 +449,8 @@ def _show_warning(message: Warning | str, category: type[Warning], filename: str
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
+    if getattr(args, "modes", None):   # each MODE argument a list (commas allowed)
+        args.modes = [mode for group in args.modes for mode in group]
     warnings.showwarning = _show_warning  # type: ignore[assignment]
     handlers = {"render": command_render, "compare": command_compare,
                 "animate": command_animate, "profile": command_profile,

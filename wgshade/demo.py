@@ -49,6 +49,14 @@ def _panel_figure(folder: str, name: str, panels: list[tuple[str, np.ndarray]],
     return Figure([_write_png(folder, name, row)], caption)
 
 
+def _raster_and_traced(folder: str, name: str, scene_name: str, renderer: Renderer,
+                       caption: str) -> Figure:
+    """A shipped scene in raster Phong shading beside the trace mode."""
+    scene = scene_file(scene_name)
+    return _panel_figure(folder, name, [(MODE_TITLES[mode], renderer.render(scene, mode=mode))
+                                        for mode in ("phong", "trace")], caption)
+
+
 def _plot(folder: str, name: str, draw: object) -> list[str]:
     """Run a plotting call into folder/name; no file (and no failure) without matplotlib."""
     try:
@@ -216,13 +224,17 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "Below, cos(t)^n beside cos/(n - n cos + cos) for n = 1, 2, 8, 64."
         + ("" if files else " (Plots need matplotlib: pip install 'wgshade[plots]'.)")))
 
-    standing = scene_file("brass_floor.ray")
-    figures.append(_panel_figure(folder, "brass_traced.png", [
-        (MODE_TITLES[mode], renderer.render(standing, mode=mode)) for mode in ("phong", "trace")],
+    figures.append(_raster_and_traced(folder, "brass_traced.png", "brass_floor.ray", renderer,
         "12. What the local model cannot show (the notes' lighting effects): the five brass "
         "surfaces on a light floor, raster Phong shading beside the trace mode, which casts a "
         "shadow ray to the light and follows each mirrored ray (reflect 0.1, 0.4, 0.1, 0, 0: "
         "the second sphere shows the floor and its neighbours most)."))
+
+    figures.append(_raster_and_traced(folder, "glass.png", "glass_spheres.ray", renderer,
+        "13. Refraction: a glass sphere (index 1.5) and a tinted one (index 1.3, body colour, "
+        "extinction) before an opaque ball. Traced, the floor shows through the glass upside "
+        "down, total internal reflection lights its rim, and light passing through the tinted "
+        "sphere casts a coloured shadow; the raster modes draw their local colours alone."))
     return figures
 
 

@@ -1,17 +1,21 @@
 """The trace mode's cost against the raster Phong frame of the same scene, measured in turn.
 
-    .venv/bin/python benchmarks/trace.py [--repeats N] [--size S]
+    .venv/bin/python benchmarks/trace.py [--repeats N] [--size S] [--rayshade PATH/TO/ray]
 
 Scene (the issue's): the benchmark's 82k-triangle icosphere standing on a floor, a point light
 and a light at infinity, both casting shadows, reflect 0.3 on the sphere and the floor, rays to
-depth 2; and the time to build the BVH over 1.3M triangles.
+depth 2; and the time to build the BVH over 1.3M triangles. With --rayshade (a binary built by
+../shared/tools/rayshade/build.sh), the same scene in Rayshade (its exact sphere), its time per
+frame after start-up: a full-size render less a 16x16 one.
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -39,10 +43,37 @@ def sphere_on_floor(size: int) -> wgshade.Scene:
         options=wgshade.RenderOptions(maxdepth=2))
 
 
+RAYSHADE_SCENE = """eyep 0 -6 3.5 lookp 0 0 0.8 up 0 0 1 fov {fov} screen {size} {size}
+maxdepth 2
+light 1 point 3 -4 5
+light 0.3 directional -1 -1 0.8
+surface ball ambient .1 .1 .1 diffuse .6 .6 .6 specular .5 .5 .5 specpow 30 reflect 0.3
+surface floor ambient .1 .1 .1 diffuse .6 .6 .6 specular .5 .5 .5 specpow 12 reflect 0.3
+sphere ball 1 0 0 1
+box floor -4 -4 -0.1 4 4 0
+"""
+
+
+def rayshade_seconds(binary: str, size: int) -> float:
+    """Rayshade's time for the scene at size x size, less its time at 16 x 16 (start-up)."""
+    folder = tempfile.mkdtemp()
+    times = {}
+    for side in (16, size):
+        path = os.path.join(folder, f"bench{side}.ray")
+        with open(path, "w") as stream:
+            stream.write(RAYSHADE_SCENE.format(fov=45, size=side))
+        start = time.perf_counter()
+        subprocess.run([binary, "-S", "1", "-j", "-O", os.path.join(folder, "out.bmp"), path],
+                       check=True, capture_output=True)
+        times[side] = time.perf_counter() - start
+    return times[size] - times[16]
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=11)
     parser.add_argument("--size", type=int, default=1024)
+    parser.add_argument("--rayshade", help="a Rayshade binary, to time the same scene in it")
     args = parser.parse_args()
     renderer = Renderer()
     scene = sphere_on_floor(args.size)
@@ -54,6 +85,11 @@ def main() -> None:
     print(f"{'phong (raster)':24s} {float(np.median(times['phong'])):9.2f} ms")
     print(f"{'trace (depth 2)':24s} {float(np.median(times['trace'])):9.2f} ms  "
           f"{ratio:.2f}x phong")
+    if args.rayshade:
+        seconds = rayshade_seconds(args.rayshade, args.size)
+        traced = float(np.median(times["trace"])) / 1000.0
+        print(f"{'Rayshade 4.0 (exact sphere)':24s} {seconds * 1000.0:9.2f} ms  "
+              f"trace takes {traced / seconds:.1f}x its time")
     big = icosphere(8)
     corners = big.vertices[big.faces].astype(np.float32)
     start = time.perf_counter()

@@ -166,14 +166,46 @@ fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
     return Surface(origin + direction * hit.t, select(-shading, shading, entering), entering);
 }
 
+// Where nothing lets light through, the ray tree is a chain: each hit's mirrored ray only,
+// with the same rules as spawn() and reflected().
+fn mirrored(point: vec3f, normal: vec3f, local: vec3f, eye_ray: vec3f) -> vec3f {
+    var colour = local;
+    var weight = vec3f(1.0);
+    var at = point;
+    var facing = normal;
+    var direction = eye_ray;
+    for (var depth = 0u; depth < u32(frame.ray_tree.w); depth++) {
+        let reflectivity = material.surface.y * material.specular.rgb;
+        weight *= reflectivity;
+        if (!any(reflectivity > vec3f(EPSILON)) || !any(weight > frame.ray_tree.xyz)) {
+            break;
+        }
+        direction -= 2.0 * dot(direction, facing) * facing;
+        let start = at + facing * frame.ray_offset;
+        let hit = nearest_hit(start, direction);
+        if (hit.t >= MISSED) {
+            colour += weight * output.background.rgb;
+            break;
+        }
+        let surface = hit_surface(start, direction, hit);
+        at = surface.at;
+        facing = surface.facing;
+        colour += weight * illuminate_from(at, facing, vec3f(1.0), -direction);
+    }
+    return colour;
+}
+
 // The pixel's colour down Rayshade's ray tree, from its local colour at the primary point
 // (entered from the eye's side): each ray's hit lit by the one model seen along the ray, with
 // its own shadows, weighted by the ray's share and by extinct^distance inside a solid; a ray
 // that meets nothing sees the background.
 fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
-    var colour = local;
     let eye_ray = select(safe_normalise(point - frame.eye.xyz), -frame.view_direction.xyz,
                          frame.orthographic > 0.0);
+    if (!TRANSPARENT) {   // a chain of mirrors, no tree: no stack to keep
+        return mirrored(point, normal, local, eye_ray);
+    }
+    var colour = local;
     var stack: array<PendingRay, TREE_ROOM>;
     var top = 0u;
     spawn(&stack, &top, point, normal, true,

@@ -228,8 +228,11 @@ class FrameTargets:
     # the attribute pass's targets and their readback buffers, by name (made on first use)
     attribute_views: dict[str, Any] = field(default_factory=dict)
     attribute_readback: dict[str, Any] = field(default_factory=dict)
-    # what the last tile encoded recorded: objects, faces and depth in the `recorded` buffer
-    # (surface_faces.wgsl), rather than in targets copied out
+    # deferred lighting's record of objects, faces and depths (surface_faces.wgsl) and the
+    # buffer it is read back from (the same where storage maps), made on first use
+    recorded: tuple[Any, Any] | None = None
+    # whether the last tile encoded left its objects, faces and depth in `recorded`, rather
+    # than in targets copied out
     recorded_ids: bool = False
 
 
@@ -513,18 +516,17 @@ class Renderer:
     def _recorded(self, targets: FrameTargets) -> tuple[Any, Any]:
         """The buffer deferred lighting records objects, faces and depths in (12 bytes a
         pixel), and the one it is read back from (the same where storage maps)."""
-        if "recorded" not in targets.attribute_readback:
+        if targets.recorded is None:
             usage, gpu = self._wgpu.BufferUsage, self.device.device
             size = targets.width * targets.height * 12
             if self.device.mappable_storage:
                 recorded = gpu.create_buffer(size=size, usage=usage.STORAGE | usage.MAP_READ)
-                readback = recorded
+                targets.recorded = (recorded, recorded)
             else:
-                recorded = gpu.create_buffer(size=size, usage=usage.STORAGE | usage.COPY_SRC)
-                readback = gpu.create_buffer(size=size, usage=usage.MAP_READ | usage.COPY_DST)
-            targets.attribute_views["recorded"] = (recorded, None)
-            targets.attribute_readback["recorded"] = readback
-        return targets.attribute_views["recorded"][0], targets.attribute_readback["recorded"]
+                targets.recorded = (
+                    gpu.create_buffer(size=size, usage=usage.STORAGE | usage.COPY_SRC),
+                    gpu.create_buffer(size=size, usage=usage.MAP_READ | usage.COPY_DST))
+        return targets.recorded
 
     def _source(self, targets: FrameTargets, deferred: bool, faces: bool = False
                 ) -> FrameSource:
@@ -627,14 +629,14 @@ class Renderer:
                 row["position"] = (*light.direction, kind)
             row["colour"] = (*light.colour, 0.0)
             row["attenuation"] = (*light.attenuation, 0.0)
-            row["cone"] = (-2.0, -1.0, float(light.shadows), 0.0)
+            # no cone: cosines -2 and -1, below any angle's, so the fade is always 1
+            outer_cos, inner_cos = -2.0, -1.0
             if light.spot_direction is not None:
                 row["spot"] = (*light.spot_direction, light.spot_power)
-                inner, outer = light.spot_cone if light.spot_cone is not None else (None, None)
-                # no cone: cosines -2 and -1, below any angle's, so the fade is always 1
-                if inner is not None:
-                    row["cone"] = (np.cos(np.radians(outer)), np.cos(np.radians(inner)),
-                                   float(light.shadows), 0.0)
+                if light.spot_cone is not None:
+                    inner, outer = np.radians(light.spot_cone)
+                    outer_cos, inner_cos = np.cos(outer), np.cos(inner)
+            row["cone"] = (outer_cos, inner_cos, float(light.shadows), 0.0)
         if lights.nbytes > self._lights.size:
             self._lights = self._uniform(lights.nbytes)
         self.device.queue.write_buffer(self._lights, 0, lights)
@@ -646,10 +648,9 @@ class Renderer:
             # w: the object's first face, by which surface_faces.wgsl tells objects apart
             row["diffuse"] = (*obj.material.diffuse, float(geometry.draws[index].first_face))
             row["specular"] = (*obj.material.specular, obj.material.specpow)
-            material = obj.material
-            row["surface"] = (float(material.shadowed), material.reflect, material.transp,
-                              material.index)
-            row["body"] = (*material.body, material.extinct)
+            row["surface"] = (float(obj.material.shadowed), obj.material.reflect,
+                              obj.material.transp, obj.material.index)
+            row["body"] = (*obj.material.body, obj.material.extinct)
         slots = np.zeros((len(table), MATERIAL_STRIDE), np.uint8)
         slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
         if slots.nbytes > self._materials.size:

@@ -487,7 +487,6 @@ def test_a_texture_scales_ambient_and_diffuse_per_pixel(renderer, mode):
     corners = obj.mesh.faces[face]
     pixel_uv = np.sum(hits.weights[..., None] * uvs[corners], axis=-2)
     texel = _bilinear(obj.material.texture, pixel_uv)
-    normals = np.broadcast_to((0.0, 0.0, 1.0), hits.points.shape)
 
     def model(points: np.ndarray, colours: np.ndarray | None) -> np.ndarray:
         shape = points.shape

@@ -6,18 +6,24 @@ import argparse
 import os
 import sys
 import warnings
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, NoReturn
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, NoReturn, TypeVar
 
 if TYPE_CHECKING:
-    from wgshade.scene import Camera, RenderOptions, Scene
+    from wgshade.inputs import InputCache
+    from wgshade.renderer import Renderer
+    from wgshade.scene import Camera, Object, RenderOptions, Scene
+
+T = TypeVar("T")
 
 from wgshade.framing import AXES, VIEWS
+from wgshade.materials import BRASS
 from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, PROJECTIONS,
                            SHADING_MODES, SPECULAR_MODELS)
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 CREASE_UNSET = object()  # --crease not given: each input's own default
+MATERIAL_PRESETS = tuple(BRASS)
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -98,6 +104,10 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--size", type=_size, metavar="WxH", help="image size")
     parser.add_argument("--samples", type=int, metavar="N",
                         help="N x N jittered samples a pixel, averaged (default 1)")
+    parser.add_argument("--material", choices=MATERIAL_PRESETS,
+                        help="give every object this one of the notes' brass surfaces")
+    parser.add_argument("--specpow", type=float, metavar="N",
+                        help="every object's specular power n (after --material)")
     parser.add_argument("--maxdepth", type=int, metavar="N",
                         help="trace mode: reflected and refracted rays at most N deep "
                              "(default 5, or the file's maxdepth)")
@@ -172,6 +182,13 @@ def _warn_of_idle_flags(args: argparse.Namespace, options: RenderOptions,
         warnings.warn(message, UserWarning, stacklevel=2)
 
 
+def _add_orbit(parser: argparse.ArgumentParser) -> None:
+    moving = parser.add_mutually_exclusive_group()
+    moving.add_argument("--orbit-light", action="store_true",
+                        help="carry the first light round the scene (the default)")
+    moving.add_argument("--orbit-eye", action="store_true", help="carry the eye round instead")
+
+
 class _Parser(argparse.ArgumentParser):
     """Usage errors in one line, exit code 2, like every other bad input."""
 
@@ -205,6 +222,12 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--positions", metavar="FILE",
                         help="also write world-space points: .npy (float64) or .exr, NaN for "
                              "background")
+    render.add_argument("--frames", type=int, metavar="N",
+                        help="with --frame: the picture is one frame of `wgshade animate`'s N")
+    render.add_argument("--frame", type=int, metavar="I",
+                        help="which frame of --frames N, from 0 (default 0); with --normalise "
+                             "sequence divided by the peak of all N")
+    _add_orbit(render)
 
     compare = commands.add_parser("compare", help="a labelled sheet of the scene in each "
                                                   "shading mode, or each variant")
@@ -218,10 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
                                                   "moving round the scene")
     _add_input(animate, "animation to write (.gif, or .mp4 with wgshade[video])")
     animate.add_argument("--frames", type=int, default=24, help="number of frames (default 24)")
-    moving = animate.add_mutually_exclusive_group()
-    moving.add_argument("--orbit-light", action="store_true",
-                        help="carry the first light round the scene (the default)")
-    moving.add_argument("--orbit-eye", action="store_true", help="carry the eye round instead")
+    _add_orbit(animate)
     animate.add_argument("--fps", type=float, default=12.0, help="frames a second (default 12)")
     animate.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -240,6 +260,36 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("folder", nargs="?", default="wgshade-demo",
                       help="where to write (default ./wgshade-demo)")
 
+    batch = commands.add_parser("batch", help="render a manifest's jobs (scenes x options x "
+                                              "frames) on worker processes or a Dask cluster")
+    batch.add_argument("manifest", help="jobs: a .toml or .json manifest (README: Batches)")
+    batch.add_argument("-o", "--output", required=True, metavar="FOLDER",
+                       help="folder for the pictures and results.json")
+    batch.add_argument("--workers", type=int, metavar="N",
+                       help="worker processes, each with its own device (default: the cores)")
+    batch.add_argument("--cluster", metavar="ADDRESS",
+                       help="a Dask scheduler (tcp://host:8786) to send the jobs to instead; "
+                            "needs wgshade[cluster]")
+    batch.add_argument("--quiet", action="store_true", help="no progress bar")
+
+    check = commands.add_parser("check", help="compare pictures with approved (golden) ones, "
+                                              "with an HTML report of the failures")
+    check.add_argument("golden", metavar="GOLDEN_DIR", help="the approved pictures")
+    check.add_argument("pictures", metavar="PICTURES_DIR",
+                       help="the new pictures (a batch's folder), matched by relative path")
+    check.add_argument("--max-diff", type=int, default=0, metavar="L",
+                       help="a pixel differs when a channel is more than L levels off "
+                            "(default 0)")
+    check.add_argument("--max-fraction", type=float, default=0.0, metavar="F",
+                       help="a picture fails when more than F of its pixels differ "
+                            "(default 0)")
+    check.add_argument("--min-ssim", type=float, metavar="S",
+                       help="and when its structural similarity is below S (0..1)")
+    check.add_argument("--report", metavar="FILE.html",
+                       help="where to write the report (default PICTURES_DIR/report.html)")
+    check.add_argument("--update", action="store_true",
+                       help="approve the new pictures that fail: copy them into GOLDEN_DIR")
+
     commands.add_parser("info", help="print the Vulkan adapter, driver and package versions")
     return parser
 
@@ -250,10 +300,11 @@ def _version() -> str:
     return __version__
 
 
-def load_input(args: argparse.Namespace) -> Scene:
+def load_input(args: argparse.Namespace, cache: InputCache | None = None) -> Scene:
     """The scene a command works on: a .ray file, or a bare mesh framed (--view, --up, --fov)
     and lit by default; its options overridden by the command-line flags, its size by --size,
-    its camera by --eye, --look and --fov."""
+    its camera by --eye, --look and --fov, its materials by --material and --specpow.
+    A `cache` keeps the loaded files' meshes for the next call (a batch's jobs)."""
     from dataclasses import replace
 
     from wgshade.framing import DEFAULT_FOV, DEFAULT_UP, DEFAULT_VIEW, frame
@@ -266,16 +317,18 @@ def load_input(args: argparse.Namespace) -> Scene:
 
         tessellation = Tessellation(*args.tessellation) if args.tessellation is not None \
             else None
-        scene = load_scene(args.input, tessellation,
-                           KEEP_FILE_CREASE if args.crease is CREASE_UNSET else args.crease,
-                           getattr(args, "mode", None))
+        crease = KEEP_FILE_CREASE if args.crease is CREASE_UNSET else args.crease
+        scene = _loaded(cache, ("scene", os.path.realpath(args.input), tessellation, crease),
+                        lambda: load_scene(args.input, tessellation, crease,
+                                           getattr(args, "mode", None)))
         if args.size is not None:
             scene = replace(scene, camera=scene.camera.with_size(*args.size))
         if args.fov is not None:
             scene = replace(scene, camera=replace(scene.camera, fov=args.fov, vfov=None))
     else:
-        objects = load_mesh_objects(args.input, MESH_FILE_CREASE
-                                    if args.crease is CREASE_UNSET else args.crease)
+        crease = MESH_FILE_CREASE if args.crease is CREASE_UNSET else args.crease
+        objects = _loaded(cache, ("mesh", os.path.realpath(args.input), crease),
+                          lambda: load_mesh_objects(args.input, crease))
         width, height = args.size if args.size is not None else (512, 512)
         scene = frame(objects, width, height, view=args.view or DEFAULT_VIEW,
                       up=args.up or DEFAULT_UP,
@@ -297,7 +350,76 @@ def load_input(args: argparse.Namespace) -> Scene:
         scene = replace(scene, camera=_projected(scene, args, scene_file))
     options = _chosen_options(args, scene.options)
     _warn_of_idle_flags(args, options, scene_file)
-    return replace(scene, options=options)
+    return replace(scene, objects=_with_materials(scene.objects, args), options=options)
+
+
+def _loaded(cache: InputCache | None, key: tuple[object, ...], load: Callable[[], T]) -> T:
+    return load() if cache is None else cache.get(key, load)
+
+
+def _with_materials(objects: list[Object], args: argparse.Namespace) -> list[Object]:
+    """The objects with --material and --specpow, their meshes shared (uploaded once)."""
+    from dataclasses import replace
+
+    material, specpow = getattr(args, "material", None), getattr(args, "specpow", None)
+    if material is None and specpow is None:
+        return objects
+    if specpow is not None and not (0.0 <= specpow <= 1e4):
+        from wgshade.scene import InputError
+
+        raise InputError(f"--specpow must be from 0 to 10000, got {specpow:g}")
+    changed = []
+    for obj in objects:
+        surface = BRASS[material] if material is not None else obj.material
+        if specpow is not None:
+            surface = replace(surface, specpow=specpow)
+        changed.append(replace(obj, material=surface))
+    return changed
+
+
+def animation(args: argparse.Namespace, scene: Scene) -> tuple[list[Scene], int] | None:
+    """`render --frames N --frame I`: the N frames `animate` makes of the scene, and I; None
+    for a still picture."""
+    from wgshade.scene import InputError
+
+    if args.frames is None:
+        if args.frame is not None:
+            raise InputError("--frame I needs --frames N (the animation's length)")
+        if args.orbit_light or args.orbit_eye:
+            raise InputError("--orbit-light and --orbit-eye need --frames N and --frame I")
+        return None
+    frame = args.frame if args.frame is not None else 0
+    if not 0 <= frame < args.frames:
+        raise InputError(f"--frame must be from 0 to {args.frames - 1}, got {frame}")
+    from wgshade.tools import orbit
+
+    return orbit(scene, args.frames, "eye" if args.orbit_eye else "light"), frame
+
+
+def animation_frame(args: argparse.Namespace, scene: Scene, renderer: Renderer | None = None,
+                    peak: float | None = None) -> tuple[Scene, float | None]:
+    """The scene `render` draws (a frame, with --frames), and with normalise sequence the
+    peak of all its animation's frames (found here unless given), else None."""
+    frames = animation(args, scene)
+    if frames is None:
+        return scene, None
+    scenes, frame = frames
+    if scene.options.normalise != "sequence":
+        return scenes[frame], None
+    if peak is None:
+        from wgshade.renderer import Renderer
+
+        peak = (renderer or Renderer()).sequence_peak(scenes)
+    return scenes[frame], peak
+
+
+def render_flags() -> dict[str, argparse.Action]:
+    """`wgshade render`'s flags by their dest (a batch's job keys)."""
+    parser = build_parser()
+    commands = next(action for action in parser._actions
+                    if isinstance(action, argparse._SubParsersAction))
+    render = commands.choices["render"]
+    return {action.dest: action for action in render._actions if action.option_strings}
 
 
 def _projected(scene: Scene, args: argparse.Namespace, scene_file: bool) -> Camera:
@@ -352,13 +474,14 @@ def command_render(args: argparse.Namespace) -> int:
         check_output_path(args.output)
     for flag, path in arrays.items():
         check_array_path(path, ARRAY_FLAGS[flag][1])
-    scene = load_input(args)
+    renderer = Renderer()
+    scene, peak = animation_frame(args, load_input(args), renderer)
     if not arrays:
-        write_image(args.output, Renderer().render(scene))
+        write_image(args.output, renderer.render(scene, peak=peak))
         return EXIT_OK
     outputs = (["colour"] if args.output is not None else []) + \
         [ARRAY_FLAGS[flag][0] for flag in arrays] + (["face"] if "ids" in arrays else [])
-    result = Renderer().render(scene, outputs=outputs)
+    result = renderer.render(scene, outputs=outputs, peak=peak)
     # Every file is encoded before any is written: a failure leaves none of them behind.
     encoded = {path: encode(path) for path, encode in {
         arrays.get("depth"): lambda path: encode_depth(result["depth"], path, scale),
@@ -419,6 +542,36 @@ def command_curves(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def command_batch(args: argparse.Namespace) -> int:
+    from wgshade.batch import run_batch
+
+    if args.workers is not None and args.cluster is not None:
+        warnings.warn("--workers is for local worker processes; the cluster has its own",
+                      UserWarning)
+    summary = run_batch(args.manifest, args.output, args.workers, args.cluster,
+                        progress=not args.quiet)
+    for result in summary.failed:
+        print(f"wgshade: error: job {result.name}: {result.error}", file=sys.stderr)
+    if not args.quiet:
+        print(f"{summary.line()}; results in {os.path.join(args.output, 'results.json')}")
+    return EXIT_OK if not summary.failed else EXIT_INTERNAL
+
+
+def command_check(args: argparse.Namespace) -> int:
+    from wgshade.golden import Tolerance, check_folder
+
+    tolerance = Tolerance(args.max_diff, args.max_fraction, args.min_ssim)
+    report = args.report or os.path.join(args.pictures, "report.html")
+    comparisons, failures = check_folder(args.golden, args.pictures, tolerance, args.update,
+                                         report)
+    for failure in failures:
+        print(f"{'approved' if args.update else 'FAILED'} {failure.comparison.name}: "
+              f"{failure.comparison.reason}")
+    print(f"{len(comparisons) - len(failures)} of {len(comparisons)} pictures pass; "
+          f"report in {report}")
+    return EXIT_OK if not failures or args.update else EXIT_INTERNAL
+
+
 def command_info(args: argparse.Namespace) -> int:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -454,7 +607,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     warnings.showwarning = _show_warning  # type: ignore[assignment]
     handlers = {"render": command_render, "compare": command_compare,
                 "animate": command_animate, "profile": command_profile,
-                "curves": command_curves, "info": command_info, "demo": command_demo}
+                "curves": command_curves, "info": command_info, "demo": command_demo,
+                "batch": command_batch, "check": command_check}
+    from wgshade.batch import WorkerError
     from wgshade.gpu import DeviceError
     from wgshade.scene import InputError
 
@@ -463,7 +618,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except InputError as error:
         print(f"wgshade: error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except DeviceError as error:
+    except (DeviceError, WorkerError) as error:
         print(f"wgshade: error: {error}", file=sys.stderr)
         return EXIT_INTERNAL
     except KeyboardInterrupt:

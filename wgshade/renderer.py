@@ -975,7 +975,7 @@ class Renderer:
 
     def render(self, scene: Scene, options: RenderOptions | None = None,
                size: tuple[int, int] | None = None, outputs: Sequence[str] | None = None,
-               **overrides: Any) -> Any:
+               peak: float | None = None, **overrides: Any) -> Any:
         """The scene as an (H, W, 4) uint8 array; row 0 is the top of the picture.
 
         `options` (default scene.options) with any keyword `overrides`, e.g. mode="flat".
@@ -985,18 +985,31 @@ class Renderer:
         shaded, turned to the viewer (0 where nothing is drawn), "object" (H, W) int32 index
         into scene.objects and "face" the face's index in its mesh (-1 where nothing is
         drawn), "position" (H, W, 3) float64 world points (NaN where nothing is drawn).
+        With normalise="sequence", `peak` is the sequence's (see sequence_peak).
         """
-        return next(self.frames([scene], options, size, outputs, **overrides))
+        return next(self.frames([scene], options, size, outputs, peak, **overrides))
+
+    def sequence_peak(self, scenes: Sequence[Scene], options: RenderOptions | None = None,
+                      **overrides: Any) -> float:
+        """The largest linear channel over all the scenes' pictures: the divisor that
+        normalise="sequence" gives them. The largest of the peaks of parts of a sequence is
+        the peak of the whole, so parts may be reduced apart (on several workers)."""
+        options = options if options is not None else scenes[0].options
+        options = replace(options, **overrides) if overrides else options
+        with self.device.lock:
+            self._reduce_peak(scenes, options)
+            return float(self._read_peak()[:1].view(np.float32)[0])
 
     def frames(self, scenes: Sequence[Scene], options: RenderOptions | None = None,
                size: tuple[int, int] | None = None, outputs: Sequence[str] | None = None,
-               **overrides: Any) -> Iterator[Any]:
+               peak: float | None = None, **overrides: Any) -> Iterator[Any]:
         """Each scene's picture in turn (or with `outputs`, as `render` says, its dict of
         arrays), on this one device (meshes uploaded once).
 
         With normalise="sequence" every frame is first rendered to linear colour to find the
         largest value over the whole sequence, then rendered again and divided by it: one
-        divisor for all frames, so nothing pulses as the lights move.
+        divisor for all frames, so nothing pulses as the lights move; a `peak` given (from
+        sequence_peak of the whole sequence) skips that first pass.
         """
         if not scenes:
             return
@@ -1017,17 +1030,18 @@ class Renderer:
             check_size(*size)
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]
         try:
-            peak = None
+            peak_words = None
             if options.normalise == "sequence" and (asked is None or "colour" in asked):
-                with self.device.lock:
-                    self._reduce_peak(scenes, options)
-                    peak = self._read_peak()
+                if peak is None:
+                    peak = self.sequence_peak(scenes, options)
+                peak_words = np.zeros(4, np.uint32)
+                peak_words[:1] = np.array([peak], np.float32).view(np.uint32)
             for scene in scenes:
                 # Each frame holds the device alone; between frames others may draw, so the
                 # sequence's peak is written back before each of its frames.
                 with self.device.lock:
-                    if peak is not None:
-                        self.device.queue.write_buffer(self._peak, 0, peak)
+                    if peak_words is not None:
+                        self.device.queue.write_buffer(self._peak, 0, peak_words)
                     frame = self._render_frame(scene, options, asked)
                 yield frame
         except self._wgpu.GPUError as error:

@@ -1,0 +1,109 @@
+"""Loaded inputs kept for reuse, and the files their loading read.
+
+A batch renders many jobs of one scene: its worker loads the scene once (InputCache), and a
+picture is out of date when any file its scene was read from has changed (files_read). The
+files are noticed through Python's audit hook on `open`, because loading reads more than
+wgshade names itself: a scene's #includes and meshes, and through trimesh an OBJ's MTL
+libraries and texture images.
+"""
+
+from __future__ import annotations
+
+import contextvars
+import hashlib
+import os
+import sys
+from collections import OrderedDict
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+_recording: contextvars.ContextVar[set[str] | None] = contextvars.ContextVar(
+    "wgshade_files_read", default=None)
+_hook_installed = False
+# What Python itself opens while loading (modules imported lazily) is not an input.
+_PYTHON_FILES = (".py", ".pyc", ".so", ".pyd")
+_WRITING = os.O_WRONLY | os.O_RDWR | os.O_APPEND | os.O_CREAT
+
+
+def _python_folders() -> tuple[str, ...]:
+    return tuple({os.path.realpath(folder) + os.sep
+                  for folder in (sys.prefix, sys.base_prefix, sys.exec_prefix)})
+
+
+def _on_audit(event: str, arguments: tuple[Any, ...]) -> None:
+    if event != "open":
+        return
+    files = _recording.get()
+    if files is None:
+        return
+    path, mode, flags = arguments
+    if not isinstance(path, (str, bytes, os.PathLike)):
+        return   # an open file descriptor
+    if isinstance(mode, str) and any(letter in mode for letter in "wax+"):
+        return
+    if mode is None and isinstance(flags, int) and flags & _WRITING:
+        return
+    real = os.path.realpath(os.fsdecode(path))
+    if real.endswith(_PYTHON_FILES) or real.startswith(_python_folders()):
+        return
+    files.add(real)
+
+
+@contextmanager
+def files_read() -> Iterator[set[str]]:
+    """The set of the files opened for reading in this context (this thread or task)."""
+    global _hook_installed
+    if not _hook_installed:
+        sys.addaudithook(_on_audit)   # hooks cannot be removed: it stays, idle, outside here
+        _hook_installed = True
+    files: set[str] = set()
+    outer = _recording.get()
+    token = _recording.set(files)
+    try:
+        yield files
+    finally:
+        _recording.reset(token)
+        if outer is not None:
+            outer |= files
+
+
+def note_files(files: set[str] | frozenset[str]) -> None:
+    """Count these files as read in the current files_read() context (a cache hit)."""
+    current = _recording.get()
+    if current is not None:
+        current |= files
+
+
+def file_digest(path: str) -> str | None:
+    """SHA-256 of a file's bytes, or None where it is gone or unreadable."""
+    digest = hashlib.sha256()
+    try:
+        with open(path, "rb") as stream:
+            for block in iter(lambda: stream.read(1 << 20), b""):
+                digest.update(block)
+    except OSError:
+        return None
+    return digest.hexdigest()
+
+
+class InputCache:
+    """The last few loaded inputs by key, each with the files it was read from."""
+
+    def __init__(self, size: int = 4) -> None:
+        self.size = size
+        self._entries: OrderedDict[Any, tuple[Any, frozenset[str]]] = OrderedDict()
+
+    def get(self, key: Any, load: Callable[[], Any]) -> Any:
+        entry = self._entries.get(key)
+        if entry is None:
+            with files_read() as files:
+                value = load()
+            entry = (value, frozenset(files))
+            self._entries[key] = entry
+            while len(self._entries) > self.size:
+                self._entries.popitem(last=False)
+        else:
+            self._entries.move_to_end(key)
+        note_files(entry[1])
+        return entry[0]

@@ -5,7 +5,9 @@ started, every picture encoded and written), alternating, into fresh folders.
     .venv/bin/python benchmarks/batch.py [--repeats N] [--workers 1,2] [--size 512x512]
 
 Prints each run's seconds and jobs a second, each count's median, and the median of each
-round's speed-up over 1 worker (the issue's target: 2 workers at least 1.6x faster).
+round's speed-up over 1 worker (the issue's target: 2 workers at least 1.6x faster). One
+worker is timed twice, with lavapipe's threads (wgshade's choice for a lone worker on two
+cores) and with LP_NUM_THREADS=0, and the speed-up is taken over the faster of the two.
 """
 
 from __future__ import annotations
@@ -36,29 +38,38 @@ def main() -> None:
     parser.add_argument("--size", default="512x512")
     args = parser.parse_args()
     counts = [int(count) for count in args.workers.split(",")]
+    # (label, workers, LP_NUM_THREADS or None for wgshade's choice)
+    runs = [(f"{count} worker(s)", count, None) for count in counts]
+    runs.insert(1, ("1 worker, LP_NUM_THREADS=0", 1, "0"))
     with tempfile.TemporaryDirectory() as folder:
         manifest = os.path.join(folder, "jobs.toml")
         with open(manifest, "w") as stream:
             stream.write(MANIFEST.format(scenes=os.path.abspath(SCENES), size=args.size))
-        seconds: dict[int, list[float]] = {count: [] for count in counts}
+        seconds: dict[str, list[float]] = {label: [] for label, _, _ in runs}
         for round_number in range(args.repeats):
-            for count in counts:
-                out = os.path.join(folder, f"out-{round_number}-{count}")
+            for label, count, threads in runs:
+                out = os.path.join(folder, f"out-{round_number}-{len(seconds[label])}-{count}"
+                                   f"-{threads}")
+                if threads is None:
+                    os.environ.pop("LP_NUM_THREADS", None)
+                else:
+                    os.environ["LP_NUM_THREADS"] = threads   # the workers inherit it
                 started = time.perf_counter()
                 summary = run_batch(manifest, out, workers=count)
                 elapsed = time.perf_counter() - started
                 jobs = summary.count("rendered")
                 assert jobs == 200 and not summary.failed, summary.line()
-                seconds[count].append(elapsed)
-                print(f"round {round_number + 1}: {count} worker(s): {elapsed:6.2f} s, "
+                seconds[label].append(elapsed)
+                print(f"round {round_number + 1}: {label}: {elapsed:6.2f} s, "
                       f"{jobs / elapsed:5.1f} jobs/s", flush=True)
-    for count in counts:
-        print(f"{count} worker(s): median {statistics.median(seconds[count]):.2f} s")
-    base = counts[0]
-    for count in counts[1:]:
-        ratios = [b / c for b, c in zip(seconds[base], seconds[count])]
-        print(f"{count} workers vs {base}: median speed-up {statistics.median(ratios):.2f}x "
-              f"(rounds: {', '.join(f'{r:.2f}' for r in ratios)})")
+        os.environ.pop("LP_NUM_THREADS", None)
+    for label in seconds:
+        print(f"{label}: median {statistics.median(seconds[label]):.2f} s")
+    singles = [min(a, b) for a, b in zip(seconds[runs[0][0]], seconds[runs[1][0]])]
+    for label, count, _ in runs[2:]:
+        ratios = [single / other for single, other in zip(singles, seconds[label])]
+        print(f"{label} vs the faster 1 worker: median speed-up "
+              f"{statistics.median(ratios):.2f}x (rounds: {', '.join(f'{r:.2f}' for r in ratios)})")
 
 
 if __name__ == "__main__":

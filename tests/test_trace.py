@@ -100,6 +100,22 @@ def test_shadows_match_the_numpy_ray_tracer(renderer):
     assert np.abs(phong - image)[on_floor_in_shadow[0]].max() > 40
 
 
+@pytest.mark.parametrize("ball", [BALL, Material(reflect=0.6), Material(transp=0.8,
+                                                                        index=1.4)],
+                         ids=["plain", "mirror", "glass"])
+def test_one_object_alone_is_traced(renderer, ball):
+    """A scene of one object (one material: lavapipe's compiler crashed on its output pass)."""
+    scene = ball_on_floor(LIGHTS)
+    scene = Scene(objects=[Object(scene.objects[0].mesh, ball)], lights=LIGHTS,
+                  camera=scene.camera)
+    image = renderer.render(scene, mode="trace")[..., :3].astype(int)
+    if ball is BALL:   # nothing to shadow, mirror or see through: the numpy reference
+        expected, keep, _ = traced_reference(scene)
+        assert keep.sum() > 200
+        assert np.abs(image - expected.astype(int))[keep].max() <= 1
+    assert image.max() > 50
+
+
 def test_noshadow_on_a_light_and_on_a_surface(renderer):
     from dataclasses import replace
 

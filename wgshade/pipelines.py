@@ -473,6 +473,11 @@ class PipelineCache:
         trace mode's rays (through surfaces that let light through where `transparent`)."""
         # Beyond the materials picked by selects, every count reads the array alike.
         material_count = 1 if model is None else min(material_count, PICKED_MATERIALS + 1)
+        if traced:
+            # Traced with one material (its loads constant-folded), the output pass crashes
+            # lavapipe's shader compiler (Mesa 22.3, in the queue thread): two, one of them
+            # never picked, cost a select.
+            material_count = max(material_count, 2)
         key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced,
                transparent and traced)
         return self._output.get_or_build(key, self._build_output)

@@ -170,7 +170,7 @@ STATEMENT_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | set(RAY_TRACER_OPTIONS) | 
     "end", "light", "surface", "name", "texture", "eyep", "lookp", "up", "fov", "screen",
     "resolution", "define", "applysurf", "background", "projection", "shading", "specpower",
     "normalise", "viewer", "interpolation", "tessellation", "normals", "crease", "maxdepth",
-    "cutoff", "sample"}
+    "cutoff", "sample", "gamma"}
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
              "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
@@ -462,6 +462,12 @@ class _Parser:
             state.options["samples"] = self.count("samples", 1, 16)
             if self.peek() is not None and self.peek().text in ("jitter", "nojitter"):
                 state.options["jitter"] = self.next("jitter").text == "jitter"
+        elif keyword == "gamma":      # wgshade's: the output gamma
+            gamma_token = self.peek()
+            state.options["gamma"] = self.number("gamma")
+            if not state.options["gamma"] > 0.0:
+                raise ParseError(gamma_token, f"gamma must be above 0, got "
+                                              f"{state.options['gamma']:g}")
         elif keyword == "maxdepth":   # the trace mode's ray tree
             state.options["maxdepth"] = self.count("maxdepth", 0, 30)
         elif keyword == "cutoff":     # one value or R G B, as Rayshade's Intensity

@@ -1,0 +1,57 @@
+"""Scenes written in the scene language read back to the same pictures."""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from wgshade.rayfile import SceneFileWarning, load_scene, parse_scene
+from wgshade.scene import Light, RenderOptions
+from wgshade.scene_text import scene_text
+
+SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
+
+
+@pytest.mark.parametrize("name, modes", [
+    ("several_lights", ("flat", "gouraud", "phong")),
+    ("glass_spheres", ("phong", "trace")),
+    ("p0_triangle", ("gouraud",)),
+])
+def test_a_written_scene_reads_back_to_the_same_pictures(renderer, name, modes):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SceneFileWarning)
+        scene = load_scene(os.path.join(SCENES, f"{name}.ray"))
+        scene = replace(scene, camera=scene.camera.with_size(80, 60),
+                        options=replace(scene.options, gamma=1.4, specular="blinn",
+                                        normalise="clamp", samples=2),
+                        lights=scene.lights + [
+                            Light.spot((1.0, -4.0, 3.0), (0.0, 0.0, 0.0), (0.3, 0.2, 0.1),
+                                       3.0, (10.0, 30.0)),
+                            replace(Light.point((0.0, -3.0, 2.0), (0.2, 0.2, 0.2),
+                                                attenuation=(0.5, 0.2, 0.05)), shadows=False)])
+        text = scene_text(scene, name)
+        again = parse_scene(text, f"{name}-written.ray")
+    assert again.options == scene.options
+    # (a spot's axis, normalised again from its target, may move by an ulp)
+    assert [replace(light, spot_direction=None) for light in again.lights] == \
+        [replace(light, spot_direction=None) for light in scene.lights]
+    assert np.allclose([light.spot_direction or (0, 0, 0) for light in again.lights],
+                       [light.spot_direction or (0, 0, 0) for light in scene.lights],
+                       rtol=0, atol=1e-15)
+    assert again.camera == scene.camera and again.ambient == scene.ambient
+    assert [obj.material for obj in again.objects] == [obj.material for obj in scene.objects]
+    for mode in modes:
+        first = renderer.render(scene, mode=mode).astype(int)
+        second = renderer.render(again, mode=mode).astype(int)
+        assert np.abs(first - second).max() <= 1, mode
+        assert first.std() > 1
+
+
+def test_gamma_statement(tmp_path):
+    scene = parse_scene("gamma 2.2\nsphere 1 0 0 0\n", "g.ray")
+    assert scene.options.gamma == 2.2
+    assert scene_text(replace(scene, options=RenderOptions())).count("gamma") == 0

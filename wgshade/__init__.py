@@ -28,7 +28,7 @@ __version__ = "0.1.0"
 
 __all__ = ["ATTENUATION_PRESETS", "Camera", "InputError", "Light", "Material", "Mesh", "Object",
            "Renderer", "RenderOptions", "Scene", "frame", "load_camera", "load_objects",
-           "render", "default_renderer", "__version__"]
+           "render", "default_renderer", "show", "explore", "__version__"]
 
 
 def __getattr__(name: str) -> Any:
@@ -78,3 +78,18 @@ def render(scene: Scene, size: tuple[int, int] | None = None, **options: Any) ->
     e.g. render(scene, mode="gouraud", specular="blinn", power="approx"); outputs=(...)
     returns a dict of the arrays named (see Renderer.render)."""
     return default_renderer().render(scene, size=size, **options)
+
+
+def show(subject: Any, **options: Any) -> Any:
+    """A picture a notebook displays: of a rendered array, or of a Scene or a scene or mesh
+    file rendered with `options` (see wgshade.notebook)."""
+    from wgshade.notebook import show as shown
+
+    return shown(subject, **options)
+
+
+def explore(subject: Any, size: tuple[int, int] | None = None) -> Any:
+    """The explorer of a Scene or a file as notebook widgets (needs wgshade[notebook])."""
+    from wgshade.notebook import explore as explorer
+
+    return explorer(subject, size)

@@ -7,7 +7,7 @@ import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, NoReturn, TypeVar
+from typing import TYPE_CHECKING, Any, NoReturn, TypeVar
 
 if TYPE_CHECKING:
     from wgshade.inputs import InputCache
@@ -289,6 +289,15 @@ def build_parser() -> argparse.ArgumentParser:
                        help="where to write the report (default PICTURES_DIR/report.html)")
     check.add_argument("--update", action="store_true",
                        help="approve the new pictures that fail: copy them into GOLDEN_DIR")
+
+    serve = commands.add_parser("serve", help="a live explorer of a scene or mesh in the "
+                                              "browser (a local web page)")
+    serve.add_argument("input", nargs="?", help="a scene or mesh file (default: the notes' "
+                                                "four-modes sphere)")
+    serve.add_argument("--host", default="127.0.0.1",
+                       help="address to listen on (default 127.0.0.1: this machine only)")
+    serve.add_argument("--port", type=int, default=8000, help="port (default 8000)")
+    serve.add_argument("--size", type=_size, metavar="WxH", help="picture size")
 
     commands.add_parser("info", help="print the Vulkan adapter, driver and package versions")
     return parser
@@ -572,6 +581,28 @@ def command_check(args: argparse.Namespace) -> int:
     return EXIT_OK if not failures or args.update else EXIT_INTERNAL
 
 
+def command_serve(args: argparse.Namespace) -> int:
+    from wgshade.resources import packaged_file
+    from wgshade.server import serve
+
+    if args.host not in ("127.0.0.1", "localhost", "::1"):
+        warnings.warn(f"serving on {args.host}: anyone who can reach this machine can use the "
+                      "explorer (and upload scene files to it)", UserWarning)
+    if not 0 < args.port < 65536:
+        from wgshade.scene import InputError
+
+        raise InputError(f"--port must be 1 to 65535, got {args.port}")
+    source = args.input or str(packaged_file("scenes", "four_modes.ray"))
+
+    def ready(server: Any) -> None:
+        host, port = server.server_address[:2]
+        print(f"wgshade explorer of {os.path.basename(source)} at http://{host}:{port}/ "
+              "(Ctrl-C to stop)", flush=True)
+
+    serve(source, args.host, args.port, args.size, ready)
+    return EXIT_OK
+
+
 def command_info(args: argparse.Namespace) -> int:
     from importlib.metadata import PackageNotFoundError, version
 
@@ -608,7 +639,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     handlers = {"render": command_render, "compare": command_compare,
                 "animate": command_animate, "profile": command_profile,
                 "curves": command_curves, "info": command_info, "demo": command_demo,
-                "batch": command_batch, "check": command_check}
+                "batch": command_batch, "check": command_check, "serve": command_serve}
     from wgshade.batch import WorkerError
     from wgshade.gpu import DeviceError
     from wgshade.scene import InputError

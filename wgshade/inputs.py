@@ -20,6 +20,8 @@ from typing import Any
 
 _recording: contextvars.ContextVar[set[str] | None] = contextvars.ContextVar(
     "wgshade_files_read", default=None)
+_confined: contextvars.ContextVar[str | None] = contextvars.ContextVar(
+    "wgshade_reads_confined_to", default=None)
 _hook_installed = False
 # What Python itself opens while loading (modules imported lazily) is not an input.
 _PYTHON_FILES = (".py", ".pyc", ".so", ".pyd")
@@ -34,8 +36,8 @@ def _python_folders() -> tuple[str, ...]:
 def _on_audit(event: str, arguments: tuple[Any, ...]) -> None:
     if event != "open":
         return
-    files = _recording.get()
-    if files is None:
+    files, folder = _recording.get(), _confined.get()
+    if files is None and folder is None:
         return
     path, mode, flags = arguments
     if not isinstance(path, (str, bytes, os.PathLike)):
@@ -47,16 +49,35 @@ def _on_audit(event: str, arguments: tuple[Any, ...]) -> None:
     real = os.path.realpath(os.fsdecode(path))
     if real.endswith(_PYTHON_FILES) or real.startswith(_python_folders()):
         return
-    files.add(real)
+    if folder is not None and not real.startswith(folder):
+        raise PermissionError(f"{os.fsdecode(path)}: outside the files it may read")
+    if files is not None:
+        files.add(real)
+
+
+def _install_hook() -> None:
+    global _hook_installed
+    if not _hook_installed:
+        sys.addaudithook(_on_audit)   # hooks cannot be removed: it stays, idle, outside here
+        _hook_installed = True
+
+
+@contextmanager
+def confined_reads(folder: str) -> Iterator[None]:
+    """In this context (thread or task) files outside `folder` cannot be opened for
+    reading (PermissionError): what an uploaded scene's includes and meshes may reach."""
+    _install_hook()
+    token = _confined.set(os.path.join(os.path.realpath(folder), ""))
+    try:
+        yield
+    finally:
+        _confined.reset(token)
 
 
 @contextmanager
 def files_read() -> Iterator[set[str]]:
     """The set of the files opened for reading in this context (this thread or task)."""
-    global _hook_installed
-    if not _hook_installed:
-        sys.addaudithook(_on_audit)   # hooks cannot be removed: it stays, idle, outside here
-        _hook_installed = True
+    _install_hook()
     files: set[str] = set()
     outer = _recording.get()
     token = _recording.set(files)

@@ -1,0 +1,65 @@
+"""The explorer end to end: requests to `wgshade serve`'s render action, each with the light
+moved, timed from the request sent to its picture decoded, as a page would see them.
+
+    .venv/bin/python benchmarks/explorer.py [--frames N] [--size 512] [--mode phong]
+
+Prints the median and 90th percentile of the round trip and the frames a second they allow
+(the issue's target: at least 20 a second at 512x512 in Phong), beside the render alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import base64
+import io
+import json
+import os
+import statistics
+import threading
+import time
+import urllib.request
+
+from PIL import Image
+
+from wgshade.explorer import Explorer
+from wgshade.server import ExplorerServer
+
+SCENE = os.path.join(os.path.dirname(__file__), "..", "scenes", "four_modes.ray")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--frames", type=int, default=100)
+    parser.add_argument("--size", type=int, default=512)
+    parser.add_argument("--mode", default="phong")
+    args = parser.parse_args()
+    explorer = Explorer(SCENE, size=(args.size, args.size))
+    server = ExplorerServer(("127.0.0.1", 0), explorer)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    host, port = server.server_address[:2]
+    url = f"http://{host}:{port}/api/render"
+    round_trips, renders = [], []
+    for frame in range(args.frames + 5):
+        settings = {"mode": args.mode, "light": [4.0 - 0.05 * frame, -6.0, 5.0]}
+        body = json.dumps({"client": "bench", "seq": frame, "settings": settings}).encode()
+        started = time.perf_counter()
+        with urllib.request.urlopen(urllib.request.Request(url, data=body)) as answer:
+            document = json.loads(answer.read())
+        picture = Image.open(io.BytesIO(base64.b64decode(document["panes"][0]["png"])))
+        picture.load()
+        elapsed = time.perf_counter() - started
+        began = time.perf_counter()
+        explorer.render()
+        if frame >= 5:   # after the pipelines are built
+            round_trips.append(elapsed)
+            renders.append(time.perf_counter() - began)
+    server.shutdown()
+    median = statistics.median(round_trips)
+    slow = sorted(round_trips)[int(0.9 * len(round_trips))]
+    print(f"{args.size}x{args.size} {args.mode}: round trip median {median * 1e3:.1f} ms "
+          f"({1 / median:.0f} frames/s), 90th percentile {slow * 1e3:.1f} ms; "
+          f"render alone {statistics.median(renders) * 1e3:.1f} ms")
+
+
+if __name__ == "__main__":
+    main()

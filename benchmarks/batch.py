@@ -3,6 +3,10 @@ modes x 5 specular powers x 5 frames of an orbiting light), timed end to end (wo
 started, every picture encoded and written), alternating, into fresh folders.
 
     .venv/bin/python benchmarks/batch.py [--repeats N] [--workers 1,2] [--size 512x512]
+                                         [--scenes shipped|mesh]
+
+`--scenes mesh` renders an 82k-triangle sphere (a PLY, framed) instead: 4 modes x 10 powers x
+5 frames, each job heavier than the shipped scenes' mostly empty pictures.
 
 Prints each run's seconds and jobs a second, each count's median, and the median of each
 round's speed-up over 1 worker (the issue's target: 2 workers at least 1.6x faster). One
@@ -21,14 +25,21 @@ import time
 from wgshade.batch import run_batch
 
 SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
-MANIFEST = """
+MANIFESTS = {"shipped": """
 [[job]]
 input = ["{scenes}/four_modes.ray", "{scenes}/brass.ray"]
 size = "{size}"
 mode = ["wireframe", "flat", "gouraud", "phong"]
 specpow = [2, 5, 10, 35, 100]
 frames = 5
-"""
+""", "mesh": """
+[[job]]
+input = "{folder}/sphere.ply"
+size = "{size}"
+mode = ["wireframe", "flat", "gouraud", "phong"]
+specpow = [2, 4, 6, 8, 10, 20, 35, 50, 75, 100]
+frames = 5
+"""}
 
 
 def main() -> None:
@@ -36,6 +47,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--workers", default="1,2")
     parser.add_argument("--size", default="512x512")
+    parser.add_argument("--scenes", choices=tuple(MANIFESTS), default="shipped")
     args = parser.parse_args()
     counts = [int(count) for count in args.workers.split(",")]
     # (label, workers, LP_NUM_THREADS or None for wgshade's choice)
@@ -43,8 +55,13 @@ def main() -> None:
     runs.insert(1, ("1 worker, LP_NUM_THREADS=0", 1, "0"))
     with tempfile.TemporaryDirectory() as folder:
         manifest = os.path.join(folder, "jobs.toml")
+        if args.scenes == "mesh":
+            import trimesh
+
+            trimesh.creation.icosphere(subdivisions=6).export(os.path.join(folder, "sphere.ply"))
         with open(manifest, "w") as stream:
-            stream.write(MANIFEST.format(scenes=os.path.abspath(SCENES), size=args.size))
+            stream.write(MANIFESTS[args.scenes].format(scenes=os.path.abspath(SCENES),
+                                                       size=args.size, folder=folder))
         seconds: dict[str, list[float]] = {label: [] for label, _, _ in runs}
         for round_number in range(args.repeats):
             for label, count, threads in runs:

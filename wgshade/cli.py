@@ -18,8 +18,9 @@ T = TypeVar("T")
 
 from wgshade.framing import AXES, VIEWS
 from wgshade.materials import BRASS
-from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, PROJECTIONS,
-                           SHADING_MODES, SPECULAR_MODELS)
+from wgshade.scene import (FRESNEL_MODELS, ILLUMINATION_MODELS, INTERPOLATIONS,
+                           NORMALISE_MODES, POWER_MODELS, PROJECTIONS, SHADING_MODES,
+                           SPECULAR_MODELS)
 
 EXIT_OK, EXIT_INTERNAL, EXIT_BAD_INPUT = 0, 1, 2
 CREASE_UNSET = object()  # --crease not given: each input's own default
@@ -83,6 +84,12 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
                         help="(R.V)^n or (N.H)^n (default phong)")
     parser.add_argument("--power", choices=POWER_MODELS,
                         help="cos^n, or the notes' cos/(n - n cos + cos) (default exact)")
+    parser.add_argument("--model", choices=ILLUMINATION_MODELS,
+                        help="the notes' empirical model, or the physical one: Cook-Torrance "
+                             "microfacets with Fresnel (default empirical)")
+    parser.add_argument("--fresnel", choices=FRESNEL_MODELS,
+                        help="physical model: the exact Fresnel equation or Schlick's "
+                             "approximation (default exact)")
     parser.add_argument("--viewer", choices=("local", "infinite"),
                         help="V per point, or one V for a viewer at infinity (default local)")
     parser.add_argument("--interpolation", choices=INTERPOLATIONS,
@@ -155,7 +162,8 @@ def _chosen_options(args: argparse.Namespace, base: RenderOptions) -> RenderOpti
     from dataclasses import replace
 
     chosen = {name: getattr(args, name) for name in
-              ("mode", "specular", "power", "viewer", "interpolation", "normalise", "gamma",
+              ("mode", "specular", "power", "model", "fresnel", "viewer", "interpolation",
+               "normalise", "gamma",
                "all_edges", "line_width", "wire_colour", "samples", "maxdepth")
               if getattr(args, name, None) is not None}
     return replace(base, **chosen)

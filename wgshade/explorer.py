@@ -20,7 +20,8 @@ from typing import Any
 import numpy as np
 
 from wgshade.materials import BRASS
-from wgshade.scene import (ATTENUATION_PRESETS, INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS,
+from wgshade.scene import (ATTENUATION_PRESETS, FRESNEL_MODELS, ILLUMINATION_MODELS,
+                           INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS,
                            SHADING_MODES, SPECULAR_MODELS, InputError, Material, Scene)
 
 # The notes' spheres: each a tessellation a scene file's spheres may be cut into.
@@ -75,6 +76,8 @@ SETTINGS: dict[str, Choice | Number] = {
     "compare": Choice(("none",) + MODES),   # a second pane beside the first
     "specular": Choice(tuple(SPECULAR_MODELS)),
     "power": Choice(tuple(POWER_MODELS)),
+    "model": Choice(tuple(ILLUMINATION_MODELS)),
+    "fresnel": Choice(tuple(FRESNEL_MODELS)),
     "viewer": Choice(("local", "infinite")),
     "interpolation": Choice(tuple(INTERPOLATIONS)),
     "normalise": Choice(NORMALISE),
@@ -143,6 +146,7 @@ class Explorer:
         self.state: dict[str, Any] = {
             "mode": options.mode if options.mode in MODES else "phong", "compare": "none",
             "specular": options.specular, "power": options.power, "viewer": options.viewer,
+            "model": options.model, "fresnel": options.fresnel,
             "interpolation": options.interpolation,
             "normalise": options.normalise if options.normalise in NORMALISE else "frame",
             "gamma": options.gamma, "width": camera.width, "height": camera.height,
@@ -224,6 +228,7 @@ class Explorer:
         objects = [replace(obj, material=self.materials.get(index, obj.material))
                    for index, obj in enumerate(base.objects)]
         options = replace(base.options, specular=state["specular"], power=state["power"],
+                          model=state["model"], fresnel=state["fresnel"],
                           viewer=state["viewer"], interpolation=state["interpolation"],
                           normalise=state["normalise"], gamma=state["gamma"],
                           mode=state["mode"])

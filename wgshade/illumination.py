@@ -90,12 +90,55 @@ def spot_factor(to_light: np.ndarray, light: Light) -> np.ndarray:
     return factor
 
 
+def fresnel(cosine: np.ndarray, n: Sequence[float], k: Sequence[float],
+            model: str = "exact") -> np.ndarray:
+    """The share (..., 3) reflected at incidence cosine by a surface of complex index n + ik
+    per channel, from air: the exact equation for unpolarised light (k = 0: a dielectric's),
+    or Schlick's F0 + (1 - F0)(1 - cos)^5. The exact form is written here from the
+    s and p amplitudes of the complex index, independently of the shader's closed form."""
+    c = np.clip(np.asarray(cosine, np.float64), 0.0, 1.0)[..., None]
+    eta = np.asarray(n, np.float64) + 1j * np.asarray(k, np.float64)
+    if model == "schlick":
+        f0 = np.abs((eta - 1.0) / (eta + 1.0)) ** 2
+        return f0 + (1.0 - f0) * (1.0 - c) ** 5
+    sine2 = 1.0 - c * c
+    cos_t = np.sqrt(1.0 - sine2 / (eta * eta))   # Snell's law with a complex index
+    r_s = (c - eta * cos_t) / (c + eta * cos_t)
+    r_p = (eta * c - cos_t) / (eta * c + cos_t)
+    return 0.5 * (np.abs(r_s) ** 2 + np.abs(r_p) ** 2)
+
+
+def physical_term(n_dot_l: np.ndarray, normals: np.ndarray, to_light: np.ndarray,
+                  views: np.ndarray, surface_diffuse: np.ndarray, material: Material,
+                  fresnel_model: str = "exact") -> np.ndarray:
+    """Cook and Torrance's microfacet surface in the empirical model's units (pi f N.L):
+    F(V.H) D G / (4 (N.L)(N.V)) with Beckmann's D and Cook-Torrance's G, plus Lambert's
+    diffuse term times what Fresnel transmits at N.L (none for a conductor)."""
+    n, k = material.complex_index()
+    halfway = normalise(to_light + views)
+    n_dot_v = np.sum(normals * views, axis=-1)
+    n_dot_h = np.maximum(np.sum(normals * halfway, axis=-1), 1e-6)
+    v_dot_h = np.maximum(np.sum(views * halfway, axis=-1), 1e-6)
+    m = material.roughness
+    tan2 = (1.0 - n_dot_h ** 2) / n_dot_h ** 2
+    d = np.exp(-tan2 / m ** 2) / (np.pi * m ** 2 * n_dot_h ** 4)
+    g = np.minimum(1.0, np.minimum(2 * n_dot_h * n_dot_v / v_dot_h,
+                                   2 * n_dot_h * n_dot_l / v_dot_h))
+    specular = fresnel(v_dot_h, n, k, fresnel_model) * (
+        np.pi * d * g / (4.0 * np.maximum(n_dot_v, 1e-6)))[..., None]
+    transmitted = 0.0 if material.conductor is not None else \
+        1.0 - fresnel(n_dot_l, n, k, fresnel_model)
+    term = surface_diffuse * transmitted * n_dot_l[..., None] + specular
+    return np.where(((n_dot_l > 0) & (n_dot_v > 0))[..., None], term, 0.0)
+
+
 def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
                material: Material, lights: Sequence[Light], ambient: Sequence[float],
                specular: str = "phong", power: str = "exact",
                light_limit: float | None = None,
                colours: np.ndarray | None = None,
-               visibility: Sequence[np.ndarray] | None = None) -> np.ndarray:
+               visibility: Sequence[np.ndarray] | None = None,
+               model: str = "empirical", fresnel_model: str = "exact") -> np.ndarray:
     """Linear, unclamped intensity (..., 3) at each point.
 
     `light_limit` clamps each light's contribution per channel (the notes' 1/m) before the
@@ -103,7 +146,8 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
     each point (a mesh's vertex colours), scales the material's ambient and diffuse colours:
     Ka*Ca and Kd*Cd with Ca and Cd varying over the surface. `visibility`, one array per
     light, (...) or (..., 3): how much of the light reaches each point, 1 where it sees the
-    light, 0 in shadow, between through transparent surfaces (the trace mode).
+    light, 0 in shadow, between through transparent surfaces (the trace mode). `model`
+    "physical" takes each light's term from physical_term instead.
     """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
@@ -124,6 +168,9 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
         diffuse = np.maximum(n_dot_l, 0.0)
         term = (surface_diffuse * diffuse[..., None]
                 + np.asarray(material.specular) * spec[..., None])
+        if model == "physical":
+            term = physical_term(n_dot_l, normals, to_light, views, surface_diffuse, material,
+                                 fresnel_model)
         contribution = fatt[..., None] * np.asarray(light.colour) * term
         if visibility is not None:   # per point (...) or per point and channel (..., 3)
             seen = np.asarray(visibility[index], np.float64)

@@ -45,6 +45,8 @@ MATERIAL: Fields = (
     ("specular", "vec4f"),         # w = specular power
     ("surface", "vec4f"),          # trace: 1 where it can be in shadow, reflect, transp, index
     ("body", "vec4f"),             # trace: the body colour, w: extinct
+    ("physical", "vec4f"),         # physical model: n per channel, w: roughness
+    ("extinction", "vec4f"),       # physical model: k per channel, w: 1 for a conductor
 )
 
 OUTPUT: Fields = (

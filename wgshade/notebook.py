@@ -14,7 +14,8 @@ import numpy as np
 
 from wgshade.scene import InputError, Scene
 
-PANE_SETTINGS = ("mode", "compare", "specular", "power", "viewer", "interpolation",
+PANE_SETTINGS = ("mode", "compare", "specular", "power", "model", "fresnel", "viewer",
+                 "interpolation",
                  "normalise", "polygons", "preset")
 SLIDERS = {"gamma": (0.2, 3.0, 0.05), "fov": (5.0, 120.0, 0.5), "specpow": (0.0, 200.0, 1.0)}
 COLOURS = ("light_colour", "ambient", "diffuse", "specular_colour")

@@ -208,12 +208,16 @@ class Model:
     power: str
     viewer: str
     clamp_lights: bool
+    model: str = "empirical"
+    fresnel: str = "exact"
 
     def constants(self) -> dict[str, float]:
         return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
                 "POWER_MODEL": 0 if self.power == "exact" else 1,
                 "VIEWER_INFINITE": 1 if self.viewer == "infinite" else 0,
-                "CLAMP_LIGHTS": 1 if self.clamp_lights else 0}
+                "CLAMP_LIGHTS": 1 if self.clamp_lights else 0,
+                "PHYSICAL": 1 if self.model == "physical" else 0,
+                "FRESNEL_SCHLICK": 1 if self.fresnel == "schlick" else 0}
 
 
 def model_substitutions(model: Model | None, per_vertex: bool = False) -> dict[str, str]:

@@ -17,7 +17,8 @@ import numpy as np
 
 from wgshade import primitives
 from wgshade.geometry import load_mesh_file, transformed
-from wgshade.scene import (INTERPOLATIONS, NORMALISE_MODES, POWER_MODELS, PROJECTIONS,
+from wgshade.scene import (FRESNEL_MODELS, ILLUMINATION_MODELS, INTERPOLATIONS,
+                           NORMALISE_MODES, POWER_MODELS, PROJECTIONS,
                            SHADING_MODES, SPECULAR_MODELS, Camera, InputError, Light, Material,
                            Mesh, Object, RenderOptions, Scene)
 
@@ -146,7 +147,7 @@ def tokenize(text: str, file: str, depth: int = 0, including: tuple[str, ...] | 
 
 SURFACE_PROPERTIES = {"ambient": 3, "diffuse": 3, "specular": 3, "specpow": 1, "reflect": 1,
                       "transp": 1, "index": 1, "body": 3, "extinct": 1, "translu": 5,
-                      "noshadow": 0}
+                      "noshadow": 0, "roughness": 1, "conductor": 6}
 # Rayshade's lexer's other spellings of surface properties (lex.l).
 SURFACE_SYNONYMS = {"reflective": "reflect", "transparent": "transp", "translucency": "translu"}
 PRIMITIVES = ("sphere", "triangle", "poly", "polygon", "plane", "box", "cylinder", "cone",
@@ -170,7 +171,7 @@ STATEMENT_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | set(RAY_TRACER_OPTIONS) | 
     "end", "light", "surface", "name", "texture", "eyep", "lookp", "up", "fov", "screen",
     "resolution", "define", "applysurf", "background", "projection", "shading", "specpower",
     "normalise", "viewer", "interpolation", "tessellation", "normals", "crease", "maxdepth",
-    "cutoff", "sample", "gamma"}
+    "cutoff", "sample", "gamma", "model", "fresnel"}
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
              "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
@@ -430,6 +431,10 @@ class _Parser:
             state.options["specular"] = self.choice(SPECULAR_MODELS)
         elif keyword == "specpower":
             state.options["power"] = self.choice(POWER_MODELS)
+        elif keyword == "model":      # wgshade's: the empirical or the physical model
+            state.options["model"] = self.choice(ILLUMINATION_MODELS)
+        elif keyword == "fresnel":
+            state.options["fresnel"] = self.choice(FRESNEL_MODELS)
         elif keyword == "normalise":
             state.options["normalise"] = self.choice(NORMALISE_MODES)
         elif keyword == "viewer":
@@ -535,6 +540,10 @@ class _Parser:
                                                       "diffuse transmission) is not rendered")
             elif token.text == "noshadow":
                 values["shadowed"] = False
+            elif token.text == "roughness":   # wgshade's physical model
+                values["roughness"] = numbers[0]
+            elif token.text == "conductor":
+                values["conductor"] = (tuple(numbers[:3]), tuple(numbers[3:]))
         return replace(surface, **values)  # type: ignore[arg-type]
 
     def surface_spec(self, required: bool = False) -> Material | None:

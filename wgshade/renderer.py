@@ -40,7 +40,7 @@ def light_kinds(scene: Scene) -> tuple[int, ...]:
 def scene_model(scene: Scene, options: RenderOptions) -> Model:
     """The illumination model's choices for this scene, as the pipelines compile them."""
     return Model(light_kinds(scene), options.specular, options.power, options.viewer,
-                 options.normalise == "clamp")
+                 options.normalise == "clamp", options.model, options.fresnel)
 
 
 def depth_range(camera: Camera, draws: list[Draw]) -> tuple[float, float]:
@@ -651,6 +651,9 @@ class Renderer:
             row["surface"] = (float(obj.material.shadowed), obj.material.reflect,
                               obj.material.transp, obj.material.index)
             row["body"] = (*obj.material.body, obj.material.extinct)
+            n, k = obj.material.complex_index()
+            row["physical"] = (*n, obj.material.roughness)
+            row["extinction"] = (*k, float(obj.material.conductor is not None))
         slots = np.zeros((len(table), MATERIAL_STRIDE), np.uint8)
         slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
         if slots.nbytes > self._materials.size:

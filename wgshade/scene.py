@@ -24,6 +24,13 @@ SHADING_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong", "trac
 RASTER_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong")
 SPECULAR_MODELS: tuple[str, ...] = ("phong", "blinn")
 POWER_MODELS: tuple[str, ...] = ("exact", "approx")
+# The empirical model of the notes' middle slides, or their first slides' physics: a
+# microfacet (Cook-Torrance) surface, with the exact Fresnel equation or Schlick's.
+ILLUMINATION_MODELS: tuple[str, ...] = ("empirical", "physical")
+FRESNEL_MODELS: tuple[str, ...] = ("exact", "schlick")
+# A surface given no index (1, air's) reflects, in the physical model, as glass and most
+# plastics do.
+PHYSICAL_DEFAULT_INDEX = 1.5
 INTERPOLATIONS: tuple[str, ...] = ("perspective", "screen", "scanline")
 NORMALISE_MODES: tuple[str, ...] = ("saturate", "clamp", "max", "frame", "sequence")
 
@@ -89,6 +96,10 @@ class Material:
     index: float = 1.0
     body: RGB = (1.0, 1.0, 1.0)
     extinct: float = 1.0
+    # The physical model: Beckmann's rms slope of the microfacets, and for a metal its complex
+    # index of refraction n + ik per channel (a conductor: no diffuse term, coloured Fresnel).
+    roughness: float = 0.3
+    conductor: tuple[RGB, RGB] | None = None
 
     def __post_init__(self) -> None:
         if self.texture is not None:
@@ -111,6 +122,20 @@ class Material:
                 raise InputError(f"{name} must be a finite number >= 0, got {value!r}")
         if not (math.isfinite(self.index) and self.index > 0.0):
             raise InputError(f"index must be a number above 0, got {self.index!r}")
+        if not (math.isfinite(self.roughness) and 0.001 <= self.roughness <= 10.0):
+            raise InputError(f"roughness must be 0.001 to 10, got {self.roughness!r}")
+        if self.conductor is not None:
+            n, k = (_vec3(part, "conductor index") for part in self.conductor)
+            if min(n) <= 0.0 or min(k) < 0.0:
+                raise InputError(f"a conductor needs n > 0 and k >= 0, got n {n} k {k}")
+            self.conductor = (n, k)
+
+    def complex_index(self) -> tuple[RGB, RGB]:
+        """n and k per channel, as the physical model's Fresnel equation takes them."""
+        if self.conductor is not None:
+            return self.conductor
+        index = PHYSICAL_DEFAULT_INDEX if self.index == 1.0 else self.index
+        return (index, index, index), (0.0, 0.0, 0.0)
 
 
 def _texture_texels(image: object, name: str) -> np.ndarray:
@@ -616,6 +641,8 @@ class RenderOptions:
     mode: ShadingMode = "phong"
     specular: SpecularModel = "phong"
     power: PowerModel = "exact"
+    model: str = "empirical"
+    fresnel: str = "exact"
     viewer: Literal["local", "infinite"] = "local"
     interpolation: Interpolation = "perspective"
     normalise: NormaliseMode = "saturate"
@@ -644,6 +671,8 @@ class RenderOptions:
             (self.mode, SHADING_MODES, "shading mode"),
             (self.specular, SPECULAR_MODELS, "specular model"),
             (self.power, POWER_MODELS, "power model"),
+            (self.model, ILLUMINATION_MODELS, "illumination model"),
+            (self.fresnel, FRESNEL_MODELS, "Fresnel model"),
             (self.viewer, ("local", "infinite"), "viewer"),
             (self.interpolation, INTERPOLATIONS, "interpolation"),
             (self.normalise, NORMALISE_MODES, "normalise mode"),

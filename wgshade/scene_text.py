@@ -58,13 +58,19 @@ def _surface(name: str, material: Material) -> str:
         lines.append(f"    index {material.index!r}")
     if not material.shadowed:
         lines.append("    noshadow")
+    if material.roughness != Material().roughness:
+        lines.append(f"    roughness {material.roughness!r}")
+    if material.conductor is not None:
+        lines.append(f"    conductor {_numbers(material.conductor[0])} "
+                     f"{_numbers(material.conductor[1])}")
     return "\n".join(lines)
 
 
 def _options(options: RenderOptions) -> list[str]:
     default = RenderOptions()
     lines = [f"shading {options.mode}", f"specular {options.specular}",
-             f"specpower {options.power}", f"viewer {options.viewer}",
+             f"specpower {options.power}", f"model {options.model}",
+             f"fresnel {options.fresnel}", f"viewer {options.viewer}",
              f"interpolation {options.interpolation}", f"normalise {options.normalise}"]
     if options.gamma != default.gamma:
         lines.append(f"gamma {options.gamma!r}")

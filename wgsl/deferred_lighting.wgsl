@@ -31,7 +31,9 @@ fn pixel_material(index: u32) -> Material {
                           select(chosen.diffuse, candidate.diffuse, take),
                           select(chosen.specular, candidate.specular, take),
                           select(chosen.surface, candidate.surface, take),
-                          select(chosen.body, candidate.body, take));
+                          select(chosen.body, candidate.body, take),
+                          select(chosen.physical, candidate.physical, take),
+                          select(chosen.extinction, candidate.extinction, take));
     }
     return chosen;
 }

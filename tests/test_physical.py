@@ -1,0 +1,80 @@
+"""The physical model (Cook-Torrance microfacets with Fresnel) against its numpy twin, and
+the Fresnel equation's own properties."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from wgshade.illumination import fresnel
+from wgshade.rayfile import parse_scene
+from wgshade.scene import InputError, Material
+
+from scenes import assert_matches, expected_pixels, hits_for, quad_scene, sphere_scene
+
+PLASTIC = Material(ambient=(0.02, 0.03, 0.05), diffuse=(0.2, 0.35, 0.6), roughness=0.25,
+                   index=1.6)
+# Brass-like: n + ik per channel (red, green, blue), no diffuse term.
+METAL = Material(ambient=(0.02, 0.02, 0.0), diffuse=(0.45, 0.29, 0.04), roughness=0.35,
+                 conductor=((0.44, 0.53, 1.10), (3.70, 2.80, 1.80)))
+
+
+def with_material(scene, material):
+    return replace(scene, objects=[replace(scene.objects[0], material=material)])
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+@pytest.mark.parametrize("fresnel_model", ["exact", "schlick"])
+@pytest.mark.parametrize("material", [PLASTIC, METAL], ids=["dielectric", "conductor"])
+def test_physical_model_matches_the_reference(renderer, mode, fresnel_model, material):
+    scene = with_material(sphere_scene(mode=mode, model="physical", fresnel=fresnel_model,
+                                       normalise="saturate"), material)
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    mask = hits.interior(1) if mode == "flat" else hits.smooth_interior(1)
+    expected = expected_pixels(scene, hits, mode)
+    assert_matches(image, expected, mask)
+    assert expected[mask].max() > 60   # lit, not black
+
+
+def test_physical_differs_from_empirical_and_schlick_from_exact(renderer):
+    scene = with_material(quad_scene(mode="phong"), METAL)
+    empirical = renderer.render(scene).astype(int)
+    exact = renderer.render(scene, model="physical").astype(int)
+    schlick = renderer.render(scene, model="physical", fresnel="schlick").astype(int)
+    assert np.abs(empirical - exact).max() > 20
+    assert 0 < np.abs(exact - schlick).max() < 30
+
+
+def test_fresnel_of_a_dielectric_and_a_metal():
+    angles = np.radians(np.arange(0, 90, 0.5))
+    glass = fresnel(np.cos(angles), (1.5,) * 3, (0.0,) * 3)[:, 0]
+    assert glass[0] == pytest.approx(0.04)                 # ((n - 1) / (n + 1))^2
+    assert np.all(np.diff(glass) >= -1e-12) and glass[-1] > 0.9   # rising to grazing
+    brewster = np.arctan(1.5)   # p light vanishes there: half of s light's sin^2(i - t)
+    refracted = np.pi / 2 - brewster
+    assert fresnel(np.cos(brewster), (1.5,) * 3, (0.0,) * 3)[0] == \
+        pytest.approx(0.5 * np.sin(brewster - refracted) ** 2)
+    metal = fresnel(np.cos(angles), (0.44, 0.53, 1.1), (3.7, 2.8, 1.8))
+    f0 = ((0.44 - 1) ** 2 + 3.7 ** 2) / ((0.44 + 1) ** 2 + 3.7 ** 2)
+    assert metal[0, 0] == pytest.approx(f0)
+    schlick = fresnel(np.cos(angles), (1.5,) * 3, (0.0,) * 3, "schlick")[:, 0]
+    # Schlick's known error for glass: none at normal incidence, up to about 4% between
+    assert schlick[0] == pytest.approx(glass[0])
+    assert 0.01 < np.abs(schlick - glass).max() < 0.04
+
+
+def test_scene_file_statements_and_their_errors(tmp_path):
+    scene = parse_scene("model physical\nfresnel schlick\nsurface m roughness 0.2 conductor "
+                        "0.2 0.4 1.4 3.6 2.6 1.9\nsphere m 1 0 0 0\n", "p.ray")
+    assert scene.options.model == "physical" and scene.options.fresnel == "schlick"
+    material = scene.objects[0].material
+    assert material.roughness == 0.2 and material.conductor == ((0.2, 0.4, 1.4), (3.6, 2.6, 1.9))
+    with pytest.raises(InputError, match="p.ray:1:.*roughness"):
+        parse_scene("surface m roughness 0\nsphere m 1 0 0 0\n", "p.ray")
+    from wgshade.scene_text import scene_text
+
+    again = parse_scene(scene_text(scene), "again.ray")
+    assert again.objects[0].material == material and again.options == scene.options

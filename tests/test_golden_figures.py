@@ -28,6 +28,9 @@ FIGURES = [
     ("screen_interpolation", "slanted_quad.ray", {"interpolation": "screen"}),
     ("brass_floor-trace", "brass_floor.ray", {"mode": "trace"}),
     ("glass_spheres-trace", "glass_spheres.ray", {"mode": "trace"}),
+    ("physical_brass", "physical_brass.ray", {"model": "physical"}),
+    ("physical_brass-schlick-gouraud", "physical_brass.ray",
+     {"model": "physical", "fresnel": "schlick", "mode": "gouraud"}),
 ]
 
 

@@ -78,3 +78,50 @@ def test_scene_file_statements_and_their_errors(tmp_path):
 
     again = parse_scene(scene_text(scene), "again.ray")
     assert again.objects[0].material == material and again.options == scene.options
+
+
+def numpy_albedo(material, view_angle, roughness, steps=(256, 256), fresnel_model="exact"):
+    """The same hemisphere integral by midpoints in numpy, from the numpy twin."""
+    from wgshade.illumination import physical_term
+
+    theta = (np.arange(steps[0]) + 0.5) / steps[0] * np.pi / 2
+    phi = (np.arange(steps[1]) + 0.5) / steps[1] * 2 * np.pi
+    t, p = np.meshgrid(theta, phi, indexing="ij")
+    to_light = np.stack([np.sin(t) * np.cos(p), np.sin(t) * np.sin(p), np.cos(t)], -1)
+    normals = np.broadcast_to([0.0, 0.0, 1.0], to_light.shape)
+    a = np.radians(view_angle)
+    views = np.broadcast_to([np.sin(a), 0.0, np.cos(a)], to_light.shape)
+    term = physical_term(to_light[..., 2], normals, to_light, views,
+                         np.broadcast_to(material.diffuse, to_light.shape),
+                         replace(material, roughness=roughness), fresnel_model)
+    cell = (np.pi / 2 / steps[0]) * (2 * np.pi / steps[1])
+    return (term * np.sin(t)[..., None]).sum(axis=(0, 1)) * cell / np.pi
+
+
+WHITE = Material(diffuse=(1.0, 1.0, 1.0), index=1.5)
+
+
+@pytest.mark.parametrize("material", [WHITE, METAL], ids=["white dielectric", "metal"])
+def test_directional_albedo_matches_numpy_quadrature(material):
+    from wgshade.physical import directional_albedo
+
+    angles, roughnesses = [0.0, 30.0, 60.0, 80.0], [0.15, 0.4, 1.0]
+    albedo = directional_albedo(material, angles, roughnesses)
+    for r, roughness in enumerate(roughnesses):
+        for a, angle in enumerate(angles):
+            expected = numpy_albedo(material, angle, roughness)
+            assert albedo[r, a] == pytest.approx(expected, rel=5e-3), (angle, roughness)
+
+
+def test_white_furnace_no_setting_reflects_more_than_it_receives():
+    from wgshade.physical import directional_albedo
+
+    angles = np.arange(0.0, 88.0, 4.0)
+    roughnesses = [0.05, 0.1, 0.2, 0.35, 0.5, 0.75, 1.0]
+    for material in (WHITE, replace(WHITE, index=2.4), METAL):
+        for fresnel_model in ("exact", "schlick"):
+            albedo = directional_albedo(material, angles, roughnesses, fresnel_model)
+            assert albedo.max() <= 1.0 + 1e-3, (material, fresnel_model, albedo.max())
+            assert albedo.min() >= 0.0
+    # a white dielectric seen head-on keeps most of the light: diffuse plus a 4% mirror
+    assert 0.85 < directional_albedo(WHITE, [0.0], [0.3])[0, 0, 0] < 1.0

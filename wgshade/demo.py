@@ -20,8 +20,9 @@ from wgshade.renderer import Renderer
 from wgshade.resources import packaged_file
 from wgshade.scene import ATTENUATION_PRESETS, InputError, Scene
 from wgshade.sheets import labelled_row
-from wgshade.tools import (compare, orbit, plot_curves, plot_profile, profile, variants,
-                           write_animation)
+from wgshade.materials import BRASS
+from wgshade.tools import (compare, orbit, plot_albedo, plot_curves, plot_fresnel, plot_profile,
+                           profile, variants, write_animation)
 
 
 @dataclass
@@ -235,8 +236,36 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "extinction) before an opaque ball. Traced, the floor shows through the glass upside "
         "down, total internal reflection lights its rim, and light passing through the tinted "
         "sphere casts a coloured shadow; the raster modes draw their local colours alone."))
+    figures.append(_physical_figure(folder, renderer))
+    figures.append(Figure(_plot(folder, "fresnel.png", plot_fresnel) +
+                          _plot(folder, "albedo.png", lambda path: plot_albedo(path)),
+        "15. The notes' physics: Fresnel's reflected share Fr (and Ft = 1 - Fr) against the "
+        "angle of incidence, for glass (index 1.5) and a metal (complex index per channel), "
+        "the exact equation beside Schlick's approximation; and the directional albedo of the "
+        "physical model, integrated over the hemisphere on the device: no curve rises above "
+        "1, the white furnace test (a white plastic keeps most light; a rough metal loses "
+        "some to its facets' shadowing)."))
     return figures
 
+
+def _physical_figure(folder: str, renderer: Renderer) -> Figure:
+    """The empirical model's brass beside the physical model, and a roughness sweep."""
+    scene = scene_file("physical_brass.ray")
+    empirical = replace(scene, objects=[replace(obj, material=replace(
+        BRASS["cbrass"], ambient=obj.material.ambient)) for obj in scene.objects])
+    panels = [("empirical (cbrass)", renderer.render(empirical)),
+              ("physical: metal | plastic", renderer.render(scene, model="physical"))]
+    for roughness in (0.1, 0.5):
+        rough = replace(scene, objects=[replace(obj, material=replace(
+            obj.material, roughness=roughness)) for obj in scene.objects])
+        panels.append((f"physical, roughness {roughness:g}",
+                       renderer.render(rough, model="physical")))
+    return _panel_figure(folder, "physical.png", panels,
+        "14. The physical model (--model physical): Cook-Torrance microfacets with Fresnel. "
+        "The empirical brass sphere (left, both spheres) against a metal, whose reflection is "
+        "coloured by its complex index and which has no diffuse term, and a plastic of the "
+        "same colour, whose white highlight brightens towards grazing angles; then both at "
+        "roughness 0.1 and 0.5.")
 
 def write_demo(folder: str) -> str:
     """Render every figure into `folder` and return the path of its index.html."""

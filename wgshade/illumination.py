@@ -113,7 +113,7 @@ def physical_term(n_dot_l: np.ndarray, normals: np.ndarray, to_light: np.ndarray
                   fresnel_model: str = "exact") -> np.ndarray:
     """Cook and Torrance's microfacet surface in the empirical model's units (pi f N.L):
     F(V.H) D G / (4 (N.L)(N.V)) with Beckmann's D and Cook-Torrance's G, plus Lambert's
-    diffuse term times what Fresnel transmits at N.L (none for a conductor)."""
+    diffuse term times what Fresnel transmits at N.L and at N.V (none for a conductor)."""
     n, k = material.complex_index()
     halfway = normalise(to_light + views)
     n_dot_v = np.sum(normals * views, axis=-1)
@@ -127,7 +127,8 @@ def physical_term(n_dot_l: np.ndarray, normals: np.ndarray, to_light: np.ndarray
     specular = fresnel(v_dot_h, n, k, fresnel_model) * (
         np.pi * d * g / (4.0 * np.maximum(n_dot_v, 1e-6)))[..., None]
     transmitted = 0.0 if material.conductor is not None else \
-        1.0 - fresnel(n_dot_l, n, k, fresnel_model)
+        (1.0 - fresnel(n_dot_l, n, k, fresnel_model)) * (1.0 - fresnel(n_dot_v, n, k,
+                                                                        fresnel_model))
     term = surface_diffuse * transmitted * n_dot_l[..., None] + specular
     return np.where(((n_dot_l > 0) & (n_dot_v > 0))[..., None], term, 0.0)
 

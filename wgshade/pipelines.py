@@ -187,10 +187,11 @@ def wgsl_source(name: str) -> str:
 
 
 def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
-    """The modules' WGSL, substituted; the model's light_visibility() is the trace mode's
-    where "trace" is among them, else every light is seen ("untraced")."""
-    if "illumination" in modules and "trace" not in modules:
-        modules += ("untraced",)
+    """The modules' WGSL, substituted; with the illumination model its physical half, and its
+    light_visibility(): the trace mode's where "trace" is among them, else every light is
+    seen ("untraced")."""
+    if "illumination" in modules:
+        modules += ("physical",) + (() if "trace" in modules else ("untraced",))
     text = "\n".join(wgsl_source(module) for module in modules)
     for key, value in {**substitutions, "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
                        "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES)

@@ -243,3 +243,60 @@ def plot_curves(path: str, powers: Sequence[float] = (1, 2, 8, 64)) -> None:
     figure.tight_layout()
     save_figure(figure, path)
     plt.close(figure)
+
+
+def plot_fresnel(path: str) -> None:
+    """Fr (and Ft = 1 - Fr) against the angle of incidence for glass and a metal, the exact
+    equation beside Schlick's."""
+    from wgshade.illumination import fresnel
+
+    plt = pyplot()
+    angles = np.linspace(0.0, 90.0, 361)
+    cosine = np.cos(np.radians(angles))
+    figure, (glass_axes, metal_axes) = plt.subplots(1, 2, figsize=(9, 3.4), sharey=True)
+    glass = fresnel(cosine, (1.5,) * 3, (0.0,) * 3)[:, 0]
+    glass_axes.plot(angles, glass, label="Fr, exact")
+    glass_axes.plot(angles, fresnel(cosine, (1.5,) * 3, (0.0,) * 3, "schlick")[:, 0], "--",
+                    label="Fr, Schlick")
+    glass_axes.plot(angles, 1.0 - glass, label="Ft = 1 - Fr")
+    glass_axes.set_title("glass, n = 1.5")
+    metal = fresnel(cosine, (0.44, 0.53, 1.1), (3.7, 2.8, 1.8))
+    schlick = fresnel(cosine, (0.44, 0.53, 1.1), (3.7, 2.8, 1.8), "schlick")
+    for channel, colour in enumerate(("tab:red", "tab:green", "tab:blue")):
+        metal_axes.plot(angles, metal[:, channel], color=colour)
+        metal_axes.plot(angles, schlick[:, channel], "--", color=colour)
+    metal_axes.set_title("metal, n + ik per channel (dashed: Schlick)")
+    for axes in (glass_axes, metal_axes):
+        axes.set_xlabel("angle of incidence (degrees)")
+    glass_axes.set_ylabel("share of the light")
+    glass_axes.legend(fontsize=8)
+    figure.tight_layout()
+    save_figure(figure, path)
+    plt.close(figure)
+
+
+def plot_albedo(path: str, roughnesses: Sequence[float] = (0.1, 0.3, 0.6, 1.0)) -> None:
+    """The physical model's directional albedo against the view angle, per roughness, for
+    a white plastic and a metal (integrated on the device)."""
+    from wgshade.physical import directional_albedo
+    from wgshade.scene import Material
+
+    plt = pyplot()
+    angles = np.arange(0.0, 88.0, 2.0)
+    surfaces = {"white plastic (n = 1.5)": Material(diffuse=(1.0, 1.0, 1.0), index=1.5),
+                "metal (red channel)": Material(conductor=((0.44, 0.53, 1.1),
+                                                           (3.7, 2.8, 1.8)))}
+    figure, all_axes = plt.subplots(1, 2, figsize=(9, 3.4), sharey=True)
+    for axes, (title, material) in zip(all_axes, surfaces.items()):
+        albedo = directional_albedo(material, angles, roughnesses)
+        for row, roughness in enumerate(roughnesses):
+            axes.plot(angles, albedo[row, :, 0], label=f"roughness {roughness:g}")
+        axes.axhline(1.0, color="grey", linewidth=0.8)
+        axes.set_title(title)
+        axes.set_xlabel("view angle from the normal (degrees)")
+    all_axes[0].set_ylabel("directional albedo")
+    all_axes[0].set_ylim(0.0, 1.05)
+    all_axes[0].legend(fontsize=8)
+    figure.tight_layout()
+    save_figure(figure, path)
+    plt.close(figure)

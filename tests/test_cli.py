@@ -138,7 +138,7 @@ def test_demo_writes_the_figures(tmp_path):
     for name in ("four_modes.png", "p0_triangle.png", "p0_profile.png", "spheres.png",
                  "brass.png", "attenuation.png", "specular.png", "moving.png",
                  "moving_light.gif", "moving_eye.gif", "normalise.png", "interpolation.png",
-                 "physical.png", "fresnel.png", "albedo.png",
+                 "physical.png", "fresnel.png", "albedo.png", "fresnel_spheres.png",
                  "orientation.png",
                  "mach_bands.png", "curves.png"):
         assert name in page

@@ -29,6 +29,7 @@ FIGURES = [
     ("brass_floor-trace", "brass_floor.ray", {"mode": "trace"}),
     ("glass_spheres-trace", "glass_spheres.ray", {"mode": "trace"}),
     ("physical_brass", "physical_brass.ray", {"model": "physical"}),
+    ("fresnel_spheres-trace", "fresnel_spheres.ray", {"mode": "trace"}),
     ("physical_brass-schlick-gouraud", "physical_brass.ray",
      {"model": "physical", "fresnel": "schlick", "mode": "gouraud"}),
 ]

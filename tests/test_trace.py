@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from wgshade.geometry import icosphere, vertex_normals
-from wgshade.illumination import illuminate, normalise, to_pixels, view_vectors
+from wgshade.illumination import fresnel, illuminate, normalise, to_pixels, view_vectors
 from wgshade.primitives import box
 from wgshade.scene import Camera, Light, Material, Object, Scene
 
@@ -298,26 +298,34 @@ def tree_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
                       * (index + 3) * 104729 * (depth + 2))
         reflectivity = np.zeros((len(points), 3))
         intensity = np.zeros((len(points), 3))
-        index_here = np.ones(len(points))
-        extinct_here = np.ones(len(points))
+        index_here = np.array([materials[o].index for o in obj])
+        extinct_here = np.array([materials[o].extinct for o in obj])
+        from_index = np.where(entering, medium[:, 0], index_here)
+        to_index = np.where(entering, index_here, 1.0)
+        cos1 = -np.sum(direction * facing, axis=-1)
         for number, item in enumerate(materials):
             mine = obj == number
             local = illuminate(points[mine], facing[mine], -direction[mine], item, scene.lights,
                                scene.ambient, options.specular, options.power,
                                visibility=[v[mine] if item.shadowed else np.ones_like(v[mine])
-                                           for v in seen])
+                                           for v in seen],
+                               model=options.model, fresnel_model=options.fresnel)
             np.add.at(colour, pixel[mine], weight[mine] * local)
             reflectivity[mine] = item.reflect * np.asarray(item.specular)
             if item.transp > 1e-5:
                 intensity[mine] = item.transp * np.asarray(item.body)
-            index_here[mine], extinct_here[mine] = item.index, item.extinct
+            if options.model == "physical" and mine.any():   # Fr mirrored, 1 - Fr through
+                glass = item.transp > 1e-5
+                n, k = item.complex_index()
+                if glass:   # the ratio of the indices either side, per ray
+                    n, k = np.repeat((to_index / from_index)[mine, None], 3, axis=1), (0.0,) * 3
+                share_reflected = fresnel(cos1[mine], n, k, options.fresnel)
+                reflectivity[mine] = share_reflected if (glass or item.reflect > 1e-5) else 0.0
+                intensity[mine] *= 1.0 - share_reflected
         if depth + 1 >= options.maxdepth:
             continue
         cutoff = np.asarray(options.cutoff)
         transmit = (intensity * share > cutoff).any(axis=-1) & (intensity > 0).any(axis=-1)
-        from_index = np.where(entering, medium[:, 0], index_here)
-        to_index = np.where(entering, index_here, 1.0)
-        cos1 = -np.sum(direction * facing, axis=-1)
         kn = from_index / to_index
         cos2 = 1 - kn * kn * (1 - cos1 * cos1)
         total = transmit & (cos2 < 0)
@@ -401,6 +409,27 @@ GLASS = Material(ambient=(0.02, 0.02, 0.02), diffuse=(0.05, 0.05, 0.05),
 TINTED = Material(ambient=(0.02, 0.02, 0.02), diffuse=(0.05, 0.05, 0.05),
                   specular=(0.6, 0.6, 0.6), specpow=40.0, transp=0.9, index=1.3,
                   body=(0.6, 0.9, 0.7), extinct=0.6)
+
+
+@pytest.mark.parametrize("fresnel_model", ["exact", "schlick"])
+def test_physical_trace_weighs_mirrors_and_glass_by_fresnel(renderer, fresnel_model):
+    """In the physical model a mirror reflects, and glass reflects and transmits, the shares
+    Fresnel gives at each hit (the numpy tree with the same rules)."""
+    from dataclasses import replace
+
+    scene = mirror_scene(maxdepth=3)
+    scene.objects[2] = Object(scene.objects[2].mesh, replace(
+        MIRROR, roughness=0.2, conductor=((0.44, 0.53, 1.1), (3.7, 2.8, 1.8))))
+    scene.objects.append(Object(icosphere(2, 0.45, (-1.2, -0.8, 0.45)), Material(
+        ambient=(0.0, 0.0, 0.0), diffuse=(0.05, 0.05, 0.05), transp=0.9, index=1.5,
+        roughness=0.1)))
+    scene.options = replace(scene.options, model="physical", fresnel=fresnel_model)
+    image = renderer.render(scene, mode="trace")[..., :3].astype(int)
+    expected, keep = tree_reference(scene)
+    difference = np.abs(image - expected.astype(int))[keep]
+    assert keep.sum() > 1500 and difference.max() <= 1, difference.max()
+    empirical = renderer.render(scene, mode="trace", model="empirical")[..., :3].astype(int)
+    assert np.abs(empirical - image)[keep].max() > 20
 
 
 def test_refraction_through_glass_matches_the_numpy_ray_tracer(renderer):

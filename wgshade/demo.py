@@ -237,9 +237,15 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "down, total internal reflection lights its rim, and light passing through the tinted "
         "sphere casts a coloured shadow; the raster modes draw their local colours alone."))
     figures.append(_physical_figure(folder, renderer))
+    figures.append(_raster_and_traced(folder, "fresnel_spheres.png", "fresnel_spheres.ray",
+                                      renderer,
+        "16. Fresnel in the trace mode (the physical model): a glass sphere reflects and "
+        "transmits the shares Fresnel gives, most reflected at its rim; the metal's mirror "
+        "image is coloured by its complex index; the floor mirrors little seen from above and "
+        "more towards grazing angles. The raster modes draw the local model alone."))
     figures.append(Figure(_plot(folder, "fresnel.png", plot_fresnel) +
                           _plot(folder, "albedo.png", lambda path: plot_albedo(path)),
-        "15. The notes' physics: Fresnel's reflected share Fr (and Ft = 1 - Fr) against the "
+        "17. The notes' physics: Fresnel's reflected share Fr (and Ft = 1 - Fr) against the "
         "angle of incidence, for glass (index 1.5) and a metal (complex index per channel), "
         "the exact equation beside Schlick's approximation; and the directional albedo of the "
         "physical model, integrated over the hemisphere on the device: no curve rises above "

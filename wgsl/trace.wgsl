@@ -114,14 +114,19 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
     if (ray.depth >= u32(frame.ray_tree.w)) {
         return;
     }
-    var reflectivity = material.surface.y * material.specular.rgb;
     let transp = material.surface.z;
+    let from_index = select(material.surface.w, ray.medium.x, entering);
+    let to_index = select(AIR.x, material.surface.w, entering);
+    let cos1 = -dot(ray.direction, facing);
+    var reflectivity = material.surface.y * material.specular.rgb;
+    var intensity = transp * material.body.rgb;
+    if (PHYSICAL) {
+        let shares = physical_shares(cos1, to_index / from_index);
+        reflectivity = shares[0];
+        intensity *= shares[1];
+    }
     if (transp > EPSILON) {
-        let intensity = transp * material.body.rgb;
         if (any(intensity * ray.share > frame.ray_tree.xyz)) {
-            let from_index = select(material.surface.w, ray.medium.x, entering);
-            let to_index = select(AIR.x, material.surface.w, entering);
-            let cos1 = -dot(ray.direction, facing);
             let kn = from_index / to_index;
             let cos2 = 1.0 - kn * kn * (1.0 - cos1 * cos1);
             if (cos2 < 0.0) {
@@ -144,6 +149,20 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
                                     ray.depth + 1u, ray.medium);
         *top += 1u;
     }
+}
+
+// The physical model's mirror and transmission shares at incidence cosine `cos1`: Fresnel's
+// Fr, for a mirror (reflect above 0) or glass (transp above 0), and 1 - Fr (by which the
+// transmitted ray's transp x body is scaled). Glass takes the ratio `relative` of the indices
+// on either side, other surfaces their complex index from air; the value of reflect is not
+// used, Fresnel says how much.
+fn physical_shares(cos1: f32, relative: f32) -> array<vec3f, 2> {
+    let glass = material.surface.z > EPSILON;
+    let n = select(material.physical.xyz, vec3f(relative), glass);
+    let k = select(material.extinction.xyz, vec3f(0.0), glass);
+    let reflected = fresnel(cos1, n, k);
+    let mirror = glass || material.surface.y > EPSILON;
+    return array<vec3f, 2>(select(vec3f(0.0), reflected, mirror), 1.0 - reflected);
 }
 
 // The surface at a ray's hit: (point, normal facing the ray, entering), its material made
@@ -175,7 +194,10 @@ fn mirrored(point: vec3f, normal: vec3f, local: vec3f, eye_ray: vec3f) -> vec3f 
     var facing = normal;
     var direction = eye_ray;
     for (var depth = 0u; depth < u32(frame.ray_tree.w); depth++) {
-        let reflectivity = material.surface.y * material.specular.rgb;
+        var reflectivity = material.surface.y * material.specular.rgb;
+        if (PHYSICAL) {
+            reflectivity = physical_shares(-dot(direction, facing), 1.0)[0];
+        }
         weight *= reflectivity;
         if (!any(reflectivity > vec3f(EPSILON)) || !any(weight > frame.ray_tree.xyz)) {
             break;

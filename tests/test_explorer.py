@@ -121,7 +121,9 @@ def test_bad_requests_say_why_and_change_nothing(server, tmp_path):
     with socket.create_connection((host, port), timeout=10) as raw:   # a body said to be 1 GB
         raw.sendall(b"POST /api/render HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000000"
                     b"\r\n\r\n{}")
-        answer = raw.recv(4096)
+        answer = b""
+        while chunk := raw.recv(4096):   # the server answers, then closes the connection
+            answer += chunk
     assert b" 400 " in answer.split(b"\r\n")[0] and b"over" in answer
     after = json.loads(call(server, "/api/state")[1])["state"]
     assert after == before

@@ -38,16 +38,23 @@ def browser():
     driver.quit()
 
 
-def settled(driver, timeout: float = 60.0) -> None:
-    """Until the page has no request in flight or waiting, and shows a picture."""
+def settled(driver, server=None, timeout: float = 60.0) -> None:
+    """Until the page has no request in flight or waiting and shows a picture (and, given the
+    server, its settings have stopped changing)."""
     deadline = time.time() + timeout
+    last = None
     while time.time() < deadline:
         if driver.execute_script(
                 "const image = document.querySelector('#panes img');"
                 "return !inFlight && !pending && image !== null && image.complete"
                 " && image.naturalWidth > 0;"):
-            return
-        time.sleep(0.1)
+            if server is None:
+                return
+            now = call(server, "/api/state")[1]
+            if now == last:
+                return
+            last = now
+        time.sleep(0.2)
     raise AssertionError("the page never showed a settled picture")
 
 
@@ -75,15 +82,15 @@ def test_the_page_in_chromium_shows_what_its_scene_file_renders(browser, rendere
         settled(browser)
         before = json.loads(call(server, "/api/state")[1])["state"]
         gamma = browser.find_element(By.CSS_SELECTOR, "input[data-setting=gamma]")
-        for _ in range(6):
+        for _ in range(30):   # key by key until the slider has moved well down
             gamma.send_keys(Keys.ARROW_LEFT)
-        settled(browser)
+            if float(gamma.get_attribute("value")) <= before["gamma"] - 0.25:
+                break
+        settled(browser, server)
         picture = browser.find_element(By.CSS_SELECTOR, "#panes img")
         ActionChains(browser).move_to_element(picture).click_and_hold().move_by_offset(
             25, -15).move_by_offset(15, -10).release().perform()
-        settled(browser)
-        time.sleep(0.5)
-        settled(browser)
+        settled(browser, server)
         after = json.loads(call(server, "/api/state")[1])["state"]
         assert after["gamma"] == pytest.approx(float(gamma.get_attribute("value")))
         assert after["gamma"] < before["gamma"] - 0.1

@@ -217,3 +217,18 @@ def test_a_frame_leaves_nothing_behind_for_the_next(renderer):
     assert np.array_equal(after, Renderer(device=renderer.device).render(far))
     background = np.all(after[..., :3] == np.round(255 * np.array(far.background)), axis=-1)
     assert background.mean() > 0.5
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+def test_constant_halfway_for_lights_and_viewer_at_infinity(renderer, mode):
+    """Blinn with the viewer and the lights at infinity takes each light's H, computed once a
+    frame (the notes' cheaper Phong shading): the same picture as H at every point."""
+    lights = [Light.directional((1.0, -1.0, 1.2), (0.7, 0.6, 0.5)),
+              Light.directional((-1.0, -0.3, 0.4), (0.2, 0.3, 0.5))]
+    scene = sphere_scene(lights, mode=mode, specular="blinn", viewer="infinite")
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    mask = hits.interior(1) if mode == "flat" else hits.smooth_interior(1)
+    expected = expected_pixels(scene, hits, mode)
+    assert_matches(image, expected, mask)
+    assert expected[mask].max() > 150   # the highlights are there

@@ -21,8 +21,8 @@ from wgshade.resources import packaged_file
 from wgshade.scene import ATTENUATION_PRESETS, InputError, Scene
 from wgshade.sheets import labelled_row
 from wgshade.materials import BRASS
-from wgshade.tools import (compare, orbit, plot_albedo, plot_curves, plot_fresnel, plot_profile,
-                           profile, variants, write_animation)
+from wgshade.tools import (compare, orbit, plot_albedo, plot_curves, plot_energy, plot_fresnel,
+                           plot_profile, profile, variants, write_animation)
 
 
 @dataclass
@@ -251,6 +251,11 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "physical model, integrated over the hemisphere on the device: no curve rises above "
         "1, the white furnace test (a white plastic keeps most light; a rough metal loses "
         "some to its facets' shadowing)."))
+    figures.append(Figure(_plot(folder, "energy.png", plot_energy),
+        "18. Energy and intensity (the notes' first slide): a point source's intensity, per "
+        "unit solid angle, is the same at any distance; the energy falling on a unit area "
+        "facing it goes as 1/d^2, as the rendered points of a white quad under an "
+        "inverse-square light show."))
     return figures
 
 

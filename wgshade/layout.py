@@ -37,6 +37,7 @@ LIGHT: Fields = (
     ("spot", "vec4f"),             # a spot light's unit axis, w: its power
     ("cone", "vec4f"),             # cos(outer), cos(inner) of a spot light's cone; z: 1 where
                                    # the light casts shadows (trace)
+    ("halfway", "vec4f"),          # a light at infinity's H for the viewer at infinity
 )
 
 MATERIAL: Fields = (

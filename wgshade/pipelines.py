@@ -218,6 +218,8 @@ class Model:
                 "VIEWER_INFINITE": 1 if self.viewer == "infinite" else 0,
                 "CLAMP_LIGHTS": 1 if self.clamp_lights else 0,
                 "PHYSICAL": 1 if self.model == "physical" else 0,
+                "CONSTANT_HALFWAY": 1 if (self.viewer == "infinite"
+                                          and self.specular == "blinn") else 0,
                 "FRESNEL_SCHLICK": 1 if self.fresnel == "schlick" else 0}
 
 
@@ -518,6 +520,7 @@ class PipelineCache:
             constants.update(model.constants())
         if traced:
             constants["TRANSPARENT"] = 1 if transparent else 0
+            constants["CONSTANT_HALFWAY"] = 0   # reflected rays see along their own V
         return self.device.create_compute_pipeline(
             label=f"wgshade output {key}",
             layout=self.device.create_pipeline_layout(bind_group_layouts=groups),

@@ -621,12 +621,17 @@ class Renderer:
         if len(scene.lights) > MAX_LIGHTS:
             raise InputError(f"{len(scene.lights)} lights: at most {MAX_LIGHTS} in one scene")
         lights = np.zeros(light_capacity(len(scene.lights)), layout.dtype(layout.LIGHT))
+        towards_viewer = np.subtract(scene.camera.eye, scene.camera.look)
+        towards_viewer = towards_viewer / np.linalg.norm(towards_viewer)
         for row, light, kind in zip(lights, scene.lights, light_kinds(scene)):
             if light.position is not None:
                 row["position"] = (*np.subtract(light.position, origin), kind)
             else:
                 assert light.direction is not None
                 row["position"] = (*light.direction, kind)
+                # the notes' "keep H constant": L and V are the same at every point
+                halfway = np.add(light.direction, towards_viewer)
+                row["halfway"] = (*(halfway / max(np.linalg.norm(halfway), 1e-30)), 0.0)
             row["colour"] = (*light.colour, 0.0)
             row["attenuation"] = (*light.attenuation, 0.0)
             # no cone: cosines -2 and -1, below any angle's, so the fade is always 1

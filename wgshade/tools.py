@@ -300,3 +300,35 @@ def plot_albedo(path: str, roughnesses: Sequence[float] = (0.1, 0.3, 0.6, 1.0)) 
     figure.tight_layout()
     save_figure(figure, path)
     plt.close(figure)
+
+
+def plot_energy(path: str, distances: Sequence[float] = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0)) -> None:
+    """The notes' first slide: a point source's intensity (per solid angle) is the same at
+    every distance, while the energy reaching a surface falls as 1/d^2. The dots are rendered:
+    the centre pixel of a white quad facing a point light of inverse-square attenuation."""
+    from wgshade.renderer import Renderer
+    from wgshade.scene import Camera, Light, Material, Mesh, Object, Scene
+
+    quad = Mesh(np.array([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0],
+                          [-1.0, 1.0, 0.0]]), np.array([[0, 1, 2], [0, 2, 3]]))
+    white = Material(ambient=(0.0, 0.0, 0.0), diffuse=(1.0, 1.0, 1.0), specular=(0, 0, 0))
+    renderer = Renderer()
+    measured = []
+    for distance in distances:
+        scene = Scene([Object(quad, white)], [Light.point((0.0, 0.0, distance),
+                                                          attenuation="inverse-square")],
+                      Camera(eye=(0.0, -0.01, 6.0), look=(0.0, 0.0, 0.0), fov=30.0,
+                             width=33, height=33))
+        measured.append(renderer.render(scene)[16, 16, 0] / 255.0)
+    plt = pyplot()
+    figure, axes = plt.subplots(figsize=(6, 3.4))
+    curve = np.linspace(min(distances), max(distances), 200)
+    axes.plot(curve, np.ones_like(curve), label="intensity I (per steradian): constant")
+    axes.plot(curve, 1.0 / curve ** 2, label="energy E = I / d^2 on a facing surface")
+    axes.plot(distances, measured, "o", label="rendered (inverse-square fatt)")
+    axes.set_xlabel("distance d from the point source")
+    axes.set_ylabel("relative to d = 1")
+    axes.legend(fontsize=8)
+    figure.tight_layout()
+    save_figure(figure, path)
+    plt.close(figure)

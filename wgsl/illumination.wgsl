@@ -8,6 +8,10 @@ override POWER_MODEL: u32 = 0u;      // 0: exact cos^n, 1: cos / (n - n*cos + co
 override VIEWER_INFINITE: bool = false;
 override CLAMP_LIGHTS: bool = false;  // normalise=clamp: each light at frame.light_limit (1/m)
 override PHYSICAL: bool = false;      // the microfacet model (physical.wgsl) instead
+// Blinn with the viewer at infinity: a light at infinity's H is the same at every point, and
+// is computed once a frame (Light.halfway), the notes' cheaper Phong shading. Off where V is
+// not the viewer's (the trace mode's reflected rays).
+override CONSTANT_HALFWAY: bool = false;
 const SPECULAR_PHONG: u32 = 0u;
 const POWER_EXACT: u32 = 0u;
 
@@ -74,6 +78,8 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
     var cosine: f32;
     if (SPECULAR_MODEL == SPECULAR_PHONG) {
         cosine = dot(2.0 * n_dot_l * normal - to_light, view);
+    } else if (CONSTANT_HALFWAY && kind == LIGHT_DIRECTIONAL) {
+        cosine = dot(normal, light.halfway.xyz);
     } else {
         cosine = dot(normal, safe_normalise(to_light + view));
     }

@@ -139,7 +139,7 @@ def test_demo_writes_the_figures(tmp_path):
                  "brass.png", "attenuation.png", "specular.png", "moving.png",
                  "moving_light.gif", "moving_eye.gif", "normalise.png", "interpolation.png",
                  "physical.png", "fresnel.png", "albedo.png", "fresnel_spheres.png",
-                 "energy.png",
+                 "energy.png", "staircase.png",
                  "orientation.png",
                  "mach_bands.png", "curves.png"):
         assert name in page

@@ -251,6 +251,17 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "physical model, integrated over the hemisphere on the device: no curve rises above "
         "1, the white furnace test (a white plastic keeps most light; a rough metal loses "
         "some to its facets' shadowing)."))
+    averaged = scene_file("staircase.ray")
+    creased = load_scene(str(packaged_file("scenes", "staircase.ray")), crease=60.0)
+    figures.append(_panel_figure(folder, "staircase.png", [
+        ("averaged normals, Gouraud", renderer.render(averaged)),
+        ("averaged normals, Phong", renderer.render(averaged, mode="phong")),
+        ("crease 60, Gouraud", renderer.render(creased))],
+        "19. Interpolation problem 6, unrepresentative vertex normals: a staircase whose "
+        "vertex normals, averaged across its sharp edges, all lean the same way, so that "
+        "treads and risers shade alike and the steps vanish (8 levels apart against 31 for the "
+        "faces' own normals); with a crease angle of 60 degrees the vertices split at the "
+        "edges and the steps come back (--crease, which mesh files use too)."))
     figures.append(Figure(_plot(folder, "energy.png", plot_energy),
         "18. Energy and intensity (the notes' first slide): a point source's intensity, per "
         "unit solid angle, is the same at any distance; the energy falling on a unit area "

@@ -36,10 +36,6 @@ from wgshade.scene import InputError
 
 JOB_KEY = "wgshade:job"   # the PNG text chunk with the hash of a picture's inputs
 RESULTS_FILE = "results.json"
-# zlib's fastest level with run-length matching: a 512x512 picture encodes in 8 ms against
-# Pillow's default 26 ms (level 6), which would take most of a job's time, and the files
-# are about as small (rendered pictures are runs of flat background and smooth shading).
-PNG_COMPRESSION = {"compress_level": 1, "compress_type": 3}   # zlib's Z_RLE
 MAX_ATTEMPTS = 3          # a job whose worker died is tried this often before it is failed
 # Keys of a job table that are not render flags.
 TABLE_KEYS = ("input", "name", "frames", "frame", "orbit")
@@ -231,8 +227,8 @@ def _table_jobs(spec: dict[str, Any], where: str, base: str, folder: str,
                 sequence = shlex.join(argv + ["--frames", str(frames), orbit])
             jobs.append(Job(name, tuple(frame_argv), os.path.join(folder, name + ".png"),
                             sequence))
-    for job in jobs:
-        _check_flags(job, where)
+    for job in jobs:   # each job's flags as `wgshade render` takes them, or the table refused
+        parse_render(job.argv, f"{where} ({job.name})")
     return jobs
 
 
@@ -249,11 +245,6 @@ def _job_name(template: str | None, stem: str, swept: list[str], fields: dict[st
     if frame is not None and (template is None or "{frame" not in str(template)):
         name += f"-f{frame:0{len(str(frames - 1))}d}"   # type: ignore[operator]
     return re.sub(r"[^A-Za-z0-9._+=-]+", "_", name).strip("._") or "job"
-
-
-def _check_flags(job: Job, where: str) -> None:
-    """The job's flags as `wgshade render` would take them, or the table refused."""
-    parse_render(job.argv, f"{where} ({job.name})")
 
 
 @functools.lru_cache(maxsize=1)
@@ -372,14 +363,12 @@ def picture_checksum(image: np.ndarray) -> str:
 
 
 def encode_job_picture(image: np.ndarray, job: Job, files: dict[str, str | None]) -> bytes:
-    """The PNG, with the hash of its inputs in its text chunk JOB_KEY."""
-    from PIL import Image, PngImagePlugin
+    """The PNG (written fast: output.FAST_PNG), with the hash of its inputs in its text
+    chunk JOB_KEY."""
+    from wgshade.output import encode_fast_png
 
-    info = PngImagePlugin.PngInfo()
-    info.add_text(JOB_KEY, json.dumps({"inputs": job.inputs_hash, "files": files}))
-    stream = io.BytesIO()
-    Image.fromarray(image).save(stream, format="png", pnginfo=info, **PNG_COMPRESSION)
-    return stream.getvalue()
+    return encode_fast_png(image, {JOB_KEY: json.dumps({"inputs": job.inputs_hash,
+                                                        "files": files})})
 
 
 def up_to_date(job: Job, digests: dict[str, str | None]) -> bool:

@@ -244,7 +244,8 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "image is coloured by its complex index; the floor mirrors little seen from above and "
         "more towards grazing angles. The raster modes draw the local model alone."))
     figures.append(Figure(_plot(folder, "fresnel.png", plot_fresnel) +
-                          _plot(folder, "albedo.png", lambda path: plot_albedo(path)),
+                          _plot(folder, "albedo.png",
+                                lambda path: plot_albedo(path, device=renderer.device)),
         "17. The notes' physics: Fresnel's reflected share Fr (and Ft = 1 - Fr) against the "
         "angle of incidence, for glass (index 1.5) and a metal (complex index per channel), "
         "the exact equation beside Schlick's approximation; and the directional albedo of the "
@@ -262,7 +263,8 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "treads and risers shade alike and the steps vanish (8 levels apart against 31 for the "
         "faces' own normals); with a crease angle of 60 degrees the vertices split at the "
         "edges and the steps come back (--crease, which mesh files use too)."))
-    figures.append(Figure(_plot(folder, "energy.png", plot_energy),
+    figures.append(Figure(_plot(folder, "energy.png",
+                                lambda path: plot_energy(path, renderer=renderer)),
         "18. Energy and intensity (the notes' first slide): a point source's intensity, per "
         "unit solid angle, is the same at any distance; the energy falling on a unit area "
         "facing it goes as 1/d^2, as the rendered points of a white quad under an "

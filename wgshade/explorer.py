@@ -103,25 +103,19 @@ MATERIAL_SETTINGS = {"ambient": "ambient", "diffuse": "diffuse", "specular_colou
 
 
 def _loaded(path: str, polygons: str = "file") -> Scene:
-    """A scene file (cut with the chosen sphere tessellation) or a mesh file, framed."""
-    import argparse
-
+    """A scene file (its spheres cut as `polygons` says) or a mesh file, framed, as
+    `wgshade render` loads it."""
     from wgshade.batch import parse_render
     from wgshade.cli import load_input
+    from wgshade.rayfile import Tessellation, load_scene
 
-    args: argparse.Namespace = parse_render([path], path)
     grid = POLYGONS[polygons]
-    if grid is not None and path.lower().endswith(".ray"):
-        args.tessellation = (grid, 64) if isinstance(grid, int) else None
-        if isinstance(grid, tuple):
-            from wgshade.rayfile import KEEP_FILE_CREASE, Tessellation, load_scene
-
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                return load_scene(path, Tessellation(sphere_grid=grid), KEEP_FILE_CREASE)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return load_input(args)
+        if grid is None or not path.lower().endswith(".ray"):
+            return load_input(parse_render([path], path))
+        return load_scene(path, Tessellation(sphere_subdivisions=grid) if isinstance(grid, int)
+                          else Tessellation(sphere_grid=grid))
 
 
 class Explorer:
@@ -274,11 +268,7 @@ class Explorer:
         with self.lock:
             scene = self._scene_from(self.state)
             camera = scene.camera
-            forward = np.subtract(camera.look, camera.eye)
-            forward /= np.linalg.norm(forward)
-            right = np.cross(forward, camera.up)
-            right /= np.linalg.norm(right)
-            up = np.cross(right, forward)
+            right, up, forward = camera.basis()
             return {
                 "name": self.name, "state": dict(self.state),
                 "choices": {name: list(setting.values) for name, setting in SETTINGS.items()

@@ -31,9 +31,9 @@ class Picture:
         return self.image if dtype is None else self.image.astype(dtype)
 
     def _repr_png_(self) -> bytes:
-        from wgshade.server import encode_png
+        from wgshade.output import encode_fast_png
 
-        return encode_png(self.image)
+        return encode_fast_png(self.image)
 
     def __repr__(self) -> str:
         height, width = self.image.shape[:2]
@@ -127,13 +127,13 @@ class ExplorerWidget:
     def refresh(self) -> None:
         import ipywidgets as widgets
 
-        from wgshade.server import encode_png
+        from wgshade.output import encode_fast_png
 
         panes = self.explorer.render()
         if len(self.images.children) != len(panes):
             self.images.children = [widgets.Image(format="png") for _ in panes]
         for image, (_, picture) in zip(self.images.children, panes):
-            image.value = encode_png(picture)
+            image.value = encode_fast_png(picture)
 
     def _ipython_display_(self) -> None:
         from IPython.display import display

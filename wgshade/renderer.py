@@ -621,8 +621,7 @@ class Renderer:
         if len(scene.lights) > MAX_LIGHTS:
             raise InputError(f"{len(scene.lights)} lights: at most {MAX_LIGHTS} in one scene")
         lights = np.zeros(light_capacity(len(scene.lights)), layout.dtype(layout.LIGHT))
-        towards_viewer = np.subtract(scene.camera.eye, scene.camera.look)
-        towards_viewer = towards_viewer / np.linalg.norm(towards_viewer)
+        view_direction = -scene.camera.basis()[2]   # V of a viewer at infinity
         for row, light, kind in zip(lights, scene.lights, light_kinds(scene)):
             if light.position is not None:
                 row["position"] = (*np.subtract(light.position, origin), kind)
@@ -630,7 +629,7 @@ class Renderer:
                 assert light.direction is not None
                 row["position"] = (*light.direction, kind)
                 # the notes' "keep H constant": L and V are the same at every point
-                halfway = np.add(light.direction, towards_viewer)
+                halfway = np.add(light.direction, view_direction)
                 row["halfway"] = (*(halfway / max(np.linalg.norm(halfway), 1e-30)), 0.0)
             row["colour"] = (*light.colour, 0.0)
             row["attenuation"] = (*light.attenuation, 0.0)
@@ -682,8 +681,7 @@ class Renderer:
         frame["pixel_to_world"] = (np.linalg.inv(camera.view_projection(near, far=far))
                                    @ pixels_to_ndc).T
         frame["eye"] = (*camera.eye, 1.0)
-        towards_eye = np.subtract(camera.eye, camera.look)
-        frame["view_direction"] = (*(towards_eye / np.linalg.norm(towards_eye)), 0.0)
+        frame["view_direction"] = (*-camera.basis()[2], 0.0)
         frame["ambient"] = (*scene.ambient, 0.0)
         frame["wire"] = (*options.wire_colour, options.line_width)
         frame["viewport"] = (window[2], window[3], window[0], window[1])

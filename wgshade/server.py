@@ -14,7 +14,6 @@ request is answered with a one-line error and changes nothing.
 from __future__ import annotations
 
 import base64
-import io
 import json
 import os
 import tempfile
@@ -25,6 +24,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import parse_qs, urlparse
 
+from wgshade.output import encode_fast_png
 from wgshade.scene import InputError
 
 WEB_FOLDER = Path(__file__).with_name("web")   # the page: package data in the wheel
@@ -34,17 +34,6 @@ UPLOAD_EXTENSIONS = (".ray", ".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
 PAGES = {"/": ("index.html", "text/html; charset=utf-8"),
          "/explorer.js": ("explorer.js", "text/javascript; charset=utf-8"),
          "/explorer.css": ("explorer.css", "text/css; charset=utf-8")}
-
-
-def encode_png(image: Any) -> bytes:
-    """A fast PNG of a picture (zlib level 1 with run-length matching, as batches write)."""
-    from PIL import Image
-
-    from wgshade.batch import PNG_COMPRESSION
-
-    stream = io.BytesIO()
-    Image.fromarray(image).save(stream, format="png", **PNG_COMPRESSION)
-    return stream.getvalue()
 
 
 class ExplorerServer(ThreadingHTTPServer):
@@ -179,7 +168,7 @@ class ExplorerHandler(BaseHTTPRequestHandler):
             panes = explorer.render()
             description = explorer.description()
         self._json({"seq": number, **description,
-                    "panes": [{"mode": mode, "png": base64.b64encode(encode_png(image)).decode()}
+                    "panes": [{"mode": mode, "png": base64.b64encode(encode_fast_png(image)).decode()}
                               for mode, image in panes]})
 
     def _upload(self) -> None:

@@ -275,7 +275,8 @@ def plot_fresnel(path: str) -> None:
     plt.close(figure)
 
 
-def plot_albedo(path: str, roughnesses: Sequence[float] = (0.1, 0.3, 0.6, 1.0)) -> None:
+def plot_albedo(path: str, roughnesses: Sequence[float] = (0.1, 0.3, 0.6, 1.0),
+                device: object = None) -> None:
     """The physical model's directional albedo against the view angle, per roughness, for
     a white plastic and a metal (integrated on the device)."""
     from wgshade.physical import directional_albedo
@@ -288,7 +289,7 @@ def plot_albedo(path: str, roughnesses: Sequence[float] = (0.1, 0.3, 0.6, 1.0)) 
                                                            (3.7, 2.8, 1.8)))}
     figure, all_axes = plt.subplots(1, 2, figsize=(9, 3.4), sharey=True)
     for axes, (title, material) in zip(all_axes, surfaces.items()):
-        albedo = directional_albedo(material, angles, roughnesses)
+        albedo = directional_albedo(material, angles, roughnesses, device=device)
         for row, roughness in enumerate(roughnesses):
             axes.plot(angles, albedo[row, :, 0], label=f"roughness {roughness:g}")
         axes.axhline(1.0, color="grey", linewidth=0.8)
@@ -302,17 +303,17 @@ def plot_albedo(path: str, roughnesses: Sequence[float] = (0.1, 0.3, 0.6, 1.0)) 
     plt.close(figure)
 
 
-def plot_energy(path: str, distances: Sequence[float] = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0)) -> None:
+def plot_energy(path: str, distances: Sequence[float] = (1.0, 1.5, 2.0, 3.0, 4.0, 5.0),
+                renderer: Renderer | None = None) -> None:
     """The notes' first slide: a point source's intensity (per solid angle) is the same at
     every distance, while the energy reaching a surface falls as 1/d^2. The dots are rendered:
     the centre pixel of a white quad facing a point light of inverse-square attenuation."""
-    from wgshade.renderer import Renderer
     from wgshade.scene import Camera, Light, Material, Mesh, Object, Scene
 
     quad = Mesh(np.array([[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0],
                           [-1.0, 1.0, 0.0]]), np.array([[0, 1, 2], [0, 2, 3]]))
     white = Material(ambient=(0.0, 0.0, 0.0), diffuse=(1.0, 1.0, 1.0), specular=(0, 0, 0))
-    renderer = Renderer()
+    renderer = renderer or Renderer()
     measured = []
     for distance in distances:
         scene = Scene([Object(quad, white)], [Light.point((0.0, 0.0, distance),

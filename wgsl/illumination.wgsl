@@ -83,11 +83,13 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
     } else {
         cosine = dot(normal, safe_normalise(to_light + view));
     }
-    // Branch-free on N.L: a light behind the surface adds nothing, diffuse or specular.
-    let specular = select(0.0, cos_power(cosine, material.specular.w), n_dot_l > 0.0);
-    var term = diffuse * max(n_dot_l, 0.0) + material.specular.rgb * specular;
+    var term: vec3f;
     if (PHYSICAL) {
         term = physical_term(n_dot_l, normal, to_light, view, diffuse);
+    } else {
+        // Branch-free on N.L: a light behind the surface adds nothing, diffuse or specular.
+        let specular = select(0.0, cos_power(cosine, material.specular.w), n_dot_l > 0.0);
+        term = diffuse * max(n_dot_l, 0.0) + material.specular.rgb * specular;
     }
     // 1 but where the trace mode finds the light hidden or seen through transparent
     // surfaces (untraced.wgsl, trace.wgsl)

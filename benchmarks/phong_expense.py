@@ -1,7 +1,7 @@
 """The notes' "reducing the expense of Phong shading": the same 1024x1024 Phong frame of the
 benchmark sphere under 8 lights at infinity, Blinn's (N.H)^n with the viewer at infinity,
-with the exact power, the notes' rational stand-in, and H computed per pixel or once a frame
-(CONSTANT_HALFWAY), frames timed in turn, round after round.
+with the exact power, the notes' rational stand-in (Schlick's) and the look-up table, and H
+computed per pixel or once a frame (CONSTANT_HALFWAY), frames timed in turn, round after round.
 
     .venv/bin/python benchmarks/phong_expense.py [--size 1024] [--repeats 15]
 
@@ -50,17 +50,15 @@ def main() -> None:
         finally:
             pipelines.Model.constants = constants   # type: ignore[method-assign]
 
+    powers = ("exact", "approx", "table")
     # pipelines are built (and their constants read) on first use: one of each, first
-    per_pixel_frame("exact")
-    per_pixel_frame("approx")
-    frames = {
-        "exact, H per pixel": lambda: per_pixel_frame("exact"),
-        "approx, H per pixel": lambda: per_pixel_frame("approx"),
-        "exact, H once a frame": lambda: with_constant.render(
-            scene, mode="phong", specular="blinn", viewer="infinite", power="exact"),
-        "approx, H once a frame": lambda: with_constant.render(
-            scene, mode="phong", specular="blinn", viewer="infinite", power="approx"),
-    }
+    for power in powers:
+        per_pixel_frame(power)
+    frames = {f"{power}, H per pixel": (lambda power=power: per_pixel_frame(power))
+              for power in powers}
+    frames.update({f"{power}, H once a frame": (lambda power=power: with_constant.render(
+        scene, mode="phong", specular="blinn", viewer="infinite", power=power))
+        for power in powers})
     times = interleaved_ms(frames, args.repeats)
     base = times["exact, H per pixel"]
     print(f"{args.size}x{args.size}, 8 lights at infinity, Blinn, viewer at infinity")

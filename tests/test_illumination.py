@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from wgshade.illumination import attenuation, cos_power, illuminate, normalise_intensity
+from wgshade.illumination import (POWER_TABLE_SIZE, attenuation, cos_power, illuminate,
+                                  normalise_intensity)
 from wgshade.scene import ATTENUATION_PRESETS, Light, Material
 
 
@@ -35,6 +36,16 @@ def test_the_cheap_power_matches_cos_n_at_the_ends(n):
     assert np.all(np.diff(approx) >= 0)
     if n == 1.0:
         np.testing.assert_allclose(approx, exact)
+
+
+@pytest.mark.parametrize("n", [1.0, 10.0, 100.0, 260.0])
+def test_the_power_table_is_within_half_a_level_of_cos_n_and_its_bound(n):
+    cosine = np.linspace(-0.2, 1.0, 200_001)
+    tabled = cos_power(cosine, n, "table")
+    error = np.abs(tabled - cos_power(cosine, n, "exact")).max()
+    bound = n * (n - 1.0) / (8.0 * (POWER_TABLE_SIZE - 1) ** 2)
+    assert error <= bound + 1e-7 and error < 0.5 / 255
+    assert np.all(tabled[cosine <= 0.0] == 0.0)
 
 
 def test_specular_is_zero_where_the_light_is_behind():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -13,13 +15,34 @@ from scenes import PLASTIC, assert_matches, expected_pixels, hits_for, quad_scen
 
 
 @pytest.mark.parametrize("specular", ["phong", "blinn"])
-@pytest.mark.parametrize("power", ["exact", "approx"])
+@pytest.mark.parametrize("power", ["exact", "approx", "table"])
 @pytest.mark.parametrize("viewer", ["local", "infinite"])
 def test_quad_phong_mode_matches_reference_per_pixel(renderer, specular, power, viewer):
     scene = quad_scene(specular=specular, power=power, viewer=viewer, mode="phong")
     hits = hits_for(scene)
     image = renderer.render(scene)
     assert_matches(image, expected_pixels(scene, hits, "phong"), hits.smooth_interior())
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong", "trace"])
+def test_the_power_table_draws_cos_n_within_a_level_for_each_object_its_own(renderer, mode):
+    """`power table` against the exact power's reference, on two spheres whose powers (3 and
+    200) are far apart, so that reading the other object's row of the table shows."""
+    sharp = replace(PLASTIC, specular=(0.9, 0.9, 0.9), specpow=200.0)
+    dull = replace(PLASTIC, specular=(0.9, 0.9, 0.9), specpow=3.0)
+    scene = sphere_scene(size=128, mode=mode)
+    left, right = (Object(Mesh(scene.objects[0].mesh.vertices * 0.6 + offset,
+                               scene.objects[0].mesh.faces), material)
+                   for offset, material in (((-0.7, 0.0, 0.0), sharp), ((0.7, 0.0, 0.0), dull)))
+    scene = replace(scene, objects=[left, right],
+                    lights=[Light.directional((0.3, -1.0, 0.4))])
+    tabled = renderer.render(scene, power="table").astype(int)
+    exact = renderer.render(scene, power="exact").astype(int)
+    swapped = renderer.render(replace(scene, objects=[replace(left, material=dull),
+                                                      replace(right, material=sharp)]),
+                              power="table").astype(int)
+    assert np.abs(tabled - exact).max() <= 1
+    assert np.abs(swapped - exact).max() > 40
 
 
 def test_specular_models_differ(renderer):

@@ -83,7 +83,8 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--specular", choices=SPECULAR_MODELS,
                         help="(R.V)^n or (N.H)^n (default phong)")
     parser.add_argument("--power", choices=POWER_MODELS,
-                        help="cos^n, or the notes' cos/(n - n cos + cos) (default exact)")
+                        help="cos^n, the notes' cos/(n - n cos + cos), or cos^n from a look-up "
+                             "table (default exact)")
     parser.add_argument("--model", choices=ILLUMINATION_MODELS,
                         help="the notes' empirical model, or the physical one: Cook-Torrance "
                              "microfacets with Fresnel (default empirical)")

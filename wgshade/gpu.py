@@ -128,6 +128,9 @@ def create_device() -> Device:
                 "max-storage-buffer-binding-size": limits["max-storage-buffer-binding-size"],
                 "max-buffer-size": limits["max-buffer-size"],
                 "max-texture-dimension-2d": limits["max-texture-dimension-2d"],
+                # the trace mode's output pass binds more than WebGPU's default 8
+                "max-storage-buffers-per-shader-stage":
+                    limits["max-storage-buffers-per-shader-stage"],
             })
     except Exception as error:
         raise DeviceError(f"the Vulkan adapter refused a device: {error}".splitlines()[0]) from None

@@ -20,6 +20,11 @@ from wgshade.scene import Camera, Light, Material
 
 # Below this a length is taken as zero: the vector is then left at zero, never NaN.
 TINY = 1e-20
+# Entries of the look-up table of `power table` (the notes' "table look up" for cos^n): cos
+# sampled evenly over 0..1 and interpolated linearly, whose error is at most
+# n (n - 1) / (8 (POWER_TABLE_SIZE - 1)^2): under half a level for n <= 260.
+POWER_TABLE_SIZE = 2048
+TABLE_COSINES = np.linspace(0.0, 1.0, POWER_TABLE_SIZE)
 
 
 def normalise(vectors: np.ndarray) -> np.ndarray:
@@ -29,15 +34,25 @@ def normalise(vectors: np.ndarray) -> np.ndarray:
 
 
 def cos_power(cosine: np.ndarray, n: float, power: str = "exact") -> np.ndarray:
-    """cos^n, or the notes' cheap stand-in cos / (n - n*cos + cos); zero where cos <= 0."""
+    """cos^n, Schlick's rational stand-in cos / (n - n*cos + cos) ("approx"), or cos^n
+    interpolated in a table of POWER_TABLE_SIZE entries ("table"); zero where cos <= 0."""
     c = np.asarray(cosine, dtype=np.float64)
     positive = c > 0.0
     safe = np.where(positive, c, 1.0)
     if power == "exact":
         value = safe ** n
+    elif power == "table":
+        value = np.interp(safe, TABLE_COSINES, power_table([n])[0])
     else:
         value = safe / (n - n * safe + safe)
     return np.where(positive, value, 0.0)
+
+
+def power_table(powers: Sequence[float]) -> np.ndarray:
+    """cos^n at TABLE_COSINES for each specular power n, a row each (float32)."""
+    rows = TABLE_COSINES[None, :] ** np.asarray(powers, np.float64)[:, None]
+    rows[:, 0] = 0.0   # cos <= 0 has no highlight, as cos_power says
+    return rows.astype(np.float32)
 
 
 def attenuation(distance: np.ndarray, coefficients: Sequence[float]) -> np.ndarray:

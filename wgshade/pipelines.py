@@ -10,8 +10,9 @@ from typing import Any
 
 from wgshade import layout
 from wgshade.bvh import LEAF_SIZE
+from wgshade.illumination import POWER_TABLE_SIZE
 from wgshade.resources import packaged_file
-from wgshade.scene import InputError
+from wgshade.scene import POWER_MODELS, InputError
 
 COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the render pass
 # Deferred Phong's unit normal and object index: 16-bit floats would put the normal off by up to
@@ -194,8 +195,8 @@ def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
         modules += ("physical",) + (() if "trace" in modules else ("untraced",))
     text = "\n".join(wgsl_source(module) for module in modules)
     for key, value in {**substitutions, "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
-                       "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES)
-                       }.items():
+                       "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES),
+                       "POWER_TABLE_SIZE": str(POWER_TABLE_SIZE)}.items():
         text = text.replace("{{" + key + "}}", value)
     return text
 
@@ -214,7 +215,7 @@ class Model:
 
     def constants(self) -> dict[str, float]:
         return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
-                "POWER_MODEL": 0 if self.power == "exact" else 1,
+                "POWER_MODEL": POWER_MODELS.index(self.power),
                 "VIEWER_INFINITE": 1 if self.viewer == "infinite" else 0,
                 "CLAMP_LIGHTS": 1 if self.clamp_lights else 0,
                 "PHYSICAL": 1 if self.model == "physical" else 0,
@@ -289,6 +290,7 @@ class PipelineCache:
             {"binding": 4, "visibility": stages, "buffer": storage},
             {"binding": 5, "visibility": stages, "buffer": storage},
             {"binding": 6, "visibility": stages, "buffer": storage},
+            {"binding": 7, "visibility": stages, "buffer": storage},
         ])
         # Group 2 of every lit render pipeline: the drawn object's texture (1x1 white where
         # it has none; read only by the pipelines of scenes with textures).
@@ -326,7 +328,7 @@ class PipelineCache:
                                (True, True): output_layout(SURFACE_FORMAT, True, True)}
         self.lighting_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": uniform}
-            for binding in (0, 1, 2)])
+            for binding in (0, 1, 2)] + [{"binding": 3, "visibility": compute, "buffer": storage}])
         self.polygon_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self.edge_layout = device.create_bind_group_layout(entries=[

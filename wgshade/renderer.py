@@ -14,6 +14,7 @@ from wgshade import attributes as attribute_outputs, bvh, layout
 from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_colours,
                               flat_shading_vertices, vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
+from wgshade.illumination import power_table
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFERRED_OBJECTS,
                                MAX_LIGHTS, NORMAL_FORMAT, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
@@ -274,6 +275,9 @@ class Renderer:
         # Deferred lighting's materials: a uniform array as large as a binding holds.
         self._material_table = self._uniform(MAX_DEFERRED_OBJECTS
                                              * layout.dtype(layout.MATERIAL).itemsize)
+        # cos^n tabulated per object for `power table`, and the powers it was made for
+        self._power_table = self._upload(np.zeros(4, np.float32), usage.STORAGE)
+        self._table_powers: tuple[float, ...] = ()
         self._bind_groups: dict[tuple[int, ...], Any] = {}
         self._lighting_groups: dict[tuple[int, ...], Any] = {}
         # Textures by the id of their texels, with the texels: those of the last scene drawn.
@@ -580,7 +584,7 @@ class Renderer:
             {"buffer": self._materials, "offset": 0,
              "size": layout.dtype(layout.MATERIAL).itemsize},
             {"buffer": geometry.positions}, {"buffer": geometry.indices},
-            {"buffer": colours}, {"buffer": uvs}])
+            {"buffer": colours}, {"buffer": uvs}, {"buffer": self._power_table}])
 
     def _texture_group(self, texture: np.ndarray | None) -> Any:
         """Group 2: a texture's bind group (uploaded on first use, kept while a scene uses
@@ -612,11 +616,11 @@ class Renderer:
         """Frame, lights and materials for the output pass of deferred lighting."""
         return self._buffer_group(self._lighting_groups, self.pipelines.lighting_layout, [
             {"buffer": self._frame_buffer}, {"buffer": self._lights},
-            {"buffer": self._material_table}])
+            {"buffer": self._material_table}, {"buffer": self._power_table}])
 
     # ----- per-frame data
 
-    def _write_scene_data(self, scene: Scene, geometry: SceneGeometry) -> None:
+    def _write_scene_data(self, scene: Scene, geometry: SceneGeometry, power: str) -> None:
         origin = geometry.origin
         if len(scene.lights) > MAX_LIGHTS:
             raise InputError(f"{len(scene.lights)} lights: at most {MAX_LIGHTS} in one scene")
@@ -665,6 +669,10 @@ class Renderer:
         self.device.queue.write_buffer(self._materials, 0, slots)
         if len(table) <= MAX_DEFERRED_OBJECTS:
             self.device.queue.write_buffer(self._material_table, 0, table)
+        powers = tuple(obj.material.specpow for obj in scene.objects)
+        if power == "table" and powers != self._table_powers:
+            self._power_table = self._upload(power_table(powers), self._wgpu.BufferUsage.STORAGE)
+            self._table_powers = powers
 
     def _frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
                        window: tuple[int, int, int, int]) -> np.ndarray:
@@ -1082,7 +1090,7 @@ class Renderer:
         first = True
         for scene in scenes:
             geometry = self.geometry(scene)
-            self._write_scene_data(scene, geometry)
+            self._write_scene_data(scene, geometry, options.power)
             for window in self.tiles(scene.camera.width, scene.camera.height):
                 self._encode_tile(scene, options, geometry, window, reset_peak=first,
                                   reduce=True, to_pixels=False)
@@ -1116,7 +1124,7 @@ class Renderer:
         if colour and options.normalise == "frame" and not reduce_in_place:
             self._reduce_peak([scene], options)
         geometry = self.geometry(scene)
-        self._write_scene_data(scene, geometry)
+        self._write_scene_data(scene, geometry, options.power)
         image = np.empty((height, width, 4), np.uint8) if colour else None
         shapes = {"depth": (height, width), "ids": (height, width, 2),
                   "normal": (height, width, 4)}

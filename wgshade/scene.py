@@ -15,7 +15,7 @@ Vec3 = tuple[float, float, float]
 
 ShadingMode = Literal["wireframe", "flat", "gouraud", "phong", "trace"]
 SpecularModel = Literal["phong", "blinn"]
-PowerModel = Literal["exact", "approx"]
+PowerModel = Literal["exact", "approx", "table"]
 Interpolation = Literal["perspective", "screen", "scanline"]
 NormaliseMode = Literal["saturate", "clamp", "max", "frame", "sequence"]
 
@@ -23,7 +23,7 @@ SHADING_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong", "trac
 # The raster modes: the notes' four (the trace mode adds rays to Phong's surface).
 RASTER_MODES: tuple[str, ...] = ("wireframe", "flat", "gouraud", "phong")
 SPECULAR_MODELS: tuple[str, ...] = ("phong", "blinn")
-POWER_MODELS: tuple[str, ...] = ("exact", "approx")
+POWER_MODELS: tuple[str, ...] = ("exact", "approx", "table")
 # The empirical model of the notes' middle slides, or their first slides' physics: a
 # microfacet (Cook-Torrance) surface, with the exact Fresnel equation or Schlick's.
 ILLUMINATION_MODELS: tuple[str, ...] = ("empirical", "physical")

@@ -16,6 +16,8 @@ override COLOURED: bool = false;
 // Texture coordinates and the object's texture, read only by the pipelines of scenes that
 // have textures (the texture already in WebGPU's convention: v = 0 at the image's top row).
 @group(0) @binding(6) var<storage, read> uvs: array<f32>;
+// cos^n tabulated per object (illumination.power_table), read only with `power table`.
+@group(0) @binding(7) var<storage, read> power_table: array<f32>;
 @group(2) @binding(0) var surface_texture: texture_2d<f32>;
 @group(2) @binding(1) var surface_sampler: sampler;
 override TEXTURED: bool = false;

@@ -8,6 +8,7 @@
 @group(1) @binding(1) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
 // A uniform array, not a storage one: llvmpipe reads storage buffers one lane at a time.
 @group(1) @binding(2) var<uniform> materials: array<Material, {{MATERIAL_CAPACITY}}>;
+@group(1) @binding(3) var<storage, read> power_table: array<f32>;
 // The scene's count of materials, up to PICKED_MATERIALS; one more stands for any more.
 const MATERIAL_COUNT: u32 = {{MATERIAL_COUNT}}u;
 

@@ -4,7 +4,7 @@
 
 // The model's choices are pipeline constants, so that each variant compiles to straight code.
 override SPECULAR_MODEL: u32 = 0u;   // 0: Phong (R.V)^n, 1: Blinn (N.H)^n
-override POWER_MODEL: u32 = 0u;      // 0: exact cos^n, 1: cos / (n - n*cos + cos)
+override POWER_MODEL: u32 = 0u;      // 0: exact cos^n, 1: cos / (n - n*cos + cos), 2: table
 override VIEWER_INFINITE: bool = false;
 override CLAMP_LIGHTS: bool = false;  // normalise=clamp: each light at frame.light_limit (1/m)
 override PHYSICAL: bool = false;      // the microfacet model (physical.wgsl) instead
@@ -14,6 +14,17 @@ override PHYSICAL: bool = false;      // the microfacet model (physical.wgsl) in
 override CONSTANT_HALFWAY: bool = false;
 const SPECULAR_PHONG: u32 = 0u;
 const POWER_EXACT: u32 = 0u;
+const POWER_TABLE: u32 = 2u;
+const POWER_TABLE_SIZE: u32 = {{POWER_TABLE_SIZE}}u;
+
+// cos^n linearly interpolated in the drawn object's row of the look-up table (power_table,
+// cos^n at cos = i / (POWER_TABLE_SIZE - 1)), which the material's ambient.w indexes.
+fn table_power(c: f32) -> f32 {
+    let x = c * f32(POWER_TABLE_SIZE - 1u);
+    let below = min(u32(x), POWER_TABLE_SIZE - 2u);
+    let row = u32(material.ambient.w) * POWER_TABLE_SIZE + below;
+    return mix(power_table[row], power_table[row + 1u], x - f32(below));
+}
 
 // Zero where cos <= 0. The value is computed for a positive stand-in and then selected, so
 // that neither pow(0, 0) nor 0/0 is ever evaluated into the result.
@@ -22,6 +33,8 @@ fn cos_power(cosine: f32, n: f32) -> f32 {
     var value: f32;
     if (POWER_MODEL == POWER_EXACT) {
         value = pow(c, n);
+    } else if (POWER_MODEL == POWER_TABLE) {
+        value = table_power(c);
     } else {
         value = c / (n - n * c + c);
     }

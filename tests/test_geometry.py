@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from wgshade.geometry import (GeometryWarning, averaged_vertex_normals, face_normals, is_closed,
-                              load_mesh_file)
+from wgshade.geometry import (GeometryWarning, averaged_vertex_normals, face_cross_products,
+                              face_normals, icosphere, is_closed, load_mesh_file)
+from wgshade.refine import pn_triangles, split_t_junctions
 from wgshade.scene import Camera, InputError, Mesh
 
 
@@ -136,3 +137,41 @@ def test_unreferenced_and_non_manifold_meshes_render(renderer):
     for mode in ("wireframe", "flat", "gouraud", "phong"):
         image = renderer.render(scene, mode=mode, normalise="frame")
         assert image[..., :3].max() == 255  # a NaN would have made the peak NaN, all black
+
+
+def test_pn_triangles_keep_the_corners_and_closedness_and_bend_faces_onto_the_sphere():
+    coarse = icosphere(1)   # normals from the implicit surface: radial
+    flat = pn_triangles(coarse, 1)
+    assert len(flat.faces) == len(coarse.faces)
+    np.testing.assert_allclose(np.sort(flat.vertices, axis=0), np.sort(coarse.vertices, axis=0),
+                               atol=1e-12)
+    curved = pn_triangles(coarse, 6)
+    assert len(curved.faces) == 36 * len(coarse.faces)
+    assert is_closed(curved.faces, curved.vertices)
+    # every old corner is still a vertex
+    nearest = np.min(np.linalg.norm(coarse.vertices[:, None] - curved.vertices[None], axis=-1),
+                     axis=1)
+    assert nearest.max() < 1e-9
+    # the flat faces sag 6.6% inside the unit sphere at their centres, the curved ones < 1%
+    flat_sag = 1.0 - np.linalg.norm(coarse.vertices[coarse.faces].mean(axis=1), axis=1).min()
+    curved_radius = np.linalg.norm(curved.vertices[curved.faces].mean(axis=1), axis=1)
+    assert flat_sag > 0.06 and np.abs(1.0 - curved_radius).max() < 0.01
+    assert np.all(np.sum(curved.normals * curved.vertices, axis=1) > 0.99)
+
+
+def test_splitting_t_junctions_gives_the_undivided_neighbour_the_vertex():
+    # a square (0, 1, 2, 3) beside two halves that share vertex 4, on the square's edge 1-2
+    vertices = np.array([[-1, 0, 0], [0, 0, 0], [0, 2, 0], [-1, 2, 0], [0, 1, 0],
+                         [1, 0, 0], [1, 1, 0], [1, 2, 0]], float)
+    faces = np.array([[0, 1, 2], [0, 2, 3], [1, 5, 6], [1, 6, 4], [4, 6, 7], [4, 7, 2]])
+    mesh = split_t_junctions(Mesh(vertices, faces))
+    assert len(mesh.faces) == 7
+    edges = {tuple(sorted((int(f[k]), int(f[(k + 1) % 3])))) for f in mesh.faces for k in range(3)}
+    assert (1, 2) not in edges and {(1, 4), (2, 4)} <= edges
+    # the same area: the split faces cover the square once
+    assert np.isclose(np.linalg.norm(face_cross_products(vertices, mesh.faces), axis=1).sum() / 2,
+                      4.0)
+    off = vertices.copy()
+    off[4, 0] = 0.01        # a little off the edge: snapped by a tolerance that reaches it
+    assert len(split_t_junctions(Mesh(off, faces)).faces) == 6
+    assert len(split_t_junctions(Mesh(off, faces), 0.01).faces) == 7

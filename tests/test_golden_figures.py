@@ -32,6 +32,10 @@ FIGURES = [
     ("fresnel_spheres-trace", "fresnel_spheres.ray", {"mode": "trace"}),
     ("physical_brass-schlick-gouraud", "physical_brass.ray",
      {"model": "physical", "fresnel": "schlick", "mode": "gouraud"}),
+    ("moebius", "moebius.ray", {}),
+    ("silhouette", "silhouette.ray", {}),
+    ("t_junction", "t_junction.ray", {}),
+    ("brass-table", "brass.ray", {"power": "table"}),
 ]
 
 

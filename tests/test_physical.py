@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from wgshade.illumination import fresnel
+from wgshade.materials import BRASS
 from wgshade.rayfile import parse_scene
 from wgshade.scene import InputError, Material
 
@@ -125,3 +126,17 @@ def test_white_furnace_no_setting_reflects_more_than_it_receives():
             assert albedo.min() >= 0.0
     # a white dielectric seen head-on keeps most of the light: diffuse plus a 4% mirror
     assert 0.85 < directional_albedo(WHITE, [0.0], [0.3])[0, 0, 0] < 1.0
+
+
+def test_the_notes_brass_has_physical_parameters_that_keep_its_highlights():
+    """The yellow-highlighted brasses are metals whose Fresnel reflectance at normal
+    incidence is the notes' specular colour; every brass's roughness is the Beckmann slope
+    whose lobe its specpow matches (n = 2 / m^2 - 2)."""
+    for name, material in BRASS.items():
+        assert np.isclose(2.0 / material.roughness ** 2 - 2.0, material.specpow, rtol=2e-3)
+        yellow = material.specular[2] < material.specular[0]
+        assert (material.conductor is not None) == yellow, name
+        if yellow:
+            n, k = material.complex_index()
+            np.testing.assert_allclose(fresnel(np.ones(1), n, k)[0], material.specular,
+                                       atol=2e-4)

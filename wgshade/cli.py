@@ -55,6 +55,30 @@ def _triple(text: str) -> tuple[float, float, float]:
     return x, y, z
 
 
+def _pn_level(text: str) -> int:
+    from wgshade.refine import MAX_PN_LEVEL
+
+    try:
+        level = int(text)
+    except ValueError:
+        level = 0
+    if not 1 <= level <= MAX_PN_LEVEL:
+        raise argparse.ArgumentTypeError(f"PN triangle segments must be a whole number 1 to "
+                                         f"{MAX_PN_LEVEL}, got {text}")
+    return level
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 <= value <= 0.5:
+        raise argparse.ArgumentTypeError(f"tolerance must be a fraction 0 to 0.5 of the "
+                                         f"mesh's size, got {text}")
+    return value
+
+
 def _crease(text: str) -> float | None:
     if text.lower() == "none":
         return None
@@ -135,6 +159,13 @@ def _add_input(parser: argparse.ArgumentParser,
                              "(none: averaged across every edge; default 60 for mesh files "
                              "without normals, the file's crease statement or none for scene "
                              "files)")
+    parser.add_argument("--pn-triangles", type=_pn_level, metavar="N",
+                        help="every face a curved PN triangle cut N segments an edge, whose "
+                             "outline follows its normals (the notes' silhouette problem)")
+    parser.add_argument("--split-t-junctions", type=_fraction, nargs="?", const=1e-6,
+                        metavar="TOL", help="split faces at the vertices on their open edges, "
+                        "snapping those within TOL of the mesh's size (default 1e-6) onto "
+                        "them (the notes' shared-vertex problem)")
     parser.add_argument("--up", choices=tuple(AXES), help="mesh files: the model's up axis "
                                                            "(default y)")
     parser.add_argument("--view", choices=tuple(VIEWS),
@@ -336,17 +367,19 @@ def load_input(args: argparse.Namespace, cache: InputCache | None = None) -> Sce
         tessellation = Tessellation(*args.tessellation) if args.tessellation is not None \
             else None
         crease = KEEP_FILE_CREASE if args.crease is CREASE_UNSET else args.crease
-        scene = _loaded(cache, ("scene", os.path.realpath(args.input), tessellation, crease),
-                        lambda: load_scene(args.input, tessellation, crease,
-                                           getattr(args, "mode", None)))
+        scene = _loaded(cache, ("scene", os.path.realpath(args.input), tessellation, crease,
+                                args.pn_triangles, args.split_t_junctions),
+                        lambda: _refined_scene(load_scene(args.input, tessellation, crease,
+                                                          getattr(args, "mode", None)), args))
         if args.size is not None:
             scene = replace(scene, camera=scene.camera.with_size(*args.size))
         if args.fov is not None:
             scene = replace(scene, camera=replace(scene.camera, fov=args.fov, vfov=None))
     else:
         crease = MESH_FILE_CREASE if args.crease is CREASE_UNSET else args.crease
-        objects = _loaded(cache, ("mesh", os.path.realpath(args.input), crease),
-                          lambda: load_mesh_objects(args.input, crease))
+        objects = _loaded(cache, ("mesh", os.path.realpath(args.input), crease,
+                                  args.pn_triangles, args.split_t_junctions),
+                          lambda: _refined_objects(load_mesh_objects(args.input, crease), args))
         width, height = args.size if args.size is not None else (512, 512)
         scene = frame(objects, width, height, view=args.view or DEFAULT_VIEW,
                       up=args.up or DEFAULT_UP,
@@ -369,6 +402,27 @@ def load_input(args: argparse.Namespace, cache: InputCache | None = None) -> Sce
     options = _chosen_options(args, scene.options)
     _warn_of_idle_flags(args, options, scene_file)
     return replace(scene, objects=_with_materials(scene.objects, args), options=options)
+
+
+def _refined_objects(objects: list[Object], args: argparse.Namespace) -> list[Object]:
+    """The objects' meshes with --split-t-junctions, then as --pn-triangles."""
+    from dataclasses import replace
+
+    from wgshade.refine import pn_triangles, split_t_junctions
+
+    if args.split_t_junctions is not None:
+        objects = [replace(obj, mesh=split_t_junctions(obj.mesh, args.split_t_junctions))
+                   for obj in objects]
+    if args.pn_triangles is not None:
+        objects = [replace(obj, mesh=pn_triangles(obj.mesh, args.pn_triangles))
+                   for obj in objects]
+    return objects
+
+
+def _refined_scene(scene: Scene, args: argparse.Namespace) -> Scene:
+    from dataclasses import replace
+
+    return replace(scene, objects=_refined_objects(scene.objects, args))
 
 
 def _loaded(cache: InputCache | None, key: tuple[object, ...], load: Callable[[], T]) -> T:

@@ -9,6 +9,7 @@ from __future__ import annotations
 import html
 import os
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -16,9 +17,10 @@ import numpy as np
 from wgshade.figures import MODE_TITLES
 from wgshade.output import encode_image, write_bytes_atomically
 from wgshade.rayfile import SceneFileWarning, Tessellation, load_scene
+from wgshade.refine import pn_triangles, split_t_junctions
 from wgshade.renderer import Renderer
 from wgshade.resources import packaged_file
-from wgshade.scene import ATTENUATION_PRESETS, InputError, Scene
+from wgshade.scene import ATTENUATION_PRESETS, InputError, Mesh, Scene
 from wgshade.sheets import labelled_row
 from wgshade.materials import BRASS
 from wgshade.tools import (compare, orbit, plot_albedo, plot_curves, plot_energy, plot_fresnel,
@@ -145,9 +147,14 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         f"{obj.material.name}: specular {' '.join(f'{v:g}' for v in obj.material.specular)}, "
         f"specpow {obj.material.specpow:g}, reflect {obj.material.reflect:g}"
         for obj in brass.objects)
-    figures.append(Figure([_write_png(folder, "brass.png", renderer.render(brass))],
+    figures.append(Figure([_write_png(folder, "brass.png", renderer.render(brass)),
+                           _write_png(folder, "brass_physical.png",
+                                      renderer.render(brass, model="physical"))],
         "4. The five brass surfaces, left to right (ambient 0.17 0.10 0.01, diffuse 0.45 0.29 "
-        f"0.04 in all): {parameters}. reflect shows in the traced figure 12."))
+        f"0.04 in all): {parameters}. reflect shows in the traced figure 12. Below, the same "
+        "in the physical model: the yellow highlights are a metal whose Fresnel reflectance "
+        "at normal incidence is the specular colour (no diffuse term), the white ones a "
+        "lacquered brass (index 1.5), each as rough as its specpow matches."))
 
     floor = scene_file("attenuation.ray")
     rows = []
@@ -263,6 +270,7 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "treads and risers shade alike and the steps vanish (8 levels apart against 31 for the "
         "faces' own normals); with a crease angle of 60 degrees the vertices split at the "
         "edges and the steps come back (--crease, which mesh files use too)."))
+    figures.extend(_interpolation_remedies(folder, renderer))
     figures.append(Figure(_plot(folder, "energy.png",
                                 lambda path: plot_energy(path, renderer=renderer)),
         "18. Energy and intensity (the notes' first slide): a point source's intensity, per "
@@ -270,6 +278,51 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "facing it goes as 1/d^2, as the rendered points of a white quad under an "
         "inverse-square light show."))
     return figures
+
+
+def _refined(refine: Callable[[Mesh], Mesh]) -> Callable[[Scene], Scene]:
+    return lambda scene: replace(scene, objects=[replace(obj, mesh=refine(obj.mesh))
+                                                 for obj in scene.objects])
+
+
+def _remedy_figure(folder: str, renderer: Renderer, scene_name: str, titles: tuple[str, str],
+                   remedy: Callable[[Scene], Scene], caption: str) -> Figure:
+    """A shipped scene's problem beside the scene remedied."""
+    scene = scene_file(scene_name)
+    return _panel_figure(folder, scene_name.replace(".ray", ".png"), [
+        (titles[0], renderer.render(scene)), (titles[1], renderer.render(remedy(scene)))],
+        caption)
+
+
+def _interpolation_remedies(folder: str, renderer: Renderer) -> list[Figure]:
+    """Problems 6 (the Moebius strip), 2 (silhouettes) and 5 (T-junctions), each beside its
+    remedy."""
+    moebius = str(packaged_file("scenes", "moebius.ray"))
+    problems: list[tuple[str, tuple[str, str], Callable[[Scene], Scene], str]] = [
+        ("moebius.ray", ("averaged normals, Gouraud", "crease 60, Gouraud"),
+         lambda _: load_scene(moebius, crease=60.0),
+         "20. Interpolation problem 6 again: a Moebius strip has one side, so where it closes "
+         "on itself faces wound one way meet faces wound the other, and the averaged normals "
+         "of the vertices there nearly cancel: a dark seam (44 levels below the faces beside "
+         "it). A crease angle splits those vertices and the seam goes (scenes/moebius.ray, "
+         "--crease 60)."),
+        ("silhouette.ray", ("80 faces, Phong", "PN triangles, 8 segments"),
+         _refined(lambda mesh: pn_triangles(mesh, 8)),
+         "21. Interpolation problem 2, the silhouette edge: a coarse sphere shades round but "
+         "its outline stays a polygon, up to 7 pixels off the true circle. Bending each face "
+         "to its corners' normals (curved PN triangles, --pn-triangles 8) brings the outline "
+         "within 0.7 pixels (scenes/silhouette.ray)."),
+        ("t_junction.ray", ("T-junctions, Gouraud", "neighbours split"),
+         _refined(lambda mesh: split_t_junctions(mesh, 0.01)),
+         "22. Interpolation problem 5, shared vertices: beside each undivided square a square "
+         "cut in two, whose middle vertex is a T-junction on the square's edge. Gouraud "
+         "interpolates that edge from its ends on one side and through the lit vertex on the "
+         "other: a crack in intensity (65 levels, top). Where the vertex is a little off the "
+         "edge (bottom) the background shows through (150 pixels). Splitting the undivided "
+         "square at the vertex, snapping it onto the edge, closes both "
+         "(scenes/t_junction.ray, --split-t-junctions 0.01)."),
+    ]
+    return [_remedy_figure(folder, renderer, *problem) for problem in problems]
 
 
 def _physical_figure(folder: str, renderer: Renderer) -> Figure:

@@ -3,22 +3,58 @@ the materials of mesh files mapped onto the notes' model."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
 
-from wgshade.scene import Material
+from wgshade.scene import RGB, Material
 
 _BRASS_AMBIENT = (0.17, 0.10, 0.01)
 _BRASS_DIFFUSE = (0.45, 0.29, 0.04)
 
+# Copper's measured refractive index n at 650, 550 and 450 nm (M. R. Querry, Optical
+# constants, CRDC-CR-85034, 1985; refractiveindex.info, Cu ingot): brass is two parts copper.
+COPPER_INDEX = (0.326, 0.825, 1.167)
+
+
+def specpow_roughness(specpow: float) -> float:
+    """The Beckmann roughness m whose lobe a Blinn exponent n matches, n = 2 / m^2 - 2
+    (Walter, Marschner, Li and Torrance 2007)."""
+    return math.sqrt(2.0 / (specpow + 2.0))
+
+
+def conductor_of(reflectance: Sequence[float], n: Sequence[float]) -> tuple[RGB, RGB]:
+    """(n, k) per channel: the index n given, and the extinction k that makes the reflectance
+    at normal incidence, ((n - 1)^2 + k^2) / ((n + 1)^2 + k^2), equal `reflectance`."""
+    r, index = np.asarray(reflectance, float), np.asarray(n, float)
+    k = np.sqrt((r * (index + 1.0) ** 2 - (index - 1.0) ** 2) / (1.0 - r))
+    return (tuple(index.tolist()), tuple(k.tolist()))  # type: ignore[return-value]
+
+
+def _brass(specular: RGB, specpow: float, reflect: float, name: str,
+           metal: bool) -> Material:
+    """One of the notes' surfaces with physical parameters too: the roughness its specpow
+    matches; where its highlight is coloured, a metal whose Fresnel reflectance at normal
+    incidence is its specular colour (copper's n, the k that gives it); where white, a
+    dielectric (lacquered brass: index 1.5, the physical model's default). Rounded to 4
+    places, as scenes/brass.ray writes them."""
+    conductor = None
+    if metal:
+        n, k = conductor_of(specular, COPPER_INDEX)
+        conductor = (n, tuple(round(value, 4) for value in k))
+    return Material(_BRASS_AMBIENT, _BRASS_DIFFUSE, specular, specpow, reflect, name,
+                    roughness=round(specpow_roughness(specpow), 4),
+                    conductor=conductor)  # type: ignore[arg-type]
+
+
 BRASS: dict[str, Material] = {
-    "abrass": Material(_BRASS_AMBIENT, _BRASS_DIFFUSE, (0.9, 0.9, 0.2), 35.0, 0.1, "abrass"),
-    "bbrass": Material(_BRASS_AMBIENT, _BRASS_DIFFUSE, (0.9, 0.9, 0.2), 35.0, 0.4, "bbrass"),
-    "cbrass": Material(_BRASS_AMBIENT, _BRASS_DIFFUSE, (0.9, 0.9, 0.9), 35.0, 0.1, "cbrass"),
-    "dbrass": Material(_BRASS_AMBIENT, _BRASS_DIFFUSE, (0.3, 0.3, 0.3), 10.0, 0.0, "dbrass"),
-    "ebrass": Material(_BRASS_AMBIENT, _BRASS_DIFFUSE, (0.1, 0.1, 0.1), 2.0, 0.0, "ebrass"),
+    "abrass": _brass((0.9, 0.9, 0.2), 35.0, 0.1, "abrass", metal=True),
+    "bbrass": _brass((0.9, 0.9, 0.2), 35.0, 0.4, "bbrass", metal=True),
+    "cbrass": _brass((0.9, 0.9, 0.9), 35.0, 0.1, "cbrass", metal=False),
+    "dbrass": _brass((0.3, 0.3, 0.3), 10.0, 0.0, "dbrass", metal=False),
+    "ebrass": _brass((0.1, 0.1, 0.1), 2.0, 0.0, "ebrass", metal=False),
 }
 
 # The notes' captions for each surface.

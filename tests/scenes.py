@@ -55,7 +55,8 @@ def _model(scene: Scene, points: np.ndarray, normals: np.ndarray,
     limit = 1.0 / len(scene.lights) if options.normalise == "clamp" and scene.lights else None
     return illuminate(points, normals, views, scene.objects[0].material, scene.lights,
                       scene.ambient, options.specular, options.power, light_limit=limit,
-                      colours=colours, model=options.model, fresnel_model=options.fresnel)
+                      colours=colours, model=options.model, fresnel_model=options.fresnel,
+                      radiosity=options.radiosity)
 
 
 def _facing(normals: np.ndarray, hits: Hits, scene: Scene, faces: np.ndarray) -> np.ndarray:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import os
 import subprocess
 import sys
@@ -399,3 +400,27 @@ def test_gif_frames_share_a_full_palette_and_still_regions_do_not_flicker(tmp_pa
         assert np.array_equal(frame[:64], read[0][:64])                  # no flicker
         error = np.abs(frame - source[..., :3].astype(int))
         assert error.max() <= 10 and error.mean() < 2                    # and close
+
+
+def test_radiosity_from_the_command_line_and_its_bad_values(tmp_path):
+    scene = tmp_path / "box.ray"
+    scene.write_text("radiosity 0.5\nsurface lamp emit 1 1 1 diffuse 0 0 0 specular 0 0 0\n"
+                     "surface wall diffuse 0.5 0.5 0.5 specular 0 0 0\n"
+                     "eyep 0.5 0.5 0.9 lookp 0.5 0.5 0 up 0 1 0 fov 40 screen 32 32\n"
+                     "poly wall 0 0 0 1 0 0 1 1 0 0 1 0\n"
+                     "poly lamp 0 0 1 0 1 1 1 1 1 1 0 1\n")
+    out = tmp_path / "box.png"
+    result = run("render", str(scene), "-o", str(out), "--mode", "flat")
+    assert result.returncode == 0, result.stderr
+    import imageio.v3 as iio
+
+    # the floor's middle, a unit under a unit square lamp: rho F = 0.5 x 0.2395 = 30.5 levels
+    # (F from a point under a square's centre: four times the corner's closed form)
+    half = 0.5 / math.sqrt(1.25)
+    corner = (2 * half * math.atan(half)) / (2 * math.pi)
+    assert abs(int(iio.imread(out)[16, 16, 0]) - 255 * 0.5 * 4 * corner) <= 1.5
+    for flags, words in ((["--patch-size", "0"], "patch size"), (["--residual", "2"], "residual"),
+                         (["--mode", "trace"], "radiosity")):
+        bad = tmp_path / "bad.png"
+        assert_one_line_error(run("render", str(scene), "-o", str(bad), *flags), 2, words)
+        assert not bad.exists()

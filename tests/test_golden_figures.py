@@ -36,6 +36,7 @@ FIGURES = [
     ("silhouette", "silhouette.ray", {}),
     ("t_junction", "t_junction.ray", {}),
     ("brass-table", "brass.ray", {"power": "table"}),
+    ("cornell_box", "cornell_box.ray", {"patch_size": 200.0, "residual": 0.01}),
 ]
 
 

@@ -55,3 +55,16 @@ def test_gamma_statement(tmp_path):
     scene = parse_scene("gamma 2.2\nsphere 1 0 0 0\n", "g.ray")
     assert scene.options.gamma == 2.2
     assert scene_text(replace(scene, options=RenderOptions())).count("gamma") == 0
+
+
+def test_emit_and_radiosity_statements_read_and_write_back():
+    scene = parse_scene("radiosity 0.25\nsurface lamp emit 2 1.5 0.5 diffuse 0.5 0.5 0.5\n"
+                        "poly lamp 0 0 0 1 0 0 1 1 0 0 1 0\n", "r.ray")
+    assert scene.options.radiosity and scene.options.patch_size == 0.25
+    assert scene.objects[0].material.emit == (2.0, 1.5, 0.5)
+    assert scene.lights == []       # lit by its emitter: no default light
+    again = parse_scene(scene_text(scene), "r-written.ray")
+    assert again.options == scene.options
+    assert again.objects[0].material == scene.objects[0].material
+    plain = parse_scene("sphere 1 0 0 0\n", "p.ray")
+    assert not plain.options.radiosity and len(plain.lights) == 1

@@ -143,6 +143,16 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--maxdepth", type=int, metavar="N",
                         help="trace mode: reflected and refracted rays at most N deep "
                              "(default 5, or the file's maxdepth)")
+    parser.add_argument("--radiosity", action=argparse.BooleanOptionalAction, default=None,
+                        help="solve the diffuse interreflection (colour bleeding) and draw "
+                             "it in place of the ambient term (default: the file's "
+                             "radiosity statement, else off)")
+    parser.add_argument("--patch-size", type=float, metavar="S",
+                        help="radiosity: patches of about S a side, in scene units "
+                             "(default 1/12 of the scene's diagonal)")
+    parser.add_argument("--residual", type=float, metavar="R",
+                        help="radiosity: solve until the unshot energy is under R of what "
+                             "the emitters and lights put in (default 0.001)")
 
 
 def _add_input(parser: argparse.ArgumentParser,
@@ -196,7 +206,8 @@ def _chosen_options(args: argparse.Namespace, base: RenderOptions) -> RenderOpti
     chosen = {name: getattr(args, name) for name in
               ("mode", "specular", "power", "model", "fresnel", "viewer", "interpolation",
                "normalise", "gamma",
-               "all_edges", "line_width", "wire_colour", "samples", "maxdepth")
+               "all_edges", "line_width", "wire_colour", "samples", "maxdepth",
+               "radiosity", "patch_size", "residual")
               if getattr(args, name, None) is not None}
     return replace(base, **chosen)
 
@@ -548,6 +559,8 @@ def command_render(args: argparse.Namespace) -> int:
         check_array_path(path, ARRAY_FLAGS[flag][1])
     renderer = Renderer()
     scene, peak = animation_frame(args, load_input(args), renderer)
+    if scene.options.radiosity:
+        _report_radiosity(renderer, scene)
     if not arrays:
         write_image(args.output, renderer.render(scene, peak=peak))
         return EXIT_OK
@@ -566,6 +579,22 @@ def command_render(args: argparse.Namespace) -> int:
     for path, data in encoded.items():
         write_bytes_atomically(path, data)
     return EXIT_OK
+
+
+def _report_radiosity(renderer: Renderer, scene: Scene) -> None:
+    """Solve the scene's radiosity before its picture, with a progress bar on a terminal;
+    an interrupted solve (Ctrl-C) is said, and the picture drawn from what it has."""
+    from wgshade.radiosity import terminal_progress
+
+    options = scene.options
+    solution = renderer.radiosity(scene, progress=terminal_progress(options.residual))
+    if solution.interrupted:
+        print(f"wgshade: radiosity interrupted after {solution.shots} shots: unshot energy "
+              f"{solution.residual:.2%} of what was put in (asked {options.residual:.2%}); "
+              "the picture shows the solution so far", file=sys.stderr)
+    elif solution.residual >= options.residual:
+        print(f"wgshade: radiosity stopped at {solution.shots} shots with unshot energy "
+              f"{solution.residual:.2%} (asked {options.residual:.2%})", file=sys.stderr)
 
 
 def command_compare(args: argparse.Namespace) -> int:

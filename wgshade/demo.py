@@ -20,7 +20,7 @@ from wgshade.rayfile import SceneFileWarning, Tessellation, load_scene
 from wgshade.refine import pn_triangles, split_t_junctions
 from wgshade.renderer import Renderer
 from wgshade.resources import packaged_file
-from wgshade.scene import ATTENUATION_PRESETS, InputError, Mesh, Scene
+from wgshade.scene import ATTENUATION_PRESETS, InputError, Light, Mesh, Scene
 from wgshade.sheets import labelled_row
 from wgshade.materials import BRASS
 from wgshade.tools import (compare, orbit, plot_albedo, plot_curves, plot_energy, plot_fresnel,
@@ -271,6 +271,7 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "faces' own normals); with a crease angle of 60 degrees the vertices split at the "
         "edges and the steps come back (--crease, which mesh files use too)."))
     figures.extend(_interpolation_remedies(folder, renderer))
+    figures.append(_radiosity_figure(folder, renderer))
     figures.append(Figure(_plot(folder, "energy.png",
                                 lambda path: plot_energy(path, renderer=renderer)),
         "18. Energy and intensity (the notes' first slide): a point source's intensity, per "
@@ -323,6 +324,26 @@ def _interpolation_remedies(folder: str, renderer: Renderer) -> list[Figure]:
          "(scenes/t_junction.ray, --split-t-junctions 0.01)."),
     ]
     return [_remedy_figure(folder, renderer, *problem) for problem in problems]
+
+
+def _radiosity_figure(folder: str, renderer: Renderer) -> Figure:
+    """The Cornell box lit by a point light where its lamp is (the local model, then rays),
+    beside its radiosity solution."""
+    box = scene_file("cornell_box.ray")
+    lamp = Light.point((278.0, 540.0, 279.5), (0.87, 0.74, 0.565))
+    lit = replace(box, lights=[lamp])
+    return _panel_figure(folder, "cornell_box.png", [
+        ("ambient term, Gouraud", renderer.render(lit, radiosity=False)),
+        ("traced, direct light", renderer.render(lit, radiosity=False, mode="trace")),
+        ("radiosity, Gouraud", renderer.render(box))],
+        "23. The notes' radiosity slides on the Cornell box (scenes/cornell_box.ray). Left, "
+        "the local model under a point light where the lamp is: a constant ambient term "
+        "stands in for all interreflection. Middle, the trace mode: exact shadows, and still "
+        "no light but the lamp's direct light, so the ceiling and the shadows are black: "
+        "'not colour bleeding!'. Right, radiosity: the lamp (emit) and the diffuse "
+        "interreflection solved, progressive refinement with ray-cast form factors on the "
+        "device; red and green bleed onto the white walls and blocks, and the ceiling and "
+        "the shadows are lit by the room.")
 
 
 def _physical_figure(folder: str, renderer: Renderer) -> Figure:

@@ -154,7 +154,8 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
                light_limit: float | None = None,
                colours: np.ndarray | None = None,
                visibility: Sequence[np.ndarray] | None = None,
-               model: str = "empirical", fresnel_model: str = "exact") -> np.ndarray:
+               model: str = "empirical", fresnel_model: str = "exact",
+               radiosity: bool = False) -> np.ndarray:
     """Linear, unclamped intensity (..., 3) at each point.
 
     `light_limit` clamps each light's contribution per channel (the notes' 1/m) before the
@@ -163,13 +164,18 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
     Ka*Ca and Kd*Cd with Ca and Cd varying over the surface. `visibility`, one array per
     light, (...) or (..., 3): how much of the light reaches each point, 1 where it sees the
     light, 0 in shadow, between through transparent surfaces (the trace mode). `model`
-    "physical" takes each light's term from physical_term instead.
+    "physical" takes each light's term from physical_term instead. With `radiosity` the
+    colours are a radiosity solution: the ambient term is Ka times them (no Ia), and they
+    do not tint the diffuse colour (which radiosity_scene makes 0).
     """
     points = np.asarray(points, dtype=np.float64)
     normals = np.asarray(normals, dtype=np.float64)
     tint = np.ones(points.shape) if colours is None else np.asarray(colours, np.float64)
     intensity = np.multiply(ambient, material.ambient) * tint
     surface_diffuse = np.asarray(material.diffuse) * tint
+    if radiosity:
+        intensity = np.asarray(material.ambient, np.float64) * tint
+        surface_diffuse = np.broadcast_to(np.asarray(material.diffuse, np.float64), tint.shape)
     for index, light in enumerate(lights):
         to_light, fatt = light_vector(points, light)
         n_dot_l = np.sum(normals * to_light, axis=-1)

@@ -212,6 +212,7 @@ class Model:
     clamp_lights: bool
     model: str = "empirical"
     fresnel: str = "exact"
+    radiosity: bool = False   # vertex colours are a radiosity solution (RADIOSITY)
 
     def constants(self) -> dict[str, float]:
         return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
@@ -221,7 +222,8 @@ class Model:
                 "PHYSICAL": 1 if self.model == "physical" else 0,
                 "CONSTANT_HALFWAY": 1 if (self.viewer == "infinite"
                                           and self.specular == "blinn") else 0,
-                "FRESNEL_SCHLICK": 1 if self.fresnel == "schlick" else 0}
+                "FRESNEL_SCHLICK": 1 if self.fresnel == "schlick" else 0,
+                "RADIOSITY": 1 if self.radiosity else 0}
 
 
 def model_substitutions(model: Model | None, per_vertex: bool = False) -> dict[str, str]:
@@ -501,7 +503,7 @@ class PipelineCache:
             groups = [self.output_layouts[False, False]]
         else:
             modules = DEFERRED_OUTPUT + ("surface_faces" if faces else "surface_objects",) + (
-                ("trace",) if traced else ())
+                ("bvh", "trace") if traced else ())
             code = compose(modules, {
                 "LEAF_SIZE": str(LEAF_SIZE),
                 "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,

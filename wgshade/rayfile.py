@@ -147,7 +147,7 @@ def tokenize(text: str, file: str, depth: int = 0, including: tuple[str, ...] | 
 
 SURFACE_PROPERTIES = {"ambient": 3, "diffuse": 3, "specular": 3, "specpow": 1, "reflect": 1,
                       "transp": 1, "index": 1, "body": 3, "extinct": 1, "translu": 5,
-                      "noshadow": 0, "roughness": 1, "conductor": 6}
+                      "noshadow": 0, "roughness": 1, "conductor": 6, "emit": 3}
 # Rayshade's lexer's other spellings of surface properties (lex.l).
 SURFACE_SYNONYMS = {"reflective": "reflect", "transparent": "transp", "translucency": "translu"}
 PRIMITIVES = ("sphere", "triangle", "poly", "polygon", "plane", "box", "cylinder", "cone",
@@ -171,7 +171,7 @@ STATEMENT_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | set(RAY_TRACER_OPTIONS) | 
     "end", "light", "surface", "name", "texture", "eyep", "lookp", "up", "fov", "screen",
     "resolution", "define", "applysurf", "background", "projection", "shading", "specpower",
     "normalise", "viewer", "interpolation", "tessellation", "normals", "crease", "maxdepth",
-    "cutoff", "sample", "gamma", "model", "fresnel"}
+    "cutoff", "sample", "gamma", "model", "fresnel", "radiosity"}
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
              "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
@@ -473,6 +473,13 @@ class _Parser:
             if not state.options["gamma"] > 0.0:
                 raise ParseError(gamma_token, f"gamma must be above 0, got "
                                               f"{state.options['gamma']:g}")
+        elif keyword == "radiosity":  # wgshade's: radiosity [PATCHSIZE]
+            state.options["radiosity"] = True
+            if self.at_number():
+                size_token = self.peek()
+                state.options["patch_size"] = self.number("patch size")
+                if state.options["patch_size"] <= 0.0:
+                    raise ParseError(size_token, "patch size must be above 0")
         elif keyword == "maxdepth":   # the trace mode's ray tree
             state.options["maxdepth"] = self.count("maxdepth", 0, 30)
         elif keyword == "cutoff":     # one value or R G B, as Rayshade's Intensity
@@ -544,6 +551,8 @@ class _Parser:
                 values["roughness"] = numbers[0]
             elif token.text == "conductor":
                 values["conductor"] = (tuple(numbers[:3]), tuple(numbers[3:]))
+            elif token.text == "emit":        # wgshade's radiosity
+                values["emit"] = tuple(numbers)
         return replace(surface, **values)  # type: ignore[arg-type]
 
     def surface_spec(self, required: bool = False) -> Material | None:
@@ -906,7 +915,11 @@ def parse_scene(text: str, file: str = "<scene>",
             # the notes' interpolated normals (not the surface's own), within the crease angle
             mesh = mesh.with_normals(None, state.crease)
         objects.append(Object(mesh, rayshade_surface(part.surface or DEFAULT_SURFACE)))
-    lights = state.lights or [Light.directional((1.0, -1.0, 1.0))]
+    # Rayshade's default light where a scene has none, but for radiosity with emitters,
+    # which light the scene themselves
+    lit_by_emitters = state.options.get("radiosity") and any(
+        max(obj.material.emit) > 0.0 for obj in objects)
+    lights = state.lights or ([] if lit_by_emitters else [Light.directional((1.0, -1.0, 1.0))])
     drawn_in = mode or state.options.get("mode", "phong")
     if drawn_in != "trace" and state.reflect_token is not None:
         warnings.warn(f"{state.reflect_token.where()}: 'reflect' is drawn in the trace mode "
@@ -915,7 +928,8 @@ def parse_scene(text: str, file: str = "<scene>",
     if drawn_in != "trace" and state.transp_token is not None:
         warnings.warn(f"{state.transp_token.where()}: 'transp' (transparency and refraction) "
                       "is drawn in the trace mode only", SceneFileWarning, stacklevel=2)
-    if drawn_in != "trace" and len(objects) >= 2 and any(light.shadows for light in lights):
+    if drawn_in != "trace" and len(objects) >= 2 and any(light.shadows for light in lights) \
+            and not state.options.get("radiosity"):
         where = state.shadow_token.where() if state.shadow_token is not None else file
         warnings.warn(f"{where}: shadows are drawn in the trace mode only (a rasteriser casts "
                       "no shadow rays; 'noshadow' after a light turns its shadows off)",

@@ -95,11 +95,34 @@ def pn_triangles(mesh: Mesh, level: int) -> Mesh:
               + 6.0 * at(b111) * w * u * v)
     normals = (at(n1) * w * w + at(n2) * u * u + at(n3) * v * v
                + at(n110) * w * u + at(n011) * u * v + at(n101) * w * v)
-    normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-300)
+    return _grid_mesh(mesh, level, points, normals)
+
+
+def subdivided(mesh: Mesh, level: int) -> Mesh:
+    """Each face cut into level^2 flat triangles (`level` segments per edge), the faces of
+    face f at f level^2 ... (f + 1) level^2 - 1; normals, colours and texture coordinates
+    interpolated across each face. Neighbours cut alike share their edges' new vertices, so
+    the mesh has no T-junctions where it had none."""
+    faces = np.asarray(mesh.faces, np.int64)
+    corners = np.asarray(mesh.vertices, np.float64)[faces]                   # (F, 3, 3)
+    corner_normals = vertex_normals(mesh).astype(np.float64)[faces]
+    weights = _barycentric_grid(level)[0]
+    return _grid_mesh(mesh, level, np.einsum("pk,fkc->fpc", weights, corners),
+                      np.einsum("pk,fkc->fpc", weights, corner_normals))
+
+
+def _grid_mesh(mesh: Mesh, level: int, points: np.ndarray, normals: np.ndarray) -> Mesh:
+    """The mesh of each face's grid of `level` segments an edge, from the grid points'
+    positions and normals (F, P, 3): welded where neighbours' grids meet, with the mesh's
+    colours and texture coordinates interpolated linearly."""
+    faces = np.asarray(mesh.faces, np.int64)
+    weights, sub_faces = _barycentric_grid(level)
+    normals = normals / np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-300)
     count = len(weights)
     grid_faces = (sub_faces[None, :, :] + count * np.arange(len(faces))[:, None, None])
     grid_faces = grid_faces.reshape(-1, 3)
     flat_points, flat_normals = points.reshape(-1, 3), normals.reshape(-1, 3)
+    vertices = np.asarray(mesh.vertices, np.float64)
     extent = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0
     new_points, new_normals, new_faces = _welded(flat_points, flat_normals, grid_faces, extent)
 

@@ -15,6 +15,7 @@ from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_sha
                               flat_shading_vertices, vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.illumination import power_table
+from wgshade.radiosity import Solution, radiosity_scene, solve
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFERRED_OBJECTS,
                                MAX_LIGHTS, NORMAL_FORMAT, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
@@ -41,7 +42,8 @@ def light_kinds(scene: Scene) -> tuple[int, ...]:
 def scene_model(scene: Scene, options: RenderOptions) -> Model:
     """The illumination model's choices for this scene, as the pipelines compile them."""
     return Model(light_kinds(scene), options.specular, options.power, options.viewer,
-                 options.normalise == "clamp", options.model, options.fresnel)
+                 options.normalise == "clamp", options.model, options.fresnel,
+                 options.radiosity)
 
 
 def depth_range(camera: Camera, draws: list[Draw]) -> tuple[float, float]:
@@ -278,6 +280,7 @@ class Renderer:
         # cos^n tabulated per object for `power table`, and the powers it was made for
         self._power_table = self._upload(np.zeros(4, np.float32), usage.STORAGE)
         self._table_powers: tuple[float, ...] = ()
+        self._solutions: dict[tuple[Any, ...], Solution] = {}
         self._bind_groups: dict[tuple[int, ...], Any] = {}
         self._lighting_groups: dict[tuple[int, ...], Any] = {}
         # Textures by the id of their texels, with the texels: those of the last scene drawn.
@@ -1010,9 +1013,35 @@ class Renderer:
         the peak of the whole, so parts may be reduced apart (on several workers)."""
         options = options if options is not None else scenes[0].options
         options = replace(options, **overrides) if overrides else options
+        scenes = self._drawn(scenes, options)
         with self.device.lock:
             self._reduce_peak(scenes, options)
             return float(self._read_peak()[:1].view(np.float32)[0])
+
+    def radiosity(self, scene: Scene, options: RenderOptions | None = None,
+                  progress: Callable[[float, int], None] | None = None) -> Solution:
+        """The scene's radiosity solution with the options' patch size and residual, kept
+        for the scene's geometry, materials and lights: frames that move only the eye (or
+        change the mode) reuse it."""
+        options = options if options is not None else scene.options
+        key = (tuple(id(obj.mesh) for obj in scene.objects),
+               repr([(obj.material.diffuse, obj.material.emit) for obj in scene.objects]),
+               repr(scene.lights), options.patch_size, options.residual)
+        solution = self._solutions.get(key)
+        if solution is None:
+            with self.device.lock:
+                solution = solve(scene, options.patch_size, options.residual,
+                                 device=self.device, progress=progress)
+            # the last scene's (an interrupted one too: the picture shows what it has)
+            self._solutions = {key: solution}
+        return solution
+
+    def _drawn(self, scenes: Sequence[Scene], options: RenderOptions) -> list[Scene]:
+        """The scenes as drawn: with radiosity, each from its solution (radiosity_scene)."""
+        if not options.radiosity:
+            return list(scenes)
+        return [radiosity_scene(scene, self.radiosity(scene, options), options.mode)
+                for scene in scenes]
 
     def frames(self, scenes: Sequence[Scene], options: RenderOptions | None = None,
                size: tuple[int, int] | None = None, outputs: Sequence[str] | None = None,
@@ -1036,13 +1065,14 @@ class Renderer:
             raise DeviceError("this Vulkan device does not number primitives (WebGPU's "
                               "primitive-index feature): the object and face outputs need it")
         if not scenes[0].lights and scenes[0].objects and options.mode != "wireframe" \
-                and (asked is None or "colour" in asked):
+                and not options.radiosity and (asked is None or "colour" in asked):
             warnings.warn("the scene has no light: only the ambient term shows (add lights, or "
                           "frame it with wgshade.frame(), which adds the default ones)",
                           SceneWarning, stacklevel=3)
         if size is not None:
             check_size(*size)
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]
+        scenes = self._drawn(scenes, options)
         try:
             peak_words = None
             if options.normalise == "sequence" and (asked is None or "colour" in asked):

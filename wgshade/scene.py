@@ -100,6 +100,9 @@ class Material:
     # index of refraction n + ik per channel (a conductor: no diffuse term, coloured Fresnel).
     roughness: float = 0.3
     conductor: tuple[RGB, RGB] | None = None
+    # Radiosity: the radiance the surface emits, in pixel units (an emitter of 0.5 alone, seen
+    # straight on, is 0.5); drawn with radiosity only.
+    emit: RGB = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         if self.texture is not None:
@@ -116,6 +119,9 @@ class Material:
         if not math.isfinite(self.specpow) or self.specpow < 0:
             raise InputError(f"specpow must be a finite number >= 0, got {self.specpow!r}")
         self.body = _vec3(self.body, "material body")
+        self.emit = _vec3(self.emit, "material emit")
+        if min(self.emit) < 0.0:
+            raise InputError(f"emit must be 0 or more in each channel, got {self.emit}")
         for name in ("reflect", "transp", "extinct"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
@@ -658,6 +664,12 @@ class RenderOptions:
     # stratified over the pixel, each jittered within its cell by a fixed seed, or centred
     samples: int = 1
     jitter: bool = True
+    # Radiosity (wgshade/radiosity.py): diffuse interreflection solved for the scene, in
+    # elements of about `patch_size` (None: 1/24 of the scene's diagonal), until the unshot
+    # energy is under `residual` of what the emitters and lights put in.
+    radiosity: bool = False
+    patch_size: float | None = None
+    residual: float = 1e-3
 
     def __post_init__(self) -> None:
         if not isinstance(self.maxdepth, (int, np.integer)) or not 0 <= self.maxdepth <= 30:
@@ -684,6 +696,15 @@ class RenderOptions:
         if not (math.isfinite(self.line_width) and self.line_width > 0):
             raise InputError(f"line width must be > 0, got {self.line_width!r}")
         self.wire_colour = _vec3(self.wire_colour, "wire colour")
+        if self.patch_size is not None and not (math.isfinite(self.patch_size)
+                                                and self.patch_size > 0.0):
+            raise InputError(f"patch size must be a number above 0, got {self.patch_size!r}")
+        if not (math.isfinite(self.residual) and 0.0 < self.residual < 1.0):
+            raise InputError(f"radiosity residual must be between 0 and 1, got "
+                             f"{self.residual!r}")
+        if self.radiosity and self.mode in ("wireframe", "trace"):
+            raise InputError(f"radiosity is shown in flat, gouraud or phong shading, not "
+                             f"{self.mode}")
 
 
 @dataclass

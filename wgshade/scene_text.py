@@ -63,6 +63,8 @@ def _surface(name: str, material: Material) -> str:
     if material.conductor is not None:
         lines.append(f"    conductor {_numbers(material.conductor[0])} "
                      f"{_numbers(material.conductor[1])}")
+    if max(material.emit) > 0.0:
+        lines.append(f"    emit {_numbers(material.emit)}")
     return "\n".join(lines)
 
 
@@ -80,6 +82,8 @@ def _options(options: RenderOptions) -> list[str]:
         lines.append(f"maxdepth {options.maxdepth}")
     if tuple(options.cutoff) != tuple(default.cutoff):
         lines.append(f"cutoff {_numbers(options.cutoff)}")
+    if options.radiosity:
+        lines.append("radiosity" + (f" {options.patch_size!r}" if options.patch_size else ""))
     return lines
 
 

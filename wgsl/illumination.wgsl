@@ -8,6 +8,10 @@ override POWER_MODEL: u32 = 0u;      // 0: exact cos^n, 1: cos / (n - n*cos + co
 override VIEWER_INFINITE: bool = false;
 override CLAMP_LIGHTS: bool = false;  // normalise=clamp: each light at frame.light_limit (1/m)
 override PHYSICAL: bool = false;      // the microfacet model (physical.wgsl) instead
+// The vertex colour is a radiosity solution (wgshade/radiosity.py): the point's ambient and
+// diffuse light, scaled by the material's ambient colour, to which the lights add their
+// specular terms (the material's diffuse colour is 0 there).
+override RADIOSITY: bool = false;
 // Blinn with the viewer at infinity: a light at infinity's H is the same at every point, and
 // is computed once a frame (Light.halfway), the notes' cheaper Phong shading. Off where V is
 // not the viewer's (the trace mode's reflected rays).
@@ -123,8 +127,12 @@ fn illuminate(point: vec3f, normal: vec3f, colour: vec3f) -> vec3f {
 
 // The same, seen along `view` (unit, towards the viewer): the trace mode's reflected rays.
 fn illuminate_from(point: vec3f, normal: vec3f, colour: vec3f, view: vec3f) -> vec3f {
-    let diffuse = material.diffuse.rgb * colour;
+    var diffuse = material.diffuse.rgb * colour;
     var intensity = frame.ambient.rgb * material.ambient.rgb * colour;
+    if (RADIOSITY) {
+        diffuse = material.diffuse.rgb;
+        intensity = material.ambient.rgb * colour;
+    }
     {{LIGHT_SUM}}
     return intensity;
 }

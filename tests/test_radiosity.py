@@ -1,0 +1,203 @@
+"""Radiosity against closed forms: the white furnace, form factors of rectangles and a disc,
+reciprocity and an enclosure's sums; the Cornell box's colour bleeding; an interrupted solve."""
+
+from __future__ import annotations
+
+import math
+import os
+import warnings
+
+import numpy as np
+import pytest
+
+from wgshade.radiosity import ELEMENTS_PER_PATCH, mesh_elements, solve
+from wgshade.rayfile import SceneFileWarning, load_scene
+from wgshade.scene import Camera, Material, Mesh, Object, RenderOptions, Scene
+
+SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
+
+
+def square(corner, right, up, size=1.0) -> Mesh:
+    """A square from `corner` along `right` and `up` (its normal right x up)."""
+    corner, right, up = (np.asarray(v, float) for v in (corner, right, up))
+    points = [corner, corner + size * right, corner + size * (right + up), corner + size * up]
+    return Mesh(np.array(points), None, quads=np.array([[0, 1, 2, 3]]))
+
+
+def emitter(mesh: Mesh) -> Object:
+    return Object(mesh, Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0, 0, 0),
+                                 emit=(1.0, 1.0, 1.0)))
+
+
+def receiver(mesh: Mesh) -> Object:
+    return Object(mesh, Material(ambient=(0, 0, 0), diffuse=(1, 1, 1), specular=(0, 0, 0)))
+
+
+def shooters(scene: Scene, size: float, first: int) -> int:
+    """How many patches the objects from `first` on are cut into."""
+    elements = mesh_elements(scene, size)
+    return len(elements.patch_corners) - elements.starts[first] // ELEMENTS_PER_PATCH
+
+
+def form_factor(renderer, receiving: Mesh, emitting: Mesh, size: float) -> tuple[float, float]:
+    """F from the receiving surface to the emitting one, and the same the other way round
+    by reciprocity's other side: after each emitting patch has shot once (and nothing else
+    has), each receiving element's radiosity is rho F(dA -> emitter) with rho = 1."""
+    scene = Scene(objects=[receiver(receiving), emitter(emitting)], lights=[])
+    solution = solve(scene, size, residual=1e-9, max_shots=shooters(scene, size, 1),
+                     device=renderer.device)
+    elements = solution.elements
+    mine = slice(0, elements.starts[1])
+    area = elements.areas[mine].sum()
+    return float((elements.areas[mine] * solution.radiosity[mine, 0]).sum() / area), area
+
+
+def test_parallel_squares_form_factor_matches_the_closed_form(renderer):
+    # two unit squares facing each other a unit apart: F = 0.19982
+    x = y = 1.0
+    closed = 2 / (math.pi * x * y) * (
+        math.log(math.sqrt((1 + x * x) * (1 + y * y) / (1 + x * x + y * y)))
+        + x * math.sqrt(1 + y * y) * math.atan(x / math.sqrt(1 + y * y))
+        + y * math.sqrt(1 + x * x) * math.atan(y / math.sqrt(1 + x * x))
+        - x * math.atan(x) - y * math.atan(y))
+    below = square((0, 0, 0), (1, 0, 0), (0, 1, 0))          # facing +z
+    above = square((0, 0, 1), (0, 1, 0), (1, 0, 0))          # facing -z
+    found, _ = form_factor(renderer, below, above, 0.1)
+    assert abs(found - closed) < 0.01 * closed
+
+
+def test_perpendicular_rectangles_form_factor_and_reciprocity(renderer):
+    # a 1 x 2 rectangle on the floor and a 1 x 1 square standing on its long edge's end
+    floor = Mesh(np.array([[0, 0, 0], [1, 0, 0], [1, 2, 0], [0, 2, 0]], float),
+                 None, quads=np.array([[0, 1, 2, 3]]))
+    wall = square((0, 0, 0), (0, 0, 1), (1, 0, 0))           # x-z plane, facing +y
+    common, wall_height, floor_depth = 1.0, 1.0, 2.0
+    big_h, big_w = wall_height / common, floor_depth / common
+    a = big_h * big_h + big_w * big_w
+    closed = (1 / (math.pi * big_w)) * (
+        big_w * math.atan(1 / big_w) + big_h * math.atan(1 / big_h)
+        - math.sqrt(a) * math.atan(1 / math.sqrt(a))
+        + 0.25 * math.log((1 + big_w ** 2) * (1 + big_h ** 2) / (1 + a)
+                          * (big_w ** 2 * (1 + a) / ((1 + big_w ** 2) * a)) ** (big_w ** 2)
+                          * (big_h ** 2 * (1 + a) / ((1 + big_h ** 2) * a)) ** (big_h ** 2)))
+    floor_to_wall, floor_area = form_factor(renderer, floor, wall, 0.2)
+    wall_to_floor, wall_area = form_factor(renderer, wall, floor, 0.2)
+    assert abs(floor_to_wall - closed) < 0.01 * closed
+    assert abs(floor_area * floor_to_wall - wall_area * wall_to_floor) \
+        < 0.01 * floor_area * floor_to_wall
+
+
+def test_differential_area_to_a_disc(renderer):
+    from wgshade.primitives import disc
+
+    radius, height = 1.0, 1.5
+    lamp = disc(radius, np.array([0.0, 0.0, height]), np.array([0.0, 0.0, -1.0]), 64)
+    spot = square((-0.005, -0.005, 0), (1, 0, 0), (0, 1, 0), 0.01)
+    found, _ = form_factor(renderer, spot, lamp, 0.5)
+    closed = radius ** 2 / (height ** 2 + radius ** 2)
+    assert abs(found - closed) < 0.01 * closed
+
+
+def inward_box(size: float = 1.0) -> Mesh:
+    """A closed cube whose faces face inwards."""
+    from wgshade.primitives import box
+
+    outward = box(np.zeros(3), np.full(3, size))
+    return Mesh(outward.vertices, None, quads=outward.quads[:, ::-1])
+
+
+def test_an_enclosures_form_factors_sum_to_one(renderer):
+    # one wall of a closed cube shoots once to the other five (rho = 1): the receivers'
+    # area-weighted radiosity over the shooter's area is the sum of its form factors
+    box = inward_box()
+    walls = [Mesh(box.vertices, None, quads=box.quads[k:k + 1]) for k in range(6)]
+    scene = Scene(objects=[emitter(walls[0])] + [receiver(wall) for wall in walls[1:]],
+                  lights=[])
+    solution = solve(scene, 0.2, residual=1e-9,
+                     max_shots=len(mesh_elements(scene, 0.2).patch_corners)
+                     - shooters(scene, 0.2, 1), device=renderer.device)
+    elements = solution.elements
+    rest = slice(elements.starts[1], None)
+    total = (elements.areas[rest] * solution.radiosity[rest, 0]).sum() / elements.areas[
+        :elements.starts[1]].sum()
+    assert abs(total - 1.0) < 0.01
+
+
+FURNACE_EMIT, FURNACE_RHO = 0.2, 0.6     # L = 0.2 / 0.4 = 0.5 on every wall
+FURNACE = Scene(
+    objects=[Object(inward_box(), Material(ambient=(0.3, 0.3, 0.3), specular=(0, 0, 0),
+                                           diffuse=(FURNACE_RHO,) * 3, emit=(FURNACE_EMIT,) * 3))],
+    lights=[], camera=Camera(eye=(0.5, 0.5, 0.5), look=(0.5, 1.0, 0.5), up=(0, 0, 1),
+                             fov=100.0, width=64, height=64),
+    options=RenderOptions(radiosity=True, patch_size=0.34))
+
+
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+def test_the_white_furnace_gives_emit_over_one_minus_rho_everywhere(renderer, mode):
+    # (one solution for the three modes: the renderer keeps it)
+    emit, rho = FURNACE_EMIT, FURNACE_RHO
+    image = renderer.render(FURNACE, mode=mode)
+    expected = round(255 * emit / (1 - rho))
+    assert np.abs(image[..., :3].astype(int) - expected).max() <= 1
+
+
+@pytest.mark.parametrize("mode", ["gouraud", "phong"])
+def test_the_solution_is_drawn_as_the_reference_model_draws_it_with_highlights(renderer, mode):
+    """A quad under a point light: the solution (here the light's direct diffuse light per
+    element) is each vertex's colour; the picture is the numpy model's with the colours as
+    the radiosity and the specular highlight on top."""
+    from dataclasses import replace
+
+    from wgshade.radiosity import radiosity_scene
+    from scenes import assert_matches, expected_pixels, hits_for, quad_scene
+
+    scene = quad_scene(mode=mode, radiosity=True, patch_size=0.25)
+    drawn = radiosity_scene(scene, renderer.radiosity(scene), mode)
+    drawn = replace(drawn, options=scene.options)
+    hits = hits_for(drawn)
+    image = renderer.render(scene)
+    assert_matches(image, expected_pixels(drawn, hits, mode), hits.smooth_interior())
+    # the highlight is there: the same without specular is darker somewhere
+    dull = renderer.render(replace(scene, objects=[replace(scene.objects[0], material=replace(
+        scene.objects[0].material, specular=(0.0, 0.0, 0.0)))]))
+    assert (image[..., :3].astype(int) - dull[..., :3]).max() > 20
+
+
+def cornell(patch: float) -> Scene:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", SceneFileWarning)
+        scene = load_scene(os.path.join(SCENES, "cornell_box.ray"))
+    from dataclasses import replace
+    return replace(scene, options=replace(scene.options, patch_size=patch, residual=0.01))
+
+
+def test_the_cornell_box_bleeds_red_and_green_onto_its_white_walls(renderer):
+    scene = cornell(200.0)
+    solution = renderer.radiosity(scene)
+    elements = solution.elements
+    back_wall = slice(elements.starts[2], elements.starts[3])   # white, at z = 559.2
+    x = elements.centres[back_wall, 0]
+    colour = solution.radiosity[back_wall]
+    near_red, near_green = colour[x > 450].mean(axis=0), colour[x < 100].mean(axis=0)
+    middle = colour[(x > 200) & (x < 350)].mean(axis=0)
+    # beside the red wall the white is redder than in the middle, beside the green greener
+    assert near_red[0] / near_red[1] > 1.1 * middle[0] / middle[1]
+    assert near_green[1] / near_green[0] > 1.1 * middle[1] / middle[0]
+    # ambient-term shading has no such thing: a white wall is grey everywhere
+    plain = renderer.render(scene, radiosity=False, mode="flat")
+    middle = plain[100:150, 100:150, :3].astype(int)
+    assert np.all(middle[..., 0] == middle[..., 1])
+
+
+def test_an_interrupted_solve_keeps_what_it_has(renderer):
+    scene = cornell(200.0)
+    calls = []
+
+    def interrupt(left: float, shots: int) -> None:
+        calls.append(left)
+        raise KeyboardInterrupt
+
+    solution = solve(scene, 200.0, residual=1e-3, device=renderer.device, progress=interrupt)
+    assert solution.interrupted and len(calls) == 1
+    assert solution.residual == calls[0] and solution.residual > 1e-3
+    assert solution.radiosity.max() > 0.0

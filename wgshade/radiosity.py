@@ -1,0 +1,416 @@
+"""Radiosity: the notes' colour bleeding, the diffuse interreflection that the ambient term
+stands in for, solved on the device.
+
+Each object's faces are cut into elements of about the patch size (the same cut for every
+face of an object, so that neighbours share their edges' vertices: no T-junctions). Every
+element obeys L_i = emit_i + rho_i sum_j F_ij L_j (radiances in pixel units, per channel;
+rho the surface's diffuse colour). The point and spot lights and the lights at infinity are
+the first shot: their direct diffuse light at each element's centre, with shadows. Then
+progressive refinement (Cohen, Chen, Wallace and Greenberg 1988) shoots the element with the
+most unshot energy to every other, with form factors cast as rays through a bounding volume
+hierarchy of the elements (Wallace, Elmquist and Haines 1989), until the unshot energy is
+under `residual` of what the emitters and lights put in (wgsl/radiosity.wgsl).
+
+The solution is shown through the meshes' vertex colours: radiosity_scene() gives each
+object its elements' mesh, each vertex the area-weighted mean of the elements round it
+(each element its own in flat shading), and the illumination model takes that colour as the
+point's ambient and diffuse light (RADIOSITY): the lights add only their highlights.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from wgshade import bvh, illumination
+from wgshade.geometry import face_cross_products
+from wgshade.refine import subdivided
+from wgshade.scene import InputError, Mesh, Object, Scene, SceneWarning
+
+# The default patch size: this share of the scene's diagonal.
+DEFAULT_PATCH_SHARE = 1.0 / 12.0
+# Each patch is cut into this many elements a side: patches shoot, elements receive.
+ELEMENT_LEVEL = 2
+ELEMENTS_PER_PATCH = ELEMENT_LEVEL ** 2
+MAX_LEVEL = 64                    # segments an edge at most, per object
+SAMPLE_LEVEL = 4                  # the shooter sampled at 4^2 = 16 points
+SHOTS_PER_SUBMIT = 32
+RAY_OFFSET = 1e-4                 # of the scene's size, as the trace mode's
+ELEMENT_DTYPE = np.dtype([(name, "<f4", (4,)) for name in
+                          ("a", "b", "c", "centre", "normal", "reflectance")])
+
+
+@dataclass
+class Elements:
+    """The scene's elements (E triangles), object by object in the scene's order, each
+    patch's ELEMENTS_PER_PATCH elements consecutive."""
+
+    patch_corners: np.ndarray  # (P, 3, 3)
+    corners: np.ndarray        # (E, 3, 3)
+    normals: np.ndarray        # (E, 3) unit
+    areas: np.ndarray          # (E,)
+    reflectance: np.ndarray    # (E, 3) rho
+    emission: np.ndarray       # (E, 3)
+    meshes: list[Mesh]         # each object's elements as a mesh, its faces in element order
+    starts: np.ndarray         # (objects + 1,) each object's first element
+
+    @property
+    def centres(self) -> np.ndarray:
+        return self.corners.mean(axis=1)
+
+
+@dataclass
+class Solution:
+    """The radiosity of each element, and how far the solve went."""
+
+    elements: Elements
+    radiosity: np.ndarray      # (E, 3)
+    direct: np.ndarray         # (E, 3): the lights' first shot, emission excluded
+    residual: float            # unshot energy left, as a share of what was put in
+    shots: int
+    interrupted: bool = False
+    # each object's mesh coloured with the solution and its colours' scale, by how it is
+    # shown ("flat": per element, "smooth": per vertex), made once (uploaded once)
+    shown: dict[str, list[tuple[Mesh, float]]] = field(default_factory=dict)
+
+
+def patch_size(scene: Scene, size: float | None) -> float:
+    if size is None:
+        low, high = scene.bounds()
+        return max(float(np.linalg.norm(high - low)), 1e-12) * DEFAULT_PATCH_SHARE
+    if not (math.isfinite(size) and size > 0.0):
+        raise InputError(f"patch size must be a number above 0, got {size!r}")
+    return float(size)
+
+
+def mesh_elements(scene: Scene, size: float) -> Elements:
+    """Each object cut into patches no longer a side than `size` (within MAX_LEVEL), each
+    patch into ELEMENTS_PER_PATCH elements."""
+    meshes, patch_corners, starts = [], [], [0]
+    for obj in scene.objects:
+        edges = np.diff(obj.mesh.vertices[obj.mesh.faces][:, [0, 1, 2, 0]], axis=1)
+        longest = float(np.linalg.norm(edges, axis=-1).max()) if len(obj.mesh.faces) else 0.0
+        level = int(min(max(math.ceil(longest / size), 1), MAX_LEVEL))
+        patches = subdivided(obj.mesh, level)
+        patch_corners.append(patches.vertices[patches.faces])
+        meshes.append(subdivided(patches, ELEMENT_LEVEL))
+        starts.append(starts[-1] + len(meshes[-1].faces))
+    corners = np.concatenate([mesh.vertices[mesh.faces] for mesh in meshes]) \
+        if meshes else np.zeros((0, 3, 3))
+    cross = np.concatenate([face_cross_products(mesh.vertices, mesh.faces) for mesh in meshes]) \
+        if meshes else np.zeros((0, 3))
+    length = np.linalg.norm(cross, axis=1)
+    counts = np.diff(starts)
+    per_object = [(obj.material.diffuse, obj.material.emit) for obj in scene.objects]
+    return Elements(patch_corners=np.concatenate(patch_corners) if meshes
+                    else np.zeros((0, 3, 3)),
+                    corners=corners, normals=cross / np.maximum(length, 1e-300)[:, None],
+                    areas=length / 2.0,
+                    reflectance=np.repeat([rho for rho, _ in per_object], counts, axis=0)
+                    .reshape(-1, 3),
+                    emission=np.repeat([emit for _, emit in per_object], counts, axis=0)
+                    .reshape(-1, 3),
+                    meshes=meshes, starts=np.array(starts))
+
+
+def _sample_weights(level: int) -> np.ndarray:
+    """Barycentric weights (level^2, 4) of the centroids of a triangle cut level x level."""
+    from wgshade.refine import _barycentric_grid
+
+    weights, triangles = _barycentric_grid(level)
+    centroids = weights[triangles].mean(axis=1)
+    return np.concatenate([centroids, np.zeros((len(centroids), 1))], axis=1).astype(np.float32)
+
+
+class Solver:
+    """The device's side of a solve: the elements, their hierarchy, and the passes."""
+
+    def __init__(self, elements: Elements, device: Any = None) -> None:
+        import wgpu
+
+        from wgshade.gpu import get_device
+        from wgshade.pipelines import compose
+
+        self._wgpu = wgpu
+        self.elements = elements
+        self.device = device or get_device()
+        gpu = self.device.device
+        count = len(elements.areas)
+        if count == 0:
+            raise InputError("radiosity needs a scene with surfaces")
+        table = np.zeros(count, ELEMENT_DTYPE)
+        table["a"][:, :3], table["b"][:, :3], table["c"][:, :3] = (
+            elements.corners[:, k] for k in range(3))
+        table["a"][:, 3] = elements.areas
+        table["centre"][:, :3] = elements.centres
+        table["normal"][:, :3] = elements.normals
+        table["reflectance"][:, :3] = elements.reflectance
+        extent = float(np.ptp(elements.corners.reshape(-1, 3), axis=0).max())
+        self.samples = _sample_weights(SAMPLE_LEVEL)
+        patch_table = np.zeros((len(elements.patch_corners), 4, 4), np.float32)
+        patch_table[:, :3, :3] = elements.patch_corners
+        patch_cross = np.cross(elements.patch_corners[:, 1] - elements.patch_corners[:, 0],
+                               elements.patch_corners[:, 2] - elements.patch_corners[:, 0])
+        patch_area = np.linalg.norm(patch_cross, axis=1)
+        patch_table[:, 0, 3] = patch_area / 2.0
+        patch_table[:, 3, :3] = patch_cross / np.maximum(patch_area, 1e-300)[:, None]
+        solve = np.array([count, len(self.samples), 0, len(patch_table)], np.uint32)
+        solve[2] = np.float32(RAY_OFFSET * extent).view(np.uint32)
+        hierarchy = bvh.build(elements.corners.astype(np.float32))
+        usage = wgpu.BufferUsage
+        storage = usage.STORAGE | usage.COPY_DST | usage.COPY_SRC
+
+        def buffer(data: np.ndarray, kind: int = storage) -> Any:
+            return gpu.create_buffer_with_data(data=np.ascontiguousarray(data), usage=kind)
+
+        self.count = count
+        self.radiosity = buffer(np.zeros((count, 4), np.float32))
+        self.unshot = buffer(np.zeros((count, 4), np.float32))
+        self.shot = buffer(np.zeros(8, np.float32))
+        self.rays = buffer(np.zeros(8, np.float32))
+        self.blocked = buffer(np.zeros(1, np.uint32))
+        self._fixed = [buffer(solve, usage.UNIFORM), buffer(table), None, None, self.shot,
+                       buffer(self.samples)]
+        self._patches = buffer(patch_table)
+        code = compose(("bvh", "radiosity"), {"LEAF_SIZE": str(bvh.LEAF_SIZE),
+                                             "ELEMENTS_PER_PATCH": str(ELEMENTS_PER_PATCH)})
+        module = gpu.create_shader_module(label="wgshade radiosity", code=code)
+        compute = wgpu.ShaderStage.COMPUTE
+        kinds = ["uniform", "read-only-storage", "storage", "storage", "storage",
+                 "read-only-storage", "read-only-storage", "storage", "read-only-storage"]
+        self._layout = gpu.create_bind_group_layout(entries=[
+            {"binding": binding, "visibility": compute, "buffer": {"type": kind}}
+            for binding, kind in enumerate(kinds)])
+        bvh_layout = gpu.create_bind_group_layout(entries=[
+            {"binding": binding, "visibility": compute,
+             "buffer": {"type": "read-only-storage"}} for binding in range(2)])
+        empty_layout = gpu.create_bind_group_layout(entries=[])
+        pipeline_layout = gpu.create_pipeline_layout(bind_group_layouts=[
+            self._layout, empty_layout, bvh_layout])
+        self._empty = gpu.create_bind_group(layout=empty_layout, entries=[])
+        self._pipelines = {name: gpu.create_compute_pipeline(
+            layout=pipeline_layout, compute={"module": module, "entry_point": name})
+            for name in ("select_shooter", "shoot", "visibility")}
+        self._bvh_group = gpu.create_bind_group(layout=bvh_layout, entries=[
+            {"binding": k, "resource": {"buffer": buffer(data)}}
+            for k, data in enumerate((hierarchy.nodes, hierarchy.triangles))])
+        self._group: Any = None
+
+    def _bind(self) -> Any:
+        if self._group is None:
+            resources = self._fixed[:2] + [self.radiosity, self.unshot] + self._fixed[4:] + [
+                self.rays, self.blocked, self._patches]
+            self._group = self.device.device.create_bind_group(layout=self._layout, entries=[
+                {"binding": k, "resource": {"buffer": b}} for k, b in enumerate(resources)])
+        return self._group
+
+    def _dispatch(self, compute_pass: Any, name: str, threads: int) -> None:
+        compute_pass.set_pipeline(self._pipelines[name])
+        compute_pass.set_bind_group(0, self._bind())
+        compute_pass.set_bind_group(1, self._empty)
+        compute_pass.set_bind_group(2, self._bvh_group)
+        if name == "select_shooter":
+            compute_pass.dispatch_workgroups(1)
+        else:
+            groups = max(1, math.ceil(threads / 64))
+            compute_pass.dispatch_workgroups(min(groups, 65535), math.ceil(groups / 65535))
+
+    def _read(self, source: Any, dtype: Any, size: int) -> np.ndarray:
+        gpu = self.device.device
+        readback = gpu.create_buffer(size=size, usage=self._wgpu.BufferUsage.MAP_READ
+                                     | self._wgpu.BufferUsage.COPY_DST)
+        encoder = gpu.create_command_encoder()
+        encoder.copy_buffer_to_buffer(source, 0, readback, 0, size)
+        gpu.queue.submit([encoder.finish()])
+        readback.map_sync(self._wgpu.MapMode.READ)
+        try:
+            return np.frombuffer(readback.read_mapped(), dtype).copy()
+        finally:
+            readback.unmap()
+
+    def blocked_rays(self, origins: np.ndarray, directions: np.ndarray,
+                     reaches: np.ndarray) -> np.ndarray:
+        """Whether something lies on each ray (unit directions) before its reach."""
+        count = len(origins)
+        if count == 0:
+            return np.zeros(0, bool)
+        rays = np.zeros((count, 2, 4), np.float32)
+        rays[:, 0, :3], rays[:, 0, 3], rays[:, 1, :3] = origins, reaches, directions
+        usage = self._wgpu.BufferUsage
+        gpu = self.device.device
+        self.rays = gpu.create_buffer_with_data(data=rays, usage=usage.STORAGE)
+        self.blocked = gpu.create_buffer(size=4 * count, usage=usage.STORAGE | usage.COPY_SRC)
+        self._group = None
+        encoder = gpu.create_command_encoder()
+        compute_pass = encoder.begin_compute_pass()
+        self._dispatch(compute_pass, "visibility", count)
+        compute_pass.end()
+        gpu.queue.submit([encoder.finish()])
+        return self._read(self.blocked, np.uint32, 4 * count) != 0
+
+    def start(self, radiosity: np.ndarray) -> None:
+        """Every element's radiosity, all of it unshot."""
+        values = np.zeros((self.count, 4), np.float32)
+        values[:, :3] = radiosity
+        self.device.device.queue.write_buffer(self.radiosity, 0, values)
+        self.device.device.queue.write_buffer(self.unshot, 0, values)
+
+    def shoot(self, shots: int) -> float:
+        """`shots` shots in one submit; the unshot energy before the last."""
+        gpu = self.device.device
+        encoder = gpu.create_command_encoder()
+        compute_pass = encoder.begin_compute_pass()
+        for _ in range(shots):
+            self._dispatch(compute_pass, "select_shooter", 1)
+            self._dispatch(compute_pass, "shoot", self.count)
+        compute_pass.end()
+        gpu.queue.submit([encoder.finish()])
+        return float(self._read(self.shot, np.float32, 32)[7])
+
+    def unshot_energy(self) -> float:
+        unshot = self._read(self.unshot, np.float32, 16 * self.count).reshape(-1, 4)[:, :3]
+        return float((unshot.mean(axis=1) * self.elements.areas).sum())
+
+    def result(self) -> np.ndarray:
+        return self._read(self.radiosity, np.float32, 16 * self.count).reshape(-1, 4)[:, :3] \
+            .astype(np.float64)
+
+
+def direct_light(scene: Scene, elements: Elements, solver: Solver) -> np.ndarray:
+    """(E, 3): each element's direct diffuse light from the scene's lights, rho E cos / pi
+    as the notes' model lights a surface of diffuse colour rho (Kd Cd max(N.L, 0) fatt Ip),
+    with shadows cast through the elements (none for a light with `noshadow`)."""
+    centres = elements.centres
+    total = np.zeros((len(centres), 3))
+    extent = float(np.ptp(elements.corners.reshape(-1, 3), axis=0).max())
+    offset = RAY_OFFSET * extent
+    for light in scene.lights:
+        to_light, fatt = illumination.light_vector(centres, light)
+        cosine = np.sum(elements.normals * to_light, axis=1)
+        share = np.maximum(cosine, 0.0)[:, None] * fatt[..., None].reshape(-1, 1) \
+            * np.asarray(light.colour) * elements.reflectance
+        if light.spot_direction is not None:
+            share *= illumination.spot_factor(to_light, light)[:, None]
+        if light.shadows:
+            lit = cosine > 0.0
+            if light.position is None:
+                reach = np.full(len(centres), 1e30)
+            else:
+                reach = np.linalg.norm(np.asarray(light.position) - centres, axis=1) - 2 * offset
+            blocked = np.zeros(len(centres), bool)
+            blocked[lit] = solver.blocked_rays(
+                centres[lit] + elements.normals[lit] * offset, to_light[lit], reach[lit])
+            share[blocked] = 0.0
+        total += share
+    return total
+
+
+def solve(scene: Scene, size: float | None = None, residual: float = 1e-3,
+          max_shots: int | None = None, device: Any = None,
+          progress: Callable[[float, int], None] | None = None) -> Solution:
+    """The scene's radiosity solution, to `residual` (unshot energy over what the emitters
+    and the lights' first shot put in). Interrupted (Ctrl-C), what it has so far."""
+    if not (math.isfinite(residual) and 0.0 < residual < 1.0):
+        raise InputError(f"radiosity residual must be between 0 and 1, got {residual!r}")
+    elements = mesh_elements(scene, patch_size(scene, size))
+    solver = Solver(elements, device)
+    direct = direct_light(scene, elements, solver)
+    solver.start(elements.emission + direct)
+    put_in = solver.unshot_energy()
+    shots, left, interrupted = 0, 1.0, False
+    limit = max_shots if max_shots is not None else 20 * solver.count + 100
+    try:
+        while put_in > 0.0 and shots < limit:
+            batch = min(SHOTS_PER_SUBMIT, limit - shots)
+            solver.shoot(batch)
+            shots += batch
+            left = solver.unshot_energy() / put_in
+            if progress is not None:
+                progress(left, shots)
+            if left < residual:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+    if put_in <= 0.0:
+        left = 0.0
+    return Solution(elements, solver.result(), direct, left, shots, interrupted)
+
+
+def terminal_progress(target: float) -> Callable[[float, int], None]:
+    """A progress bar on stderr where it is a terminal (nothing elsewhere): the unshot
+    energy's way down from 1 to `target`, on a log scale."""
+    if not sys.stderr.isatty():
+        return lambda left, shots: None
+    started = time.perf_counter()
+
+    def show(left: float, shots: int) -> None:
+        done = min(max(math.log(max(left, 1e-30)) / math.log(target), 0.0), 1.0)
+        bar = "#" * int(done * 30)
+        sys.stderr.write(f"\rradiosity [{bar:30s}] {shots} shots, unshot {left:.2%} "
+                         f"({time.perf_counter() - started:.1f} s)")
+        if done >= 1.0:
+            sys.stderr.write("\n")
+        sys.stderr.flush()
+
+    return show
+
+
+def vertex_radiosity(mesh: Mesh, element_values: np.ndarray) -> np.ndarray:
+    """(V, 3): each vertex's area-weighted mean of its elements' values (the notes'
+    averaging of the faces round a vertex)."""
+    areas = np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces), axis=1) / 2.0
+    sums = np.zeros((len(mesh.vertices), 3))
+    weights = np.zeros(len(mesh.vertices))
+    for corner in range(3):
+        np.add.at(sums, mesh.faces[:, corner], element_values * areas[:, None])
+        np.add.at(weights, mesh.faces[:, corner], areas)
+    return sums / np.maximum(weights, 1e-300)[:, None]
+
+
+def _shown_meshes(solution: Solution, kind: str) -> list[tuple[Mesh, float]]:
+    """Each object's elements' mesh coloured with the radiosity (per vertex, or in "flat"
+    per element, on vertices of its own), the colours divided by their scale (at least 1)
+    to run 0..1."""
+    if kind not in solution.shown:
+        elements, shown = solution.elements, []
+        for index, mesh in enumerate(elements.meshes):
+            values = solution.radiosity[elements.starts[index]:elements.starts[index + 1]]
+            if kind == "flat":
+                corners = mesh.faces.reshape(-1)
+                mesh = Mesh(mesh.vertices[corners], np.arange(len(corners)).reshape(-1, 3),
+                            mesh.normals[corners] if mesh.normals is not None else None,
+                            mesh.name)
+                colours = np.repeat(values, 3, axis=0)
+            else:
+                mesh = replace(mesh)
+                colours = vertex_radiosity(mesh, values)
+            scale = max(float(colours.max()), 1.0)
+            mesh.colours = (colours / scale).astype(np.float32)
+            shown.append((mesh, scale))
+        solution.shown[kind] = shown
+    return solution.shown[kind]
+
+
+def radiosity_scene(scene: Scene, solution: Solution, mode: str) -> Scene:
+    """The scene drawn from the solution: each object its elements' mesh, coloured with the
+    radiosity (per vertex, or per element in flat shading), and a material whose ambient
+    colour scales that colour back and whose diffuse colour is 0: the solution is the
+    point's whole diffuse light, and the lights add their highlights."""
+    if mode in ("trace", "wireframe"):
+        raise InputError(f"radiosity is shown in flat, gouraud or phong shading, not {mode}")
+    objects = []
+    for obj, (mesh, scale) in zip(scene.objects,
+                                  _shown_meshes(solution, "flat" if mode == "flat" else "smooth")):
+        with warnings.catch_warnings():   # an ambient "colour" above 1: a scale, here
+            warnings.simplefilter("ignore", SceneWarning)
+            material = replace(obj.material, ambient=(scale, scale, scale),
+                               diffuse=(0.0, 0.0, 0.0), texture=None)
+        objects.append(Object(mesh, material, cull=obj.cull))
+    return replace(scene, objects=objects)

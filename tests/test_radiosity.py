@@ -172,17 +172,25 @@ def cornell(patch: float) -> Scene:
 
 
 def test_the_cornell_box_bleeds_red_and_green_onto_its_white_walls(renderer):
+    """The back wall (white) beside the red wall is redder (red over green) than the lamp's
+    direct light alone makes it, by 38% at a patch of 200 mm (asserted: 30%), and beside the
+    green wall greener by 17% (asserted: 10%). Direct light alone: the solve stopped once the
+    lamp's patches (the most unshot energy, so the first) have each shot once."""
     scene = cornell(200.0)
     solution = renderer.radiosity(scene)
     elements = solution.elements
+    lamp_patches = (elements.starts[6] - elements.starts[5]) // ELEMENTS_PER_PATCH
+    direct = solve(scene, 200.0, residual=1e-9, max_shots=lamp_patches, device=renderer.device)
     back_wall = slice(elements.starts[2], elements.starts[3])   # white, at z = 559.2
     x = elements.centres[back_wall, 0]
-    colour = solution.radiosity[back_wall]
-    near_red, near_green = colour[x > 450].mean(axis=0), colour[x < 100].mean(axis=0)
-    middle = colour[(x > 200) & (x < 350)].mean(axis=0)
-    # beside the red wall the white is redder than in the middle, beside the green greener
-    assert near_red[0] / near_red[1] > 1.1 * middle[0] / middle[1]
-    assert near_green[1] / near_green[0] > 1.1 * middle[1] / middle[0]
+
+    def redness(values: np.ndarray) -> tuple[float, float]:
+        near_red, near_green = values[x > 450].mean(axis=0), values[x < 100].mean(axis=0)
+        return near_red[0] / near_red[1], near_green[1] / near_green[0]
+
+    red, green = redness(solution.radiosity[back_wall])
+    direct_red, direct_green = redness(direct.radiosity[back_wall])
+    assert red > 1.3 * direct_red and green > 1.1 * direct_green
     # ambient-term shading has no such thing: a white wall is grey everywhere
     plain = renderer.render(scene, radiosity=False, mode="flat")
     middle = plain[100:150, 100:150, :3].astype(int)
@@ -201,3 +209,81 @@ def test_an_interrupted_solve_keeps_what_it_has(renderer):
     assert solution.interrupted and len(calls) == 1
     assert solution.residual == calls[0] and solution.residual > 1e-3
     assert solution.radiosity.max() > 0.0
+
+
+def coloured_room() -> Scene:
+    """A closed unit cube, inward: a lamp on the ceiling (emit 1, rho 0.2), walls of
+    different reflectances and colours."""
+    box = inward_box()
+    colours = [(0.8, 0.8, 0.8), (0.7, 0.2, 0.1), (0.2, 0.6, 0.2), (0.5, 0.5, 0.7),
+               (0.3, 0.3, 0.3), (0.2, 0.2, 0.2)]
+    objects = []
+    for k, colour in enumerate(colours):
+        wall = Mesh(box.vertices, None, quads=box.quads[k:k + 1])
+        up = wall.vertices[wall.faces].mean(axis=(0, 1))[2] > 0.99   # the ceiling
+        objects.append(Object(wall, Material(ambient=(0, 0, 0), diffuse=colour,
+                                             specular=(0, 0, 0),
+                                             emit=(1.0, 0.9, 0.8) if up else (0, 0, 0))))
+    return Scene(objects=objects, lights=[],
+                 camera=Camera(eye=(0.5, 0.5, 0.5), look=(0.5, 1.0, 0.3), up=(0, 0, 1),
+                               fov=110.0, width=96, height=96),
+                 options=RenderOptions(mode="flat", radiosity=True, patch_size=0.5,
+                                       residual=1e-4))
+
+
+def lambert_form_factors(points: np.ndarray, normals: np.ndarray,
+                         triangles: np.ndarray) -> np.ndarray:
+    """(R, T): the form factor from each differential area to each triangle, wholly in
+    front of it and unoccluded, by Lambert's contour integral (numpy)."""
+    corners = triangles[None, :, :, :] - points[:, None, None, :]        # (R, T, 3, 3)
+    corners /= np.linalg.norm(corners, axis=-1, keepdims=True)
+    total = np.zeros(corners.shape[:2])
+    for k in range(3):
+        a, b = corners[:, :, k], corners[:, :, (k + 1) % 3]
+        across = np.cross(a, b)
+        length = np.linalg.norm(across, axis=-1)
+        angle = np.arccos(np.clip(np.sum(a * b, axis=-1), -1.0, 1.0))
+        cosine = np.sum(normals[:, None, :] * across, axis=-1) / np.maximum(length, 1e-300)
+        total += np.where(length > 1e-12, angle * cosine, 0.0)
+    return np.abs(total) / (2.0 * np.pi)
+
+
+def test_the_solution_matches_numpys_direct_solve_of_the_same_system(renderer):
+    """In a convex room nothing is occluded, so the system the device solves is
+    L_e = emit_e + rho_e sum_p F(e -> p) mean_p(L): numpy builds F by Lambert's formula and
+    solves it directly; the flat picture of each element against it, within 1 level."""
+    scene = coloured_room()
+    solution = renderer.radiosity(scene)
+    elements = solution.elements
+    factors = lambert_form_factors(elements.centres, elements.normals, elements.patch_corners)
+    factors[np.arange(len(elements.areas)), np.arange(len(elements.areas)) // 4] = 0.0
+    # mean over a patch's 4 elements, area-weighted: (P, E)
+    patch_of = np.arange(len(elements.areas)) // 4
+    mean = np.zeros((len(elements.patch_corners), len(elements.areas)))
+    mean[patch_of, np.arange(len(elements.areas))] = elements.areas
+    mean /= mean.sum(axis=1, keepdims=True)
+    expected = np.empty_like(elements.emission)
+    for channel in range(3):
+        system = np.eye(len(elements.areas)) - elements.reflectance[:, channel, None] * (
+            factors @ mean)
+        expected[:, channel] = np.linalg.solve(system, elements.emission[:, channel])
+    np.testing.assert_allclose(solution.radiosity, expected, atol=1.0 / 255)
+    out = renderer.render(scene, outputs=("colour", "object", "face"))
+    drawn = out["object"] >= 0
+    index = elements.starts[out["object"][drawn]] + out["face"][drawn]
+    wanted = np.round(255 * np.clip(expected[index], 0, 1))
+    assert drawn.sum() > 0.9 * drawn.size
+    assert np.abs(out["colour"][drawn][:, :3] - wanted).max() <= 1
+
+
+def test_a_closed_room_absorbs_what_its_lamp_emits(renderer):
+    """Energy: in a closed room nothing escapes, so the power emitted equals the power the
+    surfaces absorb, (1 - rho) times the irradiance (L - emit) / rho, plus what is still
+    unshot: within 0.5%."""
+    scene = coloured_room()
+    solution = renderer.radiosity(scene)
+    e = solution.elements
+    emitted = (e.emission * e.areas[:, None]).sum(axis=0)
+    irradiance = (solution.radiosity - e.emission) / e.reflectance
+    absorbed = ((1.0 - e.reflectance) * irradiance * e.areas[:, None]).sum(axis=0)
+    assert np.all(np.abs(absorbed - emitted) < 0.005 * emitted)

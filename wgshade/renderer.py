@@ -21,8 +21,8 @@ from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFE
                                MAX_LIGHTS, NORMAL_FORMAT, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
                                SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
                                Technique, light_capacity, output_workgroups, technique)
-from wgshade.scene import (Camera, InputError, Mesh, RenderOptions, Scene, SceneWarning,
-                           check_size)
+from wgshade.scene import (Camera, InputError, Material, Mesh, Object, RenderOptions, Scene,
+                           SceneWarning, check_size)
 
 LARGEST_TILE_SIDE = 4096
 # The near plane when geometry reaches the eye's plane, as a fraction of the farthest depth.
@@ -280,7 +280,9 @@ class Renderer:
         # cos^n tabulated per object for `power table`, and the powers it was made for
         self._power_table = self._upload(np.zeros(4, np.float32), usage.STORAGE)
         self._table_powers: tuple[float, ...] = ()
-        self._solutions: dict[tuple[Any, ...], Solution] = {}
+        self._solutions: dict[tuple[Any, ...], tuple[list[Object], Solution]] = {}
+        # the last solution's objects as drawn, by the materials drawn with it
+        self._radiosity_objects: dict[tuple[Any, ...], tuple[list[Material], list[Object]]] = {}
         self._bind_groups: dict[tuple[int, ...], Any] = {}
         self._lighting_groups: dict[tuple[int, ...], Any] = {}
         # Textures by the id of their texels, with the texels: those of the last scene drawn.
@@ -1027,21 +1029,33 @@ class Renderer:
         key = (tuple(id(obj.mesh) for obj in scene.objects),
                repr([(obj.material.diffuse, obj.material.emit) for obj in scene.objects]),
                repr(scene.lights), options.patch_size, options.residual)
-        solution = self._solutions.get(key)
-        if solution is None:
+        kept = self._solutions.get(key)
+        if kept is None:
             with self.device.lock:
                 solution = solve(scene, options.patch_size, options.residual,
                                  device=self.device, progress=progress)
-            # the last scene's (an interrupted one too: the picture shows what it has)
-            self._solutions = {key: solution}
-        return solution
+            # the last scene's (an interrupted one too: the picture shows what it has), its
+            # meshes kept with it so that their ids stay theirs
+            kept = (scene.objects, solution)
+            self._solutions = {key: kept}
+        return kept[1]
 
     def _drawn(self, scenes: Sequence[Scene], options: RenderOptions) -> list[Scene]:
         """The scenes as drawn: with radiosity, each from its solution (radiosity_scene)."""
         if not options.radiosity:
             return list(scenes)
-        return [radiosity_scene(scene, self.radiosity(scene, options), options.mode)
-                for scene in scenes]
+        drawn = []
+        for scene in scenes:
+            solution = self.radiosity(scene, options)
+            key = (id(solution), options.mode == "flat",
+                   tuple(id(obj.material) for obj in scene.objects))
+            kept = self._radiosity_objects.get(key)
+            if kept is None:   # (the materials kept with them, so that their ids stay theirs)
+                kept = ([obj.material for obj in scene.objects],
+                        radiosity_scene(scene, solution, options.mode).objects)
+                self._radiosity_objects = {key: kept}
+            drawn.append(replace(scene, objects=kept[1]))
+        return drawn
 
     def frames(self, scenes: Sequence[Scene], options: RenderOptions | None = None,
                size: tuple[int, int] | None = None, outputs: Sequence[str] | None = None,

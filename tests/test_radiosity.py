@@ -287,3 +287,18 @@ def test_a_closed_room_absorbs_what_its_lamp_emits(renderer):
     irradiance = (solution.radiosity - e.emission) / e.reflectance
     absorbed = ((1.0 - e.reflectance) * irradiance * e.areas[:, None]).sum(axis=0)
     assert np.all(np.abs(absorbed - emitted) < 0.005 * emitted)
+
+
+def test_what_radiosity_leaves_out_is_said(renderer):
+    from wgshade.scene import SceneWarning
+
+    lamp = Scene(objects=[emitter(square((0, 0, 0), (1, 0, 0), (0, 1, 0)))],
+                 camera=Camera(eye=(0.5, 0.5, 2), look=(0.5, 0.5, 0), width=16, height=16))
+    with pytest.warns(SceneWarning, match="'emit' is drawn with radiosity only"):
+        renderer.render(lamp)
+    tinted = square((0, 0, 0), (1, 0, 0), (0, 1, 0))
+    tinted.colours = np.ones((4, 3))
+    room = Scene(objects=[Object(tinted, Material(emit=(1, 1, 1)))], lights=[],
+                 camera=lamp.camera, options=RenderOptions(radiosity=True, patch_size=0.5))
+    with pytest.warns(SceneWarning, match="vertex colours are not drawn"):
+        renderer.render(room)

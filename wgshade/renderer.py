@@ -46,6 +46,17 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
                  options.radiosity)
 
 
+def _warn_of_radiosity(scene: Scene, options: RenderOptions) -> None:
+    """What radiosity draws, or its absence leaves undrawn, said rather than passed over."""
+    if not options.radiosity and any(max(obj.material.emit) > 0.0 for obj in scene.objects):
+        warnings.warn("'emit' is drawn with radiosity only (--radiosity): without it emitters "
+                      "are lit as any surface", SceneWarning, stacklevel=4)
+    if options.radiosity and any(obj.material.texture is not None or obj.mesh.colours is not None
+                                 for obj in scene.objects):
+        warnings.warn("radiosity takes each surface's one diffuse colour: its textures and "
+                      "vertex colours are not drawn with it", SceneWarning, stacklevel=4)
+
+
 def depth_range(camera: Camera, draws: list[Draw]) -> tuple[float, float]:
     """The (near, far) planes' distances along the view axis for this view.
 
@@ -1083,6 +1094,7 @@ class Renderer:
             warnings.warn("the scene has no light: only the ambient term shows (add lights, or "
                           "frame it with wgshade.frame(), which adds the default ones)",
                           SceneWarning, stacklevel=3)
+        _warn_of_radiosity(scenes[0], options)
         if size is not None:
             check_size(*size)
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]

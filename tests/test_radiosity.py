@@ -293,7 +293,8 @@ def test_what_radiosity_leaves_out_is_said(renderer):
     from wgshade.scene import SceneWarning
 
     lamp = Scene(objects=[emitter(square((0, 0, 0), (1, 0, 0), (0, 1, 0)))],
-                 camera=Camera(eye=(0.5, 0.5, 2), look=(0.5, 0.5, 0), width=16, height=16))
+                 camera=Camera(eye=(0.5, 0.5, 2), look=(0.5, 0.5, 0), up=(0, 1, 0), width=16,
+                               height=16))
     with pytest.warns(SceneWarning, match="'emit' is drawn with radiosity only"):
         renderer.render(lamp)
     tinted = square((0, 0, 0), (1, 0, 0), (0, 1, 0))

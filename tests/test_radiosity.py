@@ -132,7 +132,7 @@ FURNACE = Scene(
     options=RenderOptions(radiosity=True, patch_size=0.34))
 
 
-@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong"])
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong", "trace"])
 def test_the_white_furnace_gives_emit_over_one_minus_rho_everywhere(renderer, mode):
     # (one solution for the three modes: the renderer keeps it)
     emit, rho = FURNACE_EMIT, FURNACE_RHO
@@ -141,11 +141,13 @@ def test_the_white_furnace_gives_emit_over_one_minus_rho_everywhere(renderer, mo
     assert np.abs(image[..., :3].astype(int) - expected).max() <= 1
 
 
-@pytest.mark.parametrize("mode", ["gouraud", "phong"])
+@pytest.mark.parametrize("mode", ["gouraud", "phong", "trace"])
 def test_the_solution_is_drawn_as_the_reference_model_draws_it_with_highlights(renderer, mode):
     """A quad under a point light: the solution (here the light's direct diffuse light per
     element) is each vertex's colour; the picture is the numpy model's with the colours as
-    the radiosity and the specular highlight on top."""
+    the radiosity and the specular highlight on top. In the trace mode (the hybrid) the
+    colour is the solution less the direct light, which the rays add per pixel (a Phong
+    picture's local model, as nothing here reflects)."""
     from dataclasses import replace
 
     from wgshade.radiosity import radiosity_scene
@@ -156,7 +158,8 @@ def test_the_solution_is_drawn_as_the_reference_model_draws_it_with_highlights(r
     drawn = replace(drawn, options=scene.options)
     hits = hits_for(drawn)
     image = renderer.render(scene)
-    assert_matches(image, expected_pixels(drawn, hits, mode), hits.smooth_interior())
+    assert_matches(image, expected_pixels(drawn, hits, "phong" if mode == "trace" else mode),
+                   hits.smooth_interior())
     # the highlight is there: the same without specular is darker somewhere
     dull = renderer.render(replace(scene, objects=[replace(scene.objects[0], material=replace(
         scene.objects[0].material, specular=(0.0, 0.0, 0.0)))]))

@@ -20,7 +20,7 @@ from wgshade.rayfile import SceneFileWarning, Tessellation, load_scene
 from wgshade.refine import pn_triangles, split_t_junctions
 from wgshade.renderer import Renderer
 from wgshade.resources import packaged_file
-from wgshade.scene import ATTENUATION_PRESETS, InputError, Light, Mesh, Scene
+from wgshade.scene import ATTENUATION_PRESETS, InputError, Light, Mesh, Scene, SceneWarning
 from wgshade.sheets import labelled_row
 from wgshade.materials import BRASS
 from wgshade.tools import (compare, orbit, plot_albedo, plot_curves, plot_energy, plot_fresnel,
@@ -332,10 +332,17 @@ def _radiosity_figure(folder: str, renderer: Renderer) -> Figure:
     box = scene_file("cornell_box.ray")
     lamp = Light.point((278.0, 540.0, 279.5), (0.87, 0.74, 0.565))
     lit = replace(box, lights=[lamp])
-    return _panel_figure(folder, "cornell_box.png", [
-        ("ambient term, Gouraud", renderer.render(lit, radiosity=False)),
-        ("traced, direct light", renderer.render(lit, radiosity=False, mode="trace")),
-        ("radiosity, Gouraud", renderer.render(box))],
+    # the tall block's five faces (the last objects) a mirror, for the hybrid
+    mirrored = replace(box, objects=box.objects[:-5] + [
+        replace(obj, material=replace(obj.material, reflect=0.7, specular=(0.9, 0.9, 0.9)))
+        for obj in box.objects[-5:]])
+    with warnings.catch_warnings():   # that the lamp's emit is not drawn: the caption says
+        warnings.simplefilter("ignore", SceneWarning)
+        local = [("ambient term, Gouraud", renderer.render(lit, radiosity=False)),
+                 ("traced, direct light", renderer.render(lit, radiosity=False, mode="trace"))]
+    return _panel_figure(folder, "cornell_box.png", local + [
+        ("radiosity, Gouraud", renderer.render(box)),
+        ("radiosity and rays", renderer.render(mirrored, mode="trace"))],
         "23. The notes' radiosity slides on the Cornell box (scenes/cornell_box.ray). Left, "
         "the local model under a point light where the lamp is: a constant ambient term "
         "stands in for all interreflection. Middle, the trace mode: exact shadows, and still "
@@ -343,7 +350,8 @@ def _radiosity_figure(folder: str, renderer: Renderer) -> Figure:
         "'not colour bleeding!'. Right, radiosity: the lamp (emit) and the diffuse "
         "interreflection solved, progressive refinement with ray-cast form factors on the "
         "device; red and green bleed onto the white walls and blocks, and the ceiling and "
-        "the shadows are lit by the room.")
+        "the shadows are lit by the room. Last, the hybrid: the same solution in the trace "
+        "mode, the tall block made a mirror, which reflects the lit room.")
 
 
 def _physical_figure(folder: str, renderer: Renderer) -> Figure:

@@ -108,7 +108,7 @@ def technique(mode: str, interpolation: str, object_count: int,
     if mode == "flat":
         return FLAT
     if mode == "trace":   # deferred Phong's surface, then rays from each pixel's point
-        if object_count > MAX_DEFERRED_OBJECTS or coloured:
+        if object_count > MAX_DEFERRED_OBJECTS or coloured:   # (radiosity's: not `coloured`)
             raise InputError(f"trace mode draws up to {MAX_DEFERRED_OBJECTS} objects without "
                              "vertex colours or textures")
         return DEFERRED_PHONG
@@ -339,7 +339,7 @@ class PipelineCache:
         # normals and corners (wgsl/trace.wgsl).
         self.trace_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": storage}
-            for binding in range(5)])
+            for binding in range(6)])
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
         self._attributes: dict[tuple[bool, bool, str], Any] = {}

@@ -376,12 +376,14 @@ def vertex_radiosity(mesh: Mesh, element_values: np.ndarray) -> np.ndarray:
 
 def _shown_meshes(solution: Solution, kind: str) -> list[tuple[Mesh, float]]:
     """Each object's elements' mesh coloured with the radiosity (per vertex, or in "flat"
-    per element, on vertices of its own), the colours divided by their scale (at least 1)
+    per element, on vertices of its own; in "trace" less the lights' direct light, which
+    the trace mode adds with exact shadows), the colours divided by their scale (at least 1)
     to run 0..1."""
     if kind not in solution.shown:
         elements, shown = solution.elements, []
+        shown_values = solution.radiosity - (solution.direct if kind == "trace" else 0.0)
         for index, mesh in enumerate(elements.meshes):
-            values = solution.radiosity[elements.starts[index]:elements.starts[index + 1]]
+            values = shown_values[elements.starts[index]:elements.starts[index + 1]]
             if kind == "flat":
                 corners = mesh.faces.reshape(-1)
                 mesh = Mesh(mesh.vertices[corners], np.arange(len(corners)).reshape(-1, 3),
@@ -402,15 +404,19 @@ def radiosity_scene(scene: Scene, solution: Solution, mode: str) -> Scene:
     """The scene drawn from the solution: each object its elements' mesh, coloured with the
     radiosity (per vertex, or per element in flat shading), and a material whose ambient
     colour scales that colour back and whose diffuse colour is 0: the solution is the
-    point's whole diffuse light, and the lights add their highlights."""
-    if mode in ("trace", "wireframe"):
-        raise InputError(f"radiosity is shown in flat, gouraud or phong shading, not {mode}")
+    point's whole diffuse light, and the lights add their highlights. In the trace mode (the
+    hybrid) the colour leaves out the lights' direct light and the diffuse colour stays: the
+    rays add the lights' direct light with exact shadows, highlights, mirrors and glass."""
+    if mode == "wireframe":
+        raise InputError("radiosity is shown in flat, gouraud, phong or trace shading, not "
+                         "the wire frame")
+    kind = mode if mode in ("flat", "trace") else "smooth"
     objects = []
-    for obj, (mesh, scale) in zip(scene.objects,
-                                  _shown_meshes(solution, "flat" if mode == "flat" else "smooth")):
+    for obj, (mesh, scale) in zip(scene.objects, _shown_meshes(solution, kind)):
         with warnings.catch_warnings():   # an ambient "colour" above 1: a scale, here
             warnings.simplefilter("ignore", SceneWarning)
-            material = replace(obj.material, ambient=(scale, scale, scale),
-                               diffuse=(0.0, 0.0, 0.0), texture=None)
+            material = replace(obj.material, ambient=(scale, scale, scale), texture=None,
+                               diffuse=obj.material.diffuse if kind == "trace"
+                               else (0.0, 0.0, 0.0))
         objects.append(Object(mesh, material, cull=obj.cull))
     return replace(scene, objects=objects)

@@ -441,7 +441,7 @@ class Renderer:
             buffers = [self._upload(hierarchy.nodes, usage),
                        self._upload(hierarchy.triangles, usage),
                        self._upload(hierarchy.slot_faces, usage), self._normals(geometry),
-                       geometry.indices]
+                       geometry.indices, geometry.colours]
             geometry.trace_group = self.device.device.create_bind_group(
                 layout=self.pipelines.trace_layout,
                 entries=[{"binding": binding, "resource": {"buffer": buffer}}
@@ -766,8 +766,10 @@ class Renderer:
         wgpu = self._wgpu
         width, height = targets.width, targets.height
         textured = scene_textured(scene)
+        # (the trace mode reads radiosity's vertex colours in its rays, not its surface)
+        coloured = geometry.coloured and not (options.radiosity and options.mode == "trace")
         drawing = technique(options.mode, options.interpolation, len(scene.objects),
-                            geometry.coloured or textured)
+                            coloured or textured)
         deferred = drawing.deferred
         ids = "" if carried != "ids" else "surface" if deferred and faces_in_surface(
             geometry) else "target"
@@ -1058,7 +1060,7 @@ class Renderer:
         drawn = []
         for scene in scenes:
             solution = self.radiosity(scene, options)
-            key = (id(solution), options.mode == "flat",
+            key = (id(solution), options.mode if options.mode in ("flat", "trace") else "",
                    tuple(id(obj.material) for obj in scene.objects))
             kept = self._radiosity_objects.get(key)
             if kept is None:   # (the materials kept with them, so that their ids stay theirs)

@@ -702,9 +702,9 @@ class RenderOptions:
         if not (math.isfinite(self.residual) and 0.0 < self.residual < 1.0):
             raise InputError(f"radiosity residual must be between 0 and 1, got "
                              f"{self.residual!r}")
-        if self.radiosity and self.mode in ("wireframe", "trace"):
-            raise InputError(f"radiosity is shown in flat, gouraud or phong shading, not "
-                             f"{self.mode}")
+        if self.radiosity and self.mode == "wireframe":
+            raise InputError("radiosity is shown in flat, gouraud, phong or trace shading, "
+                             "not the wire frame")
 
 
 @dataclass

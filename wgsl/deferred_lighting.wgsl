@@ -60,7 +60,7 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     let normal = select(vec3f(0.0), texel.xyz, depth_value > 0.0);
     let point = world_point(pixel, depth_value);
     // plus, in the trace mode, what the mirror reflects (untraced.wgsl, trace.wgsl)
-    let colour = reflected(point, normal, illuminate(point, normal, vec3f(1.0)));
+    let colour = reflected(point, normal, illuminate(point, normal, pixel_colour(point, normal)));
     return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);
 }
 

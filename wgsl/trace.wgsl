@@ -3,6 +3,8 @@
 @group(2) @binding(2) var<storage, read> bvh_slot_faces: array<vec2u>;
 @group(2) @binding(3) var<storage, read> trace_normals: array<f32>;
 @group(2) @binding(4) var<storage, read> trace_indices: array<u32>;
+// Each vertex's colour: with radiosity, what the solution adds to the lights' direct light.
+@group(2) @binding(5) var<storage, read> trace_colours: array<f32>;
 // Where Rayshade puts a ray that meets nothing, for extinction along it (vector.h).
 const FAR_AWAY: f32 = 1e14;
 // Whether some surface of the scene lets light through (else a shadow ray stops at any hit).
@@ -94,6 +96,12 @@ struct Surface {
     at: vec3f,
     facing: vec3f,
     entering: bool,
+    colour: vec3f,   // illuminate()'s colour there: 1, or with radiosity the solution's
+}
+
+fn trace_colour(vertex: u32) -> vec3f {
+    return vec3f(trace_colours[3u * vertex], trace_colours[3u * vertex + 1u],
+                 trace_colours[3u * vertex + 2u]);
 }
 
 fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
@@ -105,7 +113,38 @@ fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
                                  + hit.v * vertex_normal(corners.z));
     material = materials[min(ids.y, {{MATERIAL_CAPACITY}}u - 1u)];
     let entering = dot(shading, direction) < 0.0;
-    return Surface(origin + direction * hit.t, select(-shading, shading, entering), entering);
+    var colour = vec3f(1.0);
+    if (RADIOSITY) {
+        colour = (1.0 - hit.u - hit.v) * trace_colour(corners.x) + hit.u * trace_colour(corners.y)
+            + hit.v * trace_colour(corners.z);
+    }
+    return Surface(origin + direction * hit.t, select(-shading, shading, entering), entering,
+                   colour);
+}
+
+// illuminate()'s colour at a pixel's point: 1, or with radiosity the solution's there, found
+// by a short ray into the surface from just off it (or, where that slips between two
+// triangles, by the ray from the eye).
+fn pixel_colour(point: vec3f, normal: vec3f) -> vec3f {
+    if (!RADIOSITY) {
+        return vec3f(1.0);
+    }
+    var start = point + normal * (2.0 * frame.ray_offset);
+    var direction = -normal;
+    var hit = nearest_hit(start, direction);
+    if (hit.t >= MISSED) {
+        direction = select(safe_normalise(point - frame.eye.xyz), -frame.view_direction.xyz,
+                           frame.orthographic > 0.0);
+        start = point - direction * (2.0 * frame.ray_offset);
+        hit = nearest_hit(start, direction);
+    }
+    if (hit.t >= MISSED) {
+        return vec3f(0.0);
+    }
+    let kept = material;   // (hit_surface makes the hit's material the current one)
+    let colour = hit_surface(start, direction, hit).colour;
+    material = kept;
+    return colour;
 }
 
 // Where nothing lets light through, the ray tree is a chain: each hit's mirrored ray only,
@@ -135,7 +174,7 @@ fn mirrored(point: vec3f, normal: vec3f, local: vec3f, eye_ray: vec3f) -> vec3f 
         let surface = hit_surface(start, direction, hit);
         at = surface.at;
         facing = surface.facing;
-        colour += weight * illuminate_from(at, facing, vec3f(1.0), -direction);
+        colour += weight * illuminate_from(at, facing, surface.colour, -direction);
     }
     return colour;
 }
@@ -166,7 +205,7 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
             continue;
         }
         let surface = hit_surface(ray.origin, ray.direction, hit);
-        colour += weight * illuminate_from(surface.at, surface.facing, vec3f(1.0),
+        colour += weight * illuminate_from(surface.at, surface.facing, surface.colour,
                                            -ray.direction);
         spawn(&stack, &top, surface.at, surface.facing, surface.entering,
               PendingRay(surface.at, ray.direction, weight, ray.share, ray.depth, ray.medium));

@@ -8,3 +8,7 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
 fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
     return local;
 }
+
+fn pixel_colour(point: vec3f, normal: vec3f) -> vec3f {
+    return vec3f(1.0);
+}

@@ -183,8 +183,10 @@ def test_a_burst_of_hostile_requests_leaves_it_serving(server):
     threads = [threading.Thread(target=hostile, args=(index,)) for index in range(300)]
     for thread in threads:
         thread.start()
+    deadline = time.monotonic() + 300
     for thread in threads:
-        thread.join(timeout=60)
+        thread.join(timeout=max(deadline - time.monotonic(), 0.0))
+    assert not any(thread.is_alive() for thread in threads), "the burst is still running"
     # (some of the burst were good settings: the first ones again give the first picture)
     again = pictures(render(server, first["state"], seq=10 ** 6))[0]
     assert np.array_equal(again, expected)

@@ -160,8 +160,11 @@ class ExplorerHandler(BaseHTTPRequestHandler):
             raise InputError("client must be a short string and seq a whole number")
         explorer = self.server.explorer
         self.server.overtaken(client, number, arriving=True)
-        explorer.update(document.get("settings", {}))
-        with explorer.lock:   # while waiting for the renderer a newer request may come
+        # Its settings and its picture in one hold of the lock: the picture is of the state
+        # its own settings made, not of another request's that came in between; while
+        # waiting for the renderer a newer request may come, and this one's picture is skipped.
+        with explorer.lock:
+            explorer.update(document.get("settings", {}))
             if self.server.overtaken(client, number, arriving=False):
                 self._json({"seq": number, "stale": True})
                 return

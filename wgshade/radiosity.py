@@ -31,7 +31,7 @@ import numpy as np
 
 from wgshade import bvh, illumination
 from wgshade.geometry import face_cross_products
-from wgshade.refine import subdivided
+from wgshade.refine import barycentric_grid, subdivided
 from wgshade.scene import InputError, Mesh, Object, Scene, SceneWarning
 
 # The default patch size: this share of the scene's diagonal.
@@ -122,9 +122,7 @@ def mesh_elements(scene: Scene, size: float) -> Elements:
 
 def _sample_weights(level: int) -> np.ndarray:
     """Barycentric weights (level^2, 4) of the centroids of a triangle cut level x level."""
-    from wgshade.refine import _barycentric_grid
-
-    weights, triangles = _barycentric_grid(level)
+    weights, triangles = barycentric_grid(level)
     centroids = weights[triangles].mean(axis=1)
     return np.concatenate([centroids, np.zeros((len(centroids), 1))], axis=1).astype(np.float32)
 

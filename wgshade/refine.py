@@ -23,7 +23,7 @@ from wgshade.scene import InputError, Mesh
 MAX_PN_LEVEL = 32
 
 
-def _barycentric_grid(level: int) -> tuple[np.ndarray, np.ndarray]:
+def barycentric_grid(level: int) -> tuple[np.ndarray, np.ndarray]:
     """The (w, u, v) weights of a face's grid points, (P, 3), and its sub-triangles (level^2,
     3) as indices into them, wound as the face (w: corner 0, u: corner 1, v: corner 2)."""
     i, j = np.array([(i, j) for j in range(level + 1) for i in range(level + 1 - j)]).T
@@ -83,7 +83,7 @@ def pn_triangles(mesh: Mesh, level: int) -> Mesh:
 
     n110, n011, n101 = edge_normal(p1, p2, n1, n2), edge_normal(p2, p3, n2, n3), \
         edge_normal(p3, p1, n3, n1)
-    weights, sub_faces = _barycentric_grid(level)
+    weights, sub_faces = barycentric_grid(level)
     w, u, v = (weights[None, :, k, None] for k in range(3))   # (1, P, 1) against (F, 1, 3)
 
     def at(control: np.ndarray) -> np.ndarray:
@@ -106,7 +106,7 @@ def subdivided(mesh: Mesh, level: int) -> Mesh:
     faces = np.asarray(mesh.faces, np.int64)
     corners = np.asarray(mesh.vertices, np.float64)[faces]                   # (F, 3, 3)
     corner_normals = vertex_normals(mesh).astype(np.float64)[faces]
-    weights = _barycentric_grid(level)[0]
+    weights = barycentric_grid(level)[0]
     return _grid_mesh(mesh, level, np.einsum("pk,fkc->fpc", weights, corners),
                       np.einsum("pk,fkc->fpc", weights, corner_normals))
 
@@ -116,7 +116,7 @@ def _grid_mesh(mesh: Mesh, level: int, points: np.ndarray, normals: np.ndarray) 
     positions and normals (F, P, 3): welded where neighbours' grids meet, with the mesh's
     colours and texture coordinates interpolated linearly."""
     faces = np.asarray(mesh.faces, np.int64)
-    weights, sub_faces = _barycentric_grid(level)
+    weights, sub_faces = barycentric_grid(level)
     normals = normals / np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-300)
     count = len(weights)
     grid_faces = (sub_faces[None, :, :] + count * np.arange(len(faces))[:, None, None])

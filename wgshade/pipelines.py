@@ -108,7 +108,8 @@ def technique(mode: str, interpolation: str, object_count: int,
     if mode == "flat":
         return FLAT
     if mode == "trace":   # deferred Phong's surface, then rays from each pixel's point
-        if object_count > MAX_DEFERRED_OBJECTS or coloured:   # (radiosity's: not `coloured`)
+        # (radiosity's vertex colours are read by the rays, and come here as not `coloured`)
+        if object_count > MAX_DEFERRED_OBJECTS or coloured:
             raise InputError(f"trace mode draws up to {MAX_DEFERRED_OBJECTS} objects without "
                              "vertex colours or textures")
         return DEFERRED_PHONG

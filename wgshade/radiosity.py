@@ -53,6 +53,8 @@ class Elements:
     patch's ELEMENTS_PER_PATCH elements consecutive."""
 
     patch_corners: np.ndarray  # (P, 3, 3)
+    patch_normals: np.ndarray  # (P, 3) unit
+    patch_areas: np.ndarray    # (P,)
     corners: np.ndarray        # (E, 3, 3)
     normals: np.ndarray        # (E, 3) unit
     areas: np.ndarray          # (E,)
@@ -90,29 +92,33 @@ def patch_size(scene: Scene, size: float | None) -> float:
     return float(size)
 
 
+def _frames(meshes: list[Mesh]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The meshes' faces, one after another: corners (F, 3, 3), unit normals, areas."""
+    if not meshes:
+        return np.zeros((0, 3, 3)), np.zeros((0, 3)), np.zeros(0)
+    corners = np.concatenate([mesh.vertices[mesh.faces] for mesh in meshes])
+    cross = np.concatenate([face_cross_products(mesh.vertices, mesh.faces) for mesh in meshes])
+    length = np.linalg.norm(cross, axis=1)
+    return corners, cross / np.maximum(length, 1e-300)[:, None], length / 2.0
+
+
 def mesh_elements(scene: Scene, size: float) -> Elements:
     """Each object cut into patches no longer a side than `size` (within MAX_LEVEL), each
     patch into ELEMENTS_PER_PATCH elements."""
-    meshes, patch_corners, starts = [], [], [0]
+    meshes, patches, starts = [], [], [0]
     for obj in scene.objects:
         edges = np.diff(obj.mesh.vertices[obj.mesh.faces][:, [0, 1, 2, 0]], axis=1)
         longest = float(np.linalg.norm(edges, axis=-1).max()) if len(obj.mesh.faces) else 0.0
         level = int(min(max(math.ceil(longest / size), 1), MAX_LEVEL))
-        patches = subdivided(obj.mesh, level)
-        patch_corners.append(patches.vertices[patches.faces])
-        meshes.append(subdivided(patches, ELEMENT_LEVEL))
+        patches.append(subdivided(obj.mesh, level))
+        meshes.append(subdivided(patches[-1], ELEMENT_LEVEL))
         starts.append(starts[-1] + len(meshes[-1].faces))
-    corners = np.concatenate([mesh.vertices[mesh.faces] for mesh in meshes]) \
-        if meshes else np.zeros((0, 3, 3))
-    cross = np.concatenate([face_cross_products(mesh.vertices, mesh.faces) for mesh in meshes]) \
-        if meshes else np.zeros((0, 3))
-    length = np.linalg.norm(cross, axis=1)
+    patch_corners, patch_normals, patch_areas = _frames(patches)
+    corners, normals, areas = _frames(meshes)
     counts = np.diff(starts)
     per_object = [(obj.material.diffuse, obj.material.emit) for obj in scene.objects]
-    return Elements(patch_corners=np.concatenate(patch_corners) if meshes
-                    else np.zeros((0, 3, 3)),
-                    corners=corners, normals=cross / np.maximum(length, 1e-300)[:, None],
-                    areas=length / 2.0,
+    return Elements(patch_corners=patch_corners, patch_normals=patch_normals,
+                    patch_areas=patch_areas, corners=corners, normals=normals, areas=areas,
                     reflectance=np.repeat([rho for rho, _ in per_object], counts, axis=0)
                     .reshape(-1, 3),
                     emission=np.repeat([emit for _, emit in per_object], counts, axis=0)
@@ -150,17 +156,16 @@ class Solver:
         table["centre"][:, :3] = elements.centres
         table["normal"][:, :3] = elements.normals
         table["reflectance"][:, :3] = elements.reflectance
-        extent = float(np.ptp(elements.corners.reshape(-1, 3), axis=0).max())
+        # how far off a surface its visibility rays start, direct light's and the shots'
+        self.ray_offset = RAY_OFFSET * float(np.ptp(elements.corners.reshape(-1, 3),
+                                                    axis=0).max())
         self.samples = _sample_weights(SAMPLE_LEVEL)
         patch_table = np.zeros((len(elements.patch_corners), 4, 4), np.float32)
         patch_table[:, :3, :3] = elements.patch_corners
-        patch_cross = np.cross(elements.patch_corners[:, 1] - elements.patch_corners[:, 0],
-                               elements.patch_corners[:, 2] - elements.patch_corners[:, 0])
-        patch_area = np.linalg.norm(patch_cross, axis=1)
-        patch_table[:, 0, 3] = patch_area / 2.0
-        patch_table[:, 3, :3] = patch_cross / np.maximum(patch_area, 1e-300)[:, None]
+        patch_table[:, 0, 3] = elements.patch_areas
+        patch_table[:, 3, :3] = elements.patch_normals
         solve = np.array([count, len(self.samples), 0, len(patch_table)], np.uint32)
-        solve[2] = np.float32(RAY_OFFSET * extent).view(np.uint32)
+        solve[2] = np.float32(self.ray_offset).view(np.uint32)
         hierarchy = bvh.build(elements.corners.astype(np.float32))
         usage = wgpu.BufferUsage
         storage = usage.STORAGE | usage.COPY_DST | usage.COPY_SRC
@@ -260,8 +265,8 @@ class Solver:
         self.device.device.queue.write_buffer(self.radiosity, 0, values)
         self.device.device.queue.write_buffer(self.unshot, 0, values)
 
-    def shoot(self, shots: int) -> float:
-        """`shots` shots in one submit; the unshot energy before the last."""
+    def shoot(self, shots: int) -> None:
+        """`shots` shots in one submit."""
         gpu = self.device.device
         encoder = gpu.create_command_encoder()
         compute_pass = encoder.begin_compute_pass()
@@ -270,7 +275,6 @@ class Solver:
             self._dispatch(compute_pass, "shoot", self.count)
         compute_pass.end()
         gpu.queue.submit([encoder.finish()])
-        return float(self._read(self.shot, np.float32, 32)[7])
 
     def unshot_energy(self) -> float:
         unshot = self._read(self.unshot, np.float32, 16 * self.count).reshape(-1, 4)[:, :3]
@@ -287,8 +291,7 @@ def direct_light(scene: Scene, elements: Elements, solver: Solver) -> np.ndarray
     with shadows cast through the elements (none for a light with `noshadow`)."""
     centres = elements.centres
     total = np.zeros((len(centres), 3))
-    extent = float(np.ptp(elements.corners.reshape(-1, 3), axis=0).max())
-    offset = RAY_OFFSET * extent
+    offset = solver.ray_offset
     for light in scene.lights:
         to_light, fatt = illumination.light_vector(centres, light)
         cosine = np.sum(elements.normals * to_light, axis=1)

@@ -30,7 +30,7 @@ struct Shot {
     shooter: u32,
     pad0: u32,
     pad1: u32,
-    residual: f32,       // the unshot energy (radiosity x area, channels averaged) before it
+    pad2: u32,
 }
 
 @group(0) @binding(0) var<uniform> solve: Solve;
@@ -53,7 +53,6 @@ const NEAR_FIELD: f32 = 10.0;
 const SELECT_SIZE: u32 = 256u;
 var<workgroup> best_energy: array<f32, SELECT_SIZE>;
 var<workgroup> best_index: array<u32, SELECT_SIZE>;
-var<workgroup> total_energy: array<f32, SELECT_SIZE>;
 
 // A patch's unshot power per channel: its elements' unshot radiosity times their areas.
 fn patch_power(index: u32) -> vec3f {
@@ -71,16 +70,13 @@ fn energy(index: u32) -> f32 {
 }
 
 // One workgroup: the patch with the most unshot energy becomes the shooter; its elements'
-// unshot radiosity moves into `shot` (as the patch's, area-weighted), and the total unshot
-// energy is recorded.
+// unshot radiosity moves into `shot` (as the patch's, area-weighted).
 @compute @workgroup_size(SELECT_SIZE)
 fn select_shooter(@builtin(local_invocation_index) lane: u32) {
     var most = -1.0;
     var chosen = 0u;
-    var total = 0.0;
     for (var index = lane; index < solve.patches; index += SELECT_SIZE) {
         let e = energy(index);
-        total += e;
         if (e > most) {
             most = e;
             chosen = index;
@@ -88,7 +84,6 @@ fn select_shooter(@builtin(local_invocation_index) lane: u32) {
     }
     best_energy[lane] = most;
     best_index[lane] = chosen;
-    total_energy[lane] = total;
     workgroupBarrier();
     for (var stride = SELECT_SIZE / 2u; stride > 0u; stride /= 2u) {
         if (lane < stride) {
@@ -97,7 +92,6 @@ fn select_shooter(@builtin(local_invocation_index) lane: u32) {
                 best_energy[lane] = best_energy[other];
                 best_index[lane] = best_index[other];
             }
-            total_energy[lane] += total_energy[other];
         }
         workgroupBarrier();
     }
@@ -105,7 +99,6 @@ fn select_shooter(@builtin(local_invocation_index) lane: u32) {
         let shooter = best_index[0];
         shot.shooter = shooter;
         shot.shooting = vec4f(patch_power(shooter) / patches[shooter].a.w, 0.0);
-        shot.residual = total_energy[0];
         for (var k = 0u; k < ELEMENTS_PER_PATCH; k++) {
             unshot[shooter * ELEMENTS_PER_PATCH + k] = vec4f(0.0);
         }

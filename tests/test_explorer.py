@@ -27,7 +27,12 @@ SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
 
 @pytest.fixture
 def server(renderer):
-    explorer = Explorer(os.path.join(SCENES, "brass.ray"), renderer, size=(96, 72))
+    # a Renderer of its own (on the suite's device): what earlier tests left in the shared
+    # one's caches is no part of what these tests compare
+    from wgshade.renderer import Renderer
+
+    own = Renderer(device=renderer.device)
+    explorer = Explorer(os.path.join(SCENES, "brass.ray"), own, size=(96, 72))
     running = ExplorerServer(("127.0.0.1", 0), explorer)
     thread = threading.Thread(target=running.serve_forever, daemon=True)
     thread.start()

@@ -37,6 +37,7 @@ FIGURES = [
     ("t_junction", "t_junction.ray", {}),
     ("brass-table", "brass.ray", {"power": "table"}),
     ("cornell_box", "cornell_box.ray", {"patch_size": 200.0, "residual": 0.01}),
+    ("csg-trace", "csg.ray", {"mode": "trace"}),
 ]
 
 

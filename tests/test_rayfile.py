@@ -129,7 +129,7 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
         scene = parse_scene("maxdepth 4\nsample 3\nsurface glass transp 0.9 index 1.5 reflect 0.2\n"
                             "light 1 spot 0 0 5 0 0 0 10\nlight 1 extended 0.5 1 1 1\n"
                             "difference sphere glass 1 0 0 0 sphere 0.5 0 0 1 end\n"
-                            "intersect sphere 1 0 0 0 end\n"
+                            "intersect sphere 1 0 0 0 sphere 1 0 0 1 end\n"
                             "sphere 1 0 0 0 texture checker glass\n", "w.ray")
     messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
     for word in ("transp", "shadows", "extended", "CSG", "texture", "reflect"):
@@ -137,7 +137,7 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
     assert scene.options.maxdepth == 4 and scene.options.samples == 3   # kept
     assert not any("spot" in message for message in messages)   # spot lights are drawn
     assert all(message.startswith("w.ray:") for message in messages)
-    assert len(scene.objects) == 4 and len(scene.lights) == 2
+    assert len(scene.objects) == 5 and len(scene.lights) == 2
 
 
 @pytest.mark.parametrize("text,line,column,words", [

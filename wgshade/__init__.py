@@ -10,6 +10,7 @@ from wgshade.scene import (
     ATTENUATION_PRESETS,
     MESH_FILE_CREASE,
     Camera,
+    Csg,
     InputError,
     Light,
     Material,
@@ -26,7 +27,7 @@ if TYPE_CHECKING:
 
 __version__ = "0.1.0"
 
-__all__ = ["ATTENUATION_PRESETS", "Camera", "InputError", "Light", "Material", "Mesh", "Object",
+__all__ = ["ATTENUATION_PRESETS", "Camera", "Csg", "InputError", "Light", "Material", "Mesh", "Object",
            "Renderer", "RenderOptions", "Scene", "frame", "load_camera", "load_objects",
            "render", "default_renderer", "show", "explore", "__version__"]
 

@@ -21,7 +21,8 @@ EMPTY_BOX = 3e30
 @dataclass
 class Hierarchy:
     nodes: np.ndarray       # (2 * node count, 4) float32: each node's low corner, high corner
-    triangles: np.ndarray   # (3 * leaf count * LEAF_SIZE, 4) float32: each slot's corners
+    triangles: np.ndarray   # (3 * leaf count * LEAF_SIZE, 4) float32: each slot's corners,
+                            # the first's w the side its winding's normal points to (1: out)
     leaf_count: int
     slot_faces: np.ndarray  # (leaf count * LEAF_SIZE, 2) uint32: each slot's face in the
                             # scene and its object (EMPTY_SLOT where none)
@@ -61,9 +62,12 @@ def sorted_order(triangles: np.ndarray) -> np.ndarray:
     return np.lexsort((morton_codes(triangles.mean(axis=1)), -size_class))
 
 
-def build(triangles: np.ndarray, objects: np.ndarray | None = None) -> Hierarchy:
+def build(triangles: np.ndarray, objects: np.ndarray | None = None,
+          faces: np.ndarray | None = None, sides: np.ndarray | None = None) -> Hierarchy:
     """The hierarchy over triangles (N, 3 corners, 3) in the device's coordinates, the n-th
-    the scene's face n, of object `objects[n]` (0 where not given)."""
+    the scene's face `faces[n]` (n where not given), of object `objects[n]` (0 where not
+    given), the normal of its winding pointing out of its object where `sides[n]` is 1, in
+    where it is -1 (1 where not given)."""
     triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
     count = len(triangles)
     leaves = max(1, -(-count // LEAF_SIZE))
@@ -90,8 +94,41 @@ def build(triangles: np.ndarray, objects: np.ndarray | None = None) -> Hierarchy
     nodes[0::2, :3], nodes[1::2, :3] = node_low, node_high
     corners_out = np.zeros((len(slots) * 3, 4), np.float32)
     corners_out[:, :3] = slots.reshape(-1, 3)
+    corners_out[0:3 * count:3, 3] = 1.0 if sides is None else np.asarray(sides)[order]
     slot_faces = np.full((len(slots), 2), EMPTY_SLOT, np.uint32)
-    slot_faces[:count, 0] = order
+    slot_faces[:count, 0] = order if faces is None else np.asarray(faces, np.uint32)[order]
     slot_faces[:count, 1] = (np.zeros(count, np.uint32) if objects is None
                              else np.asarray(objects, np.uint32)[order])
     return Hierarchy(nodes, corners_out, leaf_count, slot_faces)
+
+
+@dataclass
+class Forest:
+    """Several hierarchies in one set of buffers: the scene's outside CSG solids first, then
+    one for each object in a solid (a solid's ray asks each of its objects for its next hit)."""
+
+    hierarchy: Hierarchy    # the trees' nodes, slots and slot faces, one after another
+    trees: np.ndarray       # (tree count, 4) uint32: first node, leaf count, first slot, and
+                            # the object (0 for the first tree)
+
+
+def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[int],
+                 sides: np.ndarray | None = None) -> Forest:
+    """The scene's triangles (N, 3, 3), the n-th of object objects[n] (its winding's normal
+    pointing out where sides[n] is 1): one tree over those of objects not in `apart`, then a
+    tree for each object in `apart`, in that order."""
+    triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
+    objects = np.asarray(objects, np.int64)
+    faces = np.arange(len(triangles))
+    chosen = [faces[~np.isin(objects, apart)]] + [faces[objects == index] for index in apart]
+    sides = np.ones(len(triangles), np.float32) if sides is None else np.asarray(sides)
+    trees = [build(triangles[picked], objects[picked], picked, sides[picked])
+             for picked in chosen]
+    first_nodes = np.cumsum([0] + [len(tree.nodes) // 2 for tree in trees[:-1]])
+    first_slots = np.cumsum([0] + [len(tree.slot_faces) for tree in trees[:-1]])
+    table = np.array([[node, tree.leaf_count, slot, owner] for node, slot, tree, owner in
+                      zip(first_nodes, first_slots, trees, [0] + list(apart))], np.uint32)
+    return Forest(Hierarchy(np.concatenate([tree.nodes for tree in trees]),
+                            np.concatenate([tree.triangles for tree in trees]),
+                            sum(tree.leaf_count for tree in trees),
+                            np.concatenate([tree.slot_faces for tree in trees])), table)

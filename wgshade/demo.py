@@ -272,6 +272,11 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "edges and the steps come back (--crease, which mesh files use too)."))
     figures.extend(_interpolation_remedies(folder, renderer))
     figures.append(_radiosity_figure(folder, renderer))
+    figures.append(_raster_and_traced(folder, "csg.png", "csg.ray", renderer,
+        "24. Rayshade's CSG (scenes/csg.ray): a cube intersected with a ball and less two rods, "
+        "a box less a ball, and the lens two balls share. The trace mode finds each solid's "
+        "surface by intervals along the ray, with its shadows and its image in the floor; the "
+        "raster modes draw the union of the objects."))
     figures.append(Figure(_plot(folder, "energy.png",
                                 lambda path: plot_energy(path, renderer=renderer)),
         "18. Energy and intensity (the notes' first slide): a point source's intensity, per "

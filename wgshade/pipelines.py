@@ -235,6 +235,15 @@ def model_substitutions(model: Model | None, per_vertex: bool = False) -> dict[s
 
 
 @dataclass(frozen=True)
+class Rays:
+    """What the trace mode's rays must follow in a scene: light through surfaces that let it
+    through (else a shadow ray stops at any hit), CSG solids (else one tree is the scene)."""
+
+    transparent: bool = False
+    solids: bool = False
+
+
+@dataclass(frozen=True)
 class PipelineKey:
     """Everything that changes a render pipeline's code."""
 
@@ -336,11 +345,12 @@ class PipelineCache:
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self.edge_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
-        # The trace mode's hierarchy (nodes, triangles, their faces) and the scene's vertex
-        # normals and corners (wgsl/trace.wgsl).
+        # The trace mode's hierarchy (nodes, triangles, their faces), the scene's vertex
+        # normals, corners and colours (wgsl/trace.wgsl), and its trees and CSG solids
+        # (wgsl/solids.wgsl).
         self.trace_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": storage}
-            for binding in range(6)])
+            for binding in range(9)])
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
         self._attributes: dict[tuple[bool, bool, str], Any] = {}
@@ -478,11 +488,12 @@ class PipelineCache:
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,
-               faces: bool = False, traced: bool = False, transparent: bool = False) -> Any:
+               faces: bool = False, rays: Rays | None = None) -> Any:
         """The output pass; with a `model` it lights each pixel from the deferred surface,
         whose objects have `material_count` materials, with `faces` (the surface holds
-        faces, not objects) it records objects, faces and depth, and `traced` it casts the
-        trace mode's rays (through surfaces that let light through where `transparent`)."""
+        faces, not objects) it records objects, faces and depth, and with `rays` it casts
+        the trace mode's rays."""
+        traced = rays is not None
         # Beyond the materials picked by selects, every count reads the array alike.
         material_count = 1 if model is None else min(material_count, PICKED_MATERIALS + 1)
         if traced:
@@ -490,21 +501,21 @@ class PipelineCache:
             # lavapipe's shader compiler (Mesa 22.3, in the queue thread): two, one of them
             # never picked, cost a select.
             material_count = max(material_count, 2)
-        key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced,
-               transparent and traced)
+        key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces,
+               rays if model is not None else None)
         return self._output.get_or_build(key, self._build_output)
 
-    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, bool, bool]
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None]
                       ) -> Any:
-        (entry_point, normalise_mode, apply_gamma, model, material_count, faces, traced,
-         transparent) = key
+        entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays = key
+        traced = rays is not None
         if model is None:
             code = compose(COLOUR_OUTPUT,
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
             groups = [self.output_layouts[False, False]]
         else:
             modules = DEFERRED_OUTPUT + ("surface_faces" if faces else "surface_objects",) + (
-                ("bvh", "trace") if traced else ())
+                ("bvh", "solids", "trace") if traced else ())
             code = compose(modules, {
                 "LEAF_SIZE": str(LEAF_SIZE),
                 "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
@@ -523,8 +534,9 @@ class PipelineCache:
                          OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]}
         if model is not None:
             constants.update(model.constants())
-        if traced:
-            constants["TRANSPARENT"] = 1 if transparent else 0
+        if rays is not None:
+            constants["TRANSPARENT"] = 1 if rays.transparent else 0
+            constants["SOLIDS"] = 1 if rays.solids else 0
             constants["CONSTANT_HALFWAY"] = 0   # reflected rays see along their own V
         return self.device.create_compute_pipeline(
             label=f"wgshade output {key}",

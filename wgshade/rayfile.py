@@ -17,10 +17,10 @@ import numpy as np
 
 from wgshade import primitives
 from wgshade.geometry import load_mesh_file, transformed
-from wgshade.scene import (FRESNEL_MODELS, ILLUMINATION_MODELS, INTERPOLATIONS,
-                           NORMALISE_MODES, POWER_MODELS, PROJECTIONS,
-                           SHADING_MODES, SPECULAR_MODELS, Camera, InputError, Light, Material,
-                           Mesh, Object, RenderOptions, Scene)
+from wgshade.scene import (CSG_OPERATIONS, FRESNEL_MODELS, ILLUMINATION_MODELS, INTERPOLATIONS,
+                           MAX_CSG_OBJECTS, NORMALISE_MODES, POWER_MODELS, PROJECTIONS,
+                           SHADING_MODES, SPECULAR_MODELS, Camera, Csg, InputError, Light,
+                           Material, Mesh, Object, RenderOptions, Scene)
 
 
 class SceneFileWarning(UserWarning):
@@ -185,14 +185,25 @@ NEW_SURFACE = Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0, 0, 0),
 RAYSHADE_EPSILON = 1e-5
 
 
+@dataclass(eq=False)
+class _Solid:
+    """One CSG object of the file (each placing of a named one its own): its shape over the
+    ordinals of its parts (Part.leaf)."""
+
+    shape: Csg
+
+
 @dataclass
 class Part:
     """One mesh of an object, or an infinite plane (a point and its normal, made into a mesh
-    once the scene's extent is known), with its own surface or None (to inherit one)."""
+    once the scene's extent is known), with its own surface or None (to inherit one), and the
+    CSG solid it is the `leaf`-th object of, if any."""
 
     mesh: Mesh | None
     surface: Material | None
     plane: tuple[np.ndarray, np.ndarray] | None = None
+    solid: _Solid | None = None
+    leaf: int = -1
 
     def with_surface(self, surface: Material | None) -> Part:
         """The part, with `surface` where it has none of its own."""
@@ -226,6 +237,7 @@ class _State:
     shadow_token: Token | None = None   # the first light that casts shadows
     reflect_token: Token | None = None  # the first surface that reflects
     transp_token: Token | None = None   # the first surface that lets light through
+    csg_token: Token | None = None      # the first CSG intersect or difference
     warned: set[str] = field(default_factory=set)
     averaged_normals: bool = False
     crease: float | None = None   # degrees; None: the notes' plain averaging
@@ -651,7 +663,8 @@ class _Parser:
             name = self.word("an object name")
             if name.text not in self.state.named:
                 raise ParseError(name, f"unknown object {name.text!r}")
-            parts = [part.with_surface(surface) for part in self.state.named[name.text]]
+            parts = _placed_anew([part.with_surface(surface)
+                                  for part in self.state.named[name.text]])
         elif keyword in CONTAINERS:
             parts = self.container(token, self.surface_spec())
         else:
@@ -787,11 +800,11 @@ class _Parser:
         Its parts with no surface take the block's, or the surface current after it."""
         if token.text == "grid":
             self.numbers(3, "grid size")
-        if token.text in ("intersect", "difference"):
-            self.warn_once("csg", token, f"CSG '{token.text}' is drawn as the union of its "
-                                         "objects")
+        if token.text in ("intersect", "difference") and self.state.csg_token is None:
+            self.state.csg_token = token
         outer, self.state.parts = self.state.parts, []
         self.state.current_surfaces.append(None)
+        operands: list[list[Part]] = []   # each statement's objects
         while True:
             inner = self.peek()
             if inner is None:
@@ -801,11 +814,46 @@ class _Parser:
                 break
             if inner.text not in PRIMITIVES and inner.text not in BLOCK_STATEMENTS:
                 raise ParseError(inner, f"expected an object or 'end', got {inner.text!r}")
+            before = len(self.state.parts)
             self.statement()  # objects are added to state.parts
+            if len(self.state.parts) > before:
+                operands.append(self.state.parts[before:])
         self.state.current_surfaces.pop()
         parts, self.state.parts = self.state.parts, outer
+        if token.text in CSG_OPERATIONS:
+            parts = self.solid(token, operands)
         surface = surface or self.state.current_surfaces[-1]
         return [part.with_surface(surface) for part in parts]
+
+    def solid(self, token: Token, operands: list[list[Part]]) -> list[Part]:
+        """A CSG block's objects, made the leaves of one solid: each statement in it one
+        operand (a solid of its own, or the union of the objects it holds)."""
+        if len(operands) < 2:
+            if not operands:
+                return []
+            raise ParseError(token, f"CSG '{token.text}' needs at least two objects")
+        parts: list[Part] = []
+        shapes: list[int | Csg] = []
+        for operand in operands:
+            pieces: list[int | _Solid] = []
+            inner: dict[_Solid, dict[int, int]] = {}   # an inner solid's leaves, renumbered
+            for part in operand:
+                if part.solid is None:
+                    pieces.append(len(parts))
+                else:
+                    if part.solid not in inner:
+                        inner[part.solid] = {}
+                        pieces.append(part.solid)
+                    inner[part.solid][part.leaf] = len(parts)
+                parts.append(part)
+            shaped = [piece.shape.renumbered(inner[piece]) if isinstance(piece, _Solid)
+                      else piece for piece in pieces]
+            shapes.append(shaped[0] if len(shaped) == 1 else Csg("union", tuple(shaped)))
+        if len(parts) > MAX_CSG_OBJECTS:
+            raise ParseError(token, f"CSG '{token.text}' of {len(parts)} objects; at most "
+                                    f"{MAX_CSG_OBJECTS} are supported")
+        solid = _Solid(Csg(token.text, tuple(shapes)))  # type: ignore[arg-type]
+        return [replace(part, solid=solid, leaf=leaf) for leaf, part in enumerate(parts)]
 
     def skip_to_keyword(self) -> None:
         """Past what a skipped object holds (its transforms too), to the next statement."""
@@ -870,6 +918,14 @@ class _Parser:
             self.position += 1
 
 
+def _placed_anew(parts: list[Part]) -> list[Part]:
+    """A named object's parts placed once more: each CSG solid among them a solid of its own."""
+    fresh: dict[_Solid, _Solid] = {}
+    return [part if part.solid is None else
+            replace(part, solid=fresh.setdefault(part.solid, _Solid(part.solid.shape)))
+            for part in parts]
+
+
 def _rotation(axis: np.ndarray, angle: float) -> np.ndarray:
     x, y, z = axis
     c, s = math.cos(angle), math.sin(angle)
@@ -915,6 +971,11 @@ def parse_scene(text: str, file: str = "<scene>",
             # the notes' interpolated normals (not the surface's own), within the crease angle
             mesh = mesh.with_normals(None, state.crease)
         objects.append(Object(mesh, rayshade_surface(part.surface or DEFAULT_SURFACE)))
+    leaves: dict[_Solid, dict[int, int]] = {}   # each solid's leaves' objects
+    for index, part in enumerate(state.parts):
+        if part.solid is not None:
+            leaves.setdefault(part.solid, {})[part.leaf] = index
+    solids = [solid.shape.renumbered(mapping) for solid, mapping in leaves.items()]
     # Rayshade's default light where a scene has none, but for radiosity with emitters,
     # which light the scene themselves
     lit_by_emitters = state.options.get("radiosity") and any(
@@ -928,6 +989,10 @@ def parse_scene(text: str, file: str = "<scene>",
     if drawn_in != "trace" and state.transp_token is not None:
         warnings.warn(f"{state.transp_token.where()}: 'transp' (transparency and refraction) "
                       "is drawn in the trace mode only", SceneFileWarning, stacklevel=2)
+    if drawn_in != "trace" and state.csg_token is not None:
+        warnings.warn(f"{state.csg_token.where()}: CSG '{state.csg_token.text}' is drawn "
+                      "exactly in the trace mode only; the raster modes draw the union of its "
+                      "objects", SceneFileWarning, stacklevel=2)
     if drawn_in != "trace" and len(objects) >= 2 and any(light.shadows for light in lights) \
             and not state.options.get("radiosity"):
         where = state.shadow_token.where() if state.shadow_token is not None else file
@@ -939,7 +1004,7 @@ def parse_scene(text: str, file: str = "<scene>",
     except InputError as error:
         raise InputError(f"{file}: {error}") from None
     return Scene(objects=objects, lights=lights, camera=camera, ambient=state.ambient,
-                 background=state.background, options=options)
+                 background=state.background, options=options, solids=solids)
 
 
 def rayshade_surface(surface: Material) -> Material:

@@ -20,8 +20,8 @@ from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFERRED_OBJECTS,
                                MAX_LIGHTS, NORMAL_FORMAT, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
                                SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
-                               Technique, light_capacity, output_workgroups, technique)
-from wgshade.scene import (Camera, InputError, Material, Mesh, Object, RenderOptions, Scene,
+                               Rays, Technique, light_capacity, output_workgroups, technique)
+from wgshade.scene import (Camera, Csg, InputError, Material, Mesh, Object, RenderOptions, Scene,
                            SceneWarning, check_size)
 
 LARGEST_TILE_SIDE = 4096
@@ -55,6 +55,9 @@ def _warn_of_radiosity(scene: Scene, options: RenderOptions) -> None:
                                  for obj in scene.objects):
         warnings.warn("radiosity takes each surface's one diffuse colour: its textures and "
                       "vertex colours are not drawn with it", SceneWarning, stacklevel=4)
+    if options.radiosity and scene.solids:
+        warnings.warn("radiosity meshes each CSG solid as the union of its objects (the trace "
+                      "mode's rays see the solid itself)", SceneWarning, stacklevel=4)
 
 
 def depth_range(camera: Camera, draws: list[Draw]) -> tuple[float, float]:
@@ -188,6 +191,15 @@ class Draw:
             np.all((self.low <= eye) & (eye <= self.high))))
 
 
+def side_of_winding(mesh: Mesh) -> np.ndarray:
+    """1 for each face whose winding's normal points the way its corners' normals do, else
+    -1."""
+    corners = mesh.vertices[mesh.faces]
+    winding = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    along = np.sum(winding * vertex_normals(mesh)[mesh.faces].sum(axis=1), axis=-1)
+    return np.where(along >= 0.0, 1.0, -1.0).astype(np.float32)
+
+
 @dataclass
 class SceneGeometry:
     """One scene's meshes, concatenated and uploaded once, relative to `origin`: the point of
@@ -211,8 +223,8 @@ class SceneGeometry:
     # deferred Phong's, with object and face outputs: the normals and faces of flat mode's
     # vertices (each face's first corner copied, its provoking vertex)
     provoking: tuple[Any, Any] | None = None
-    # the trace mode's bind group of the hierarchy over every triangle (built on first use)
-    trace_group: Any = None
+    # the trace mode's solids and bind group of its hierarchies (built on first use)
+    trace_group: tuple[tuple[Csg, ...], Any] | None = None
     # the wire frame's: each mesh's edges, the bands' buffer and the bind group
     wire: tuple[list[WireEdges], Any, Any] | None = None
 
@@ -427,26 +439,48 @@ class Renderer:
                 self._upload(np.concatenate(faces or [np.zeros(1, np.uint32)]), usage))
         return geometry.provoking
 
-    def _trace_group(self, geometry: SceneGeometry) -> Any:
-        """Group 2 of the traced output pass: the hierarchy over the scene's triangles, in
-        the device's coordinates (relative to the scene's origin), built once per geometry."""
-        if geometry.trace_group is None:
+    def _trace_group(self, geometry: SceneGeometry, solids: list[Csg]) -> Any:
+        """Group 2 of the traced output pass: the hierarchies over the scene's triangles, in
+        the device's coordinates (relative to the scene's origin): one over the objects
+        outside CSG solids, one for each object in one; built once per geometry and solids."""
+        key = tuple(solids)
+        if geometry.trace_group is None or geometry.trace_group[0] != key:
             corners = [(mesh.vertices[mesh.faces] - geometry.origin).astype(np.float32)
                        for mesh in geometry.meshes]
             objects = [np.full(draw.face_count, draw.object_index) for draw in geometry.draws]
-            hierarchy = bvh.build(np.concatenate(corners) if corners
-                                  else np.zeros((0, 3, 3), np.float32),
-                                  np.concatenate(objects) if objects else None)
+            in_solids = [index for solid in solids for index in solid.objects()]
+            # Which side of each triangle of a solid's object is out: its winding's normal
+            # against its corners' normals (a ray's way in or out is told by it, not by the
+            # interpolated normal, which near a silhouette can face both ways)
+            sides = [side_of_winding(mesh) if draw.object_index in in_solids
+                     else np.ones(draw.face_count, np.float32)
+                     for mesh, draw in zip(geometry.meshes, geometry.draws)]
+            forest = bvh.build_forest(np.concatenate(corners) if corners
+                                      else np.zeros((0, 3, 3), np.float32),
+                                      np.concatenate(objects) if objects
+                                      else np.zeros(0, np.int64), in_solids,
+                                      np.concatenate(sides) if sides else None)
+            tables = [solid.truth_table() for solid in solids]
+            first_words = np.cumsum([0] + [len(table) for table in tables[:-1]])
+            first_trees = np.cumsum([1] + [len(solid.objects()) for solid in solids[:-1]])
+            solid_entries = np.array([[tree, len(solid.objects()), word, 0] for tree, solid, word
+                                      in zip(first_trees, solids, first_words)]
+                                     or [[0, 0, 0, 0]], np.uint32)
             usage = self._wgpu.BufferUsage.STORAGE
+            hierarchy = forest.hierarchy
             buffers = [self._upload(hierarchy.nodes, usage),
                        self._upload(hierarchy.triangles, usage),
                        self._upload(hierarchy.slot_faces, usage), self._normals(geometry),
-                       geometry.indices, geometry.colours]
-            geometry.trace_group = self.device.device.create_bind_group(
+                       geometry.indices, geometry.colours,
+                       self._upload(forest.trees, usage),
+                       self._upload(solid_entries[:max(len(solids), 1)], usage),
+                       self._upload(np.concatenate(tables) if tables
+                                    else np.zeros(1, np.uint32), usage)]
+            geometry.trace_group = (key, self.device.device.create_bind_group(
                 layout=self.pipelines.trace_layout,
                 entries=[{"binding": binding, "resource": {"buffer": buffer}}
-                         for binding, buffer in enumerate(buffers)])
-        return geometry.trace_group
+                         for binding, buffer in enumerate(buffers)]))
+        return geometry.trace_group[1]
 
     def _vertex_offsets(self, geometry: SceneGeometry) -> np.ndarray:
         return np.cumsum([0] + [len(mesh.vertices) for mesh in geometry.meshes[:-1]])
@@ -802,11 +836,14 @@ class Renderer:
                                model if drawing.lit in ("vertex", "fragment") else None, ids)
         render_pass.end()
         entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
-        trace_group = self._trace_group(geometry) if options.mode == "trace" else None
+        trace_group, rays = None, None
+        if options.mode == "trace":
+            trace_group = self._trace_group(geometry, scene.solids)
+            rays = Rays(transparent=any(obj.material.transp > 0.0 for obj in scene.objects),
+                        solids=bool(scene.solids))
         self._encode_output(encoder, targets, options, entry_points,
                             model if deferred else None, len(scene.objects),
-                            faces=ids == "surface", trace_group=trace_group,
-                            transparent=any(obj.material.transp > 0.0 for obj in scene.objects))
+                            faces=ids == "surface", trace_group=trace_group, rays=rays)
         if to_pixels and targets.readback is not targets.pixels:
             encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
                                           width * height * 4)
@@ -958,7 +995,7 @@ class Renderer:
     def _encode_output(self, encoder: Any, targets: FrameTargets, options: RenderOptions,
                        entry_points: list[str], model: Model | None,
                        object_count: int = 1, faces: bool = False,
-                       trace_group: Any = None, transparent: bool = False) -> None:
+                       trace_group: Any = None, rays: Rays | None = None) -> None:
         """The output passes (`reduce_peak`, `to_pixels`) over a tile's render target; with a
         `model` they light the deferred surface of the scene's `object_count` objects.
 
@@ -967,7 +1004,7 @@ class Renderer:
         """
         if model is not None and "reduce_peak" in entry_points:
             self._encode_output(encoder, targets, options, ["light_pixels"], model, object_count,
-                                faces, trace_group, transparent)
+                                faces, trace_group, rays)
             model = None
         deferred = model is not None
         faces = faces and deferred
@@ -977,7 +1014,7 @@ class Renderer:
             traced = deferred and trace_group is not None
             compute_pass.set_pipeline(self.pipelines.output(
                 entry_point, normalise_mode_id(options.normalise), options.gamma != 1.0, model,
-                max(object_count, 1), faces, traced, transparent))
+                max(object_count, 1), faces, rays if traced else None))
             compute_pass.set_bind_group(0, source.output_group)
             if deferred:
                 compute_pass.set_bind_group(1, self._lighting_group())

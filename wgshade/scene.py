@@ -707,6 +707,72 @@ class RenderOptions:
                              "not the wire frame")
 
 
+CSG_OPERATIONS: tuple[str, ...] = ("union", "intersect", "difference")
+# A solid's inside is a truth table over its objects' insides: 2^16 bits at most.
+MAX_CSG_OBJECTS = 16
+
+
+@dataclass(frozen=True)
+class Csg:
+    """Rayshade's constructive solid geometry of closed objects: the union, the intersection,
+    or the difference (the first less all the others) of its operands, each an index into
+    `scene.objects` or a nested Csg. The trace mode draws it exactly; the raster modes draw
+    the union of its objects."""
+
+    operation: Literal["union", "intersect", "difference"]
+    operands: tuple[int | Csg, ...]
+
+    def __post_init__(self) -> None:
+        if self.operation not in CSG_OPERATIONS:
+            raise InputError(f"unknown CSG operation {self.operation!r}; choose one of "
+                             f"{', '.join(CSG_OPERATIONS)}")
+        operands = tuple(self.operands)
+        object.__setattr__(self, "operands", operands)
+        if len(operands) < 2:
+            raise InputError(f"CSG {self.operation} needs at least two operands, got "
+                             f"{len(operands)}")
+        for operand in operands:
+            if not isinstance(operand, Csg) and not (
+                    isinstance(operand, (int, np.integer)) and not isinstance(operand, bool)
+                    and operand >= 0):
+                raise InputError(f"a CSG operand is an object's index or a Csg, got "
+                                 f"{operand!r}")
+
+    def objects(self) -> list[int]:
+        """The indices of its objects, in the order the truth table's bits take them."""
+        return [index for operand in self.operands
+                for index in (operand.objects() if isinstance(operand, Csg) else [operand])]
+
+    def contains(self, inside: dict[int, bool]) -> bool:
+        """Whether a point is in the solid, given whether it is in each of its objects."""
+        within = [operand.contains(inside) if isinstance(operand, Csg) else inside[operand]
+                  for operand in self.operands]
+        if self.operation == "union":
+            return any(within)
+        if self.operation == "intersect":
+            return all(within)
+        return within[0] and not any(within[1:])
+
+    def truth_table(self) -> np.ndarray:
+        """Bit s of the table (uint32 words, least significant bit first) says whether the
+        solid holds a point that is inside its i-th object where bit i of s is set."""
+        objects = self.objects()
+        states = 1 << len(objects)
+        bits = np.array([self.contains({index: bool(state >> i & 1)
+                                        for i, index in enumerate(objects)})
+                         for state in range(states)], np.uint64)
+        words = np.zeros(max(1, states // 32), np.uint64)
+        np.add.at(words, np.arange(states) // 32,
+                  bits << (np.arange(states, dtype=np.uint64) % np.uint64(32)))
+        return words.astype(np.uint32)
+
+    def renumbered(self, mapping: dict[int, int]) -> Csg:
+        """The same solid over other indices: operand i becomes mapping[i]."""
+        return Csg(self.operation, tuple(
+            operand.renumbered(mapping) if isinstance(operand, Csg) else mapping[operand]
+            for operand in self.operands))
+
+
 @dataclass
 class Scene:
     """Everything in one picture. `ambient` is the notes' Ia, the global ambient light."""
@@ -717,10 +783,34 @@ class Scene:
     ambient: RGB = (1.0, 1.0, 1.0)
     background: RGB = (0.0, 0.0, 0.0)
     options: RenderOptions = field(default_factory=RenderOptions)
+    # CSG solids over the objects (each object in one at most): exact in the trace mode
+    solids: list[Csg] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.ambient = _vec3(self.ambient, "ambient light")
         self.background = _vec3(self.background, "background")
+        self.check_solids()
+
+    def check_solids(self) -> None:
+        """Each solid's objects are the scene's, each in one solid at most, at most
+        MAX_CSG_OBJECTS to a solid."""
+        seen: set[int] = set()
+        for solid in self.solids:
+            if not isinstance(solid, Csg):
+                raise InputError(f"scene.solids holds wgshade.Csg solids, got a "
+                                 f"{type(solid).__name__}")
+            objects = solid.objects()
+            if len(objects) > MAX_CSG_OBJECTS:
+                raise InputError(f"a CSG solid of {len(objects)} objects; at most "
+                                 f"{MAX_CSG_OBJECTS} are supported")
+            for index in objects:
+                if index >= len(self.objects):
+                    raise InputError(f"CSG operand {index} is not an object of the scene "
+                                     f"(it has {len(self.objects)})")
+                if index in seen:
+                    raise InputError(f"object {index} is in more than one CSG solid (or twice "
+                                     "in one)")
+                seen.add(index)
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned world bounds of every object's vertices."""

@@ -1,11 +1,24 @@
-// Rays through a bounding volume hierarchy over triangles (wgshade/bvh.py), for the trace
-// mode and the radiosity solver: a complete binary tree stored breadth first (node i's
-// children 2i + 1 and 2i + 2), each node its box's low and high corners, each leaf
-// LEAF_SIZE triangle slots in Morton order.
+// Rays through bounding volume hierarchies over triangles (wgshade/bvh.py), for the trace
+// mode and the radiosity solver. Each tree is complete and binary, stored breadth first (node
+// i's children 2i + 1 and 2i + 2), each node its box's low and high corners, each leaf
+// LEAF_SIZE triangle slots in Morton order; several trees may share the buffers.
 @group(2) @binding(0) var<storage, read> bvh_nodes: array<vec4f>;
 @group(2) @binding(1) var<storage, read> bvh_triangles: array<vec4f>;
 const MISSED: f32 = 1e30;
 const LEAF_SIZE: u32 = {{LEAF_SIZE}}u;
+const EDGE_MARGIN: f32 = 1e-6;
+
+// Where a tree lies in the buffers: its root's node, its count of leaves, its first slot.
+struct Tree {
+    first_node: u32,
+    leaf_count: u32,
+    first_slot: u32,
+}
+
+// The buffers' one tree, all of them.
+fn whole_tree() -> Tree {
+    return Tree(0u, arrayLength(&bvh_nodes) / 4u + 1u, 0u);   // 2 (2 L - 1) vec4s
+}
 
 // Whether the ray meets the node's box before `reach` (the slab test).
 fn meets_box(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> bool {
@@ -16,9 +29,10 @@ fn meets_box(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> bool {
     return near <= far && far >= 0.0 && near <= reach;
 }
 
-// (t, u, v) where the ray meets the slot's triangle, either side, at 0 < t < reach, else
+// (t, u, v) where the ray meets the slot's triangle, either side, at after < t < reach, else
 // t = MISSED (Moller-Trumbore).
-fn triangle_distance(slot: u32, origin: vec3f, direction: vec3f, reach: f32) -> vec3f {
+fn triangle_distance(slot: u32, origin: vec3f, direction: vec3f, after: f32,
+                     reach: f32) -> vec3f {
     let a = bvh_triangles[3u * slot].xyz;
     let edge1 = bvh_triangles[3u * slot + 1u].xyz - a;
     let edge2 = bvh_triangles[3u * slot + 2u].xyz - a;
@@ -30,33 +44,40 @@ fn triangle_distance(slot: u32, origin: vec3f, direction: vec3f, reach: f32) -> 
     let q = cross(s, edge1);
     let v = dot(direction, q) * inverse;
     let t = dot(q, edge2) * inverse;
-    let hit = abs(det) > 1e-30 && u >= 0.0 && v >= 0.0 && u + v <= 1.0 && t > 0.0 && t < reach;
+    // (a hair wider than the triangle: no ray slips between two that share an edge)
+    let hit = abs(det) > 1e-30 && min(u, v) >= -EDGE_MARGIN && u + v <= 1.0 + EDGE_MARGIN
+        && t > after && t < reach;
     return vec3f(select(MISSED, t, hit), u, v);
 }
 
 struct Hit {
-    t: f32,       // MISSED where nothing is met
+    t: f32,        // MISSED where nothing is met
     slot: u32,
-    u: f32,       // the barycentric weights of the slot's second and third corners
+    u: f32,        // the barycentric weights of the slot's second and third corners
     v: f32,
+    outward: f32,  // 1, or -1 where the object's normal points into a CSG solid (difference)
 }
 
-// The nearest triangle on the ray, by the same walk as occluded(), each box pruned by the
-// nearest hit so far.
-fn nearest_hit(origin: vec3f, direction: vec3f) -> Hit {
+const NO_HIT: Hit = Hit(MISSED, 0u, 0.0, 0.0, 1.0);
+
+// The nearest triangle of the tree on the ray beyond `after` and before `reach`, by the
+// same walk as tree_occluded(), each box pruned by the nearest hit so far.
+fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
+                reach: f32) -> Hit {
     let inverse = 1.0 / direction;
-    let first_leaf = arrayLength(&bvh_nodes) / 4u;
-    var best = Hit(MISSED, 0u, 0.0, 0.0);
+    let first_leaf = tree.leaf_count - 1u;
+    var best = Hit(reach, 0u, 0.0, 0.0, 1.0);
     var node = 0u;
     loop {
         var descend = false;
-        if (meets_box(node, origin, inverse, best.t)) {
+        if (meets_box(tree.first_node + node, origin, inverse, best.t)) {
             if (node >= first_leaf) {
-                let first = (node - first_leaf) * LEAF_SIZE;
+                let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
                 for (var k = 0u; k < LEAF_SIZE; k++) {
-                    let found = triangle_distance(first + k, origin, direction, best.t);
+                    let found = triangle_distance(first + k, origin, direction, after,
+                                                  best.t);
                     if (found.x < best.t) {
-                        best = Hit(found.x, first + k, found.y, found.z);
+                        best = Hit(found.x, first + k, found.y, found.z, 1.0);
                     }
                 }
             } else {
@@ -75,23 +96,26 @@ fn nearest_hit(origin: vec3f, direction: vec3f) -> Hit {
         }
         node += 1u;
     }
+    if (best.t >= reach) {
+        return NO_HIT;
+    }
     return best;
 }
 
 // Whether anything lies on the ray before `reach`. The tree is complete and stored breadth
 // first, so it is walked without a stack: down to the left child, or past a subtree to the
 // next node on its right (up while on a right child, then across to the sibling).
-fn occluded(origin: vec3f, direction: vec3f, reach: f32) -> bool {
+fn tree_occluded(tree: Tree, origin: vec3f, direction: vec3f, reach: f32) -> bool {
     let inverse = 1.0 / direction;
-    let first_leaf = arrayLength(&bvh_nodes) / 4u;   // 2 (2 L - 1) vec4s: L - 1
+    let first_leaf = tree.leaf_count - 1u;
     var node = 0u;
     loop {
         var descend = false;
-        if (meets_box(node, origin, inverse, reach)) {
+        if (meets_box(tree.first_node + node, origin, inverse, reach)) {
             if (node >= first_leaf) {
-                let first = (node - first_leaf) * LEAF_SIZE;
+                let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
                 for (var k = 0u; k < LEAF_SIZE; k++) {
-                    if (triangle_distance(first + k, origin, direction, reach).x < MISSED) {
+                    if (triangle_distance(first + k, origin, direction, 0.0, reach).x < MISSED) {
                         return true;
                     }
                 }

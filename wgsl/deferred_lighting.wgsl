@@ -57,11 +57,14 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     record_attributes(pixel, texel.a, object, depth_value);
     // Scenes with vertex colours are lit in the render pass (phong_forward), not here. The
     // background's stale normal is zeroed: it sends the trace mode no shadow rays.
-    let normal = select(vec3f(0.0), texel.xyz, depth_value > 0.0);
-    let point = world_point(pixel, depth_value);
+    // In the trace mode a CSG solid is seen by a ray (solids.wgsl); else what was drawn.
+    let seen = seen_surface(object.x, world_point(pixel, depth_value),
+                            select(vec3f(0.0), texel.xyz, depth_value > 0.0), depth_value > 0.0);
     // plus, in the trace mode, what the mirror reflects (untraced.wgsl, trace.wgsl)
-    let colour = reflected(point, normal, illuminate(point, normal, pixel_colour(point, normal)));
-    return select(vec4f(0.0), vec4f(colour, 1.0), depth_value > 0.0);
+    let colour = reflected(seen.point, seen.normal,
+                           illuminate(seen.point, seen.normal,
+                                      pixel_colour(seen.point, seen.normal)));
+    return select(vec4f(0.0), vec4f(colour, 1.0), seen.covered);
 }
 
 // The lit colour into the colour target, which the peak is then found in and encoded from.

@@ -152,7 +152,8 @@ fn form_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
         let cos_receiver = dot(normal, direction);
         let cos_shooter = -dot(shooter.normal.xyz, direction);
         if (cos_receiver > 0.0 && cos_shooter > 0.0
-            && !occluded(origin, direction, distance - 2.0 * solve.ray_offset)) {
+            && !tree_occluded(whole_tree(), origin, direction,
+                                 distance - 2.0 * solve.ray_offset)) {
             disc_sum += cos_receiver * cos_shooter * share / (3.14159265 * distance2 + share);
             arriving += 1u;
         }
@@ -190,5 +191,6 @@ fn visibility(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let start = rays[2u * ray];
-    blocked[ray] = select(0u, 1u, occluded(start.xyz, rays[2u * ray + 1u].xyz, start.w));
+    blocked[ray] = select(0u, 1u, tree_occluded(whole_tree(), start.xyz,
+                                                   rays[2u * ray + 1u].xyz, start.w));
 }

@@ -10,6 +10,12 @@ const FAR_AWAY: f32 = 1e14;
 // Whether some surface of the scene lets light through (else a shadow ray stops at any hit).
 override TRANSPARENT: bool = false;
 
+// The way the eye's ray to a point travels.
+fn eye_ray(point: vec3f) -> vec3f {
+    return select(safe_normalise(point - frame.eye.xyz), -frame.view_direction.xyz,
+                  frame.orthographic > 0.0);
+}
+
 fn vertex_normal(vertex: u32) -> vec3f {
     return vec3f(trace_normals[3u * vertex], trace_normals[3u * vertex + 1u],
                  trace_normals[3u * vertex + 2u]);
@@ -108,9 +114,9 @@ fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
     let ids = bvh_slot_faces[hit.slot];
     let corners = vec3u(trace_indices[3u * ids.x], trace_indices[3u * ids.x + 1u],
                         trace_indices[3u * ids.x + 2u]);
-    let shading = safe_normalise((1.0 - hit.u - hit.v) * vertex_normal(corners.x)
-                                 + hit.u * vertex_normal(corners.y)
-                                 + hit.v * vertex_normal(corners.z));
+    let shading = hit.outward * safe_normalise((1.0 - hit.u - hit.v) * vertex_normal(corners.x)
+                                               + hit.u * vertex_normal(corners.y)
+                                               + hit.v * vertex_normal(corners.z));
     material = materials[min(ids.y, {{MATERIAL_CAPACITY}}u - 1u)];
     let entering = dot(shading, direction) < 0.0;
     var colour = vec3f(1.0);
@@ -133,8 +139,7 @@ fn pixel_colour(point: vec3f, normal: vec3f) -> vec3f {
     var direction = -normal;
     var hit = nearest_hit(start, direction);
     if (hit.t >= MISSED) {
-        direction = select(safe_normalise(point - frame.eye.xyz), -frame.view_direction.xyz,
-                           frame.orthographic > 0.0);
+        direction = eye_ray(point);
         start = point - direction * (2.0 * frame.ray_offset);
         hit = nearest_hit(start, direction);
     }
@@ -149,12 +154,12 @@ fn pixel_colour(point: vec3f, normal: vec3f) -> vec3f {
 
 // Where nothing lets light through, the ray tree is a chain: each hit's mirrored ray only,
 // with the same rules as spawn() and reflected().
-fn mirrored(point: vec3f, normal: vec3f, local: vec3f, eye_ray: vec3f) -> vec3f {
+fn mirrored(point: vec3f, normal: vec3f, local: vec3f, view_ray: vec3f) -> vec3f {
     var colour = local;
     var weight = vec3f(1.0);
     var at = point;
     var facing = normal;
-    var direction = eye_ray;
+    var direction = view_ray;
     for (var depth = 0u; depth < u32(frame.ray_tree.w); depth++) {
         var reflectivity = material.surface.y * material.specular.rgb;
         if (PHYSICAL) {
@@ -184,16 +189,15 @@ fn mirrored(point: vec3f, normal: vec3f, local: vec3f, eye_ray: vec3f) -> vec3f 
 // its own shadows, weighted by the ray's share and by extinct^distance inside a solid; a ray
 // that meets nothing sees the background.
 fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
-    let eye_ray = select(safe_normalise(point - frame.eye.xyz), -frame.view_direction.xyz,
-                         frame.orthographic > 0.0);
+    let view_ray = eye_ray(point);
     if (!TRANSPARENT) {   // a chain of mirrors, no tree: no stack to keep
-        return mirrored(point, normal, local, eye_ray);
+        return mirrored(point, normal, local, view_ray);
     }
     var colour = local;
     var stack: array<PendingRay, TREE_ROOM>;
     var top = 0u;
     spawn(&stack, &top, point, normal, true,
-          PendingRay(point, eye_ray, vec3f(1.0), vec3f(1.0), 0u, AIR));
+          PendingRay(point, view_ray, vec3f(1.0), vec3f(1.0), 0u, AIR));
     while (top > 0u) {
         top -= 1u;
         let ray = stack[top];

@@ -1,5 +1,6 @@
-// The raster modes cast no rays: every light is seen, and nothing is reflected (both folded
-// away by the compiler). trace.wgsl stands in for this module in the trace mode.
+// The raster modes cast no rays: every light is seen, nothing is reflected, and each pixel
+// sees what the raster pass drew (all folded away by the compiler). trace.wgsl and
+// solids.wgsl stand in for this module in the trace mode.
 fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
                     light: Light) -> vec3f {
     return vec3f(1.0);
@@ -11,4 +12,14 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
 
 fn pixel_colour(point: vec3f, normal: vec3f) -> vec3f {
     return vec3f(1.0);
+}
+
+struct Seen {
+    point: vec3f,
+    normal: vec3f,
+    covered: bool,
+}
+
+fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen {
+    return Seen(point, normal, covered);
 }

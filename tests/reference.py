@@ -56,6 +56,20 @@ def same_within(labels: np.ndarray, margin: int = 1) -> np.ndarray:
     return keep
 
 
+def smooth_pixels(picture: np.ndarray, levels: int) -> np.ndarray:
+    """Pixels within `levels` of each of their neighbours in every channel: away from edges
+    and steep shading, where a tessellation and an exact surface agree."""
+    height, width = picture.shape[:2]
+    padded = np.pad(picture.astype(int), ((1, 1), (1, 1), (0, 0)), mode="edge")
+    change = np.zeros((height, width), int)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            change = np.maximum(change, np.abs(padded[1 + dy:1 + dy + height,
+                                                      1 + dx:1 + dx + width]
+                                               - picture.astype(int)).max(-1))
+    return change <= levels
+
+
 def _project(camera: Camera, points: np.ndarray) -> np.ndarray:
     """Pixel coordinates (x right, y down, pixel centres at +0.5) of world points, for
     centred cameras."""

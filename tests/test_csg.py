@@ -19,7 +19,7 @@ from wgshade.illumination import illuminate, normalise, to_pixels, view_vectors
 from wgshade.primitives import box, cylinder, disc
 from wgshade.rayfile import SceneFileWarning, parse_scene
 
-from reference import same_within
+from reference import same_within, smooth_pixels
 
 RED = Material(ambient=(0.1, 0.03, 0.02), diffuse=(0.7, 0.2, 0.15), specular=(0.4, 0.4, 0.4),
                specpow=20.0)
@@ -396,13 +396,7 @@ def test_csg_matches_rayshades_own_picture(renderer):
     camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
     traced = renderer.render(replace(scene, camera=camera), mode="trace")[..., :3].astype(int)
     rayshade = iio.imread(os.path.join(folder, "csg.png")).astype(int)
-    padded = np.pad(rayshade, ((1, 1), (1, 1), (0, 0)), mode="edge")
-    change = np.zeros((height, width), int)
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            change = np.maximum(change, np.abs(padded[1 + dy:1 + dy + height,
-                                                      1 + dx:1 + dx + width] - rayshade).max(-1))
-    smooth = change <= 12
+    smooth = smooth_pixels(rayshade, 12)
     off = np.abs(traced - rayshade).max(axis=-1)
     assert smooth.sum() > 0.7 * width * height
     assert off[smooth].max() <= 1, off[smooth].max()

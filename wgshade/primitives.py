@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -178,3 +179,117 @@ def plane(point: np.ndarray, normal: np.ndarray, half_size: float) -> Mesh:
                                                                  (-1, 1))]
     return Mesh(np.array(corners), np.zeros((0, 3), int), np.tile(w, (4, 1)), name="plane",
                 quads=np.array([[0, 1, 2, 3]]))
+
+
+# The cube's corners (bit k of the index: the corner's k-th coordinate is 1), cut into six
+# tetrahedra round its diagonal from corner 0 to corner 7 (Kuhn's subdivision): every
+# tetrahedron walks from 0 to 7 along the cube's edges, one axis at a time.
+CUBE_CORNERS = np.array([[(i >> k) & 1 for k in range(3)] for i in range(8)])
+KUHN_TETRAHEDRA = np.array([[0, 1 << a, (1 << a) | (1 << b), 7]
+                            for a, b in itertools.permutations(range(3), 2)])
+
+
+def _tetrahedron_cases() -> list[list[tuple[tuple[int, int], ...]]]:
+    """For each of the 16 ways a tetrahedron's corners can be in or out (bit i: corner i in),
+    the triangles of the surface through it, each three of its edges (corner pairs)."""
+    cases = []
+    for mask in range(16):
+        inside = [i for i in range(4) if mask >> i & 1]
+        outside = [i for i in range(4) if not mask >> i & 1]
+        if len(inside) in (1, 3):
+            lone = inside[0] if len(inside) == 1 else outside[0]
+            others = [i for i in range(4) if i != lone]
+            cases.append([tuple((lone, other) for other in others)])
+        elif len(inside) == 2:
+            (a, b), (c, d) = inside, outside
+            cases.append([((a, c), (a, d), (b, d)), ((a, c), (b, d), (b, c))])
+        else:
+            cases.append([])
+    return cases
+
+
+TETRAHEDRON_CASES = _tetrahedron_cases()
+# A blob's grid is at most this many cells across (256^3 cells: about a gigabyte of numpy).
+MAX_BLOB_CELLS = 256
+
+
+def blob_field(points: np.ndarray, balls: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rayshade's metaball field at points (N, 3) and its gradient: each ball (strength s,
+    radius r, centre c) adds s (1 - d^2/r^2)^2 within r of its centre (blob.c)."""
+    field = np.zeros(len(points))
+    gradient = np.zeros((len(points), 3))
+    for strength, radius, *centre in balls:
+        offset = points - np.asarray(centre)
+        falloff = 1.0 - np.sum(offset * offset, axis=-1) / (radius * radius)
+        near = falloff > 0.0
+        field += np.where(near, strength * falloff * falloff, 0.0)
+        gradient += np.where(near, -4.0 * strength * falloff / (radius * radius), 0.0)[:, None] \
+            * offset
+    return field, gradient
+
+
+def blob(threshold: float, balls: np.ndarray, cells: int) -> Mesh:
+    """Rayshade's blob: where the metaballs' field (blob_field) reaches `threshold`, each
+    ball (strength, radius, x, y, z). Tessellated by marching tetrahedra on a grid of
+    `cells` across its longest side, closed and wound outwards, its vertices moved onto the
+    surface by Newton's steps, its normals the field's (outwards, against its gradient)."""
+    cells = min(cells, MAX_BLOB_CELLS)
+    balls = np.asarray(balls, float).reshape(-1, 5)
+    if not len(balls):
+        raise InputError("a blob needs at least one metaball (strength radius x y z)")
+    if not threshold > 0.0:
+        raise InputError(f"blob threshold must be above 0, got {threshold:g}")
+    if np.any(balls[:, :2] < 1e-5):
+        raise InputError("a metaball's strength and radius must be above 0 (Rayshade: "
+                         "degenerate metaball)")
+    radius, centres = balls[:, 1], balls[:, 2:]
+    low, high = (centres - radius[:, None]).min(axis=0), (centres + radius[:, None]).max(axis=0)
+    step = float((high - low).max()) / cells
+    counts = np.ceil((high - low) / step).astype(int) + 3   # a cell to spare each side
+    axes = [low[k] - step + step * np.arange(counts[k]) for k in range(3)]
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 3)
+    values = blob_field(grid, balls)[0] - threshold   # above 0: inside
+    nx, ny, nz = counts
+    cubes = np.stack(np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), np.arange(nz - 1),
+                                 indexing="ij"), -1).reshape(-1, 3)
+    base = (cubes[:, 0] * ny + cubes[:, 1]) * nz + cubes[:, 2]
+    corner_offsets = (CUBE_CORNERS[:, 0] * ny + CUBE_CORNERS[:, 1]) * nz + CUBE_CORNERS[:, 2]
+    inside = values > 0.0
+    edges = []   # each triangle's 3 edges, each 2 grid points
+    for tetrahedron in KUHN_TETRAHEDRA:
+        corners = base[:, None] + corner_offsets[tetrahedron][None]    # (cubes, 4)
+        mask = np.sum(inside[corners] << np.arange(4), axis=1)
+        for case in range(1, 15):
+            picked = corners[mask == case]
+            if not len(picked):
+                continue
+            for triangle in TETRAHEDRON_CASES[case]:
+                edges.append(np.stack([picked[:, list(edge)] for edge in triangle], axis=1))
+    if not edges:
+        raise InputError(f"the blob's field reaches its threshold {threshold:g} nowhere: it "
+                         "has no surface")
+    # one vertex for each grid edge the surface crosses, shared by the faces round it
+    ends_of = np.sort(np.concatenate(edges), axis=-1)
+    keys = ends_of[..., 0].astype(np.int64) * len(grid) + ends_of[..., 1]
+    _, first, faces = np.unique(keys.ravel(), return_index=True, return_inverse=True)
+    ends = ends_of.reshape(-1, 2)[first]
+    va, vb = values[ends[:, 0]], values[ends[:, 1]]
+    share = va / (va - vb)
+    vertices = grid[ends[:, 0]] + share[:, None] * (grid[ends[:, 1]] - grid[ends[:, 0]])
+    for _ in range(2):   # Newton's steps onto the surface, each at most a tenth of a cell
+        field, gradient = blob_field(vertices, balls)
+        length2 = np.maximum(np.sum(gradient * gradient, axis=-1), 1e-30)
+        move = -((field - threshold) / length2)[:, None] * gradient
+        size = np.linalg.norm(move, axis=-1, keepdims=True)
+        vertices = vertices + move * np.minimum(1.0, 0.1 * step / np.maximum(size, 1e-30))
+    gradient = blob_field(vertices, balls)[1]
+    normals = -gradient / np.maximum(np.linalg.norm(gradient, axis=-1, keepdims=True), 1e-30)
+    faces = faces.reshape(-1, 3)
+    corners = vertices[faces]
+    winding = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    area = np.linalg.norm(winding, axis=-1)
+    kept = area > 1e-12 * step * step   # (where the surface passes through a grid point)
+    faces, winding = faces[kept], winding[kept]
+    turned = np.sum(winding * normals[faces].sum(axis=1), axis=-1) < 0.0
+    faces[turned] = faces[turned][:, ::-1]
+    return Mesh(vertices, faces, normals, name="blob")

@@ -721,7 +721,15 @@ class _Parser:
                 mesh = self.mesh_file()
             elif keyword == "triangles":
                 mesh = self.triangle_list(token)
-            else:  # blob, heightfield
+            elif keyword == "blob":
+                threshold = self.number("blob threshold")
+                balls = []
+                while self.at_number():
+                    balls.append([self.number("metaball strength"),
+                                  self.number("metaball radius"),
+                                  *self.vector("metaball centre")])
+                mesh = primitives.blob(threshold, np.array(balls), tess.segments)
+            else:  # heightfield
                 self.warn_once(keyword, token, f"'{keyword}' cannot be rasterised; skipped")
                 self.skip_to_keyword()
                 return []

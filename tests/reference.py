@@ -136,3 +136,27 @@ def raycast(camera: Camera, vertices: np.ndarray, faces: np.ndarray,
     wc = cross2(b - a, point - a) / area
     screen[covered] = np.stack([1 - wb - wc, wb, wc], axis=-1)
     return Hits(face_of, weights, points, screen)
+
+
+def traced_like_rayshade(renderer, name: str, edit=None, **load_options: object
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """The trace mode's picture of tests/rayshade/NAME.ray (changed by `edit(scene)` where
+    given), sampled as Rayshade samples (pixel i at i - 0.5: the principal point moved a
+    pixel), and Rayshade 4.0's own picture of it, NAME.png (ray -S 1 -j: one sample a pixel,
+    no jitter), as ints."""
+    import os
+    from dataclasses import replace
+
+    import imageio.v3 as iio
+
+    from wgshade.rayfile import load_scene
+
+    folder = os.path.join(os.path.dirname(__file__), "rayshade")
+    scene = load_scene(os.path.join(folder, f"{name}.ray"), mode="trace",
+                       **load_options)  # type: ignore[arg-type]
+    if edit is not None:
+        scene = edit(scene)
+    width, height = scene.camera.width, scene.camera.height
+    camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
+    traced = renderer.render(replace(scene, camera=camera), mode="trace")[..., :3]
+    return traced.astype(int), iio.imread(os.path.join(folder, f"{name}.png")).astype(int)

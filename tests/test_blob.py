@@ -4,9 +4,6 @@ Rayshade's own, which solves for the surface along each ray."""
 
 from __future__ import annotations
 
-import os
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -14,7 +11,7 @@ from wgshade import InputError
 from wgshade.primitives import blob
 from wgshade.rayfile import parse_scene
 
-from reference import smooth_pixels
+from reference import smooth_pixels, traced_like_rayshade
 
 BALLS = np.array([[1.0, 1.0, 0.0, 0.0, 0.0], [1.0, 1.0, 1.2, 0.0, 0.0],
                   [0.8, 0.7, 0.6, 0.8, 0.0]])
@@ -86,18 +83,9 @@ def test_blob_matches_rayshades_own_picture(renderer):
     tessellation (by default in cells of 1/64 of its size): within a level away from edges
     and from where the shading is steep (Rayshade's picture changes by over 8 levels within
     a pixel: there a pixel's worth of difference in where the surface lies shows)."""
-    import imageio.v3 as iio
-
-    from wgshade.rayfile import load_scene
-
-    folder = os.path.join(os.path.dirname(__file__), "rayshade")
-    scene = load_scene(os.path.join(folder, "blob.ray"), mode="trace")
-    width, height = scene.camera.width, scene.camera.height
-    camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
-    rayshade = iio.imread(os.path.join(folder, "blob.png")).astype(int)
+    traced, rayshade = traced_like_rayshade(renderer, "blob")
     smooth = smooth_pixels(rayshade, 8)
-    traced = renderer.render(replace(scene, camera=camera), mode="trace")[..., :3].astype(int)
     off = np.abs(traced - rayshade).max(axis=-1)
-    assert smooth.sum() > 0.7 * width * height
+    assert smooth.mean() > 0.7
     assert off[smooth].max() <= 1, off[smooth].max()
     assert (off > 1).mean() < 0.01

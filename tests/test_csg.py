@@ -6,7 +6,6 @@ objects' insides from their normals, and a truth table."""
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, replace
 from typing import Callable
 
@@ -19,7 +18,7 @@ from wgshade.illumination import illuminate, normalise, to_pixels, view_vectors
 from wgshade.primitives import box, cylinder, disc
 from wgshade.rayfile import SceneFileWarning, parse_scene
 
-from reference import same_within, smooth_pixels
+from reference import same_within, smooth_pixels, traced_like_rayshade
 
 RED = Material(ambient=(0.1, 0.03, 0.02), diffuse=(0.7, 0.2, 0.15), specular=(0.4, 0.4, 0.4),
                specpow=20.0)
@@ -385,22 +384,15 @@ def test_csg_matches_rayshades_own_picture(renderer):
     samples pixel i at i - 0.5). Its balls are exact where wgshade's are 82k triangles:
     compared away from edges (where Rayshade's picture changes by over 12 levels within a
     pixel), within a level."""
-    import imageio.v3 as iio
+    from wgshade.rayfile import Tessellation
 
-    from wgshade.rayfile import Tessellation, load_scene
-
-    folder = os.path.join(os.path.dirname(__file__), "rayshade")
-    scene = load_scene(os.path.join(folder, "csg.ray"), mode="trace",
-                       tessellation=Tessellation(sphere_subdivisions=6))
-    width, height = scene.camera.width, scene.camera.height
-    camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
-    traced = renderer.render(replace(scene, camera=camera), mode="trace")[..., :3].astype(int)
-    rayshade = iio.imread(os.path.join(folder, "csg.png")).astype(int)
+    traced, rayshade = traced_like_rayshade(renderer, "csg",
+                                            tessellation=Tessellation(sphere_subdivisions=6))
     smooth = smooth_pixels(rayshade, 12)
     off = np.abs(traced - rayshade).max(axis=-1)
-    assert smooth.sum() > 0.7 * width * height
+    assert smooth.mean() > 0.7
     assert off[smooth].max() <= 1, off[smooth].max()
     assert (off > 1).mean() < 0.005
-    union = renderer.render(replace(scene, camera=camera, solids=[]),
-                            mode="trace")[..., :3].astype(int)
+    union = traced_like_rayshade(renderer, "csg", lambda scene: replace(scene, solids=[]),
+                                 tessellation=Tessellation(sphere_subdivisions=6))[0]
     assert (np.abs(union - rayshade).max(axis=-1) > 20).sum() > 500   # what CSG changes

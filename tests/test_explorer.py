@@ -193,8 +193,14 @@ def test_a_burst_of_hostile_requests_leaves_it_serving(server):
         thread.join(timeout=max(deadline - time.monotonic(), 0.0))
     assert not any(thread.is_alive() for thread in threads), "the burst is still running"
     # (some of the burst were good settings: the first ones again give the first picture)
-    again = pictures(render(server, first["state"], seq=10 ** 6))[0]
-    assert np.array_equal(again, expected)
+    again_document = render(server, first["state"], seq=10 ** 6)
+    again = pictures(again_document)[0]
+    changed = {key: (value, again_document["state"].get(key)) for key, value in
+               first["state"].items() if again_document["state"].get(key) != value}
+    off = np.abs(again.astype(int) - expected).max(axis=-1)
+    assert np.array_equal(again, expected), (
+        f"{(off > 0).sum()} pixels differ, by up to {off.max()} levels; settings that "
+        f"differ: {changed}")
 
 
 def test_requests_overtaken_while_waiting_are_dropped(server):

@@ -38,6 +38,8 @@ FIGURES = [
     ("brass-table", "brass.ray", {"power": "table"}),
     ("cornell_box", "cornell_box.ray", {"patch_size": 200.0, "residual": 0.01}),
     ("csg-trace", "csg.ray", {"mode": "trace"}),
+    ("lantern-trace", "lantern.ray", {"mode": "trace"}),
+    ("lantern-gouraud", "lantern.ray", {"mode": "gouraud"}),
 ]
 
 

@@ -352,6 +352,8 @@ def test_rayshades_other_spellings_and_three_value_cutoff():
                             "noshadow\nsphere glass 1 0 0 0\nsphere glass reflective 0.7 1 3 0 0")
     assert scene.objects[0].material.reflect == 0.3 and not scene.objects[0].material.shadowed
     assert scene.objects[1].material.reflect == 0.7
+    glass = scene.objects[0].material
+    assert (glass.translucency, glass.translucent, glass.stexp) == (0.5, (1.0, 1.0, 1.0), 10.0)
 
 
 def test_the_ray_tree_statements_and_the_trace_mode_warnings():

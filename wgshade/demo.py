@@ -277,6 +277,13 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "a box less a ball, and the lens two balls share. The trace mode finds each solid's "
         "surface by intervals along the ray, with its shadows and its image in the floor; the "
         "raster modes draw the union of the objects."))
+    figures.append(_raster_and_traced(folder, "lantern.png", "lantern.ray", renderer,
+        "25. Incoherent transmission (the notes' T_bd term, Rayshade's translucency): a paper "
+        "lantern lit from within (scenes/lantern.ray). Its lamp's light comes through the "
+        "shade, diffusely and as a transmitted highlight where the lamp is seen through it. "
+        "Traced, a cross before the lamp shadows the shade and the shade keeps the lamp's "
+        "light from the floor; the raster modes, casting no shadow rays, light the floor "
+        "through it."))
     figures.append(Figure(_plot(folder, "energy.png",
                                 lambda path: plot_energy(path, renderer=renderer)),
         "18. Energy and intensity (the notes' first slide): a point source's intensity, per "

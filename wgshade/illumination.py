@@ -148,6 +148,20 @@ def physical_term(n_dot_l: np.ndarray, normals: np.ndarray, to_light: np.ndarray
     return np.where(((n_dot_l > 0) & (n_dot_v > 0))[..., None], term, 0.0)
 
 
+def transmitted_term(n_dot_l: np.ndarray, normals: np.ndarray, to_light: np.ndarray,
+                     views: np.ndarray, material: Material) -> np.ndarray:
+    """Rayshade's translucency (shade.c's LightRay) for a light behind the surface:
+    K x translucent x (-N.L) + K x body x cos^stexp of the angle between L and the view
+    ray's mirror image turned back through the surface (V.L - 2 (N.V)(N.L)); no highlight
+    where stexp is below 1e-5."""
+    diffuse_through, highlight_through = material.translucent_light
+    through = np.sum(to_light * views, axis=-1) - 2.0 * np.sum(normals * views, axis=-1) * n_dot_l
+    highlight = np.where((through > 0.0) & (material.stexp >= 1e-5),
+                         np.maximum(through, 1e-300) ** material.stexp, 0.0)
+    return (np.asarray(diffuse_through) * np.maximum(-n_dot_l, 0.0)[..., None]
+            + np.asarray(highlight_through) * highlight[..., None])
+
+
 def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
                material: Material, lights: Sequence[Light], ambient: Sequence[float],
                specular: str = "phong", power: str = "exact",
@@ -193,6 +207,9 @@ def illuminate(points: np.ndarray, normals: np.ndarray, views: np.ndarray,
         if model == "physical":
             term = physical_term(n_dot_l, normals, to_light, views, surface_diffuse, material,
                                  fresnel_model)
+        if material.translucency > 0.0:
+            term = np.where(lit[..., None], term,
+                            transmitted_term(n_dot_l, normals, to_light, views, material))
         contribution = fatt[..., None] * np.asarray(light.colour) * term
         if visibility is not None:   # per point (...) or per point and channel (..., 3)
             seen = np.asarray(visibility[index], np.float64)

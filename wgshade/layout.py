@@ -48,6 +48,8 @@ MATERIAL: Fields = (
     ("body", "vec4f"),             # trace: the body colour, w: extinct
     ("physical", "vec4f"),         # physical model: n per channel, w: roughness
     ("extinction", "vec4f"),       # physical model: k per channel, w: 1 for a conductor
+    ("translucent", "vec4f"),      # translucency x its colour, w: stexp
+    ("transmitted", "vec4f"),      # translucency x body (the transmitted highlight's colour)
 )
 
 OUTPUT: Fields = (

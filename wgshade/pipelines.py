@@ -214,6 +214,7 @@ class Model:
     model: str = "empirical"
     fresnel: str = "exact"
     radiosity: bool = False   # vertex colours are a radiosity solution (RADIOSITY)
+    translucent: bool = False   # some surface lets lights behind it through (TRANSLUCENT)
 
     def constants(self) -> dict[str, float]:
         return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
@@ -224,7 +225,8 @@ class Model:
                 "CONSTANT_HALFWAY": 1 if (self.viewer == "infinite"
                                           and self.specular == "blinn") else 0,
                 "FRESNEL_SCHLICK": 1 if self.fresnel == "schlick" else 0,
-                "RADIOSITY": 1 if self.radiosity else 0}
+                "RADIOSITY": 1 if self.radiosity else 0,
+                "TRANSLUCENT": 1 if self.translucent else 0}
 
 
 def model_substitutions(model: Model | None, per_vertex: bool = False) -> dict[str, str]:

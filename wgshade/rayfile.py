@@ -554,9 +554,9 @@ class _Parser:
                     self.state.transp_token = token
             elif token.text == "body":
                 values["body"] = tuple(numbers)
-            elif token.text == "translu":
-                self.warn_once("translucency", token, "'translu' (Rayshade's translucency, "
-                                                      "diffuse transmission) is not rendered")
+            elif token.text == "translu":     # Rayshade's translucency: K, colour, stexp
+                values["translucency"], values["stexp"] = numbers[0], numbers[4]
+                values["translucent"] = tuple(numbers[1:4])
             elif token.text == "noshadow":
                 values["shadowed"] = False
             elif token.text == "roughness":   # wgshade's physical model

@@ -21,7 +21,7 @@ from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFE
                                MAX_LIGHTS, NORMAL_FORMAT, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
                                SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
                                Rays, Technique, light_capacity, output_workgroups, technique)
-from wgshade.scene import (Camera, Csg, InputError, Material, Mesh, Object, RenderOptions, Scene,
+from wgshade.scene import (Camera, Csg, InputError, Mesh, Object, RenderOptions, Scene,
                            SceneWarning, check_size)
 
 LARGEST_TILE_SIDE = 4096
@@ -43,7 +43,8 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
     """The illumination model's choices for this scene, as the pipelines compile them."""
     return Model(light_kinds(scene), options.specular, options.power, options.viewer,
                  options.normalise == "clamp", options.model, options.fresnel,
-                 options.radiosity)
+                 options.radiosity,
+                 any(obj.material.translucency > 0.0 for obj in scene.objects))
 
 
 def _warn_of_radiosity(scene: Scene, options: RenderOptions) -> None:
@@ -305,7 +306,7 @@ class Renderer:
         self._table_powers: tuple[float, ...] = ()
         self._solutions: dict[tuple[Any, ...], tuple[list[Object], Solution]] = {}
         # the last solution's objects as drawn, by the materials drawn with it
-        self._radiosity_objects: dict[tuple[Any, ...], tuple[list[Material], list[Object]]] = {}
+        self._radiosity_objects: dict[tuple[Any, ...], tuple[Any, list[Object]]] = {}
         self._bind_groups: dict[tuple[int, ...], Any] = {}
         self._lighting_groups: dict[tuple[int, ...], Any] = {}
         # Textures by the id of their texels, with the texels: those of the last scene drawn.
@@ -613,18 +614,22 @@ class Renderer:
         targets.sources[deferred, faces] = source
         return source
 
-    def _buffer_group(self, cache: dict[tuple[int, ...], Any], group_layout: Any,
+    def _buffer_group(self, cache: dict[tuple[int, ...], tuple[tuple[Any, ...], Any]],
+                      group_layout: Any,
                       resources: list[dict[str, Any]]) -> Any:
         """A bind group of these buffers at bindings 0, 1, ..., kept while the very same
-        buffers are bound (the light and material buffers are replaced when they grow)."""
-        key = tuple(id(resource["buffer"]) for resource in resources)
-        group = cache.get(key)
-        if group is None:
+        buffers are bound (the light and material buffers are replaced when they grow). The
+        buffers are kept with it: a bind group holds no Python reference to them, and a
+        buffer that died could leave its id to a new one, which would find the old group."""
+        buffers = tuple(resource["buffer"] for resource in resources)
+        key = tuple(id(buffer) for buffer in buffers)
+        cached = cache.get(key)
+        if cached is None or not all(a is b for a, b in zip(cached[0], buffers)):
             cache.clear()
-            group = cache[key] = self.device.device.create_bind_group(
+            cached = cache[key] = (buffers, self.device.device.create_bind_group(
                 layout=group_layout, entries=[{"binding": binding, "resource": resource}
-                                              for binding, resource in enumerate(resources)])
-        return group
+                                              for binding, resource in enumerate(resources)]))
+        return cached[1]
 
     def _scene_bind_group(self, geometry: SceneGeometry, colours: Any, uvs: Any) -> Any:
         """Group 0 of the render pass, with `colours` and `uvs` for the vertices the draw
@@ -712,6 +717,9 @@ class Renderer:
             n, k = obj.material.complex_index()
             row["physical"] = (*n, obj.material.roughness)
             row["extinction"] = (*k, float(obj.material.conductor is not None))
+            diffuse_through, highlight_through = obj.material.translucent_light
+            row["translucent"] = (*diffuse_through, obj.material.stexp)
+            row["transmitted"] = (*highlight_through, 0.0)
         slots = np.zeros((len(table), MATERIAL_STRIDE), np.uint8)
         slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
         if slots.nbytes > self._materials.size:
@@ -1100,8 +1108,8 @@ class Renderer:
             key = (id(solution), options.mode if options.mode in ("flat", "trace") else "",
                    tuple(id(obj.material) for obj in scene.objects))
             kept = self._radiosity_objects.get(key)
-            if kept is None:   # (the materials kept with them, so that their ids stay theirs)
-                kept = ([obj.material for obj in scene.objects],
+            if kept is None:   # (the solution and materials kept, so that their ids stay theirs)
+                kept = ((solution, [obj.material for obj in scene.objects]),
                         radiosity_scene(scene, solution, options.mode).objects)
                 self._radiosity_objects = {key: kept}
             drawn.append(replace(scene, objects=kept[1]))

@@ -103,6 +103,12 @@ class Material:
     # Radiosity: the radiance the surface emits, in pixel units (an emitter of 0.5 alone, seen
     # straight on, is 0.5); drawn with radiosity only.
     emit: RGB = (0.0, 0.0, 0.0)
+    # Rayshade's translucency (`translu K R G B STEXP`), the notes' incoherent transmission: a
+    # light behind the surface comes through it, K x (translucent x (-N.L) + body x
+    # (-R.V)^stexp), in every mode.
+    translucency: float = 0.0
+    translucent: RGB = (0.0, 0.0, 0.0)
+    stexp: float = 0.0
 
     def __post_init__(self) -> None:
         if self.texture is not None:
@@ -119,10 +125,11 @@ class Material:
         if not math.isfinite(self.specpow) or self.specpow < 0:
             raise InputError(f"specpow must be a finite number >= 0, got {self.specpow!r}")
         self.body = _vec3(self.body, "material body")
+        self.translucent = _vec3(self.translucent, "material translucent colour")
         self.emit = _vec3(self.emit, "material emit")
         if min(self.emit) < 0.0:
             raise InputError(f"emit must be 0 or more in each channel, got {self.emit}")
-        for name in ("reflect", "transp", "extinct"):
+        for name in ("reflect", "transp", "extinct", "translucency", "stexp"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise InputError(f"{name} must be a finite number >= 0, got {value!r}")
@@ -135,6 +142,14 @@ class Material:
             if min(n) <= 0.0 or min(k) < 0.0:
                 raise InputError(f"a conductor needs n > 0 and k >= 0, got n {n} k {k}")
             self.conductor = (n, k)
+
+    @property
+    def translucent_light(self) -> tuple[RGB, RGB]:
+        """What a light behind the surface brings through it: K x translucent, the diffuse
+        transmission, and K x body, the transmitted highlight's colour."""
+        k = self.translucency
+        return (tuple(k * c for c in self.translucent),   # type: ignore[return-value]
+                tuple(k * c for c in self.body))
 
     def complex_index(self) -> tuple[RGB, RGB]:
         """n and k per channel, as the physical model's Fresnel equation takes them."""

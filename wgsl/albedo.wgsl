@@ -24,7 +24,8 @@ fn directional_albedo(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     material = Material(vec4f(0.0), albedo.diffuse, vec4f(0.0), vec4f(0.0), vec4f(0.0),
-                        vec4f(albedo.n.xyz, roughnesses[id.y]), albedo.k);
+                        vec4f(albedo.n.xyz, roughnesses[id.y]), albedo.k, vec4f(0.0),
+                        vec4f(0.0));
     let theta_view = view_angles[id.x];
     let view = vec3f(sin(theta_view), 0.0, cos(theta_view));
     let normal = vec3f(0.0, 0.0, 1.0);

@@ -34,7 +34,9 @@ fn pixel_material(index: u32) -> Material {
                           select(chosen.surface, candidate.surface, take),
                           select(chosen.body, candidate.body, take),
                           select(chosen.physical, candidate.physical, take),
-                          select(chosen.extinction, candidate.extinction, take));
+                          select(chosen.extinction, candidate.extinction, take),
+                          select(chosen.translucent, candidate.translucent, take),
+                          select(chosen.transmitted, candidate.transmitted, take));
     }
     return chosen;
 }

@@ -12,6 +12,8 @@ override PHYSICAL: bool = false;      // the microfacet model (physical.wgsl) in
 // diffuse light, scaled by the material's ambient colour, to which the lights add their
 // specular terms (the material's diffuse colour is 0 there).
 override RADIOSITY: bool = false;
+// Some surface of the scene lets the light of lights behind it through (Rayshade's translu).
+override TRANSLUCENT: bool = false;
 // Blinn with the viewer at infinity: a light at infinity's H is the same at every point, and
 // is computed once a frame (Light.halfway), the notes' cheaper Phong shading. Off where V is
 // not the viewer's (the trace mode's reflected rays).
@@ -72,6 +74,16 @@ fn spot_factor(light: Light, to_light: vec3f) -> f32 {
     return select(0.0, pow(c, light.spot.w) * (3.0 - 2.0 * t) * t * t, cosine > 0.0);
 }
 
+// Rayshade's translucency (shade.c's LightRay, the notes' incoherent transmission): a light
+// behind the surface comes through it, K * translucent * (-N.L) diffusely and as the
+// highlight K * body * (-R.V)^stexp, `through` being -R.V (none where stexp is below 1e-5).
+fn transmitted_term(n_dot_l: f32, through: f32) -> vec3f {
+    let c = select(1.0, through, through > 0.0);
+    let highlight = select(0.0, pow(c, material.translucent.w),
+                           through > 0.0 && material.translucent.w >= 1e-5);
+    return material.translucent.rgb * -n_dot_l + material.transmitted.rgb * highlight;
+}
+
 // One light's term: fatt * Ip * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec], clamped at 1/m for `clamp`;
 // `diffuse` is Kd*Cd at the point. For a handful of lights `kind` is a constant of the
 // pipeline and its branches fold away.
@@ -107,6 +119,9 @@ fn light_term(light: Light, kind: u32, point: vec3f, normal: vec3f, view: vec3f,
         // Branch-free on N.L: a light behind the surface adds nothing, diffuse or specular.
         let specular = select(0.0, cos_power(cosine, material.specular.w), n_dot_l > 0.0);
         term = diffuse * max(n_dot_l, 0.0) + material.specular.rgb * specular;
+    }
+    if (TRANSLUCENT && n_dot_l <= 0.0) {
+        term = transmitted_term(n_dot_l, dot(to_light, view) - 2.0 * n_dot_l * dot(normal, view));
     }
     // 1 but where the trace mode finds the light hidden or seen through transparent
     // surfaces (untraced.wgsl, trace.wgsl)

@@ -222,14 +222,18 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
 // or from a surface with `noshadow`; through a transparent surface the light goes on, scaled
 // by its transp x body colour, and by extinct^distance between entering a solid and leaving it
 // (Rayshade's default, shadowtransp). The ray starts frame.ray_offset off the surface, on the
-// light's side of it, and stops that far short of a point light.
+// light's side of it (behind it for a translucent surface's lights behind), and stops that
+// far short of a point light.
 fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
                     light: Light) -> vec3f {
-    // (a point turned away from the light gets none of it anyway)
-    if (light.cone.z == 0.0 || material.surface.x == 0.0 || dot(normal, to_light) <= 0.0) {
+    // (a point turned away from the light gets none of it, unless it lets it through)
+    let facing = dot(normal, to_light) > 0.0;
+    let through = TRANSLUCENT
+        && any(material.translucent.rgb + material.transmitted.rgb > vec3f(0.0));
+    if (light.cone.z == 0.0 || material.surface.x == 0.0 || !(facing || through)) {
         return vec3f(1.0);
     }
-    var origin = point + normal * frame.ray_offset;
+    var origin = point + select(-normal, normal, facing) * frame.ray_offset;
     var reach = distance - 2.0 * frame.ray_offset;
     if (!TRANSPARENT) {   // any hit will do
         return select(vec3f(1.0), vec3f(0.0), occluded(origin, to_light, reach));

@@ -396,3 +396,36 @@ def test_csg_matches_rayshades_own_picture(renderer):
     union = traced_like_rayshade(renderer, "csg", lambda scene: replace(scene, solids=[]),
                                  tessellation=Tessellation(sphere_subdivisions=6))[0]
     assert (np.abs(union - rayshade).max(axis=-1) > 20).sum() > 500   # what CSG changes
+
+
+def test_cast_rays_meet_what_the_trace_mode_sees(renderer):
+    """Renderer.cast_rays: each ray's nearest surface (object, face, distance), the solid's
+    own where CSG cuts it, and whether anything lies on a ray before its reach, against the
+    numpy ray tracer, on every pixel's ray away from edges."""
+    scene, shapes = classic_scene()
+    origin, directions = scene.camera.pixel_rays()
+    directions = directions.reshape(-1, 3).astype(float)
+    origins = np.broadcast_to(origin, directions.shape).astype(float)
+    t, owner, face, _, outward = first_surfaces(origins, directions, shapes, scene.solids)
+    keep = same_within((owner * 2 + (outward > 0)).reshape(scene.camera.height,
+                                                           scene.camera.width)).ravel()
+    hits = renderer.cast_rays(scene, origins, 3.0 * directions)   # any length will do
+    assert keep.sum() > 3000 and np.array_equal(hits.object[keep], owner[keep])
+    met = keep & (owner >= 0)
+    assert np.array_equal(hits.face[met], face[met])
+    assert np.abs(hits.distance[met] - t[met]).max() < 1e-4 * np.linalg.norm(
+        np.subtract(*scene.bounds()))
+    assert np.all(np.isinf(hits.distance[keep & (owner < 0)]))
+    reach = np.where(np.arange(len(t)) % 2 == 0, 6.0, 8.0)
+    blocked = renderer.cast_rays(scene, origins, directions, reach=reach, any_hit=True)
+    near = keep & (np.abs(t - reach) > 0.05)
+    assert np.array_equal(blocked.hit[near], (t < reach)[near])
+    assert 0 < blocked.hit[near].mean() < 1
+
+
+def test_cast_rays_refuses_what_is_no_ray(renderer):
+    scene = classic_scene()[0]
+    with pytest.raises(InputError, match="as many origins as directions"):
+        renderer.cast_rays(scene, np.zeros((2, 3)), np.ones((3, 3)))
+    with pytest.raises(InputError, match="directions that are not 0"):
+        renderer.cast_rays(scene, np.zeros((1, 3)), np.zeros((1, 3)))

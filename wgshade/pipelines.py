@@ -353,6 +353,12 @@ class PipelineCache:
         self.trace_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": storage}
             for binding in range(9)])
+        # Rays cast on request: the rays read, the answers written (wgsl/ray_queries.wgsl).
+        self.query_layout = device.create_bind_group_layout(entries=[
+            {"binding": 0, "visibility": compute, "buffer": storage},
+            {"binding": 1, "visibility": compute,
+             "buffer": {"type": wgpu.BufferBindingType.storage}}])
+        self._queries = _LeastRecentlyUsed(4)
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
         self._attributes: dict[tuple[bool, bool, str], Any] = {}
@@ -487,6 +493,23 @@ class PipelineCache:
             multisample={"count": 1},
             fragment=fragment,
         )
+
+    def ray_query(self, entry_point: str, solids: bool) -> Any:
+        """The pass that casts rays on request (wgsl/ray_queries.wgsl): `nearest_hits` or
+        `any_hits`, through the trace mode's hierarchies, following CSG solids where the
+        scene has them."""
+        return self._queries.get_or_build((entry_point, solids), self._build_ray_query)
+
+    def _build_ray_query(self, key: tuple[str, bool]) -> Any:
+        entry_point, solids = key
+        code = compose(("bvh", "solids", "ray_queries"), {"LEAF_SIZE": str(LEAF_SIZE)})
+        module = self.device.create_shader_module(label="wgshade ray queries", code=code)
+        return self.device.create_compute_pipeline(
+            label=f"wgshade ray queries {key}",
+            layout=self.device.create_pipeline_layout(bind_group_layouts=[
+                self.query_layout, self.empty_layout, self.trace_layout]),
+            compute={"module": module, "entry_point": entry_point,
+                     "constants": {"SOLIDS": 1 if solids else 0}})
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,

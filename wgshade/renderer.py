@@ -25,6 +25,9 @@ from wgshade.scene import (Camera, Csg, InputError, Mesh, Object, RenderOptions,
                            SceneWarning, check_size)
 
 LARGEST_TILE_SIDE = 4096
+# Renderer.cast_rays: rays a workgroup (wgsl/ray_queries.wgsl), and the most at once
+QUERY_WORKGROUP = 64
+MAX_QUERY_RAYS = 1 << 24
 # The near plane when geometry reaches the eye's plane, as a fraction of the farthest depth.
 # Depth is reversed floating point (near / distance): its precision is relative at every
 # distance, so a near plane this close costs no precision further off.
@@ -199,6 +202,19 @@ def side_of_winding(mesh: Mesh) -> np.ndarray:
     winding = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     along = np.sum(winding * vertex_normals(mesh)[mesh.faces].sum(axis=1), axis=-1)
     return np.where(along >= 0.0, 1.0, -1.0).astype(np.float32)
+
+
+@dataclass
+class RayHits:
+    """Renderer.cast_rays' answer for each ray: the distance to its nearest hit (inf where it
+    meets nothing before its reach; NaN where only whether it meets anything was asked), the
+    object's index in scene.objects and the face's within its mesh (-1 where none), and
+    whether it meets anything."""
+
+    distance: np.ndarray
+    object: np.ndarray
+    face: np.ndarray
+    hit: np.ndarray
 
 
 @dataclass
@@ -1077,6 +1093,79 @@ class Renderer:
         with self.device.lock:
             self._reduce_peak(scenes, options)
             return float(self._read_peak()[:1].view(np.float32)[0])
+
+    def cast_rays(self, scene: Scene, origins: np.ndarray, directions: np.ndarray,
+                  reach: float | np.ndarray = math.inf, any_hit: bool = False) -> RayHits:
+        """Rays cast into the scene on the device, through the trace mode's hierarchies (CSG
+        solids as the trace mode sees them): for each ray (origins and directions (N, 3),
+        world coordinates; directions need not be unit) its nearest hit before `reach` (a
+        distance, one or per ray): distance (inf where none), object and face (-1 where
+        none). With `any_hit`, only whether anything lies on it before its reach (`hit`),
+        which is cheaper."""
+        origins = np.asarray(origins, np.float64).reshape(-1, 3)
+        directions = np.asarray(directions, np.float64).reshape(-1, 3)
+        if origins.shape != directions.shape:
+            raise InputError(f"cast_rays needs as many origins as directions, got "
+                             f"{len(origins)} and {len(directions)}")
+        lengths = np.linalg.norm(directions, axis=1)
+        if not (np.all(np.isfinite(origins)) and np.all(np.isfinite(lengths))
+                and np.all(lengths > 0.0)):
+            raise InputError("cast_rays needs finite origins and directions that are not 0")
+        count = len(origins)
+        if count > MAX_QUERY_RAYS:
+            raise InputError(f"cast_rays takes at most {MAX_QUERY_RAYS} rays at once, got "
+                             f"{count}")
+        geometry = self.geometry(scene)
+        rays = np.zeros((count, 2, 4), np.float32)
+        rays[:, 0, :3] = origins - geometry.origin
+        rays[:, 0, 3] = np.minimum(np.broadcast_to(reach, (count,)), 3e38)
+        rays[:, 1, :3] = directions / lengths[:, None]
+        if not count:
+            return RayHits(np.zeros(0), np.zeros(0, np.int32), np.zeros(0, np.int32),
+                           np.zeros(0, bool))
+        usage = self._wgpu.BufferUsage
+        with self.device.lock:
+            trace_group = self._trace_group(geometry, scene.solids)
+            gpu = self.device.device
+            answers = gpu.create_buffer(size=16 * count, usage=usage.STORAGE | usage.COPY_SRC)
+            readback = gpu.create_buffer(size=16 * count, usage=usage.MAP_READ | usage.COPY_DST)
+            group = gpu.create_bind_group(layout=self.pipelines.query_layout, entries=[
+                {"binding": 0, "resource": {"buffer": self._upload(rays, usage.STORAGE)}},
+                {"binding": 1, "resource": {"buffer": answers}}])
+            encoder = gpu.create_command_encoder()
+            compute_pass = encoder.begin_compute_pass()
+            compute_pass.set_pipeline(self.pipelines.ray_query(
+                "any_hits" if any_hit else "nearest_hits", bool(scene.solids)))
+            compute_pass.set_bind_group(0, group)
+            compute_pass.set_bind_group(1, self._empty_group)
+            compute_pass.set_bind_group(2, trace_group)
+            workgroups = -(-count // QUERY_WORKGROUP)
+            compute_pass.dispatch_workgroups(min(workgroups, 65535), -(-workgroups // 65535))
+            compute_pass.end()
+            encoder.copy_buffer_to_buffer(answers, 0, readback, 0, 16 * count)
+            self.device.queue.submit([encoder.finish()])
+            readback.map_sync(self._wgpu.MapMode.READ)
+            try:
+                words = np.frombuffer(readback.read_mapped(), np.uint32).reshape(count, 4)
+            finally:
+                readback.unmap()
+        hit = words[:, 3] == 1 if not any_hit else words[:, 0] == 1
+        if any_hit:
+            none = np.full(count, -1, np.int32)
+            return RayHits(np.where(hit, np.nan, np.inf), none, none, hit)
+        distance = np.where(hit, words[:, 0].view(np.float32).astype(np.float64), np.inf)
+        return RayHits(distance, np.where(hit, words[:, 2], -1).astype(np.int32),
+                       np.where(hit, words[:, 1] - self._first_faces(geometry)[
+                           np.where(hit, words[:, 2], 0)], -1).astype(np.int32), hit)
+
+    @staticmethod
+    def _first_faces(geometry: SceneGeometry) -> np.ndarray:
+        """Each object's first face among the scene's faces, by the object's index."""
+        first = np.zeros(max([draw.object_index for draw in geometry.draws], default=0) + 1,
+                         np.int64)
+        for draw in geometry.draws:
+            first[draw.object_index] = draw.first_face
+        return first
 
     def radiosity(self, scene: Scene, options: RenderOptions | None = None,
                   progress: Callable[[float, int], None] | None = None) -> Solution:

@@ -4,6 +4,8 @@
 // LEAF_SIZE triangle slots in Morton order; several trees may share the buffers.
 @group(2) @binding(0) var<storage, read> bvh_nodes: array<vec4f>;
 @group(2) @binding(1) var<storage, read> bvh_triangles: array<vec4f>;
+// Each slot's face in the scene and its object (bound where a pass asks what a ray met).
+@group(2) @binding(2) var<storage, read> bvh_slot_faces: array<vec2u>;
 const MISSED: f32 = 1e30;
 const LEAF_SIZE: u32 = {{LEAF_SIZE}}u;
 const EDGE_MARGIN: f32 = 1e-6;
@@ -20,13 +22,19 @@ fn whole_tree() -> Tree {
     return Tree(0u, arrayLength(&bvh_nodes) / 4u + 1u, 0u);   // 2 (2 L - 1) vec4s
 }
 
-// Whether the ray meets the node's box before `reach` (the slab test).
-fn meets_box(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> bool {
+// Where the ray enters the node's box (0 from inside it), or MISSED where it does not meet
+// it before `reach` (the slab test).
+fn box_entry(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> f32 {
     let t0 = (bvh_nodes[2u * node].xyz - origin) * inverse;
     let t1 = (bvh_nodes[2u * node + 1u].xyz - origin) * inverse;
     let near = max(max(min(t0.x, t1.x), min(t0.y, t1.y)), min(t0.z, t1.z));
     let far = min(min(max(t0.x, t1.x), max(t0.y, t1.y)), max(t0.z, t1.z));
-    return near <= far && far >= 0.0 && near <= reach;
+    return select(MISSED, max(near, 0.0), near <= far && far >= 0.0 && near <= reach);
+}
+
+// Whether the ray meets the node's box before `reach`.
+fn meets_box(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> bool {
+    return box_entry(node, origin, inverse, reach) < MISSED;
 }
 
 // (t, u, v) where the ray meets the slot's triangle, either side, at after < t < reach, else
@@ -60,17 +68,20 @@ struct Hit {
 
 const NO_HIT: Hit = Hit(MISSED, 0u, 0.0, 0.0, 1.0);
 
-// The nearest triangle of the tree on the ray beyond `after` and before `reach`, by the
-// same walk as tree_occluded(), each box pruned by the nearest hit so far.
+// The nearest triangle of the tree on the ray beyond `after` and before `reach`, the tree
+// walked front to back: at each inner node into the child the ray enters first, its sibling
+// left pending (a bit of `trail` for each level down), and met again, against the nearest
+// hit so far, on the way back; with nothing pending the walk is over.
 fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
                 reach: f32) -> Hit {
     let inverse = 1.0 / direction;
     let first_leaf = tree.leaf_count - 1u;
     var best = Hit(reach, 0u, 0.0, 0.0, 1.0);
     var node = 0u;
+    var trail = 0u;
+    var met = meets_box(tree.first_node, origin, inverse, reach);
     loop {
-        var descend = false;
-        if (meets_box(tree.first_node + node, origin, inverse, best.t)) {
+        if (met) {
             if (node >= first_leaf) {
                 let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
                 for (var k = 0u; k < LEAF_SIZE; k++) {
@@ -81,20 +92,26 @@ fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
                     }
                 }
             } else {
-                descend = true;
+                let left = 2u * node + 1u;
+                let to_left = box_entry(tree.first_node + left, origin, inverse, best.t);
+                let to_right = box_entry(tree.first_node + left + 1u, origin, inverse, best.t);
+                if (min(to_left, to_right) < MISSED) {
+                    node = select(left + 1u, left, to_left <= to_right);
+                    trail = (trail << 1u) | select(0u, 1u, max(to_left, to_right) < MISSED);
+                    continue;
+                }
             }
         }
-        if (descend) {
-            node = 2u * node + 1u;
-            continue;
-        }
-        while (node != 0u && (node & 1u) == 0u) {
+        while (trail != 0u && (trail & 1u) == 0u) {   // up to the level with one pending
+            trail >>= 1u;
             node = (node - 1u) / 2u;
         }
-        if (node == 0u) {
+        if (trail == 0u) {
             break;
         }
-        node += 1u;
+        trail ^= 1u;
+        node = select(node + 1u, node - 1u, (node & 1u) == 0u);   // across to the sibling
+        met = meets_box(tree.first_node + node, origin, inverse, best.t);
     }
     if (best.t >= reach) {
         return NO_HIT;

@@ -127,26 +127,3 @@ fn in_a_solid(object: u32) -> bool {
     }
     return false;
 }
-
-// What a pixel sees: the raster pass's point and normal, but where that is the surface of an
-// object in a solid (the raster modes draw their union), the nearest surface on the eye's ray
-// from there. `covered`: whether it sees anything.
-struct Seen {
-    point: vec3f,
-    normal: vec3f,
-    covered: bool,
-}
-
-fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen {
-    if (!SOLIDS || !covered || !in_a_solid(object)) {
-        return Seen(point, normal, covered);
-    }
-    let view_ray = eye_ray(point);
-    let start = point - view_ray * (2.0 * frame.ray_offset);
-    let hit = nearest_hit(start, view_ray);
-    if (hit.t >= MISSED) {
-        return Seen(point, vec3f(0.0), false);
-    }
-    let surface = hit_surface(start, view_ray, hit);
-    return Seen(surface.at, surface.facing, true);
-}

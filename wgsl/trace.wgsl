@@ -1,6 +1,5 @@
-// The trace mode's rays (through bvh.wgsl's hierarchy): each slot's face in the scene and
-// its object; the scene's corners and vertex normals.
-@group(2) @binding(2) var<storage, read> bvh_slot_faces: array<vec2u>;
+// The trace mode's rays (through bvh.wgsl's hierarchies, solids.wgsl's scene): the scene's
+// corners and vertex normals.
 @group(2) @binding(3) var<storage, read> trace_normals: array<f32>;
 @group(2) @binding(4) var<storage, read> trace_indices: array<u32>;
 // Each vertex's colour: with radiosity, what the solution adds to the lights' direct light.
@@ -262,4 +261,27 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
     }
     material = shading;
     return seen;
+}
+
+// What a pixel sees: the raster pass's point and normal, but where that is the surface of an
+// object in a solid (the raster modes draw their union), the nearest surface on the eye's ray
+// from there. `covered`: whether it sees anything.
+struct Seen {
+    point: vec3f,
+    normal: vec3f,
+    covered: bool,
+}
+
+fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen {
+    if (!SOLIDS || !covered || !in_a_solid(object)) {
+        return Seen(point, normal, covered);
+    }
+    let view_ray = eye_ray(point);
+    let start = point - view_ray * (2.0 * frame.ray_offset);
+    let hit = nearest_hit(start, view_ray);
+    if (hit.t >= MISSED) {
+        return Seen(point, vec3f(0.0), false);
+    }
+    let surface = hit_surface(start, view_ray, hit);
+    return Seen(surface.at, surface.facing, true);
 }

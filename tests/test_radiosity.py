@@ -200,6 +200,20 @@ def test_the_cornell_box_bleeds_red_and_green_onto_its_white_walls(renderer):
     assert np.all(middle[..., 0] == middle[..., 1])
 
 
+def test_kept_form_factors_give_the_solution_that_casting_again_gives(renderer, monkeypatch):
+    """A patch shoots again as light comes back to it: its form factors (visibility rays
+    and all) are kept from its first shot where they fit. With none kept, each shot casts
+    its rays again: the same solution, shot for shot."""
+    from wgshade import radiosity
+
+    scene = cornell(200.0)
+    kept = solve(scene, 200.0, residual=1e-3, device=renderer.device)
+    monkeypatch.setattr(radiosity, "FACTOR_BYTES", 0)
+    cast = solve(scene, 200.0, residual=1e-3, device=renderer.device)
+    assert kept.shots == cast.shots and kept.shots > 2 * len(kept.elements.patch_areas)
+    np.testing.assert_allclose(kept.radiosity, cast.radiosity, rtol=1e-5, atol=1e-7)
+
+
 def test_an_interrupted_solve_keeps_what_it_has(renderer):
     scene = cornell(200.0)
     calls = []

@@ -43,6 +43,9 @@ MAX_LEVEL = 64                    # segments an edge at most, per object
 SAMPLE_LEVEL = 4                  # the shooter sampled at 4^2 = 16 points
 SHOTS_PER_SUBMIT = 32
 RAY_OFFSET = 1e-4                 # of the scene's size, as the trace mode's
+# Each patch's form factors to every element are kept (a patch shoots several times) where they
+# take at most this much memory.
+FACTOR_BYTES = 256 << 20
 ELEMENT_DTYPE = np.dtype([(name, "<f4", (4,)) for name in
                           ("a", "b", "c", "centre", "normal", "reflectance")])
 
@@ -182,12 +185,19 @@ class Solver:
         self._fixed = [buffer(solve, usage.UNIFORM), buffer(table), None, None, self.shot,
                        buffer(self.samples)]
         self._patches = buffer(patch_table)
+        # each patch's form factors to every element, kept where they fit
+        factor_bytes = 4 * len(patch_table) * count
+        self.keep_factors = factor_bytes <= min(FACTOR_BYTES, self.device.max_storage_bytes)
+        self._factors = gpu.create_buffer(size=factor_bytes if self.keep_factors else 4,
+                                          usage=usage.STORAGE)
+        self._factored = buffer(np.zeros(len(patch_table), np.uint32))
         code = compose(("bvh", "radiosity"), {"LEAF_SIZE": str(bvh.LEAF_SIZE),
                                              "ELEMENTS_PER_PATCH": str(ELEMENTS_PER_PATCH)})
         module = gpu.create_shader_module(label="wgshade radiosity", code=code)
         compute = wgpu.ShaderStage.COMPUTE
         kinds = ["uniform", "read-only-storage", "storage", "storage", "storage",
-                 "read-only-storage", "read-only-storage", "storage", "read-only-storage"]
+                 "read-only-storage", "read-only-storage", "storage", "read-only-storage",
+                 "storage", "storage"]
         self._layout = gpu.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": {"type": kind}}
             for binding, kind in enumerate(kinds)])
@@ -199,7 +209,9 @@ class Solver:
             self._layout, empty_layout, bvh_layout])
         self._empty = gpu.create_bind_group(layout=empty_layout, entries=[])
         self._pipelines = {name: gpu.create_compute_pipeline(
-            layout=pipeline_layout, compute={"module": module, "entry_point": name})
+            layout=pipeline_layout, compute={
+                "module": module, "entry_point": name,
+                "constants": {"KEEP_FACTORS": 1 if self.keep_factors else 0}})
             for name in ("select_shooter", "shoot", "visibility")}
         self._bvh_group = gpu.create_bind_group(layout=bvh_layout, entries=[
             {"binding": k, "resource": {"buffer": buffer(data)}}
@@ -209,7 +221,7 @@ class Solver:
     def _bind(self) -> Any:
         if self._group is None:
             resources = self._fixed[:2] + [self.radiosity, self.unshot] + self._fixed[4:] + [
-                self.rays, self.blocked, self._patches]
+                self.rays, self.blocked, self._patches, self._factors, self._factored]
             self._group = self.device.device.create_bind_group(layout=self._layout, entries=[
                 {"binding": k, "resource": {"buffer": b}} for k, b in enumerate(resources)])
         return self._group

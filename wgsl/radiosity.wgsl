@@ -28,7 +28,7 @@ struct Solve {
 struct Shot {
     shooting: vec4f,     // the shooter's unshot radiosity, taken from it
     shooter: u32,
-    pad0: u32,
+    taken: u32,          // 1 once a shooter has been chosen (and shot)
     pad1: u32,
     pad2: u32,
 }
@@ -45,6 +45,12 @@ struct Shot {
 @group(0) @binding(6) var<storage, read> rays: array<vec4f>;
 @group(0) @binding(7) var<storage, read_write> blocked: array<u32>;
 @group(0) @binding(8) var<storage, read> patches: array<Patch>;
+// The form factors from each patch that has shot to every element, kept for its next shots
+// (a patch shoots again as light comes back to it), and whether a patch has them yet.
+@group(0) @binding(9) var<storage, read_write> factors: array<f32>;
+@group(0) @binding(10) var<storage, read_write> factored: array<u32>;
+// Whether the factors fit in memory and are kept (else each shot casts its rays again).
+override KEEP_FACTORS: bool = false;
 
 const ELEMENTS_PER_PATCH: u32 = {{ELEMENTS_PER_PATCH}}u;
 // A shooter nearer than this many times its area (squared distance) is tested for
@@ -96,6 +102,10 @@ fn select_shooter(@builtin(local_invocation_index) lane: u32) {
         workgroupBarrier();
     }
     if (lane == 0u) {
+        if (KEEP_FACTORS && shot.taken == 1u) {   // the last shooter's factors are written
+            factored[shot.shooter] = 1u;
+        }
+        shot.taken = 1u;
         let shooter = best_index[0];
         shot.shooter = shooter;
         shot.shooting = vec4f(patch_power(shooter) / patches[shooter].a.w, 0.0);
@@ -177,8 +187,17 @@ fn shoot(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let element = elements[receiver];
-    let gained = element.reflectance.rgb * shot.shooting.rgb
-        * form_factor(element.centre.xyz, element.normal.xyz, patches[shot.shooter]);
+    let kept = shot.shooter * solve.count + receiver;
+    var factor: f32;
+    if (KEEP_FACTORS && factored[shot.shooter] == 1u) {
+        factor = factors[kept];
+    } else {
+        factor = form_factor(element.centre.xyz, element.normal.xyz, patches[shot.shooter]);
+        if (KEEP_FACTORS) {
+            factors[kept] = factor;
+        }
+    }
+    let gained = element.reflectance.rgb * shot.shooting.rgb * factor;
     radiosity[receiver] += vec4f(gained, 0.0);
     unshot[receiver] += vec4f(gained, 0.0);
 }

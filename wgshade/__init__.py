@@ -27,9 +27,10 @@ if TYPE_CHECKING:
 
 __version__ = "0.1.0"
 
-__all__ = ["ATTENUATION_PRESETS", "Camera", "Csg", "InputError", "Light", "Material", "Mesh", "Object",
-           "Renderer", "RenderOptions", "Scene", "frame", "load_camera", "load_objects",
-           "render", "default_renderer", "show", "explore", "__version__"]
+__all__ = [
+    "ATTENUATION_PRESETS", "Camera", "Csg", "InputError", "Light", "Material", "Mesh", "Object",
+    "Renderer", "RenderOptions", "Scene", "frame", "load_camera", "load_objects", "render",
+    "default_renderer", "show", "explore", "__version__"]
 
 
 def __getattr__(name: str) -> Any:

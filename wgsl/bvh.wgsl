@@ -68,6 +68,22 @@ struct Hit {
 
 const NO_HIT: Hit = Hit(MISSED, 0u, 0.0, 0.0, 1.0);
 
+// From a node whose subtree is done: up to the nearest level with a sibling pending (a set
+// bit of `trail`) and across to that sibling, no longer pending; false where nothing is
+// pending, and the walk is over.
+fn next_pending(node: ptr<function, u32>, trail: ptr<function, u32>) -> bool {
+    while (*trail != 0u && (*trail & 1u) == 0u) {
+        *trail >>= 1u;
+        *node = (*node - 1u) / 2u;
+    }
+    if (*trail == 0u) {
+        return false;
+    }
+    *trail ^= 1u;
+    *node = select(*node + 1u, *node - 1u, (*node & 1u) == 0u);   // (a right child is even)
+    return true;
+}
+
 // The nearest triangle of the tree on the ray beyond `after` and before `reach`, the tree
 // walked front to back: at each inner node into the child the ray enters first, its sibling
 // left pending (a bit of `trail` for each level down), and met again, against the nearest
@@ -102,15 +118,9 @@ fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
                 }
             }
         }
-        while (trail != 0u && (trail & 1u) == 0u) {   // up to the level with one pending
-            trail >>= 1u;
-            node = (node - 1u) / 2u;
-        }
-        if (trail == 0u) {
+        if (!next_pending(&node, &trail)) {
             break;
         }
-        trail ^= 1u;
-        node = select(node + 1u, node - 1u, (node & 1u) == 0u);   // across to the sibling
         met = meets_box(tree.first_node + node, origin, inverse, best.t);
     }
     if (best.t >= reach) {
@@ -119,16 +129,16 @@ fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
     return best;
 }
 
-// Whether anything lies on the ray before `reach`. The tree is complete and stored breadth
-// first, so it is walked without a stack: down to the left child, or past a subtree to the
-// next node on its right (up while on a right child, then across to the sibling).
+// Whether anything lies on the ray before `reach`: the same walk as tree_nearest(), over at
+// the first hit.
 fn tree_occluded(tree: Tree, origin: vec3f, direction: vec3f, reach: f32) -> bool {
     let inverse = 1.0 / direction;
     let first_leaf = tree.leaf_count - 1u;
     var node = 0u;
+    var trail = 0u;
+    var met = meets_box(tree.first_node, origin, inverse, reach);
     loop {
-        var descend = false;
-        if (meets_box(tree.first_node + node, origin, inverse, reach)) {
+        if (met) {
             if (node >= first_leaf) {
                 let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
                 for (var k = 0u; k < LEAF_SIZE; k++) {
@@ -137,20 +147,20 @@ fn tree_occluded(tree: Tree, origin: vec3f, direction: vec3f, reach: f32) -> boo
                     }
                 }
             } else {
-                descend = true;
+                let left = 2u * node + 1u;
+                let to_left = box_entry(tree.first_node + left, origin, inverse, reach);
+                let to_right = box_entry(tree.first_node + left + 1u, origin, inverse, reach);
+                if (min(to_left, to_right) < MISSED) {
+                    node = select(left + 1u, left, to_left <= to_right);
+                    trail = (trail << 1u) | select(0u, 1u, max(to_left, to_right) < MISSED);
+                    continue;
+                }
             }
         }
-        if (descend) {
-            node = 2u * node + 1u;
-            continue;
-        }
-        while (node != 0u && (node & 1u) == 0u) {   // a right child: up
-            node = (node - 1u) / 2u;
-        }
-        if (node == 0u) {
+        if (!next_pending(&node, &trail)) {
             return false;
         }
-        node += 1u;   // the right sibling
+        met = true;   // (its box met the ray when its sibling was chosen)
     }
     return false;
 }

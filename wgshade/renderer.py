@@ -490,7 +490,7 @@ class Renderer:
                        self._upload(hierarchy.slot_faces, usage), self._normals(geometry),
                        geometry.indices, geometry.colours,
                        self._upload(forest.trees, usage),
-                       self._upload(solid_entries[:max(len(solids), 1)], usage),
+                       self._upload(solid_entries, usage),
                        self._upload(np.concatenate(tables) if tables
                                     else np.zeros(1, np.uint32), usage)]
             geometry.trace_group = (key, self.device.device.create_bind_group(

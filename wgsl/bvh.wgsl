@@ -68,6 +68,22 @@ struct Hit {
 
 const NO_HIT: Hit = Hit(MISSED, 0u, 0.0, 0.0, 1.0);
 
+// From an inner node into the child whose box the ray enters first before `reach`, the
+// other left pending where the ray meets it too (a set bit of `trail`); false where the ray
+// meets neither.
+fn descend(tree: Tree, node: ptr<function, u32>, trail: ptr<function, u32>, origin: vec3f,
+           inverse: vec3f, reach: f32) -> bool {
+    let left = 2u * *node + 1u;
+    let to_left = box_entry(tree.first_node + left, origin, inverse, reach);
+    let to_right = box_entry(tree.first_node + left + 1u, origin, inverse, reach);
+    if (min(to_left, to_right) >= MISSED) {
+        return false;
+    }
+    *node = select(left + 1u, left, to_left <= to_right);
+    *trail = (*trail << 1u) | select(0u, 1u, max(to_left, to_right) < MISSED);
+    return true;
+}
+
 // From a node whose subtree is done: up to the nearest level with a sibling pending (a set
 // bit of `trail`) and across to that sibling, no longer pending; false where nothing is
 // pending, and the walk is over.
@@ -108,12 +124,7 @@ fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
                     }
                 }
             } else {
-                let left = 2u * node + 1u;
-                let to_left = box_entry(tree.first_node + left, origin, inverse, best.t);
-                let to_right = box_entry(tree.first_node + left + 1u, origin, inverse, best.t);
-                if (min(to_left, to_right) < MISSED) {
-                    node = select(left + 1u, left, to_left <= to_right);
-                    trail = (trail << 1u) | select(0u, 1u, max(to_left, to_right) < MISSED);
+                if (descend(tree, &node, &trail, origin, inverse, best.t)) {
                     continue;
                 }
             }
@@ -147,12 +158,7 @@ fn tree_occluded(tree: Tree, origin: vec3f, direction: vec3f, reach: f32) -> boo
                     }
                 }
             } else {
-                let left = 2u * node + 1u;
-                let to_left = box_entry(tree.first_node + left, origin, inverse, reach);
-                let to_right = box_entry(tree.first_node + left + 1u, origin, inverse, reach);
-                if (min(to_left, to_right) < MISSED) {
-                    node = select(left + 1u, left, to_left <= to_right);
-                    trail = (trail << 1u) | select(0u, 1u, max(to_left, to_right) < MISSED);
+                if (descend(tree, &node, &trail, origin, inverse, reach)) {
                     continue;
                 }
             }

@@ -1,8 +1,9 @@
 """The floors that wgshade's frame times are measured against, in raw wgpu-py.
 
-A minimal Blinn-Phong draw (one point and one directional light, back-face culling, depth
-buffer, rgba8 target, copy to a mapped buffer, numpy readback) and a full-screen triangle with
-readback. No wgshade code is used here.
+A minimal Blinn-Phong draw (the scene's lights, by default one point and one directional light,
+each light's term straight code; back-face culling, depth buffer, rgba8 target, copy to a mapped
+buffer, numpy readback), the same with the first floor's loop over lights, and a full-screen
+triangle with readback. No wgshade code is used here.
 """
 
 from __future__ import annotations
@@ -13,27 +14,51 @@ from collections.abc import Callable
 import numpy as np
 import wgpu
 
-BLINN = """
-struct U { view_proj: mat4x4f, eye: vec4f, light: vec4f, sun: vec4f }
+# The light of the benchmark scene: (x, y, z, w) with w 1 for a point light's position, 0 for
+# a directional light's direction towards the light; and its colour.
+FloorLight = tuple[tuple[float, float, float, float], tuple[float, float, float]]
+BENCH_LIGHTS: list[FloorLight] = [((3.0, 4.0, 5.0, 1.0), (1.0, 1.0, 1.0)),
+                                  ((-1.0, 1.0, 0.5, 0.0), (1.0, 1.0, 1.0))]
+
+VERTEX = """
+struct U { view_proj: mat4x4f, eye: vec4f, lights: array<vec4f, LIGHTS>, colours: array<vec4f, LIGHTS> }
 @group(0) @binding(0) var<uniform> u: U;
 struct VOut { @builtin(position) clip: vec4f, @location(0) world: vec3f, @location(1) normal: vec3f }
 @vertex fn vs(@location(0) p: vec3f, @location(1) n: vec3f) -> VOut {
     return VOut(u.view_proj * vec4f(p, 1.0), p, n);
 }
-@fragment fn fs(v: VOut) -> @location(0) vec4f {
-    let n = normalize(v.normal);
-    let view = normalize(u.eye.xyz - v.world);
-    var c = vec3f(0.05);
-    for (var i = 0; i < 2; i++) {
-        var l = u.sun.xyz;
-        if (i == 0) { l = normalize(u.light.xyz - v.world); }
-        let d = max(dot(n, l), 0.0);
-        let s = select(0.0, pow(max(dot(n, normalize(l + view)), 0.0), 30.0), d > 0.0);
-        c += vec3f(0.7) * d + vec3f(0.5) * s;
-    }
-    return vec4f(c, 1.0);
+fn blinn(n: vec3f, view: vec3f, l: vec3f, colour: vec3f) -> vec3f {
+    let d = max(dot(n, l), 0.0);
+    let s = select(0.0, pow(max(dot(n, normalize(l + view)), 0.0), 30.0), d > 0.0);
+    return colour * (vec3f(0.7) * d + vec3f(0.5) * s);
 }
 """
+
+
+def blinn_shader(lights: list[FloorLight], unrolled: bool = True) -> str:
+    """Blinn-Phong in the fragment shader. Unrolled: each light's term is straight code, its
+    kind known when the shader is written (the floor wgshade's frames are measured against).
+    Not unrolled: the first floor's loop, which picks each light's vector by a branch on its
+    index (point lights first), which llvmpipe runs two to three times slower."""
+    lines = ["@fragment fn fs(v: VOut) -> @location(0) vec4f {",
+             "    let n = normalize(v.normal);",
+             "    let view = normalize(u.eye.xyz - v.world);",
+             "    var c = vec3f(0.05);"]
+    if unrolled:
+        for index, ((*_, w), _) in enumerate(lights):
+            vector = (f"normalize(u.lights[{index}].xyz - v.world)" if w else
+                      f"u.lights[{index}].xyz")
+            lines.append(f"    c += blinn(n, view, {vector}, u.colours[{index}].rgb);")
+    else:
+        points = sum(1 for (*_, w), _ in lights if w)
+        lines += [f"    for (var i = 0; i < {len(lights)}; i++) {{",
+                  "        var l = u.lights[i].xyz;",
+                  f"        if (i < {points}) {{ l = normalize(u.lights[i].xyz - v.world); }}",
+                  "        c += blinn(n, view, l, u.colours[i].rgb);",
+                  "    }"]
+    lines += ["    return vec4f(c, 1.0);", "}"]
+    return VERTEX.replace("LIGHTS", str(len(lights))) + "\n".join(lines) + "\n"
+
 
 FULLSCREEN = """
 @vertex fn vs(@builtin(vertex_index) i: u32) -> @builtin(position) vec4f {
@@ -49,18 +74,26 @@ FULLSCREEN = """
 class Floor:
     def __init__(self, device: object, vertices: np.ndarray, faces: np.ndarray,
                  normals: np.ndarray, view_proj: np.ndarray, eye: np.ndarray,
-                 width: int, height: int) -> None:
+                 width: int, height: int, lights: list[FloorLight] | None = None,
+                 unrolled: bool = True) -> None:
         self.device, self.width, self.height = device, width, height
+        lights = BENCH_LIGHTS if lights is None else lights
+        if not unrolled:   # the loop takes point lights first
+            lights = sorted(lights, key=lambda light: -light[0][3])
         usage = wgpu.BufferUsage
         self.vbuf = device.create_buffer_with_data(data=vertices.astype(np.float32), usage=usage.VERTEX)
         self.nbuf = device.create_buffer_with_data(data=normals.astype(np.float32), usage=usage.VERTEX)
         self.ibuf = device.create_buffer_with_data(data=faces.astype(np.uint32), usage=usage.INDEX)
         self.count = faces.size
-        uniform = np.zeros(28, np.float32)
+        uniform = np.zeros(20 + 8 * len(lights), np.float32)
         uniform[:16] = view_proj.T.ravel()
         uniform[16:19] = eye
-        uniform[20:23] = (3.0, 4.0, 5.0)
-        uniform[24:27] = np.array([-1.0, 1.0, 0.5]) / np.linalg.norm([-1.0, 1.0, 0.5])
+        for index, (vector, colour) in enumerate(lights):
+            vector = np.array(vector, np.float64)
+            if not vector[3]:
+                vector[:3] /= np.linalg.norm(vector[:3])
+            uniform[20 + 4 * index:24 + 4 * index] = vector
+            uniform[20 + 4 * (len(lights) + index):23 + 4 * (len(lights) + index)] = colour
         self.ubuf = device.create_buffer_with_data(data=uniform, usage=usage.UNIFORM)
         self.color = device.create_texture(size=(width, height, 1), format="rgba8unorm",
                                            usage=wgpu.TextureUsage.RENDER_ATTACHMENT | wgpu.TextureUsage.COPY_SRC)
@@ -69,7 +102,7 @@ class Floor:
         self.row = (width * 4 + 255) // 256 * 256
         self.readback = device.create_buffer(size=self.row * height, usage=usage.MAP_READ | usage.COPY_DST)
         attributes = lambda loc: {"array_stride": 12, "attributes": [{"format": "float32x3", "offset": 0, "shader_location": loc}]}
-        module = device.create_shader_module(code=BLINN)
+        module = device.create_shader_module(code=blinn_shader(lights, unrolled))
         self.pipeline = device.create_render_pipeline(
             layout="auto", vertex={"module": module, "entry_point": "vs", "buffers": [attributes(0), attributes(1)]},
             primitive={"topology": "triangle-list", "cull_mode": "back", "front_face": "ccw"},

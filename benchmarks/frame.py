@@ -3,9 +3,10 @@
     .venv/bin/python benchmarks/frame.py [--repeats N] [--json OUT.json]
 
 Scene: trimesh icosphere, subdivisions 6 (82k triangles), one point and one directional light,
-ambient; render, output pass and readback into numpy included. The floor and every mode are
-timed in turn, round after round; prints each median and the median of each round's ratio to
-the floor.
+ambient; render, output pass and readback into numpy included. The floor (floor.py: each
+light's term straight code) and every mode are timed in turn, round after round; prints each
+median and the median of each round's ratio to the floor of as many lights (phong with 8 and
+64 lights against 8- and 64-light floors; the first floor's loop over lights for comparison).
 """
 
 from __future__ import annotations
@@ -43,16 +44,19 @@ def bench_scene(size: int, lights: int = 2, subdivisions: int = 6,
     )
 
 
-def floor_for(device: object, scene: wgshade.Scene) -> Floor:
-    """The raw floor drawing the scene's one mesh from its camera, with a standard (not
-    reversed) depth range: near 0.1, far 100."""
+def floor_for(device: object, scene: wgshade.Scene, unrolled: bool = True) -> Floor:
+    """The raw floor drawing the scene's one mesh from its camera with its lights, with a
+    standard (not reversed) depth range: near 0.1, far 100."""
     mesh = scene.objects[0].mesh
     view_proj = scene.camera.view_projection(0.1)
     near, far = 0.1, 100.0
     view_proj[2] = (far / (far - near)) * view_proj[3] - np.array([0, 0, 0,
                                                                    far * near / (far - near)])
+    lights = [((*light.position, 1.0) if light.position is not None else (*light.direction, 0.0),
+               tuple(light.colour)) for light in scene.lights]
     return Floor(device, mesh.vertices, mesh.faces, mesh.normals, view_proj,
-                 np.asarray(scene.camera.eye), scene.camera.width, scene.camera.height)
+                 np.asarray(scene.camera.eye), scene.camera.width, scene.camera.height,
+                 lights, unrolled)
 
 
 def cold_start_seconds(repeats: int = 3) -> tuple[float, float]:
@@ -88,27 +92,36 @@ def main() -> None:
     device = renderer.device.device
     results: dict[str, float] = {}
     rows = []
+    mesh = icosphere(6)   # one mesh for every scene: the renderer keeps one scene's geometry
     for size in (512, 1024):
-        scene = bench_scene(size)
+        scene = bench_scene(size, mesh=mesh)
         floor = floor_for(device, scene)
+        loop = floor_for(device, scene, unrolled=False)
         modes = ("phong", "gouraud", "flat", "wireframe")
-        times = interleaved_ms({
-            "floor": floor.blinn_frame, "full-screen": floor.fullscreen_frame,
-            **{mode: (lambda mode=mode: renderer.render(scene, mode=mode)) for mode in modes}},
-            args.repeats)
-        raw = float(np.median(times["floor"]))
-        results[f"floor_blinn_{size}_ms"] = raw
-        results[f"floor_fullscreen_{size}_ms"] = float(np.median(times["full-screen"]))
-        rows.append((f"floor: raw Blinn-Phong {size}x{size}", raw, 1.0))
-        for name in ("full-screen", *modes):
+        frames = {"floor": floor.blinn_frame, "loop": loop.blinn_frame,
+                  "full-screen": floor.fullscreen_frame,
+                  **{mode: (lambda mode=mode: renderer.render(scene, mode=mode)) for mode in modes}}
+        for lights in (8, 64):
+            many = bench_scene(size, lights, mesh=mesh)
+            frames[f"floor {lights}"] = floor_for(device, many).blinn_frame
+            frames[f"phong {lights}"] = lambda many=many: renderer.render(many, mode="phong")
+        times = interleaved_ms(frames, args.repeats)
+        labels = {"floor": "floor: straight-line Blinn-Phong, 2 lights",
+                  "loop": "floor: the loop over 2 lights (first floor)",
+                  "full-screen": "floor: full-screen triangle",
+                  "floor 8": "floor: straight-line, 8 lights", "phong 8": "phong, 8 lights",
+                  "floor 64": "floor: straight-line, 64 lights", "phong 64": "phong, 64 lights"}
+        for name in frames:
             ms = float(np.median(times[name]))
-            # the median of each round's ratio: robust to the machine's drifts
-            ratio = float(np.median(times[name] / times["floor"]))
-            label = "floor: full-screen triangle" if name == "full-screen" else name
-            if name != "full-screen":
-                results[f"{name}_{size}_ms"] = ms
-                results[f"{name}_{size}_ratio"] = ratio
-            rows.append((f"{label} {size}x{size}", ms, ratio))
+            # against the floor of as many lights; the median of each round's ratio: robust
+            # to the machine's drifts
+            base = name.replace("phong", "floor") if name.startswith("phong ") else "floor"
+            ratio = float(np.median(times[name] / times[base]))
+            key = name.replace(" ", "_")
+            results[f"{key}_{size}_ms"] = ms
+            if name != base:
+                results[f"{key}_{size}_ratio"] = ratio
+            rows.append((f"{labels.get(name, name)} {size}x{size}", ms, ratio))
     results["cold_render_1024_s"], results["cold_raw_floor_1024_s"] = cold_start_seconds()
     print(f"{'what':44s} {'median ms':>10s} {'x floor':>8s}")
     for name, ms, ratio in rows:

@@ -72,8 +72,8 @@ FLAT = Technique("flat", ("common", "illumination", "lit_colour", "flat"), "prov
 GOURAUD = Technique("gouraud", ("common", "illumination", "lit_colour", "gouraud"), "indexed",
                     "vertex")
 DEFERRED_PHONG = Technique("phong deferred",
-                           ("common", "illumination", "phong_vertex", "phong_deferred"),
-                           "indexed", "output", varyings="PhongVertex")
+                           ("common", "illumination", "surface_vertex", "phong_deferred"),
+                           "indexed", "output", varyings="SurfaceVertex")
 FORWARD_PHONG = Technique("phong forward",
                           ("common", "illumination", "phong_vertex", "phong_forward"),
                           "indexed", "fragment", varyings="PhongVertex")
@@ -387,8 +387,6 @@ class PipelineCache:
         fragment_constants: dict[str, float] = {}
         if lit_in_vertex_stage:
             vertex_constants["TWO_SIDED"] = 0 if key.cull else 1
-        if key.ids == "surface":
-            fragment_constants["SURFACE_FACES"] = 1
         if key.model is not None:
             stage = vertex_constants if lit_in_vertex_stage else fragment_constants
             stage.update(key.model.constants())
@@ -425,8 +423,8 @@ class PipelineCache:
         # Reversed depth: 1 at the near plane, 0 at infinity, so nearer is greater.
         depth_stencil: dict[str, Any] = {"format": DEPTH_FORMAT, "depth_write_enabled": True,
                                          "depth_compare": wgpu.CompareFunction.greater}
-        entry_points = ("vs_faces" if key.ids == "surface" else "vs_main",
-                        "fs_ids" if key.ids == "target" else "fs_main")
+        entry_points = {"surface": ("vs_faces", "fs_faces"),
+                        "target": ("vs_main", "fs_ids")}.get(key.ids, ("vs_main", "fs_main"))
         targets = [{"format": technique.target_format}] + (
             [{"format": IDS_FORMAT}] if key.ids == "target" else [])
         if technique is WIREFRAME and key.all_edges:

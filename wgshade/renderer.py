@@ -1009,12 +1009,10 @@ class Renderer:
                 textured=any(texture is not None for texture in textures), ids=ids)))
             render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
             render_pass.set_bind_group(2, self._texture_group(textures[draw.object_index]))
-            # The first instance is the object's index: deferred Phong records it per pixel.
             if not pulled:
-                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face, 0,
-                                         draw.object_index)
+                render_pass.draw_indexed(3 * draw.face_count, 1, 3 * draw.first_face)
             else:
-                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face, draw.object_index)
+                render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face)
 
     def _encode_output(self, encoder: Any, targets: FrameTargets, options: RenderOptions,
                        entry_points: list[str], model: Model | None,

@@ -151,3 +151,9 @@ fn illuminate_from(point: vec3f, normal: vec3f, colour: vec3f, view: vec3f) -> v
     {{LIGHT_SUM}}
     return intensity;
 }
+
+// The interpolated normal made unit, on the side that faces the viewer.
+fn facing(normal: vec3f, is_front: bool) -> vec3f {
+    let unit = safe_normalise(normal);
+    return select(-unit, unit, is_front);
+}

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from wgshade import attributes as attribute_outputs, bvh, layout
+from wgshade.readback import ReadbackPool
 from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_colours,
                               flat_shading_vertices, vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
@@ -248,10 +249,12 @@ class SceneGeometry:
 
 @dataclass
 class FrameSource:
-    """The render pass's target and the output pass's bind group that reads it."""
+    """The render pass's target and the output pass's bind group that reads it, made for the
+    frame's pixel buffer and record of ids (`bound`)."""
 
     view: Any
     output_group: Any
+    bound: tuple[Any, Any]
 
 
 @dataclass
@@ -261,8 +264,11 @@ class FrameTargets:
     width: int
     height: int
     depth_view: Any
+    # the buffer the output pass writes pixels into, and the one they are read back from
+    # (the same where storage maps): `readback` taken from `pixel_pool` for each tile
     pixels: Any
-    readback: Any
+    pixel_pool: ReadbackPool
+    readback: Any = None
     # by whether the frame is lit deferred, and whether its surface carries faces: the colour
     # target, or the surface target (made on first use; the deferred source also writes the
     # colour target, to find a frame's peak)
@@ -272,8 +278,11 @@ class FrameTargets:
     attribute_views: dict[str, Any] = field(default_factory=dict)
     attribute_readback: dict[str, Any] = field(default_factory=dict)
     # deferred lighting's record of objects, faces and depths (surface_faces.wgsl) and the
-    # buffer it is read back from (the same where storage maps), made on first use
+    # buffer it is read back from (the same where storage maps), taken for each tile that
+    # records, from `recorded_pool` (made on first use)
     recorded: tuple[Any, Any] | None = None
+    recorded_pool: ReadbackPool | None = None
+    recorded_storage: Any = None   # the record where storage cannot be mapped
     # whether the last tile encoded left its objects, faces and depth in `recorded`, rather
     # than in targets copied out
     recorded_ids: bool = False
@@ -550,17 +559,8 @@ class Renderer:
                                    usage=wgpu.TextureUsage.RENDER_ATTACHMENT
                                    | wgpu.TextureUsage.TEXTURE_BINDING
                                    | wgpu.TextureUsage.COPY_SRC)
-        size = width * height * 4
-        if self.device.mappable_storage:
-            pixels = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.STORAGE
-                                       | wgpu.BufferUsage.MAP_READ)
-            readback = pixels
-        else:
-            pixels = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.STORAGE
-                                       | wgpu.BufferUsage.COPY_SRC)
-            readback = gpu.create_buffer(size=size, usage=wgpu.BufferUsage.MAP_READ
-                                         | wgpu.BufferUsage.COPY_DST)
-        targets = FrameTargets(width, height, depth.create_view(), pixels, readback,
+        pixels, pool = self._readback_buffers(width * height * 4)
+        targets = FrameTargets(width, height, depth.create_view(), pixels, pool,
                                depth_texture=depth)
         self._targets = {(width, height): targets}
         return targets
@@ -584,28 +584,44 @@ class Renderer:
                 usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
         return (*targets.attribute_views[name], targets.attribute_readback[name])
 
-    def _recorded(self, targets: FrameTargets) -> tuple[Any, Any]:
-        """The buffer deferred lighting records objects, faces and depths in (12 bytes a
-        pixel), and the one it is read back from (the same where storage maps)."""
-        if targets.recorded is None:
-            usage, gpu = self._wgpu.BufferUsage, self.device.device
-            size = targets.width * targets.height * 12
-            if self.device.mappable_storage:
-                recorded = gpu.create_buffer(size=size, usage=usage.STORAGE | usage.MAP_READ)
-                targets.recorded = (recorded, recorded)
-            else:
-                targets.recorded = (
-                    gpu.create_buffer(size=size, usage=usage.STORAGE | usage.COPY_SRC),
-                    gpu.create_buffer(size=size, usage=usage.MAP_READ | usage.COPY_DST))
-        return targets.recorded
+    def _readback_buffers(self, size: int) -> tuple[Any, ReadbackPool]:
+        """For an output pass that writes `size` bytes to read back: the storage buffer it
+        writes (None where storage maps: it writes the readback buffer itself) and the pool of
+        readback buffers."""
+        usage, gpu = self._wgpu.BufferUsage, self.device.device
+        if self.device.mappable_storage:
+            return None, ReadbackPool(
+                lambda: gpu.create_buffer(size=size, usage=usage.STORAGE | usage.MAP_READ))
+        return (gpu.create_buffer(size=size, usage=usage.STORAGE | usage.COPY_SRC),
+                ReadbackPool(lambda: gpu.create_buffer(size=size,
+                                                       usage=usage.MAP_READ | usage.COPY_DST)))
+
+    def _take_readback(self, targets: FrameTargets) -> None:
+        """A pixel buffer for the tile about to be encoded."""
+        targets.readback = targets.pixel_pool.take()
+        if self.device.mappable_storage:
+            targets.pixels = targets.readback
+
+    def _take_recorded(self, targets: FrameTargets) -> None:
+        """The buffers deferred lighting records objects, faces and depths in (12 bytes a
+        pixel) for the tile about to be encoded, and reads them back from."""
+        if targets.recorded_pool is None:
+            targets.recorded_storage, targets.recorded_pool = self._readback_buffers(
+                targets.width * targets.height * 12)
+        readback = targets.recorded_pool.take()
+        targets.recorded = (targets.recorded_storage or readback, readback)
 
     def _source(self, targets: FrameTargets, deferred: bool, faces: bool = False
                 ) -> FrameSource:
+        assert not faces or targets.recorded is not None
+        bound = (targets.pixels, targets.recorded[0] if faces else None)
         source = targets.sources.get((deferred, faces))
-        if source is not None:
+        if source is not None and all(a is b for a, b in zip(source.bound, bound)):
             return source
         wgpu, gpu = self._wgpu, self.device.device
-        if faces:  # the same surface target, recorded from
+        if source is not None:   # the same target, bound with this tile's buffers
+            view = source.view
+        elif faces:  # the same surface target, recorded from
             view = self._source(targets, True).view
         else:
             view = gpu.create_texture(size=(targets.width, targets.height, 1),
@@ -624,9 +640,9 @@ class Renderer:
             entries += [{"binding": 4, "resource": targets.depth_view},
                         {"binding": 5, "resource": self._source(targets, False).view}]
         if faces:
-            entries.append({"binding": 6, "resource": {"buffer": self._recorded(targets)[0]}})
+            entries.append({"binding": 6, "resource": {"buffer": bound[1]}})
         source = FrameSource(view, gpu.create_bind_group(
-            layout=self.pipelines.output_layouts[deferred, faces], entries=entries))
+            layout=self.pipelines.output_layouts[deferred, faces], entries=entries), bound)
         targets.sources[deferred, faces] = source
         return source
 
@@ -805,6 +821,7 @@ class Renderer:
         targets.recorded_ids = False
         separate = attributes == "surface" or not colour
         if colour:
+            self._take_readback(targets)
             self._encode_colour(encoder, scene, options, geometry, targets, reset_peak=reset_peak,
                                 reduce=reduce, to_pixels=to_pixels,
                                 carried=None if separate else attributes)
@@ -814,6 +831,8 @@ class Renderer:
         if attributes is not None:
             self._encode_attribute_copies(encoder, targets, attributes)
         queue.submit([encoder.finish()])
+        if colour and not to_pixels:   # bound, but nothing to read: free for the next tile
+            targets.pixel_pool.put_back(targets.readback)
         return targets
 
     def _encode_colour(self, encoder: Any, scene: Scene, options: RenderOptions,
@@ -832,6 +851,8 @@ class Renderer:
         ids = "" if carried != "ids" else "surface" if deferred and faces_in_surface(
             geometry) else "target"
         targets.recorded_ids = ids == "surface"
+        if targets.recorded_ids:
+            self._take_recorded(targets)
         source = self._source(targets, deferred)
         model = scene_model(scene, options)
         queue = self.device.queue
@@ -908,7 +929,8 @@ class Renderer:
         readback buffers."""
         wgpu = self._wgpu
         if targets.recorded_ids:
-            recorded, readback = self._recorded(targets)
+            assert targets.recorded is not None
+            recorded, readback = targets.recorded
             if readback is not recorded:
                 encoder.copy_buffer_to_buffer(recorded, 0, readback, 0, recorded.size)
             return
@@ -925,22 +947,32 @@ class Renderer:
 
     def _read_attributes(self, targets: FrameTargets, kind: str,
                          into: dict[str, np.ndarray], window: tuple[int, int, int, int],
-                         depth_to: Callable[[np.ndarray, np.ndarray], None]) -> None:
+                         depth_to: Callable[[np.ndarray, np.ndarray], None],
+                         whole: bool = False) -> None:
         """The tile's attribute targets, read back into the picture's arrays `into`; the raw
-        depth turned into distances by `depth_to(raw, out)` as it is read."""
+        depth turned into distances by `depth_to(raw, out)` as it is read. Where the tile is
+        the `whole` picture, deferred lighting's record of ids is lent (readback.py), not
+        copied."""
         x, y, width, height = window
         if targets.recorded_ids:
-            buffer = self._recorded(targets)[1]
+            assert targets.recorded is not None and targets.recorded_pool is not None
+            buffer, pool, pixels = targets.recorded[1], targets.recorded_pool, width * height
+            if whole:
+                words = pool.lend(buffer, self._wgpu.MapMode.READ).view(np.uint32)
+                into["ids"] = words[:2 * pixels].view(np.int32).reshape(height, width, 2)
+                depth_to(words[2 * pixels:].view(np.float32).reshape(height, width),
+                         into["depth"])
+                return
             buffer.map_sync(self._wgpu.MapMode.READ)
             try:
                 words = np.frombuffer(buffer.read_mapped(copy=False), np.uint32)
-                pixels = width * height
                 into["ids"][y:y + height, x:x + width] = \
                     words[:2 * pixels].view(np.int32).reshape(height, width, 2)
                 depth_to(words[2 * pixels:].view(np.float32).reshape(height, width),
                          into["depth"][y:y + height, x:x + width])
             finally:
                 buffer.unmap()
+            pool.put_back(buffer)
             return
         for name in attribute_outputs.target_names(kind):
             buffer = self._attribute_target(targets, name)[2]
@@ -1046,13 +1078,19 @@ class Renderer:
                                                                 targets.width, targets.height))
             compute_pass.end()
 
-    def _read_tile(self, targets: FrameTargets, into: np.ndarray) -> None:
-        targets.readback.map_sync(self._wgpu.MapMode.READ)
+    def _read_tile(self, targets: FrameTargets, into: np.ndarray | None) -> np.ndarray:
+        """The tile's pixels, copied into `into`, or (None: the tile is the whole picture)
+        lent as they are (readback.py)."""
+        buffer, shape = targets.readback, (targets.height, targets.width, 4)
+        if into is None:
+            return targets.pixel_pool.lend(buffer, self._wgpu.MapMode.READ).reshape(shape)
+        buffer.map_sync(self._wgpu.MapMode.READ)
         try:
-            data = targets.readback.read_mapped(copy=False)
-            into[...] = np.frombuffer(data, np.uint8).reshape(targets.height, targets.width, 4)
+            into[...] = np.frombuffer(buffer.read_mapped(copy=False), np.uint8).reshape(shape)
         finally:
-            targets.readback.unmap()
+            buffer.unmap()
+        targets.pixel_pool.put_back(buffer)
+        return into
 
     def tiles(self, width: int, height: int, bytes_per_pixel: int = 4
               ) -> list[tuple[int, int, int, int]]:
@@ -1315,11 +1353,12 @@ class Renderer:
             self._reduce_peak([scene], options)
         geometry = self.geometry(scene)
         self._write_scene_data(scene, geometry, options.power)
-        image = np.empty((height, width, 4), np.uint8) if colour else None
+        whole = len(windows) == 1   # one tile: its buffers are lent, not copied
+        image = np.empty((height, width, 4), np.uint8) if colour and not whole else None
         shapes = {"depth": (height, width), "ids": (height, width, 2),
                   "normal": (height, width, 4)}
         attributes = {name: np.empty(shapes[name], np.int32 if name == "ids" else np.float32)
-                      for name in names}
+                      for name in names}   # (ids lent, where the record is, in one tile)
         near, far = depth_range(scene.camera, geometry.draws)
 
         def depth_to(raw: np.ndarray, out: np.ndarray) -> None:
@@ -1330,10 +1369,12 @@ class Renderer:
             targets = self._encode_tile(scene, options, geometry, window,
                                         reset_peak=reduce_in_place, reduce=reduce_in_place,
                                         to_pixels=colour, colour=colour, attributes=kind)
-            if image is not None:
+            if colour and whole:
+                image = self._read_tile(targets, None)
+            elif colour:
                 self._read_tile(targets, image[y:y + tile_height, x:x + tile_width])
             if kind is not None:
-                self._read_attributes(targets, kind, attributes, window, depth_to)
+                self._read_attributes(targets, kind, attributes, window, depth_to, whole)
         if outputs is None:
             return image
         return attribute_outputs.frame_outputs(outputs, image, attributes, scene.camera)

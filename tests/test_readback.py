@@ -1,0 +1,86 @@
+"""Frames read back without a copy (wgshade/readback.py): every picture and id array a frame
+returns is its own, keeps its pixels however many frames follow, may be written to, and
+frees its buffer for later frames once nobody holds it."""
+
+from __future__ import annotations
+
+import gc
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from wgshade.renderer import Renderer
+from wgshade.scene import Light
+
+from scenes import sphere_scene
+
+SIZE = 48
+
+
+def lit_from(x: float):
+    """The sphere with its light and the eye moved by x (the wire frame sees the eye)."""
+    scene = sphere_scene([Light.point((x, -4.0, 3.0))], size=SIZE)
+    return replace(scene, camera=replace(scene.camera, eye=(0.2 * x, -4.0, 1.0)))
+
+
+@pytest.fixture()
+def renderer() -> Renderer:   # its own, so that its buffers count only these frames
+    return Renderer()
+
+
+@pytest.mark.parametrize("mode", ["phong", "gouraud", "flat", "wireframe", "trace"])
+def test_kept_pictures_are_their_own_and_unchanged_by_later_frames(renderer, mode):
+    first = renderer.render(lit_from(-3.0), mode=mode)
+    kept = first.copy()
+    corner = first[:SIZE // 2, :SIZE // 2]   # a view, held without the array it came from
+    kept_corner = corner.copy()
+    del first
+    gc.collect()
+    later = [renderer.render(lit_from(x), mode=mode) for x in (3.0, 0.5, 2.0)]
+    assert not np.array_equal(later[0][..., :3], kept[..., :3])   # the light and eye moved
+    assert np.array_equal(corner, kept_corner)
+    assert not any(np.shares_memory(corner, picture) for picture in later)
+    assert not np.shares_memory(later[0], later[1])
+
+
+def test_pictures_may_be_written_and_the_next_frame_is_drawn_afresh(renderer):
+    scene = lit_from(-3.0)
+    picture = renderer.render(scene)
+    expected = picture.copy()
+    picture[...] = 7
+    del picture
+    gc.collect()
+    again = renderer.render(scene)   # most likely in the very buffer just written over
+    assert np.array_equal(again, expected)
+
+
+def test_dropped_pictures_give_their_buffer_to_the_next_frame(renderer):
+    for x in np.linspace(-3.0, 3.0, 8):
+        renderer.render(lit_from(float(x)))
+        gc.collect()
+    pool = renderer._targets_for(SIZE, SIZE).pixel_pool
+    assert pool.made == 1
+    held = [renderer.render(lit_from(float(x))) for x in (-1.0, 1.0, 2.0)]
+    assert pool.made == 3   # the one free buffer, then one more for each picture held
+    assert len({picture.ctypes.data for picture in held}) == 3
+
+
+def test_kept_ids_and_depth_stay_as_they_were(renderer):
+    outputs = ("colour", "depth", "object", "face")
+    scene = lit_from(-3.0)
+    first = renderer.render(scene, outputs=outputs)
+    kept = {name: array.copy() for name, array in first.items()}
+    moved = replace(scene, camera=replace(scene.camera, eye=(1.5, -4.0, 1.0)))
+    second = renderer.render(moved, outputs=outputs)
+    assert not np.array_equal(second["face"], kept["face"])   # the eye moved
+    for name in outputs:
+        assert np.array_equal(first[name], kept[name]), name
+    assert not np.shares_memory(first["face"], second["face"])
+
+
+def test_tiled_pictures_are_copied_together(renderer):
+    scene = lit_from(-3.0)
+    whole = renderer.render(scene)
+    tiled = Renderer(device=renderer.device, tile_side=16).render(scene)
+    assert np.array_equal(whole, tiled)

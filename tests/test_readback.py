@@ -1,6 +1,7 @@
-"""Frames read back without a copy (wgshade/readback.py): every picture and id array a frame
-returns is its own, keeps its pixels however many frames follow, may be written to, and
-frees its buffer for later frames once nobody holds it."""
+"""What a frame's output pass writes and how it comes back: only the covered runs of rows lit
+(covered_runs.wgsl), and frames read back without a copy (wgshade/readback.py): every picture
+and id array a frame returns is its own, keeps its pixels however many frames follow, may be
+written to, and frees its buffer for later frames once nobody holds it."""
 
 from __future__ import annotations
 
@@ -10,10 +11,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from wgshade.geometry import icosphere
+from wgshade.illumination import to_pixels
 from wgshade.renderer import Renderer
-from wgshade.scene import Light
+from wgshade.scene import Light, Mesh
 
-from scenes import sphere_scene
+from reference import raycast, same_within
+from scenes import assert_matches, expected_pixels, sphere_scene
 
 SIZE = 48
 
@@ -84,3 +88,31 @@ def test_tiled_pictures_are_copied_together(renderer):
     whole = renderer.render(scene)
     tiled = Renderer(device=renderer.device, tile_side=16).render(scene)
     assert np.array_equal(whole, tiled)
+
+
+@pytest.mark.parametrize("mode", ["phong", "trace"])
+@pytest.mark.parametrize("tile_side", [4096, 40])
+def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, tile_side):
+    """Deferred lighting lights the runs of 64 pixels of a row that something covers
+    (covered_runs.wgsl) and paints the rest: a small ball at the end of rows 150 pixels long
+    (their last run 22 pixels), the picture's other runs all background, in one tile and in
+    tiles of 40 (runs cut by the tiles' edges)."""
+    ball = icosphere(3)
+    shifted = Mesh(ball.vertices * 0.35 + (1.05, 0.0, 0.35), ball.faces, ball.normals)
+    base = sphere_scene(size=150)
+    scene = replace(base, objects=[replace(base.objects[0], mesh=shifted)],
+                    lights=[Light.point((0.5, -4.0, 1.5))],   # beside the eye: no terminator
+                    background=(0.2, 0.4, 0.6),
+                    camera=replace(base.camera, width=150, height=70),
+                    options=replace(base.options, mode=mode))
+    image = Renderer(tile_side=tile_side).render(scene)
+    hits = raycast(scene.camera, shifted.vertices, shifted.faces)
+    drawn = hits.face >= 0
+    assert 0.01 < drawn.mean() < 0.2 and drawn[:, -22:].any()
+    padded = np.pad(drawn, 1)
+    near = np.zeros_like(drawn)
+    for dy in range(3):
+        for dx in range(3):
+            near |= padded[dy:dy + drawn.shape[0], dx:dx + drawn.shape[1]]
+    assert (image[~near][:, :3] == to_pixels(np.array(scene.background))).all()
+    assert_matches(image, expected_pixels(scene, hits, "phong"), same_within(drawn) & drawn)

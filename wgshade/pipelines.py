@@ -35,7 +35,7 @@ PICKED_MATERIALS = 8
 SURFACE_FACE_LIMIT = 2 ** 24
 
 COLOUR_OUTPUT = ("normalise", "colour_target")
-DEFERRED_OUTPUT = ("normalise", "deferred_lighting", "illumination")
+DEFERRED_OUTPUT = ("normalise", "deferred_lighting", "covered_runs", "illumination")
 
 
 @dataclass(frozen=True)
@@ -126,11 +126,19 @@ OUTPUT_WORKGROUP_SIZE = 64
 # lights: more spread an invocation's cost, but lighting 2 or 4 at once ran 2-3 times slower
 # (8 lights, 1024x1024 on lavapipe; most likely spilled registers).
 OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8, ("to_pixels", True): 1,
-                                ("reduce_peak", False): 16, ("light_pixels", True): 1}
+                                ("reduce_peak", False): 16, ("light_pixels", True): 1,
+                                ("find_covered_runs", True): 1, ("size_runs_dispatch", True): 1,
+                                ("light_runs", True): 1}
 
 
 def output_workgroups(entry_point: str, deferred: bool, width: int, height: int) -> tuple[int, int]:
-    """The dispatch that covers a width x height tile, one workgroup to part of a row."""
+    """The dispatch that covers a width x height tile, one workgroup to part of a row (for
+    find_covered_runs, one invocation to each run of a row that light_runs lights)."""
+    if entry_point == "find_covered_runs":
+        runs = math.ceil(width / OUTPUT_WORKGROUP_SIZE) * height
+        return math.ceil(runs / OUTPUT_WORKGROUP_SIZE), 1
+    if entry_point == "size_runs_dispatch":
+        return 1, 1
     per_workgroup = OUTPUT_WORKGROUP_SIZE * OUTPUT_PIXELS_PER_INVOCATION[entry_point, deferred]
     return math.ceil(width / per_workgroup), height
 
@@ -331,6 +339,8 @@ class PipelineCache:
                   {"binding": 5, "visibility": compute,
                    "storage_texture": {"access": wgpu.StorageTextureAccess.write_only,
                                        "format": COLOUR_FORMAT}}]
+                 + [{"binding": 7, "visibility": compute,   # covered_runs.wgsl's
+                     "buffer": {"type": wgpu.BufferBindingType.storage}}]
                  if deferred else [])
               + ([{"binding": 6, "visibility": compute,
                    "buffer": {"type": wgpu.BufferBindingType.storage}}] if faces else []))

@@ -19,9 +19,10 @@ from wgshade.illumination import power_table
 from wgshade.radiosity import Solution, radiosity_scene, solve
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFERRED_OBJECTS,
-                               MAX_LIGHTS, NORMAL_FORMAT, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
-                               SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
-                               Rays, Technique, light_capacity, output_workgroups, technique)
+                               MAX_LIGHTS, NORMAL_FORMAT, OUTPUT_WORKGROUP_SIZE, PICKED_MATERIALS,
+                               SURFACE_FACE_LIMIT, SURFACE_FORMAT, WIREFRAME, Model,
+                               PipelineCache, PipelineKey, Rays, Technique, light_capacity,
+                               output_workgroups, technique)
 from wgshade.scene import (Camera, Csg, InputError, Mesh, Object, RenderOptions, Scene,
                            SceneWarning, check_size)
 
@@ -283,6 +284,9 @@ class FrameTargets:
     recorded: tuple[Any, Any] | None = None
     recorded_pool: ReadbackPool | None = None
     recorded_storage: Any = None   # the record where storage cannot be mapped
+    # deferred lighting's list of the covered runs of rows, and its indirect dispatch
+    # (covered_runs.wgsl), made on first use
+    covered_runs: tuple[Any, Any] | None = None
     # whether the last tile encoded left its objects, faces and depth in `recorded`, rather
     # than in targets copied out
     recorded_ids: bool = False
@@ -638,13 +642,26 @@ class Renderer:
             # Lighting rebuilds each pixel's point from its depth. To find the peak it lights
             # into the colour target, which the colour source then reduces and encodes.
             entries += [{"binding": 4, "resource": targets.depth_view},
-                        {"binding": 5, "resource": self._source(targets, False).view}]
+                        {"binding": 5, "resource": self._source(targets, False).view},
+                        {"binding": 7, "resource": {"buffer": self._covered_runs(targets)[0]}}]
         if faces:
             entries.append({"binding": 6, "resource": {"buffer": bound[1]}})
         source = FrameSource(view, gpu.create_bind_group(
             layout=self.pipelines.output_layouts[deferred, faces], entries=entries), bound)
         targets.sources[deferred, faces] = source
         return source
+
+    def _covered_runs(self, targets: FrameTargets) -> tuple[Any, Any]:
+        """The list of covered runs (a count, the dispatch over them, then the runs) and the
+        buffer that dispatch is copied into, for deferred lighting of the targets' tiles."""
+        if targets.covered_runs is None:
+            usage, gpu = self._wgpu.BufferUsage, self.device.device
+            runs = -(-targets.width // OUTPUT_WORKGROUP_SIZE) * targets.height
+            targets.covered_runs = (
+                gpu.create_buffer(size=16 + 4 * runs,
+                                  usage=usage.STORAGE | usage.COPY_SRC | usage.COPY_DST),
+                gpu.create_buffer(size=12, usage=usage.INDIRECT | usage.COPY_DST))
+        return targets.covered_runs
 
     def _buffer_group(self, cache: dict[tuple[int, ...], tuple[tuple[Any, ...], Any]],
                       group_layout: Any,
@@ -1063,6 +1080,13 @@ class Renderer:
         deferred = model is not None
         faces = faces and deferred
         source = self._source(targets, deferred, faces)
+        if deferred and "to_pixels" in entry_points:
+            # only the covered runs of rows lit (covered_runs.wgsl), the count cleared first
+            encoder.clear_buffer(self._covered_runs(targets)[0], 0, 4)
+            entry_points = [entry for entry_point in entry_points
+                            for entry in ((entry_point,) if entry_point != "to_pixels" else
+                                          ("find_covered_runs", "size_runs_dispatch",
+                                           "light_runs"))]
         for entry_point in entry_points:
             compute_pass = encoder.begin_compute_pass()
             traced = deferred and trace_group is not None
@@ -1074,9 +1098,15 @@ class Renderer:
                 compute_pass.set_bind_group(1, self._lighting_group())
             if traced:
                 compute_pass.set_bind_group(2, trace_group)
-            compute_pass.dispatch_workgroups(*output_workgroups(entry_point, deferred,
-                                                                targets.width, targets.height))
+            if entry_point == "light_runs":
+                compute_pass.dispatch_workgroups_indirect(self._covered_runs(targets)[1], 0)
+            else:
+                compute_pass.dispatch_workgroups(*output_workgroups(
+                    entry_point, deferred, targets.width, targets.height))
             compute_pass.end()
+            if entry_point == "size_runs_dispatch":
+                runs, dispatch = self._covered_runs(targets)
+                encoder.copy_buffer_to_buffer(runs, 4, dispatch, 0, 12)
 
     def _read_tile(self, targets: FrameTargets, into: np.ndarray | None) -> np.ndarray:
         """The tile's pixels, copied into `into`, or (None: the tile is the whole picture)

@@ -44,22 +44,30 @@ fn encode(colour: vec3f) -> u32 {
     return pack4x8unorm(vec4f(value, 1.0));
 }
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn to_pixels(@builtin(global_invocation_id) id: vec3u) {
-    var divisor = 1.0;
+// What frame and sequence normalisation divide by; 1 for the others.
+fn peak_divisor() -> f32 {
     if (NORMALISE_MODE == NORMALISE_FRAME || NORMALISE_MODE == NORMALISE_SEQUENCE) {
         // An all-black picture has peak 0: any positive divisor leaves it black.
-        divisor = max(bitcast<f32>(atomicLoad(&peak)), 1e-30);
+        return max(bitcast<f32>(atomicLoad(&peak)), 1e-30);
     }
-    let y = id.y;  // the dispatch is exactly the tile's height
+    return 1.0;
+}
+
+// A pixel of the row (beyond its end: the row's last one read, nothing written) encoded.
+fn write_pixel(pixel: vec2u, divisor: f32) {
+    let texel = linear_pixel(vec2u(min(pixel.x, output.width - 1u), pixel.y));
+    let colour = select(output.background.rgb, normalised(texel.rgb, divisor), texel.a != 0.0);
+    if (pixel.x < output.width) {
+        pixels[pixel.y * output.width + pixel.x] = encode(colour);
+    }
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn to_pixels(@builtin(global_invocation_id) id: vec3u) {
+    let divisor = peak_divisor();
     let first_x = id.x * PIXELS_PER_INVOCATION;
     for (var k = 0u; k < PIXELS_PER_INVOCATION; k++) {
-        let x = first_x + k;
-        let texel = linear_pixel(vec2u(min(x, output.width - 1u), y));
-        let colour = select(output.background.rgb, normalised(texel.rgb, divisor), texel.a != 0.0);
-        if (x < output.width) {
-            pixels[y * output.width + x] = encode(colour);
-        }
+        write_pixel(vec2u(first_x + k, id.y), divisor);   // the dispatch is the tile's height
     }
 }
 

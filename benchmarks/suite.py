@@ -4,8 +4,9 @@ the same run, start-up times, load times and peak memory.
     .venv/bin/python benchmarks/suite.py [--json bench-results/suite.json] [--quick]
 
 Frame = render, output pass and readback into numpy (steady state, median). Every frame is also
-given as a ratio to the raw wgpu-py Blinn-Phong floor of the same mesh and size, timed in turn
-with it round after round (the median of the rounds' ratios).
+given as a ratio to the raw wgpu-py Blinn-Phong floor (floor.py: straight-line code) of the
+same mesh, size and number of lights, timed in turn with it round after round (the median of
+the rounds' ratios); the floors of 1, 8 and 64 lights as ratios to the 2-light one.
 """
 
 from __future__ import annotations
@@ -84,6 +85,9 @@ def main() -> None:
             frames = {"floor": floor.blinn_frame, "full-screen": floor.fullscreen_frame}
             for lights in (1, 2, 8, 64):
                 scene = bench_scene(size, lights, mesh=mesh)
+                if lights != 2:   # each frame against the floor of as many lights
+                    frames[f"floor {lights} lights"] = floor_for(renderer.device.device,
+                                                                 scene).blinn_frame
                 for mode in MODES:
                     if lights not in (2, 8) and mode != "phong" and not args.quick:
                         if not (lights == 1 and mode == "gouraud"):
@@ -98,7 +102,10 @@ def main() -> None:
             rows.append((f"floor: raw Blinn-Phong, {tag}", raw, "1.00"))
             for key in list(frames)[1:]:
                 ms = float(np.median(times[key]))
-                ratio = float(np.median(times[key] / times["floor"]))
+                lights = key.split()[-2] if key.endswith(" lights") else "2"
+                base = "floor" if lights == "2" or key.startswith("floor") else \
+                    f"floor {lights} lights"
+                ratio = float(np.median(times[key] / times[base]))
                 results[f"floor fullscreen {size}" if key == "full-screen" else key] = ms
                 label = f"floor: full-screen triangle, {size}" if key == "full-screen" else key
                 rows.append((label, ms, f"{ratio:.2f}"))

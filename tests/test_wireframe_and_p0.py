@@ -74,6 +74,26 @@ def test_hidden_edges_are_removed_unless_all_edges_is_asked_for(renderer):
     assert (hidden[..., 0] == 255).sum() < (every[..., 0] == 255).sum()
 
 
+def test_silhouettes_follow_the_eye_from_frame_to_frame(renderer):
+    """The silhouette edges kept for one viewer are chosen again when the eye moves: each
+    frame of an orbit there and back equals a fresh renderer's picture of that view."""
+    from dataclasses import replace
+
+    from wgshade.geometry import icosphere
+    from wgshade.renderer import Renderer
+
+    camera = Camera(eye=(0.0, -3.0, 1.0), look=(0.0, 0.0, 0.0), fov=40.0, width=96, height=96)
+    scene = Scene(objects=[Object(icosphere(2), Material())], camera=camera)
+    eyes = [(0.0, -3.0, 1.0), (2.5, -1.5, 1.0), (0.0, -3.0, 1.0), (-1.0, -2.0, 2.4)]
+    frames = [renderer.render(replace(scene, camera=replace(camera, eye=eye)), mode="wireframe")
+              for eye in eyes]
+    assert not np.array_equal(frames[0], frames[1])
+    for eye, frame in zip(eyes, frames):
+        fresh = Renderer(device=renderer.device).render(
+            replace(scene, camera=replace(camera, eye=eye)), mode="wireframe")
+        assert np.array_equal(frame, fresh), eye
+
+
 def _profile(image: np.ndarray, scene: Scene, samples: np.ndarray) -> tuple[np.ndarray, ...]:
     """Pixel rows and columns along P0 -> midpoint of P1P2, and the fraction s of each."""
     mesh = scene.objects[0].mesh

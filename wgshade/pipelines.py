@@ -356,7 +356,7 @@ class PipelineCache:
         self.polygon_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
         self.edge_layout = device.create_bind_group_layout(entries=[
-            {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
+            {"binding": 0, "visibility": stages, "buffer": storage}])
         # The trace mode's hierarchy (nodes, triangles, their faces), the scene's vertex
         # normals, corners and colours (wgsl/trace.wgsl), and its trees and CSG solids
         # (wgsl/solids.wgsl).
@@ -415,6 +415,11 @@ class PipelineCache:
             buffers = [attributes(12, 0), attributes(24, 1, 2)]
         elif technique.vertices == "indexed":  # positions; vertex normals
             buffers = [attributes(12, 0), attributes(12, 1)]
+        elif technique is WIREFRAME and key.stage != "bands":  # each face's own corners
+            buffers = [attributes(12, 0), {"array_stride": 4,
+                                           "step_mode": wgpu.VertexStepMode.vertex,
+                                           "attributes": [{"format": wgpu.VertexFormat.uint32,
+                                                           "offset": 0, "shader_location": 1}]}]
         if key.ids == "surface":   # flat mode's positions; vertex normals; faces
             buffers = [attributes(12, 0), attributes(12, 1),
                        {"array_stride": 4, "step_mode": wgpu.VertexStepMode.vertex,

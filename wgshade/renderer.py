@@ -172,6 +172,12 @@ def faces_in_surface(geometry: SceneGeometry) -> bool:
         draw.face_count for draw in geometry.draws) < SURFACE_FACE_LIMIT
 
 
+def relative_positions(meshes: Sequence[Mesh], origin: np.ndarray) -> np.ndarray:
+    """The meshes' vertices, one after another, relative to `origin`, as the device keeps
+    them (float32, small near the geometry)."""
+    return (np.concatenate([mesh.vertices for mesh in meshes]) - origin).astype(np.float32)
+
+
 def relative_camera(camera: Camera, origin: np.ndarray) -> Camera:
     """The camera with its points relative to `origin`, as the device sees the scene: its
     coordinates are 32-bit, so they are kept small near the geometry (worked out in float64)."""
@@ -246,6 +252,11 @@ class SceneGeometry:
     trace_group: tuple[tuple[Csg, ...], Any] | None = None
     # the wire frame's: each mesh's edges, the bands' buffer and the bind group
     wire: tuple[list[WireEdges], Any, Any] | None = None
+    # its faces' corners, each a vertex of its own: positions, and corner and drawn edges
+    wire_corners: tuple[Any, Any] | None = None
+    # the viewer the bands in the wire frame's buffer were chosen for, and where each draw's
+    # bands start there: a frame from the same viewer reuses them
+    wire_bands: tuple[tuple[float, ...], list[int]] | None = None
 
 
 @dataclass
@@ -389,8 +400,7 @@ class Renderer:
         if meshes:
             origin = np.clip(0.0, np.min([draw.low for draw in draws], axis=0),
                              np.max([draw.high for draw in draws], axis=0))
-            positions = (np.concatenate([mesh.vertices for mesh in meshes]) - origin).astype(
-                np.float32)
+            positions = relative_positions(meshes, origin)
             index_data = np.concatenate(faces)
         else:
             positions = np.zeros((1, 3), np.float32)
@@ -540,18 +550,29 @@ class Renderer:
             usage = self._wgpu.BufferUsage
             bands = self._upload(np.zeros((sum(len(m.edges) for m in meshes), 2), np.uint32),
                                  usage.STORAGE)
-            masks = self._upload(np.concatenate([m.face_masks for m in meshes]), usage.STORAGE)
             group = self.device.device.create_bind_group(
                 layout=self.pipelines.edge_layout,
-                entries=[{"binding": 0, "resource": {"buffer": bands}},
-                         {"binding": 1, "resource": {"buffer": masks}}])
+                entries=[{"binding": 0, "resource": {"buffer": bands}}])
             geometry.wire = (meshes, bands, group)
+            faces = np.concatenate([mesh.faces for mesh in geometry.meshes]).astype(np.int64)
+            faces += np.repeat(self._vertex_offsets(geometry),
+                               [len(mesh.faces) for mesh in geometry.meshes])[:, None]
+            masks = np.concatenate([m.face_masks for m in meshes])
+            codes = np.arange(3, dtype=np.uint32)[None, :] | (masks[:, None] << np.uint32(2))
+            geometry.wire_corners = (
+                self._upload(relative_positions(geometry.meshes, geometry.origin)[faces],
+                             usage.VERTEX),
+                self._upload(codes.astype(np.uint32), usage.VERTEX))
         meshes, bands, group = geometry.wire
+        seen_from = tuple(float(value) for value in viewer)
+        if geometry.wire_bands is not None and geometry.wire_bands[0] == seen_from:
+            return group, geometry.wire_bands[1]
         banded = [edges.banded(viewer) + np.uint32(offset)
                   for edges, offset in zip(meshes, self._vertex_offsets(geometry))]
         starts = np.cumsum([0] + [len(b) for b in banded]).tolist()
         if starts[-1]:
             self.device.queue.write_buffer(bands, 0, np.concatenate(banded))
+        geometry.wire_bands = (seen_from, starts)
         return group, starts
 
     def _targets_for(self, width: int, height: int) -> FrameTargets:
@@ -1038,6 +1059,9 @@ class Renderer:
         if drawing is WIREFRAME:
             wire_group, band_starts = self._wire_group(geometry, scene.camera.towards_viewer())
             render_pass.set_bind_group(1, wire_group)
+            assert geometry.wire_corners is not None
+            for slot, buffer in enumerate(geometry.wire_corners):
+                render_pass.set_vertex_buffer(slot, buffer)
             for draw in geometry.draws:
                 cull = draw.culled_from(scene.camera) and not options.all_edges
                 render_pass.set_pipeline(self.pipelines.render(PipelineKey(

@@ -378,12 +378,18 @@ class Camera:
                          [0.0, 0.0, 1.0]])
 
     def basis(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Unit (right, up, forward) vectors of the view, in world space."""
-        forward = np.subtract(self.look, self.eye)
-        forward = forward / np.linalg.norm(forward)
-        right = np.cross(forward, self.up)
-        right = right / np.linalg.norm(right)
-        return right, np.cross(right, forward), forward
+        """Unit (right, up, forward) vectors of the view, in world space. (In plain floats:
+        numpy's cross product of two 3-vectors costs tens of microseconds, several times a
+        frame.)"""
+        fx, fy, fz = (look - eye for look, eye in zip(self.look, self.eye))
+        length = math.sqrt(fx * fx + fy * fy + fz * fz)
+        fx, fy, fz = fx / length, fy / length, fz / length
+        ux, uy, uz = self.up
+        rx, ry, rz = fy * uz - fz * uy, fz * ux - fx * uz, fx * uy - fy * ux
+        length = math.sqrt(rx * rx + ry * ry + rz * rz)
+        rx, ry, rz = rx / length, ry / length, rz / length
+        return (np.array((rx, ry, rz)), np.array((ry * fz - rz * fy, rz * fx - rx * fz,
+                                                  rx * fy - ry * fx)), np.array((fx, fy, fz)))
 
     def with_size(self, width: int, height: int) -> Camera:
         return replace(self, width=width, height=height)

@@ -8,8 +8,6 @@
 override ALL_EDGES: bool = false;
 
 @group(1) @binding(0) var<storage, read> banded_edges: array<vec2u>;
-// Per face, bit k: the edge opposite corner k is a polygon edge, drawn.
-@group(1) @binding(1) var<storage, read> face_edges: array<u32>;
 
 struct WireVertex {
     @builtin(position) clip: vec4f,
@@ -17,13 +15,16 @@ struct WireVertex {
     @location(1) @interpolate(flat) drawn: u32,
 }
 
+// Each face's corners are vertices of their own (vertex buffers: llvmpipe fetches them whole,
+// where it reads storage buffers lane by lane), each with its corner k (bits 0-1) and its
+// face's drawn edges (bit 2 + k: the edge opposite corner k is a polygon edge).
 @vertex
-fn vs_main(@builtin(vertex_index) corner_index: u32) -> WireVertex {
-    let corner = corner_index % 3u;
+fn vs_main(@location(0) position: vec3f, @location(1) corner_edges: u32) -> WireVertex {
+    let corner = corner_edges & 3u;
     var out: WireVertex;
-    out.clip = to_clip(load_position(indices[corner_index]));
+    out.clip = to_clip(position);
     out.barycentric = vec3f(f32(corner == 0u), f32(corner == 1u), f32(corner == 2u));
-    out.drawn = face_edges[corner_index / 3u];
+    out.drawn = corner_edges >> 2u;
     return out;
 }
 

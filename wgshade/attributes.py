@@ -64,12 +64,13 @@ def bytes_per_row(width: int, target: str) -> int:
 def linear_depth(depth_values: np.ndarray, camera: Camera, near: float, far: float,
                  out: np.ndarray) -> None:
     """Distance along the view axis from the eye's plane into `out` (float32), +inf where
-    nothing was drawn, from the depth buffer's reversed values (see Camera.view_projection),
-    read once (they may be the mapped buffer itself)."""
+    nothing was drawn, from the depth buffer's reversed values (see Camera.view_projection);
+    `out` may be `depth_values` itself."""
     if camera.orthographic:
+        undrawn = depth_values <= 0.0
         np.multiply(depth_values, np.float32(near - far), out=out)
         out += np.float32(far)
-        out[depth_values <= 0.0] = np.inf
+        out[undrawn] = np.inf
     else:
         with np.errstate(divide="ignore"):   # background, 0: near / 0 is +inf
             np.divide(np.float32(near), depth_values, out=out)

@@ -995,11 +995,11 @@ class Renderer:
         if targets.recorded_ids:
             assert targets.recorded is not None and targets.recorded_pool is not None
             buffer, pool, pixels = targets.recorded[1], targets.recorded_pool, width * height
-            if whole:
+            if whole:   # ids and depth (turned into distances in place) are views of it
                 words = pool.lend(buffer, self._wgpu.MapMode.READ).view(np.uint32)
                 into["ids"] = words[:2 * pixels].view(np.int32).reshape(height, width, 2)
-                depth_to(words[2 * pixels:].view(np.float32).reshape(height, width),
-                         into["depth"])
+                into["depth"] = words[2 * pixels:].view(np.float32).reshape(height, width)
+                depth_to(into["depth"], into["depth"])
                 return
             buffer.map_sync(self._wgpu.MapMode.READ)
             try:

@@ -6,7 +6,8 @@ Scene: trimesh icosphere, subdivisions 6 (82k triangles), one point and one dire
 ambient; render, output pass and readback into numpy included. The floor (floor.py: each
 light's term straight code) and every mode are timed in turn, round after round; prints each
 median and the median of each round's ratio to the floor of as many lights (phong with 8 and
-64 lights against 8- and 64-light floors; the first floor's loop over lights for comparison).
+64 lights against 8- and 64-light floors; the first floor's loop over lights for comparison),
+and phong and gouraud with each normalisation besides `saturate`.
 """
 
 from __future__ import annotations
@@ -101,6 +102,14 @@ def main() -> None:
         frames = {"floor": floor.blinn_frame, "loop": loop.blinn_frame,
                   "full-screen": floor.fullscreen_frame,
                   **{mode: (lambda mode=mode: renderer.render(scene, mode=mode)) for mode in modes}}
+        # a sequence's frame once its peak is known (frames() finds it in a first pass)
+        peak = renderer.sequence_peak([scene], normalise="sequence")
+        for normalise in ("clamp", "max", "frame", "sequence"):
+            for mode in ("phong", "gouraud"):
+                frames[f"{mode} {normalise}"] = (
+                    lambda normalise=normalise, mode=mode: renderer.render(
+                        scene, mode=mode, normalise=normalise,
+                        peak=peak if normalise == "sequence" else None))
         for lights in (8, 64):
             many = bench_scene(size, lights, mesh=mesh)
             frames[f"floor {lights}"] = floor_for(device, many).blinn_frame
@@ -115,7 +124,9 @@ def main() -> None:
             ms = float(np.median(times[name]))
             # against the floor of as many lights; the median of each round's ratio: robust
             # to the machine's drifts
-            base = name.replace("phong", "floor") if name.startswith("phong ") else "floor"
+            lights = name.split()[-1]
+            base = f"floor {lights}" if name.startswith("phong ") and lights.isdigit() \
+                else "floor"
             ratio = float(np.median(times[name] / times[base]))
             key = name.replace(" ", "_")
             results[f"{key}_{size}_ms"] = ms

@@ -17,7 +17,7 @@ from wgshade.renderer import Renderer
 from wgshade.scene import Light, Mesh
 
 from reference import raycast, same_within
-from scenes import assert_matches, expected_pixels, sphere_scene
+from scenes import assert_matches, expected_intensity, sphere_scene
 
 SIZE = 48
 
@@ -90,13 +90,15 @@ def test_tiled_pictures_are_copied_together(renderer):
     assert np.array_equal(whole, tiled)
 
 
-@pytest.mark.parametrize("mode", ["phong", "trace"])
+@pytest.mark.parametrize("mode,normalise", [("phong", "saturate"), ("trace", "saturate"),
+                                            ("phong", "frame"), ("phong", "sequence")])
 @pytest.mark.parametrize("tile_side", [4096, 40])
-def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, tile_side):
+def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, normalise, tile_side):
     """Deferred lighting lights the runs of 64 pixels of a row that something covers
     (covered_runs.wgsl) and paints the rest: a small ball at the end of rows 150 pixels long
     (their last run 22 pixels), the picture's other runs all background, in one tile and in
-    tiles of 40 (runs cut by the tiles' edges)."""
+    tiles of 40 (runs cut by the tiles' edges); lit straight into the pixels, or into the
+    colour target where frame normalisation (and a sequence of one frame) finds its peak."""
     ball = icosphere(3)
     shifted = Mesh(ball.vertices * 0.35 + (1.05, 0.0, 0.35), ball.faces, ball.normals)
     base = sphere_scene(size=150)
@@ -104,7 +106,7 @@ def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, tile_side):
                     lights=[Light.point((0.5, -4.0, 1.5))],   # beside the eye: no terminator
                     background=(0.2, 0.4, 0.6),
                     camera=replace(base.camera, width=150, height=70),
-                    options=replace(base.options, mode=mode))
+                    options=replace(base.options, mode=mode, normalise=normalise))
     image = Renderer(tile_side=tile_side).render(scene)
     hits = raycast(scene.camera, shifted.vertices, shifted.faces)
     drawn = hits.face >= 0
@@ -115,4 +117,8 @@ def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, tile_side):
         for dx in range(3):
             near |= padded[dy:dy + drawn.shape[0], dx:dx + drawn.shape[1]]
     assert (image[~near][:, :3] == to_pixels(np.array(scene.background))).all()
-    assert_matches(image, expected_pixels(scene, hits, "phong"), same_within(drawn) & drawn)
+    interior = same_within(drawn) & drawn
+    intensity = expected_intensity(scene, hits, "phong")
+    if normalise != "saturate":   # divided by the largest channel drawn
+        intensity = intensity / intensity[drawn].max()
+    assert_matches(image, to_pixels(intensity), interior)

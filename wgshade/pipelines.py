@@ -125,16 +125,22 @@ OUTPUT_WORKGROUP_SIZE = 64
 # The pixels of a row each invocation of the output pass handles, by entry point and whether it
 # lights: more spread an invocation's cost, but lighting 2 or 4 at once ran 2-3 times slower
 # (8 lights, 1024x1024 on lavapipe; most likely spilled registers).
-OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8, ("to_pixels", True): 1,
-                                ("reduce_peak", False): 16, ("light_pixels", True): 1,
-                                ("find_covered_runs", True): 1, ("size_runs_dispatch", True): 1,
-                                ("light_runs", True): 1}
+OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8,
+                                ("reduce_peak", False): 16, ("find_covered_runs", True): 1,
+                                ("find_uncoloured_runs", True): 1,
+                                ("size_runs_dispatch", True): 1, ("light_runs", True): 1,
+                                ("colour_runs", True): 1}
+# Deferred lighting's passes in place of lighting every pixel: the covered runs of rows found
+# (the others painted), their dispatch sized, and only they lit (covered_runs.wgsl); into the
+# pixels, or into the colour target where frame normalisation finds its peak.
+COVERED_RUNS = {"to_pixels": ("find_covered_runs", "size_runs_dispatch", "light_runs"),
+                "colour": ("find_uncoloured_runs", "size_runs_dispatch", "colour_runs")}
 
 
 def output_workgroups(entry_point: str, deferred: bool, width: int, height: int) -> tuple[int, int]:
     """The dispatch that covers a width x height tile, one workgroup to part of a row (for
     find_covered_runs, one invocation to each run of a row that light_runs lights)."""
-    if entry_point == "find_covered_runs":
+    if entry_point in ("find_covered_runs", "find_uncoloured_runs"):
         runs = math.ceil(width / OUTPUT_WORKGROUP_SIZE) * height
         return math.ceil(runs / OUTPUT_WORKGROUP_SIZE), 1
     if entry_point == "size_runs_dispatch":

@@ -18,11 +18,11 @@ from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.illumination import power_table
 from wgshade.radiosity import Solution, radiosity_scene, solve
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
-from wgshade.pipelines import (COLOUR_FORMAT, DEPTH_FORMAT, IDS_FORMAT, MAX_DEFERRED_OBJECTS,
-                               MAX_LIGHTS, NORMAL_FORMAT, OUTPUT_WORKGROUP_SIZE, PICKED_MATERIALS,
-                               SURFACE_FACE_LIMIT, SURFACE_FORMAT, WIREFRAME, Model,
-                               PipelineCache, PipelineKey, Rays, Technique, light_capacity,
-                               output_workgroups, technique)
+from wgshade.pipelines import (COLOUR_FORMAT, COVERED_RUNS, DEPTH_FORMAT, IDS_FORMAT,
+                               MAX_DEFERRED_OBJECTS, MAX_LIGHTS, NORMAL_FORMAT,
+                               OUTPUT_WORKGROUP_SIZE, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
+                               SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
+                               Rays, Technique, light_capacity, output_workgroups, technique)
 from wgshade.scene import (Camera, Csg, InputError, Mesh, Object, RenderOptions, Scene,
                            SceneWarning, check_size)
 
@@ -1092,25 +1092,24 @@ class Renderer:
                        object_count: int = 1, faces: bool = False,
                        trace_group: Any = None, rays: Rays | None = None) -> None:
         """The output passes (`reduce_peak`, `to_pixels`) over a tile's render target; with a
-        `model` they light the deferred surface of the scene's `object_count` objects.
+        `model` they light the deferred surface of the scene's `object_count` objects, in
+        its covered runs of rows (COVERED_RUNS).
 
-        To find the peak, the deferred surface is first lit into the colour target, so that
-        each pixel is lit once and the reduction runs over colours, as in the other modes.
+        To find the peak, the deferred surface is first lit into the colour target
+        ("colour"), so that each pixel is lit once and the reduction runs over colours, as in
+        the other modes.
         """
         if model is not None and "reduce_peak" in entry_points:
-            self._encode_output(encoder, targets, options, ["light_pixels"], model, object_count,
+            self._encode_output(encoder, targets, options, ["colour"], model, object_count,
                                 faces, trace_group, rays)
             model = None
         deferred = model is not None
         faces = faces and deferred
         source = self._source(targets, deferred, faces)
-        if deferred and "to_pixels" in entry_points:
-            # only the covered runs of rows lit (covered_runs.wgsl), the count cleared first
+        if deferred:   # only the covered runs lit, their count cleared first
             encoder.clear_buffer(self._covered_runs(targets)[0], 0, 4)
             entry_points = [entry for entry_point in entry_points
-                            for entry in ((entry_point,) if entry_point != "to_pixels" else
-                                          ("find_covered_runs", "size_runs_dispatch",
-                                           "light_runs"))]
+                            for entry in COVERED_RUNS[entry_point]]
         for entry_point in entry_points:
             compute_pass = encoder.begin_compute_pass()
             traced = deferred and trace_group is not None
@@ -1122,7 +1121,7 @@ class Renderer:
                 compute_pass.set_bind_group(1, self._lighting_group())
             if traced:
                 compute_pass.set_bind_group(2, trace_group)
-            if entry_point == "light_runs":
+            if entry_point in ("light_runs", "colour_runs"):
                 compute_pass.dispatch_workgroups_indirect(self._covered_runs(targets)[1], 0)
             else:
                 compute_pass.dispatch_workgroups(*output_workgroups(
@@ -1325,6 +1324,8 @@ class Renderer:
             check_size(*size)
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]
         scenes = self._drawn(scenes, options)
+        if options.normalise == "sequence" and peak is None and len(scenes) == 1:
+            options = replace(options, normalise="frame")   # its own peak: one pass, not two
         try:
             peak_words = None
             if options.normalise == "sequence" and (asked is None or "colour" in asked):

@@ -3,7 +3,9 @@
 // background is not lit and then dropped but never dispatched. find_covered_runs lists the
 // covered runs and paints the others' background, size_runs_dispatch turns their count into
 // an indirect dispatch (copied into a buffer of its own, which a dispatch cannot both read
-// its size from and bind), and light_runs lights one listed run a workgroup.
+// its size from and bind), and light_runs lights one listed run a workgroup into the pixels.
+// For frame normalisation, whose peak is found in the colour target, find_uncoloured_runs
+// and colour_runs do the same into the colour target, background as alpha 0.
 struct CoveredRuns {
     count: atomic<u32>,
     // light_runs' dispatch: x * y workgroups, at least the count, at most 65535 a side
@@ -19,29 +21,52 @@ fn runs_per_row() -> u32 {
     return (output.width + WORKGROUP_SIZE - 1u) / WORKGROUP_SIZE;
 }
 
-// One invocation a run: any drawn pixel (depth above its clear value 0) makes it covered.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn find_covered_runs(@builtin(global_invocation_id) id: vec3u) {
+// Whether the run (of a tile's runs, row by row) exists and any of its pixels is drawn (depth
+// above its clear value 0); a covered one is listed.
+fn listed(run: u32) -> bool {
     let row_runs = runs_per_row();
-    let run = id.x;
-    if (run >= row_runs * output.height) {
-        return;
-    }
     let y = run / row_runs;
     let first = (run % row_runs) * WORKGROUP_SIZE;
-    let end = min(first + WORKGROUP_SIZE, output.width);
     var drawn = false;
-    for (var x = first; x < end; x++) {
+    for (var x = first; x < min(first + WORKGROUP_SIZE, output.width); x++) {
         drawn = drawn || textureLoad(depth, vec2u(x, y), 0) > 0.0;
     }
     if (drawn) {
         covered.runs[atomicAdd(&covered.count, 1u)] = run;
+    }
+    return drawn;
+}
+
+// The pixels (x, y) of a run, x from its first to past its last.
+fn run_span(run: u32) -> vec3u {
+    let row_runs = runs_per_row();
+    let first = (run % row_runs) * WORKGROUP_SIZE;
+    return vec3u(first, min(first + WORKGROUP_SIZE, output.width), run / row_runs);
+}
+
+// One invocation a run.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn find_covered_runs(@builtin(global_invocation_id) id: vec3u) {
+    if (id.x >= runs_per_row() * output.height || listed(id.x)) {
         return;
     }
+    let span = run_span(id.x);
     let background = encode(output.background.rgb);
-    for (var x = first; x < end; x++) {
-        pixels[y * output.width + x] = background;
-        record_attributes(vec2u(x, y), 0.0, vec2u(0u), 0.0);
+    for (var x = span.x; x < span.y; x++) {
+        pixels[span.z * output.width + x] = background;
+        record_attributes(vec2u(x, span.z), 0.0, vec2u(0u), 0.0);
+    }
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn find_uncoloured_runs(@builtin(global_invocation_id) id: vec3u) {
+    if (id.x >= runs_per_row() * output.height || listed(id.x)) {
+        return;
+    }
+    let span = run_span(id.x);
+    for (var x = span.x; x < span.y; x++) {
+        textureStore(lit_colour, vec2u(x, span.z), vec4f(0.0));
+        record_attributes(vec2u(x, span.z), 0.0, vec2u(0u), 0.0);
     }
 }
 
@@ -54,14 +79,23 @@ fn size_runs_dispatch() {
     covered.z = 1u;
 }
 
-// A workgroup lights one covered run (the last one again where x * y overshoots the count:
-// the same pixels written twice alike).
+// The pixel of the listed run that a workgroup (of light_runs' or colour_runs' dispatch) and
+// its invocation light (the last run again where x * y overshoots the count: the same pixels
+// written twice alike).
+fn listed_pixel(group: vec3u, local: vec3u) -> vec2u {
+    let run = covered.runs[min(group.y * covered.x + group.x, atomicLoad(&covered.count) - 1u)];
+    let row_runs = runs_per_row();
+    return vec2u((run % row_runs) * WORKGROUP_SIZE + local.x, run / row_runs);
+}
+
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn light_runs(@builtin(workgroup_id) group: vec3u,
               @builtin(local_invocation_id) local: vec3u) {
-    let listed = min(group.y * covered.x + group.x, atomicLoad(&covered.count) - 1u);
-    let run = covered.runs[listed];
-    let row_runs = runs_per_row();
-    write_pixel(vec2u((run % row_runs) * WORKGROUP_SIZE + local.x, run / row_runs),
-                peak_divisor());
+    write_pixel(listed_pixel(group, local), peak_divisor());
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn colour_runs(@builtin(workgroup_id) group: vec3u,
+               @builtin(local_invocation_id) local: vec3u) {
+    colour_pixel(listed_pixel(group, local));
 }

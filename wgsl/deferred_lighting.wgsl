@@ -69,11 +69,11 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     return select(vec4f(0.0), vec4f(colour, 1.0), seen.covered);
 }
 
-// The lit colour into the colour target, which the peak is then found in and encoded from.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn light_pixels(@builtin(global_invocation_id) id: vec3u) {
-    let colour = linear_pixel(vec2u(min(id.x, output.width - 1u), id.y));
-    if (id.x < output.width) {
-        textureStore(lit_colour, id.xy, colour);
+// The lit colour into the colour target, which the peak is then found in and encoded from
+// (colour_runs, covered_runs.wgsl).
+fn colour_pixel(pixel: vec2u) {
+    let colour = linear_pixel(vec2u(min(pixel.x, output.width - 1u), pixel.y));
+    if (pixel.x < output.width) {
+        textureStore(lit_colour, pixel, colour);
     }
 }

@@ -135,6 +135,7 @@ OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8,
 # pixels, or into the colour target where frame normalisation finds its peak.
 COVERED_RUNS = {"to_pixels": ("find_covered_runs", "size_runs_dispatch", "light_runs"),
                 "colour": ("find_uncoloured_runs", "size_runs_dispatch", "colour_runs")}
+RUN_FINDERS = ("find_covered_runs", "find_uncoloured_runs", "size_runs_dispatch")
 
 
 def output_workgroups(entry_point: str, deferred: bool, width: int, height: int) -> tuple[int, int]:
@@ -243,6 +244,11 @@ class Model:
                 "TRANSLUCENT": 1 if self.translucent else 0}
 
 
+# The model the passes that light nothing are compiled with (covered_runs.wgsl's finders): no
+# light, so that any scene's lights buffer is large enough for it.
+UNLIT_MODEL = Model((), "phong", "exact", "local", False)
+
+
 def model_substitutions(model: Model | None, per_vertex: bool = False) -> dict[str, str]:
     """The light sum and light array of a module; a pass that does not light has neither."""
     kinds = model.light_kinds if model is not None else ()
@@ -278,7 +284,7 @@ class PipelineKey:
 # Pipelines kept, the most recently used: each scene's light kinds are compiled in, so a
 # process that renders many different scenes would otherwise grow without bound.
 RENDER_PIPELINES_KEPT = 48
-OUTPUT_PIPELINES_KEPT = 24
+OUTPUT_PIPELINES_KEPT = 48
 
 
 class _LeastRecentlyUsed(OrderedDict):  # type: ignore[type-arg]
@@ -537,6 +543,9 @@ class PipelineCache:
         whose objects have `material_count` materials, with `faces` (the surface holds
         faces, not objects) it records objects, faces and depth, and with `rays` it casts
         the trace mode's rays."""
+        if entry_point in RUN_FINDERS:   # they light nothing: one for every model
+            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None)
+            return self._output.get_or_build(key, self._build_output)
         traced = rays is not None
         # Beyond the materials picked by selects, every count reads the array alike.
         material_count = 1 if model is None else min(material_count, PICKED_MATERIALS + 1)

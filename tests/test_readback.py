@@ -122,3 +122,17 @@ def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, normalise, t
     if normalise != "saturate":   # divided by the largest channel drawn
         intensity = intensity / intensity[drawn].max()
     assert_matches(image, to_pixels(intensity), interior)
+
+
+@pytest.mark.parametrize("normalise", ["saturate", "frame"])
+def test_devices_whose_storage_cannot_be_mapped_read_back_alike(renderer, normalise):
+    """Where storage buffers cannot be mapped (most real GPUs), the output pass writes a
+    buffer of its own, copied into the lent one: the same pictures, ids and depths."""
+    outputs = ("colour", "depth", "object", "face")
+    scene = lit_from(-2.0)
+    copied = Renderer(device=replace(renderer.device, mappable_storage=False))
+    through_copies = copied.render(scene, outputs=outputs, normalise=normalise)
+    mapped = renderer.render(scene, outputs=outputs, normalise=normalise)
+    for name in outputs:
+        assert np.array_equal(through_copies[name], mapped[name]), name
+    assert copied._targets_for(SIZE, SIZE).pixels is not None   # its own storage buffer

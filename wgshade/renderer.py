@@ -11,12 +11,12 @@ from typing import Any
 import numpy as np
 
 from wgshade import attributes as attribute_outputs, bvh, layout
-from wgshade.readback import ReadbackPool
 from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_colours,
                               flat_shading_vertices, vertex_normals, wire_edges)
 from wgshade.gpu import Device, DeviceError, get_device
 from wgshade.illumination import power_table
 from wgshade.radiosity import Solution, radiosity_scene, solve
+from wgshade.readback import ReadbackPool
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, COVERED_RUNS, DEPTH_FORMAT, IDS_FORMAT,
                                MAX_DEFERRED_OBJECTS, MAX_LIGHTS, NORMAL_FORMAT,
@@ -562,7 +562,7 @@ class Renderer:
             geometry.wire_corners = (
                 self._upload(relative_positions(geometry.meshes, geometry.origin)[faces],
                              usage.VERTEX),
-                self._upload(codes.astype(np.uint32), usage.VERTEX))
+                self._upload(codes, usage.VERTEX))
         meshes, bands, group = geometry.wire
         seen_from = tuple(float(value) for value in viewer)
         if geometry.wire_bands is not None and geometry.wire_bands[0] == seen_from:
@@ -634,7 +634,8 @@ class Renderer:
             targets.recorded_storage, targets.recorded_pool = self._readback_buffers(
                 targets.width * targets.height * 12)
         readback = targets.recorded_pool.take()
-        targets.recorded = (targets.recorded_storage or readback, readback)
+        storage = targets.recorded_storage
+        targets.recorded = (readback if storage is None else storage, readback)
 
     def _source(self, targets: FrameTargets, deferred: bool, faces: bool = False
                 ) -> FrameSource:

@@ -21,27 +21,26 @@ fn runs_per_row() -> u32 {
     return (output.width + WORKGROUP_SIZE - 1u) / WORKGROUP_SIZE;
 }
 
-// Whether the run (of a tile's runs, row by row) exists and any of its pixels is drawn (depth
-// above its clear value 0); a covered one is listed.
-fn listed(run: u32) -> bool {
+// The pixels (x, y) of a run (of a tile's runs, row by row): x from its first to past its
+// last, and y.
+fn run_span(run: u32) -> vec3u {
     let row_runs = runs_per_row();
-    let y = run / row_runs;
     let first = (run % row_runs) * WORKGROUP_SIZE;
+    return vec3u(first, min(first + WORKGROUP_SIZE, output.width), run / row_runs);
+}
+
+// Whether any of the run's pixels is drawn (depth above its clear value 0); a covered run is
+// listed.
+fn listed(run: u32) -> bool {
+    let span = run_span(run);
     var drawn = false;
-    for (var x = first; x < min(first + WORKGROUP_SIZE, output.width); x++) {
-        drawn = drawn || textureLoad(depth, vec2u(x, y), 0) > 0.0;
+    for (var x = span.x; x < span.y; x++) {
+        drawn = drawn || textureLoad(depth, vec2u(x, span.z), 0) > 0.0;
     }
     if (drawn) {
         covered.runs[atomicAdd(&covered.count, 1u)] = run;
     }
     return drawn;
-}
-
-// The pixels (x, y) of a run, x from its first to past its last.
-fn run_span(run: u32) -> vec3u {
-    let row_runs = runs_per_row();
-    let first = (run % row_runs) * WORKGROUP_SIZE;
-    return vec3u(first, min(first + WORKGROUP_SIZE, output.width), run / row_runs);
 }
 
 // One invocation a run.
@@ -83,9 +82,9 @@ fn size_runs_dispatch() {
 // its invocation light (the last run again where x * y overshoots the count: the same pixels
 // written twice alike).
 fn listed_pixel(group: vec3u, local: vec3u) -> vec2u {
-    let run = covered.runs[min(group.y * covered.x + group.x, atomicLoad(&covered.count) - 1u)];
-    let row_runs = runs_per_row();
-    return vec2u((run % row_runs) * WORKGROUP_SIZE + local.x, run / row_runs);
+    let span = run_span(
+        covered.runs[min(group.y * covered.x + group.x, atomicLoad(&covered.count) - 1u)]);
+    return vec2u(span.x + local.x, span.z);
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)

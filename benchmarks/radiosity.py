@@ -1,7 +1,7 @@
 """Radiosity on the Cornell box: the solve (elements, patches, shots, seconds), then frames
 after it against the same frames without radiosity, timed in turn, round after round.
 
-    .venv/bin/python benchmarks/radiosity.py [--patch-size 120] [--residual 0.001]
+    PYTHONPATH=. .venv/bin/python benchmarks/radiosity.py [--patch-size 120] [--residual 0.001]
                                              [--size 512] [--repeats 9]
 """
 
@@ -47,19 +47,30 @@ def main() -> None:
     print(f"Cornell box, patch size {args.patch_size:g}: {len(elements.patch_corners)} patches, "
           f"{len(elements.areas)} elements; {solution.shots} shots to unshot "
           f"{solution.residual:.3%} in {seconds:.2f} s ({solution.shots / seconds:.0f} shots/s)")
-    # the same room lit by a point light where the lamp is, without radiosity
+    # the same room lit by a point light where the lamp is, without radiosity: its own
+    # triangles, and the display's (the elements)
     lit = replace(scene, lights=[Light.point((278.0, 540.0, 279.5), (0.87, 0.74, 0.565))])
+    cut = replace(lit, objects=[replace(obj, mesh=mesh) for obj, mesh in
+                                zip(lit.objects, elements.meshes)])
     frames = {}
     for mode in ("flat", "gouraud", "phong"):
         frames[f"{mode}, radiosity"] = lambda mode=mode: renderer.render(scene, mode=mode)
         frames[f"{mode}, without"] = lambda mode=mode: renderer.render(lit, mode=mode,
                                                                        radiosity=False)
+        frames[f"{mode}, cut"] = lambda mode=mode: renderer.render(cut, mode=mode,
+                                                                   radiosity=False)
     times = interleaved_ms(frames, args.repeats)
-    print(f"{args.size}x{args.size} frames after the solve, median of {args.repeats} rounds")
+    triangles = sum(len(obj.mesh.faces) for obj in scene.objects)
+    print(f"{args.size}x{args.size} frames after the solve, median of {args.repeats} rounds; "
+          f"without radiosity: the room's {triangles} triangles, and the display's "
+          f"{len(elements.areas)}")
     for mode in ("flat", "gouraud", "phong"):
-        with_radiosity, without = times[f"{mode}, radiosity"], times[f"{mode}, without"]
+        with_radiosity = times[f"{mode}, radiosity"]
+        without, cut_ms = times[f"{mode}, without"], times[f"{mode}, cut"]
         print(f"{mode:8s} radiosity {np.median(with_radiosity):7.2f} ms   without "
-              f"{np.median(without):7.2f} ms   ratio {np.median(with_radiosity / without):5.2f}")
+              f"{np.median(without):7.2f} ms (ratio {np.median(with_radiosity / without):5.2f})"
+              f"   display's triangles without {np.median(cut_ms):7.2f} ms "
+              f"(ratio {np.median(with_radiosity / cut_ms):5.2f})")
 
 
 if __name__ == "__main__":

@@ -176,8 +176,8 @@ def cornell(patch: float) -> Scene:
 
 def test_the_cornell_box_bleeds_red_and_green_onto_its_white_walls(renderer):
     """The back wall (white) beside the red wall is redder (red over green) than the lamp's
-    direct light alone makes it, by 38% at a patch of 200 mm (asserted: 30%), and beside the
-    green wall greener by 17% (asserted: 10%). Direct light alone: the solve stopped once the
+    direct light alone makes it, by 41% at a patch of 200 mm (asserted: 30%), and beside the
+    green wall greener by 18% (asserted: 10%). Direct light alone: the solve stopped once the
     lamp's patches (the most unshot energy, so the first) have each shot once."""
     scene = cornell(200.0)
     solution = renderer.radiosity(scene)
@@ -273,9 +273,9 @@ def test_the_solution_matches_numpys_direct_solve_of_the_same_system(renderer):
     solution = renderer.radiosity(scene)
     elements = solution.elements
     factors = lambert_form_factors(elements.centres, elements.normals, elements.patch_corners)
-    factors[np.arange(len(elements.areas)), np.arange(len(elements.areas)) // 4] = 0.0
-    # mean over a patch's 4 elements, area-weighted: (P, E)
-    patch_of = np.arange(len(elements.areas)) // 4
+    patch_of = np.arange(len(elements.areas)) // ELEMENTS_PER_PATCH
+    factors[np.arange(len(elements.areas)), patch_of] = 0.0
+    # mean over a patch's elements, area-weighted: (P, E)
     mean = np.zeros((len(elements.patch_corners), len(elements.areas)))
     mean[patch_of, np.arange(len(elements.areas))] = elements.areas
     mean /= mean.sum(axis=1, keepdims=True)

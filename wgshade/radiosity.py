@@ -1,15 +1,17 @@
 """Radiosity: the notes' colour bleeding, the diffuse interreflection that the ambient term
 stands in for, solved on the device.
 
-Each object's faces are cut into elements of about the patch size (the same cut for every
-face of an object, so that neighbours share their edges' vertices: no T-junctions). Every
-element obeys L_i = emit_i + rho_i sum_j F_ij L_j (radiances in pixel units, per channel;
-rho the surface's diffuse colour). The point and spot lights and the lights at infinity are
-the first shot: their direct diffuse light at each element's centre, with shadows. Then
-progressive refinement (Cohen, Chen, Wallace and Greenberg 1988) shoots the element with the
-most unshot energy to every other, with form factors cast as rays through a bounding volume
-hierarchy of the elements (Wallace, Elmquist and Haines 1989), until the unshot energy is
-under `residual` of what the emitters and lights put in (wgsl/radiosity.wgsl).
+Each object's faces are cut into patches of about the patch size (the same cut for every
+face of an object, so that neighbours share their edges' vertices: no T-junctions), each
+patch into 4 x 4 elements. Every element obeys L_i = emit_i + rho_i sum_j F_ij L_j
+(radiances in pixel units, per channel; rho the surface's diffuse colour). The point and
+spot lights and the lights at infinity are the first shot: their direct diffuse light at
+each element's centre, with shadows. Then progressive refinement (Cohen, Chen, Wallace and
+Greenberg 1988) shoots the patches with the most unshot energy to every element, those
+within SHOOT_SHARE of the most in one pass, with form factors cast as rays (Wallace,
+Elmquist and Haines 1989) through a bounding volume hierarchy of the scene's triangles that
+can block a ray, until the unshot energy is under `residual` of what the emitters and
+lights put in (wgsl/radiosity.wgsl).
 
 The solution is shown through the meshes' vertex colours: radiosity_scene() gives each
 object its elements' mesh, each vertex the area-weighted mean of the elements round it
@@ -36,16 +38,28 @@ from wgshade.scene import InputError, Mesh, Object, Scene, SceneWarning
 
 # The default patch size: this share of the scene's diagonal.
 DEFAULT_PATCH_SHARE = 1.0 / 12.0
-# Each patch is cut into this many elements a side: patches shoot, elements receive.
-ELEMENT_LEVEL = 2
+# Each patch is cut into this many elements a side (even: a patch's elements' factors are
+# whole vec4s): patches shoot, elements receive. Shooters, not receivers, set the cost: 4 x 4
+# elements of 120 mm patches (the Cornell box's 10,784) take a quarter of the form factors
+# and shots of 2 x 2 elements of 60 mm patches, elements of the same size.
+ELEMENT_LEVEL = 4
 ELEMENTS_PER_PATCH = ELEMENT_LEVEL ** 2
 MAX_LEVEL = 64                    # segments an edge at most, per object
 SAMPLE_LEVEL = 4                  # the shooter sampled at 4^2 = 16 points
-SHOTS_PER_SUBMIT = 32
+# Every patch with at least this share of the most unshot energy shoots in the same pass, up
+# to MAX_SHOOTERS of them; PASSES_PER_SUBMIT passes go in one submit, the unshot energy read
+# between submits.
+SHOOT_SHARE = 0.5
+MAX_SHOOTERS = 1024
+PASSES_PER_SUBMIT = 8
 RAY_OFFSET = 1e-4                 # of the scene's size, as the trace mode's
+PLANE_TOLERANCE = 1e-6            # of the scene's size: a point this near a plane is on it
+OCCLUDER_TEST_LIMIT = 5e7         # triangles x points tested for blocking nothing, at most
 # Each patch's form factors to every element are kept (a patch shoots several times) where they
 # take at most this much memory.
 FACTOR_BYTES = 256 << 20
+# Else each pass casts its shooters' factors again, into at most this much memory.
+SCRATCH_BYTES = 256 << 20
 ELEMENT_DTYPE = np.dtype([(name, "<f4", (4,)) for name in
                           ("a", "b", "c", "centre", "normal", "reflectance")])
 
@@ -65,6 +79,9 @@ class Elements:
     emission: np.ndarray       # (E, 3)
     meshes: list[Mesh]         # each object's elements as a mesh, its faces in element order
     starts: np.ndarray         # (objects + 1,) each object's first element
+    # (T, 3, 3) those of the scene's own triangles, uncut, that can block a visibility ray:
+    # the elements lie on them, so they block the same rays as the elements would
+    occluders: np.ndarray
 
     @property
     def centres(self) -> np.ndarray:
@@ -126,7 +143,41 @@ def mesh_elements(scene: Scene, size: float) -> Elements:
                     .reshape(-1, 3),
                     emission=np.repeat([emit for _, emit in per_object], counts, axis=0)
                     .reshape(-1, 3),
-                    meshes=meshes, starts=np.array(starts))
+                    meshes=meshes, starts=np.array(starts),
+                    occluders=occluders(scene))
+
+
+def occluders(scene: Scene) -> np.ndarray:
+    """(T, 3, 3): the scene's triangles that can lie across a ray between two of its points
+    or from one to a light. A triangle with all of them on one side of its plane cannot
+    (the ray stays on that side), as a room's walls block nothing inside the room; rays
+    through a tree of the rest (in the Cornell box, the blocks and the lamp: 22 triangles of
+    32) cost a fraction. Points within rounding (PLANE_TOLERANCE of the scene's size) of the
+    plane count as on it."""
+    triangles = _frames([obj.mesh for obj in scene.objects])[0]
+    if not len(triangles):
+        return triangles
+    points = [mesh.vertices for mesh in (obj.mesh for obj in scene.objects)]
+    low, high = scene.bounds()
+    size = max(float(np.max(high - low)), 1e-12)
+    for light in scene.lights:
+        if light.position is not None:
+            points.append(np.asarray(light.position, np.float64)[None])
+        elif light.direction is not None:   # as far off as the light is, near enough
+            points.append(((low + high) / 2 + 1e6 * size * np.asarray(light.direction))[None])
+    points = np.concatenate(points).astype(np.float64)
+    if len(triangles) * len(points) > OCCLUDER_TEST_LIMIT:
+        return triangles
+    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+    normals /= np.maximum(np.linalg.norm(normals, axis=1), 1e-300)[:, None]
+    tolerance = PLANE_TOLERANCE * size
+    blocks = np.zeros(len(triangles), bool)
+    for start in range(0, len(triangles), 256):
+        chunk = slice(start, start + 256)
+        heights = np.einsum("tpc,tc->tp", points[None] - triangles[chunk, None, 0],
+                            normals[chunk])
+        blocks[chunk] = (heights.min(axis=1) < -tolerance) & (heights.max(axis=1) > tolerance)
+    return triangles[blocks]
 
 
 def _sample_weights(level: int) -> np.ndarray:
@@ -169,7 +220,7 @@ class Solver:
         patch_table[:, 3, :3] = elements.patch_normals
         solve = np.array([count, len(self.samples), 0, len(patch_table)], np.uint32)
         solve[2] = np.float32(self.ray_offset).view(np.uint32)
-        hierarchy = bvh.build(elements.corners.astype(np.float32))
+        hierarchy = bvh.build(elements.occluders.astype(np.float32))
         usage = wgpu.BufferUsage
         storage = usage.STORAGE | usage.COPY_DST | usage.COPY_SRC
 
@@ -179,20 +230,25 @@ class Solver:
         self.count = count
         self.radiosity = buffer(np.zeros((count, 4), np.float32))
         self.unshot = buffer(np.zeros((count, 4), np.float32))
-        self.shot = buffer(np.zeros(8, np.float32))
+        self.shots = buffer(np.zeros(8 + 6 * MAX_SHOOTERS, np.uint32))
+        self._factor_groups = gpu.create_buffer(size=12, usage=usage.INDIRECT | usage.COPY_DST)
         self.rays = buffer(np.zeros(8, np.float32))
         self.blocked = buffer(np.zeros(1, np.uint32))
-        self._fixed = [buffer(solve, usage.UNIFORM), buffer(table), None, None, self.shot,
+        self._fixed = [buffer(solve, usage.UNIFORM), buffer(table), None, None, self.shots,
                        buffer(self.samples)]
         self._patches = buffer(patch_table)
-        # each patch's form factors to every element, kept where they fit
-        factor_bytes = 4 * len(patch_table) * count
-        self.keep_factors = factor_bytes <= min(FACTOR_BYTES, self.device.max_storage_bytes)
-        self._factors = gpu.create_buffer(size=factor_bytes if self.keep_factors else 4,
-                                          usage=usage.STORAGE)
+        # each patch's form factors to every element, kept where they fit; else a pass's
+        row_bytes = 4 * ELEMENTS_PER_PATCH * len(patch_table)
+        room = min(FACTOR_BYTES, self.device.max_storage_bytes)
+        self.keep_factors = row_bytes * len(patch_table) <= room
+        rows = len(patch_table) if self.keep_factors else max(1, min(
+            MAX_SHOOTERS, min(SCRATCH_BYTES, self.device.max_storage_bytes) // row_bytes))
+        self._factors = gpu.create_buffer(size=rows * row_bytes, usage=usage.STORAGE)
         self._factored = buffer(np.zeros(len(patch_table), np.uint32))
         code = compose(("bvh", "radiosity"), {"LEAF_SIZE": str(bvh.LEAF_SIZE),
-                                             "ELEMENTS_PER_PATCH": str(ELEMENTS_PER_PATCH)})
+                                             "ELEMENTS_PER_PATCH": str(ELEMENTS_PER_PATCH),
+                                             "MAX_SHOOTERS": str(MAX_SHOOTERS),
+                                             "SHOOT_SHARE": repr(float(SHOOT_SHARE))})
         module = gpu.create_shader_module(label="wgshade radiosity", code=code)
         compute = wgpu.ShaderStage.COMPUTE
         kinds = ["uniform", "read-only-storage", "storage", "storage", "storage",
@@ -211,8 +267,9 @@ class Solver:
         self._pipelines = {name: gpu.create_compute_pipeline(
             layout=pipeline_layout, compute={
                 "module": module, "entry_point": name,
-                "constants": {"KEEP_FACTORS": 1 if self.keep_factors else 0}})
-            for name in ("select_shooter", "shoot", "visibility")}
+                "constants": {"KEEP_FACTORS": 1 if self.keep_factors else 0,
+                              "FACTOR_ROWS": rows}})
+            for name in ("select_shooters", "cast_factors", "shoot", "visibility")}
         self._bvh_group = gpu.create_bind_group(layout=bvh_layout, entries=[
             {"binding": k, "resource": {"buffer": buffer(data)}}
             for k, data in enumerate((hierarchy.nodes, hierarchy.triangles))])
@@ -231,8 +288,10 @@ class Solver:
         compute_pass.set_bind_group(0, self._bind())
         compute_pass.set_bind_group(1, self._empty)
         compute_pass.set_bind_group(2, self._bvh_group)
-        if name == "select_shooter":
+        if name == "select_shooters":
             compute_pass.dispatch_workgroups(1)
+        elif name == "cast_factors":
+            compute_pass.dispatch_workgroups_indirect(self._factor_groups, 0)
         else:
             groups = max(1, math.ceil(threads / 64))
             compute_pass.dispatch_workgroups(min(groups, 65535), math.ceil(groups / 65535))
@@ -277,16 +336,23 @@ class Solver:
         self.device.device.queue.write_buffer(self.radiosity, 0, values)
         self.device.device.queue.write_buffer(self.unshot, 0, values)
 
-    def shoot(self, shots: int) -> None:
-        """`shots` shots in one submit."""
+    def shoot(self, passes: int, budget: int) -> int:
+        """`passes` passes in one submit, `budget` shots at most; the shots taken so far."""
         gpu = self.device.device
+        gpu.queue.write_buffer(self.shots, 8, np.array([budget], np.uint32))
         encoder = gpu.create_command_encoder()
-        compute_pass = encoder.begin_compute_pass()
-        for _ in range(shots):
-            self._dispatch(compute_pass, "select_shooter", 1)
-            self._dispatch(compute_pass, "shoot", self.count)
-        compute_pass.end()
+        for _ in range(passes):
+            compute_pass = encoder.begin_compute_pass()
+            self._dispatch(compute_pass, "select_shooters", 1)
+            compute_pass.end()
+            # (a dispatch cannot read its size from a buffer it binds)
+            encoder.copy_buffer_to_buffer(self.shots, 16, self._factor_groups, 0, 12)
+            compute_pass = encoder.begin_compute_pass()
+            self._dispatch(compute_pass, "cast_factors", 0)
+            self._dispatch(compute_pass, "shoot", len(self.elements.patch_areas))
+            compute_pass.end()
         gpu.queue.submit([encoder.finish()])
+        return int(self._read(self.shots, np.uint32, 16)[1])
 
     def unshot_energy(self) -> float:
         unshot = self._read(self.unshot, np.float32, 16 * self.count).reshape(-1, 4)[:, :3]
@@ -341,9 +407,7 @@ def solve(scene: Scene, size: float | None = None, residual: float = 1e-3,
     limit = max_shots if max_shots is not None else 20 * solver.count + 100
     try:
         while put_in > 0.0 and shots < limit:
-            batch = min(SHOTS_PER_SUBMIT, limit - shots)
-            solver.shoot(batch)
-            shots += batch
+            shots = solver.shoot(PASSES_PER_SUBMIT, limit - shots)
             left = solver.unshot_energy() / put_in
             if progress is not None:
                 progress(left, shots)

@@ -25,19 +25,24 @@ struct Solve {
     patches: u32,
 }
 
-struct Shot {
-    shooting: vec4f,     // the shooter's unshot radiosity, taken from it
-    shooter: u32,
-    taken: u32,          // 1 once a shooter has been chosen (and shot)
-    pad1: u32,
-    pad2: u32,
+// The shooters of one pass: every patch whose unshot energy is at least SHOOT_SHARE of the
+// most, MAX_SHOOTERS at most, and no more than the shots left in the budget.
+struct Shots {
+    count: u32,          // shooters in this pass
+    total: u32,          // shots so far
+    budget: u32,         // shots left to take (set by the host)
+    new_count: u32,      // of this pass's shooters, those whose factors are to be cast
+    factor_groups: vec4u,  // the factor pass's workgroups (x, y, z), for its indirect dispatch
+    shooting: array<vec4f, MAX_SHOOTERS>,   // each shooter's unshot radiosity, taken from it
+    shooter: array<u32, MAX_SHOOTERS>,
+    new_shooter: array<u32, MAX_SHOOTERS>,  // the slots (in `shooter`) of those to be cast
 }
 
 @group(0) @binding(0) var<uniform> solve: Solve;
 @group(0) @binding(1) var<storage, read> elements: array<Element>;
 @group(0) @binding(2) var<storage, read_write> radiosity: array<vec4f>;
 @group(0) @binding(3) var<storage, read_write> unshot: array<vec4f>;
-@group(0) @binding(4) var<storage, read_write> shot: Shot;
+@group(0) @binding(4) var<storage, read_write> shots: Shots;
 // The shooter's sample points as barycentric weights of its corners (stratified: the
 // centroids of a regular subdivision), each standing for an equal share of its area.
 @group(0) @binding(5) var<storage, read> sample_weights: array<vec4f>;
@@ -45,20 +50,29 @@ struct Shot {
 @group(0) @binding(6) var<storage, read> rays: array<vec4f>;
 @group(0) @binding(7) var<storage, read_write> blocked: array<u32>;
 @group(0) @binding(8) var<storage, read> patches: array<Patch>;
-// The form factors from each patch that has shot to every element, kept for its next shots
-// (a patch shoots again as light comes back to it), and whether a patch has them yet.
-@group(0) @binding(9) var<storage, read_write> factors: array<f32>;
+// Form factors from shooters to every element, a row of FACTOR_BLOCKS vec4s for each
+// receiving patch (its elements'). Where they fit, a row for every patch, cast at its first
+// shot and kept (a patch shoots again as light comes back to it), and whether a patch has its
+// row yet; else a row for each of a pass's shooters, cast again each pass.
+@group(0) @binding(9) var<storage, read_write> factors: array<vec4f>;
 @group(0) @binding(10) var<storage, read_write> factored: array<u32>;
-// Whether the factors fit in memory and are kept (else each shot casts its rays again).
 override KEEP_FACTORS: bool = false;
+// The rows of `factors`: every patch's where KEEP_FACTORS, else the most shooters a pass.
+override FACTOR_ROWS: u32 = 1u;
 
 const ELEMENTS_PER_PATCH: u32 = {{ELEMENTS_PER_PATCH}}u;
+const FACTOR_BLOCKS: u32 = ELEMENTS_PER_PATCH / 4u;   // (ELEMENT_LEVEL is even)
+const MAX_SHOOTERS: u32 = {{MAX_SHOOTERS}}u;
+// Patches with this share of the most unshot energy shoot together: one pass over the
+// receivers for many shots (each pass costs far more than a shot's factors read again).
+const SHOOT_SHARE: f32 = {{SHOOT_SHARE}};
 // A shooter nearer than this many times its area (squared distance) is tested for
 // visibility at every point of sample_weights, a farther one at its centroid alone.
 const NEAR_FIELD: f32 = 10.0;
 const SELECT_SIZE: u32 = 256u;
-var<workgroup> best_energy: array<f32, SELECT_SIZE>;
-var<workgroup> best_index: array<u32, SELECT_SIZE>;
+var<workgroup> most_energy: array<f32, SELECT_SIZE>;
+var<workgroup> listed: atomic<u32>;
+var<workgroup> new_listed: atomic<u32>;
 
 // A patch's unshot power per channel: its elements' unshot radiosity times their areas.
 fn patch_power(index: u32) -> vec3f {
@@ -75,43 +89,55 @@ fn energy(index: u32) -> f32 {
     return (power.r + power.g + power.b) / 3.0;
 }
 
-// One workgroup: the patch with the most unshot energy becomes the shooter; its elements'
-// unshot radiosity moves into `shot` (as the patch's, area-weighted).
+// One workgroup: the patches with the most unshot energy become this pass's shooters; their
+// elements' unshot radiosity moves into `shots` (as each patch's, area-weighted).
 @compute @workgroup_size(SELECT_SIZE)
-fn select_shooter(@builtin(local_invocation_index) lane: u32) {
-    var most = -1.0;
-    var chosen = 0u;
-    for (var index = lane; index < solve.patches; index += SELECT_SIZE) {
-        let e = energy(index);
-        if (e > most) {
-            most = e;
-            chosen = index;
-        }
+fn select_shooters(@builtin(local_invocation_index) lane: u32) {
+    if (lane == 0u) {
+        atomicStore(&listed, 0u);
+        atomicStore(&new_listed, 0u);
     }
-    best_energy[lane] = most;
-    best_index[lane] = chosen;
+    var most = 0.0;
+    for (var index = lane; index < solve.patches; index += SELECT_SIZE) {
+        most = max(most, energy(index));
+    }
+    most_energy[lane] = most;
     workgroupBarrier();
     for (var stride = SELECT_SIZE / 2u; stride > 0u; stride /= 2u) {
         if (lane < stride) {
-            let other = lane + stride;
-            if (best_energy[other] > best_energy[lane]) {
-                best_energy[lane] = best_energy[other];
-                best_index[lane] = best_index[other];
-            }
+            most_energy[lane] = max(most_energy[lane], most_energy[lane + stride]);
         }
         workgroupBarrier();
     }
+    let least = most_energy[0] * SHOOT_SHARE;
+    let room = min(min(MAX_SHOOTERS, shots.budget), select(FACTOR_ROWS, MAX_SHOOTERS,
+                                                           KEEP_FACTORS));
+    for (var index = lane; index < solve.patches; index += SELECT_SIZE) {
+        let e = energy(index);
+        if (e > 0.0 && e >= least) {
+            let slot = atomicAdd(&listed, 1u);
+            if (slot < room) {
+                shots.shooter[slot] = index;
+                shots.shooting[slot] = vec4f(patch_power(index) / patches[index].a.w, 0.0);
+                for (var k = 0u; k < ELEMENTS_PER_PATCH; k++) {
+                    unshot[index * ELEMENTS_PER_PATCH + k] = vec4f(0.0);
+                }
+                if (!KEEP_FACTORS || factored[index] == 0u) {
+                    shots.new_shooter[atomicAdd(&new_listed, 1u)] = slot;
+                    factored[index] = 1u;   // (by the factor pass, next)
+                }
+            }
+        }
+    }
+    workgroupBarrier();
     if (lane == 0u) {
-        if (KEEP_FACTORS && shot.taken == 1u) {   // the last shooter's factors are written
-            factored[shot.shooter] = 1u;
-        }
-        shot.taken = 1u;
-        let shooter = best_index[0];
-        shot.shooter = shooter;
-        shot.shooting = vec4f(patch_power(shooter) / patches[shooter].a.w, 0.0);
-        for (var k = 0u; k < ELEMENTS_PER_PATCH; k++) {
-            unshot[shooter * ELEMENTS_PER_PATCH + k] = vec4f(0.0);
-        }
+        let count = min(atomicLoad(&listed), room);
+        shots.count = count;
+        shots.total += count;
+        shots.budget -= count;
+        shots.new_count = atomicLoad(&new_listed);
+        let groups = (shots.new_count * solve.patches + 63u) / 64u;
+        shots.factor_groups = vec4u(min(groups, 65535u), (groups + 65534u) / 65535u, 1u, 0u);
     }
 }
 
@@ -146,9 +172,14 @@ fn triangle_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
 fn form_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
     let centre = (shooter.a.xyz + shooter.b.xyz + shooter.c.xyz) / 3.0;
     let to_centre = centre - point;
-    let near = dot(to_centre, to_centre) < NEAR_FIELD * shooter.a.w;
-    let samples = select(1u, solve.samples, near);
-    let share = shooter.a.w / f32(samples);
+    let heights = vec3f(dot(normal, shooter.a.xyz - point), dot(normal, shooter.b.xyz - point),
+                        dot(normal, shooter.c.xyz - point));
+    let facing = dot(shooter.normal.xyz, point - centre) > 0.0;
+    // (no sample arrives from a shooter wholly behind the receiver, or facing away from it)
+    let seen = facing && max(max(heights.x, heights.y), heights.z) > 0.0;
+    let near = seen && dot(to_centre, to_centre) < NEAR_FIELD * shooter.a.w;
+    let samples = select(select(0u, 1u, seen), solve.samples, near);
+    let share = shooter.a.w / f32(max(samples, 1u));
     let origin = point + normal * solve.ray_offset;
     var disc_sum = 0.0;
     var arriving = 0u;
@@ -168,38 +199,74 @@ fn form_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
             arriving += 1u;
         }
     }
-    let lowest = min(min(dot(normal, shooter.a.xyz - point), dot(normal, shooter.b.xyz - point)),
-                     dot(normal, shooter.c.xyz - point));
-    let facing = dot(shooter.normal.xyz, point - centre) > 0.0;
     // (within rounding: a shared edge lies in the receiver's plane)
-    if (facing && lowest >= -1e-3 * sqrt(shooter.a.w)) {
+    if (arriving > 0u && min(min(heights.x, heights.y), heights.z) >= -1e-3 * sqrt(shooter.a.w)) {
         return triangle_factor(point, normal, shooter) * f32(arriving) / f32(samples);
     }
     return disc_sum;
 }
 
-// Every element but the shooter's receives from the shooter: rho F (its unshot radiosity),
-// into its radiosity and its own unshot.
+// The row of a pass's shooter in `factors`.
+fn factor_row(slot: u32) -> u32 {
+    return select(slot, shots.shooter[slot], KEEP_FACTORS);
+}
+
+fn element_factor(element: u32, shooter: Patch) -> f32 {
+    return form_factor(elements[element].centre.xyz, elements[element].normal.xyz, shooter);
+}
+
+// One invocation for each pair of a shooter to be cast and a receiving patch: the form
+// factors from the patch's elements to the shooter (none to itself). One pair an
+// invocation keeps each invocation's loops short: llvmpipe ends a shader's loops, silently,
+// after 65535 iterations in all.
+@compute @workgroup_size(64)
+fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
+    let pair = id.x + id.y * 65535u * 64u;
+    if (pair >= shots.new_count * solve.patches) {
+        return;
+    }
+    let slot = shots.new_shooter[pair / solve.patches];
+    let receiver = pair % solve.patches;
+    let shooter = shots.shooter[slot];
+    let shooting_patch = patches[shooter];
+    let first = receiver * ELEMENTS_PER_PATCH;
+    let row = (factor_row(slot) * solve.patches + receiver) * FACTOR_BLOCKS;
+    for (var b = 0u; b < FACTOR_BLOCKS; b++) {
+        let e = first + 4u * b;
+        factors[row + b] = select(
+            vec4f(element_factor(e, shooting_patch), element_factor(e + 1u, shooting_patch),
+                  element_factor(e + 2u, shooting_patch), element_factor(e + 3u, shooting_patch)),
+            vec4f(0.0), shooter == receiver);
+    }
+}
+
+// Every patch's elements receive from each of the pass's shooters: rho F (the shooter's
+// unshot radiosity), into their radiosity and their own unshot. One invocation a receiving
+// patch, its factors FACTOR_BLOCKS vec4s of a row.
 @compute @workgroup_size(64)
 fn shoot(@builtin(global_invocation_id) id: vec3u) {
     let receiver = id.x + id.y * 65535u * 64u;
-    if (receiver >= solve.count || receiver / ELEMENTS_PER_PATCH == shot.shooter) {
+    if (receiver >= solve.patches) {
         return;
     }
-    let element = elements[receiver];
-    let kept = shot.shooter * solve.count + receiver;
-    var factor: f32;
-    if (KEEP_FACTORS && factored[shot.shooter] == 1u) {
-        factor = factors[kept];
-    } else {
-        factor = form_factor(element.centre.xyz, element.normal.xyz, patches[shot.shooter]);
-        if (KEEP_FACTORS) {
-            factors[kept] = factor;
+    var gathered = array<vec3f, ELEMENTS_PER_PATCH>();
+    for (var k = 0u; k < shots.count; k++) {
+        let row = (factor_row(k) * solve.patches + receiver) * FACTOR_BLOCKS;
+        let shooting = shots.shooting[k].rgb;
+        for (var b = 0u; b < FACTOR_BLOCKS; b++) {
+            let factor = factors[row + b];
+            gathered[4u * b] += shooting * factor.x;
+            gathered[4u * b + 1u] += shooting * factor.y;
+            gathered[4u * b + 2u] += shooting * factor.z;
+            gathered[4u * b + 3u] += shooting * factor.w;
         }
     }
-    let gained = element.reflectance.rgb * shot.shooting.rgb * factor;
-    radiosity[receiver] += vec4f(gained, 0.0);
-    unshot[receiver] += vec4f(gained, 0.0);
+    let first = receiver * ELEMENTS_PER_PATCH;
+    for (var e = 0u; e < ELEMENTS_PER_PATCH; e++) {
+        let gained = vec4f(elements[first + e].reflectance.rgb * gathered[e], 0.0);
+        radiosity[first + e] += gained;
+        unshot[first + e] += gained;
+    }
 }
 
 // Whether each query ray is blocked before its reach (direct light's shadows).

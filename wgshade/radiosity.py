@@ -38,8 +38,8 @@ from wgshade.scene import InputError, Mesh, Object, Scene, SceneWarning
 
 # The default patch size: this share of the scene's diagonal.
 DEFAULT_PATCH_SHARE = 1.0 / 12.0
-# Each patch is cut into this many elements a side (even: a patch's elements' factors are
-# whole vec4s): patches shoot, elements receive. Shooters, not receivers, set the cost: 4 x 4
+# Each patch is cut into this many elements a side (a multiple of 4: a patch's elements'
+# factors are whole vec4us of 16-bit floats): patches shoot, elements receive. Shooters, not receivers, set the cost: 4 x 4
 # elements of 120 mm patches (the Cornell box's 10,784) take a quarter of the form factors
 # and shots of 2 x 2 elements of 60 mm patches, elements of the same size.
 ELEMENT_LEVEL = 4
@@ -238,7 +238,7 @@ class Solver:
                        buffer(self.samples)]
         self._patches = buffer(patch_table)
         # each patch's form factors to every element, kept where they fit; else a pass's
-        row_bytes = 4 * ELEMENTS_PER_PATCH * len(patch_table)
+        row_bytes = 2 * ELEMENTS_PER_PATCH * len(patch_table)   # (16-bit floats)
         room = min(FACTOR_BYTES, self.device.max_storage_bytes)
         self.keep_factors = row_bytes * len(patch_table) <= room
         rows = len(patch_table) if self.keep_factors else max(1, min(

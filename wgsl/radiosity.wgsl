@@ -50,18 +50,19 @@ struct Shots {
 @group(0) @binding(6) var<storage, read> rays: array<vec4f>;
 @group(0) @binding(7) var<storage, read_write> blocked: array<u32>;
 @group(0) @binding(8) var<storage, read> patches: array<Patch>;
-// Form factors from shooters to every element, a row of FACTOR_BLOCKS vec4s for each
-// receiving patch (its elements'). Where they fit, a row for every patch, cast at its first
+// Form factors from shooters to every element, a row of FACTOR_BLOCKS vec4us for each
+// receiving patch (its elements', 8 to a vec4u as 16-bit floats: a factor's 11 bits are
+// within 0.05% of it, and twice as many patches keep theirs). Where they fit, a row for every patch, cast at its first
 // shot and kept (a patch shoots again as light comes back to it), and whether a patch has its
 // row yet; else a row for each of a pass's shooters, cast again each pass.
-@group(0) @binding(9) var<storage, read_write> factors: array<vec4f>;
+@group(0) @binding(9) var<storage, read_write> factors: array<vec4u>;
 @group(0) @binding(10) var<storage, read_write> factored: array<u32>;
 override KEEP_FACTORS: bool = false;
 // The rows of `factors`: every patch's where KEEP_FACTORS, else the most shooters a pass.
 override FACTOR_ROWS: u32 = 1u;
 
 const ELEMENTS_PER_PATCH: u32 = {{ELEMENTS_PER_PATCH}}u;
-const FACTOR_BLOCKS: u32 = ELEMENTS_PER_PATCH / 4u;   // (ELEMENT_LEVEL is even)
+const FACTOR_BLOCKS: u32 = ELEMENTS_PER_PATCH / 8u;   // (ELEMENT_LEVEL is a multiple of 4)
 const MAX_SHOOTERS: u32 = {{MAX_SHOOTERS}}u;
 // Patches with this share of the most unshot energy shoot together: one pass over the
 // receivers for many shots (each pass costs far more than a shot's factors read again).
@@ -232,17 +233,21 @@ fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
     let first = receiver * ELEMENTS_PER_PATCH;
     let row = (factor_row(slot) * solve.patches + receiver) * FACTOR_BLOCKS;
     for (var b = 0u; b < FACTOR_BLOCKS; b++) {
-        let e = first + 4u * b;
-        factors[row + b] = select(
-            vec4f(element_factor(e, shooting_patch), element_factor(e + 1u, shooting_patch),
-                  element_factor(e + 2u, shooting_patch), element_factor(e + 3u, shooting_patch)),
-            vec4f(0.0), shooter == receiver);
+        var packed = vec4u(0u);
+        if (shooter != receiver) {
+            for (var k = 0u; k < 4u; k++) {
+                let e = first + 8u * b + 2u * k;
+                packed[k] = pack2x16float(vec2f(element_factor(e, shooting_patch),
+                                                element_factor(e + 1u, shooting_patch)));
+            }
+        }
+        factors[row + b] = packed;
     }
 }
 
 // Every patch's elements receive from each of the pass's shooters: rho F (the shooter's
 // unshot radiosity), into their radiosity and their own unshot. One invocation a receiving
-// patch, its factors FACTOR_BLOCKS vec4s of a row.
+// patch, its factors FACTOR_BLOCKS vec4us of a row.
 @compute @workgroup_size(64)
 fn shoot(@builtin(global_invocation_id) id: vec3u) {
     let receiver = id.x + id.y * 65535u * 64u;
@@ -254,11 +259,12 @@ fn shoot(@builtin(global_invocation_id) id: vec3u) {
         let row = (factor_row(k) * solve.patches + receiver) * FACTOR_BLOCKS;
         let shooting = shots.shooting[k].rgb;
         for (var b = 0u; b < FACTOR_BLOCKS; b++) {
-            let factor = factors[row + b];
-            gathered[4u * b] += shooting * factor.x;
-            gathered[4u * b + 1u] += shooting * factor.y;
-            gathered[4u * b + 2u] += shooting * factor.z;
-            gathered[4u * b + 3u] += shooting * factor.w;
+            let packed = factors[row + b];
+            for (var k = 0u; k < 4u; k++) {
+                let factor = unpack2x16float(packed[k]);
+                gathered[8u * b + 2u * k] += shooting * factor.x;
+                gathered[8u * b + 2u * k + 1u] += shooting * factor.y;
+            }
         }
     }
     let first = receiver * ELEMENTS_PER_PATCH;

@@ -44,7 +44,8 @@ def main() -> None:
     solution = renderer.radiosity(scene)
     seconds = time.perf_counter() - started
     elements = solution.elements
-    print(f"Cornell box, patch size {args.patch_size:g}: {len(elements.patch_corners)} patches, "
+    print(f"Cornell box, patch size {args.patch_size:g}: {len(elements.patch_corners)} patches "
+          f"({np.sum(elements.levels > elements.levels.min())} cut finer), "
           f"{len(elements.areas)} elements; {solution.shots} shots to unshot "
           f"{solution.residual:.3%} in {seconds:.2f} s ({solution.shots / seconds:.0f} shots/s)")
     # the same room lit by a point light where the lamp is, without radiosity: its own
@@ -63,7 +64,7 @@ def main() -> None:
     triangles = sum(len(obj.mesh.faces) for obj in scene.objects)
     print(f"{args.size}x{args.size} frames after the solve, median of {args.repeats} rounds; "
           f"without radiosity: the room's {triangles} triangles, and the display's "
-          f"{len(elements.areas)}")
+          f"{sum(len(mesh.faces) for mesh in elements.meshes)}")
     for mode in ("flat", "gouraud", "phong"):
         with_radiosity = times[f"{mode}, radiosity"]
         without, cut_ms = times[f"{mode}, without"], times[f"{mode}, cut"]

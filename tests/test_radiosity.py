@@ -1,5 +1,6 @@
 """Radiosity against closed forms: the white furnace, form factors of rectangles and a disc,
-reciprocity and an enclosure's sums; the Cornell box's colour bleeding; an interrupted solve."""
+reciprocity and an enclosure's sums; the Cornell box's colour bleeding; an interrupted solve;
+elements cut finer where the solution bends, and pictures of them without T-junctions."""
 
 from __future__ import annotations
 
@@ -10,9 +11,10 @@ import warnings
 import numpy as np
 import pytest
 
-from wgshade.radiosity import ELEMENTS_PER_PATCH, mesh_elements, solve
+from wgshade import radiosity
+from wgshade.radiosity import mesh_elements, solve
 from wgshade.rayfile import SceneFileWarning, load_scene
-from wgshade.scene import Camera, Material, Mesh, Object, RenderOptions, Scene
+from wgshade.scene import Camera, Light, Material, Mesh, Object, RenderOptions, Scene
 
 SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
 
@@ -36,7 +38,7 @@ def receiver(mesh: Mesh) -> Object:
 def shooters(scene: Scene, size: float, first: int) -> int:
     """How many patches the objects from `first` on are cut into."""
     elements = mesh_elements(scene, size)
-    return len(elements.patch_corners) - elements.starts[first] // ELEMENTS_PER_PATCH
+    return len(elements.patch_corners) - elements.patch_starts[first]
 
 
 def form_factor(renderer, receiving: Mesh, emitting: Mesh, size: float) -> tuple[float, float]:
@@ -182,7 +184,7 @@ def test_the_cornell_box_bleeds_red_and_green_onto_its_white_walls(renderer):
     scene = cornell(200.0)
     solution = renderer.radiosity(scene)
     elements = solution.elements
-    lamp_patches = (elements.starts[6] - elements.starts[5]) // ELEMENTS_PER_PATCH
+    lamp_patches = elements.patch_starts[6] - elements.patch_starts[5]
     direct = solve(scene, 200.0, residual=1e-9, max_shots=lamp_patches, device=renderer.device)
     back_wall = slice(elements.starts[2], elements.starts[3])   # white, at z = 559.2
     x = elements.centres[back_wall, 0]
@@ -273,7 +275,7 @@ def test_the_solution_matches_numpys_direct_solve_of_the_same_system(renderer):
     solution = renderer.radiosity(scene)
     elements = solution.elements
     factors = lambert_form_factors(elements.centres, elements.normals, elements.patch_corners)
-    patch_of = np.arange(len(elements.areas)) // ELEMENTS_PER_PATCH
+    patch_of = elements.patch_of
     factors[np.arange(len(elements.areas)), patch_of] = 0.0
     # mean over a patch's elements, area-weighted: (P, E)
     mean = np.zeros((len(elements.patch_corners), len(elements.areas)))
@@ -287,7 +289,9 @@ def test_the_solution_matches_numpys_direct_solve_of_the_same_system(renderer):
     np.testing.assert_allclose(solution.radiosity, expected, atol=1.0 / 255)
     out = renderer.render(scene, outputs=("colour", "object", "face"))
     drawn = out["object"] >= 0
-    index = elements.starts[out["object"][drawn]] + out["face"][drawn]
+    shown_from = np.concatenate(elements.shown_from)   # the picture's faces' elements
+    faces_before = np.cumsum([0] + [len(mesh.faces) for mesh in elements.meshes])
+    index = shown_from[faces_before[out["object"][drawn]] + out["face"][drawn]]
     wanted = np.round(255 * np.clip(expected[index], 0, 1))
     assert drawn.sum() > 0.9 * drawn.size
     assert np.abs(out["colour"][drawn][:, :3] - wanted).max() <= 1
@@ -320,3 +324,51 @@ def test_what_radiosity_leaves_out_is_said(renderer):
                  camera=lamp.camera, options=RenderOptions(radiosity=True, patch_size=0.5))
     with pytest.warns(SceneWarning, match="vertex colours are not drawn"):
         renderer.render(room)
+
+
+def shadowed_floor() -> Scene:
+    """A grey 2 x 2 floor lit by a point light high above, a small square card (rho 0)
+    between them: its shadow's edge runs across the floor."""
+    floor = square((-1.0, -1.0, 0.0), (1, 0, 0), (0, 1, 0), 2.0)
+    card = square((-0.25, -0.25, 0.5), (0, 1, 0), (1, 0, 0), 0.5)   # facing down
+    return Scene(objects=[Object(floor, Material(ambient=(0, 0, 0), diffuse=(0.5, 0.5, 0.5),
+                                                 specular=(0, 0, 0))),
+                          Object(card, Material(ambient=(0, 0, 0), diffuse=(0, 0, 0),
+                                                specular=(0, 0, 0)))],
+                 lights=[Light.point((0.1, 0.05, 3.0))])
+
+
+def test_patches_are_cut_finer_where_the_shadow_edge_crosses_them(renderer):
+    """Every floor patch that the card's shadow edge crosses (some of its elements lit,
+    some not) is cut 4 x 4 after the first pass; most of the floor stays 2 x 2."""
+    solution = solve(shadowed_floor(), 0.25, device=renderer.device)
+    elements = solution.elements
+    floor = slice(elements.patch_starts[0], elements.patch_starts[1])
+    lit = solution.direct[:, 0] > 1e-6
+    patches = elements.patch_of[:elements.starts[1]]
+    crossed = np.zeros(len(elements.patch_areas), bool)
+    some_lit = np.bincount(patches, lit[:elements.starts[1]], len(crossed)) > 0
+    some_dark = np.bincount(patches, ~lit[:elements.starts[1]], len(crossed)) > 0
+    crossed = some_lit & some_dark
+    assert crossed[floor].sum() >= 8   # the shadow's edge, 4 sides of it
+    assert np.all(elements.levels[crossed] == radiosity.FINEST_LEVEL)
+    assert np.mean(elements.levels[floor] == radiosity.ELEMENT_LEVELS[0]) > 0.5
+
+
+def test_pictures_of_coarse_and_fine_elements_have_no_t_junctions(renderer):
+    """Where 2 x 2 elements meet 4 x 4 ones, the coarse ones are split at the fine ones'
+    corners: every edge inside the floor has a face either side, and the floor's open edges
+    are its outline (a T-junction would leave a long edge and two short ones all open)."""
+    solution = solve(shadowed_floor(), 0.25, device=renderer.device)
+    mesh = solution.elements.meshes[0]
+    assert len(set(solution.elements.levels[:solution.elements.patch_starts[1]])) == 2
+    edges = np.sort(mesh.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+    unique, counts = np.unique(edges, axis=0, return_counts=True)
+    assert counts.max() == 2
+    open_edges = unique[counts == 1]
+    length = np.linalg.norm(mesh.vertices[open_edges[:, 0]] - mesh.vertices[open_edges[:, 1]],
+                            axis=1).sum()
+    assert abs(length - 8.0) < 1e-6
+    areas = np.linalg.norm(np.cross(*(mesh.vertices[mesh.faces[:, k]] - mesh.vertices[
+        mesh.faces[:, 0]] for k in (1, 2))), axis=1) / 2
+    assert abs(areas.sum() - 4.0) < 1e-6

@@ -2,8 +2,8 @@
 stands in for, solved on the device.
 
 Each object's faces are cut into patches of about the patch size (the same cut for every
-face of an object, so that neighbours share their edges' vertices: no T-junctions), each
-patch into 4 x 4 elements. Every element obeys L_i = emit_i + rho_i sum_j F_ij L_j
+face of an object, so that neighbours share their edges' vertices), each patch into 2 x 2
+elements, and 4 x 4 where the first pass shows the solution bending (refined). Every element obeys L_i = emit_i + rho_i sum_j F_ij L_j
 (radiances in pixel units, per channel; rho the surface's diffuse colour). The point and
 spot lights and the lights at infinity are the first shot: their direct diffuse light at
 each element's centre, with shadows. Then progressive refinement (Cohen, Chen, Wallace and
@@ -14,8 +14,9 @@ can block a ray, until the unshot energy is under `residual` of what the emitter
 lights put in (wgsl/radiosity.wgsl).
 
 The solution is shown through the meshes' vertex colours: radiosity_scene() gives each
-object its elements' mesh, each vertex the area-weighted mean of the elements round it
-(each element its own in flat shading), and the illumination model takes that colour as the
+object its elements' mesh (coarse elements split where they meet finer ones: no
+T-junctions), each vertex the area-weighted mean of the elements round it (each element its
+own in flat shading), and the illumination model takes that colour as the
 point's ambient and diffuse light (RADIOSITY): the lights add only their highlights.
 """
 
@@ -32,18 +33,23 @@ from typing import Any
 import numpy as np
 
 from wgshade import bvh, illumination
-from wgshade.geometry import face_cross_products
-from wgshade.refine import barycentric_grid, subdivided
+from wgshade.geometry import face_cross_products, vertex_normals
+from wgshade.refine import barycentric_grid, split_t_junctions_traced, subdivided, welded
 from wgshade.scene import InputError, Mesh, Object, Scene, SceneWarning
 
 # The default patch size: this share of the scene's diagonal.
 DEFAULT_PATCH_SHARE = 1.0 / 12.0
-# Each patch is cut into this many elements a side (a multiple of 4: a patch's elements'
-# factors are whole vec4us of 16-bit floats): patches shoot, elements receive. Shooters, not receivers, set the cost: 4 x 4
-# elements of 120 mm patches (the Cornell box's 10,784) take a quarter of the form factors
-# and shots of 2 x 2 elements of 60 mm patches, elements of the same size.
-ELEMENT_LEVEL = 4
-ELEMENTS_PER_PATCH = ELEMENT_LEVEL ** 2
+# Patches shoot, elements receive: each patch is cut into 2 x 2 elements, and 4 x 4 where
+# the first pass shows the solution bending (refined). Shooters, not receivers, set most of
+# the cost: 4 x 4 elements of 120 mm patches take a quarter of the form factors and shots of
+# 2 x 2 elements of 60 mm patches, elements of the same size.
+ELEMENT_LEVELS = (2, 4)
+FINEST_LEVEL = ELEMENT_LEVELS[-1]
+ELEMENTS_PER_PATCH = FINEST_LEVEL ** 2   # a patch's places on the device: 2 vec4us of factors
+# A patch is cut finer where an element's value, clamped to 0..1, differs by more than this
+# from the mean of its corners' (the averages of the elements round them): about 2.5 of 255
+# levels.
+REFINE_ERROR = 0.01
 MAX_LEVEL = 64                    # segments an edge at most, per object
 SAMPLE_LEVEL = 4                  # the shooter sampled at 4^2 = 16 points
 # Every patch with at least this share of the most unshot energy shoots in the same pass, up
@@ -67,17 +73,23 @@ ELEMENT_DTYPE = np.dtype([(name, "<f4", (4,)) for name in
 @dataclass
 class Elements:
     """The scene's elements (E triangles), object by object in the scene's order, each
-    patch's ELEMENTS_PER_PATCH elements consecutive."""
+    patch's (level^2 of them) consecutive, and the picture's meshes of them."""
 
     patch_corners: np.ndarray  # (P, 3, 3)
     patch_normals: np.ndarray  # (P, 3) unit
     patch_areas: np.ndarray    # (P,)
+    levels: np.ndarray         # (P,) each patch cut into level x level elements
+    patch_of: np.ndarray       # (E,) each element's patch
+    patch_starts: np.ndarray   # (objects + 1,) each object's first patch
     corners: np.ndarray        # (E, 3, 3)
     normals: np.ndarray        # (E, 3) unit
     areas: np.ndarray          # (E,)
     reflectance: np.ndarray    # (E, 3) rho
     emission: np.ndarray       # (E, 3)
-    meshes: list[Mesh]         # each object's elements as a mesh, its faces in element order
+    # each object's elements as a mesh, split where a coarse element meets finer ones (no
+    # T-junctions), with the element each of its faces is part of
+    meshes: list[Mesh]
+    shown_from: list[np.ndarray]
     starts: np.ndarray         # (objects + 1,) each object's first element
     # (T, 3, 3) those of the scene's own triangles, uncut, that can block a visibility ray:
     # the elements lie on them, so they block the same rays as the elements would
@@ -86,6 +98,13 @@ class Elements:
     @property
     def centres(self) -> np.ndarray:
         return self.corners.mean(axis=1)
+
+    @property
+    def slots(self) -> np.ndarray:
+        """(E,) each element's place on the device: ELEMENTS_PER_PATCH places a patch."""
+        firsts = np.searchsorted(self.patch_of, np.arange(len(self.patch_areas)))
+        return self.patch_of * ELEMENTS_PER_PATCH + np.arange(len(self.patch_of)) \
+            - firsts[self.patch_of]
 
 
 @dataclass
@@ -122,29 +141,99 @@ def _frames(meshes: list[Mesh]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return corners, cross / np.maximum(length, 1e-300)[:, None], length / 2.0
 
 
-def mesh_elements(scene: Scene, size: float) -> Elements:
+def mesh_elements(scene: Scene, size: float, levels: np.ndarray | None = None) -> Elements:
     """Each object cut into patches no longer a side than `size` (within MAX_LEVEL), each
-    patch into ELEMENTS_PER_PATCH elements."""
-    meshes, patches, starts = [], [], [0]
+    patch p into levels[p]^2 elements (ELEMENT_LEVELS[0]^2 where not given)."""
+    patch_meshes = []
     for obj in scene.objects:
         edges = np.diff(obj.mesh.vertices[obj.mesh.faces][:, [0, 1, 2, 0]], axis=1)
         longest = float(np.linalg.norm(edges, axis=-1).max()) if len(obj.mesh.faces) else 0.0
         level = int(min(max(math.ceil(longest / size), 1), MAX_LEVEL))
-        patches.append(subdivided(obj.mesh, level))
-        meshes.append(subdivided(patches[-1], ELEMENT_LEVEL))
-        starts.append(starts[-1] + len(meshes[-1].faces))
-    patch_corners, patch_normals, patch_areas = _frames(patches)
-    corners, normals, areas = _frames(meshes)
-    counts = np.diff(starts)
-    per_object = [(obj.material.diffuse, obj.material.emit) for obj in scene.objects]
+        patch_meshes.append(subdivided(obj.mesh, level))
+    patch_corners, patch_normals, patch_areas = _frames(patch_meshes)
+    count = len(patch_corners)
+    levels = np.full(count, ELEMENT_LEVELS[0]) if levels is None else np.asarray(levels)
+    corner_normals = (np.concatenate([vertex_normals(mesh)[mesh.faces] for mesh in patch_meshes])
+                      if count else np.zeros((0, 3, 3)))
+    firsts = np.concatenate([[0], np.cumsum(levels ** 2)]).astype(np.int64)
+    patch_of = np.repeat(np.arange(count), levels ** 2)
+    corners = np.zeros((len(patch_of), 3, 3))
+    smooth = np.zeros((len(patch_of), 3, 3))   # the normals at the elements' corners
+    for level in np.unique(levels):
+        chosen = np.nonzero(levels == level)[0]
+        weights = barycentric_grid(int(level))
+        weights = weights[0][weights[1]]                                 # (level^2, 3, 3)
+        at = (firsts[chosen][:, None] + np.arange(level * level)[None]).reshape(-1)
+        corners[at] = np.einsum("skc,pcd->pskd", weights, patch_corners[chosen]).reshape(-1, 3, 3)
+        smooth[at] = np.einsum("skc,pcd->pskd", weights, corner_normals[chosen]).reshape(-1, 3, 3)
+    patch_starts = np.concatenate([[0], np.cumsum([len(m.faces) for m in patch_meshes])])
+    starts = firsts[patch_starts.astype(np.int64)]
+    cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    object_of = np.repeat(np.arange(len(scene.objects)), np.diff(starts))
+    meshes, shown_from = [], []
+    for index, obj in enumerate(scene.objects):
+        mine = slice(starts[index], starts[index + 1])
+        mine_levels = levels[patch_starts[index]:patch_starts[index + 1]]
+        mesh, origins = _element_mesh(corners[mine], smooth[mine], obj.mesh.name,
+                                      len(np.unique(mine_levels)) > 1)
+        meshes.append(mesh)
+        shown_from.append(starts[index] + origins)
+    per_object = np.array([(obj.material.diffuse, obj.material.emit) for obj in scene.objects],
+                          np.float64).reshape(-1, 2, 3)
     return Elements(patch_corners=patch_corners, patch_normals=patch_normals,
-                    patch_areas=patch_areas, corners=corners, normals=normals, areas=areas,
-                    reflectance=np.repeat([rho for rho, _ in per_object], counts, axis=0)
-                    .reshape(-1, 3),
-                    emission=np.repeat([emit for _, emit in per_object], counts, axis=0)
-                    .reshape(-1, 3),
-                    meshes=meshes, starts=np.array(starts),
+                    patch_areas=patch_areas, levels=levels, patch_of=patch_of,
+                    patch_starts=patch_starts, corners=corners,
+                    normals=patch_normals[patch_of], areas=np.linalg.norm(cross, axis=1) / 2,
+                    reflectance=per_object[object_of, 0], emission=per_object[object_of, 1],
+                    meshes=meshes, shown_from=shown_from, starts=starts,
                     occluders=occluders(scene))
+
+
+def _element_mesh(corners: np.ndarray, normals: np.ndarray, name: str | None,
+                  mixed: bool) -> tuple[Mesh, np.ndarray]:
+    """The elements (n, 3, 3) with their corners' normals as one welded mesh and, for each
+    of its faces, its element: where elements of two sizes meet (`mixed`), a coarse one is
+    split at the finer ones' corners on its edges, so that the picture has no T-junction."""
+    faces = np.arange(3 * len(corners)).reshape(-1, 3)
+    extent = float(np.ptp(corners.reshape(-1, 3), axis=0).max()) if len(corners) else 1.0
+    unit = normals.reshape(-1, 3) / np.maximum(
+        np.linalg.norm(normals.reshape(-1, 3), axis=1, keepdims=True), 1e-300)
+    points, point_normals, faces = welded(corners.reshape(-1, 3), unit, faces, extent)
+    mesh = Mesh(points, faces, point_normals.astype(np.float32), name)
+    if not mixed:
+        return mesh, np.arange(len(faces))
+    return split_t_junctions_traced(mesh)
+
+
+def corner_values(elements: Elements, values: np.ndarray) -> np.ndarray:
+    """(E, 3 corners, 3): at each element's corners, the area-weighted mean of the values of
+    the elements of its object with a corner there (the notes' averaging)."""
+    result = np.zeros((len(values), 3, 3))
+    for first, last in zip(elements.starts[:-1], elements.starts[1:]):
+        corners = elements.corners[first:last].reshape(-1, 3)
+        if not len(corners):
+            continue
+        scale = max(float(np.ptp(corners, axis=0).max()), 1e-30)
+        _, point = np.unique(np.round(corners / (scale * 1e-9)), axis=0, return_inverse=True)
+        point = point.reshape(-1)
+        areas = np.repeat(elements.areas[first:last], 3)
+        sums = np.zeros((point.max() + 1, 3))
+        np.add.at(sums, point, np.repeat(values[first:last], 3, axis=0) * areas[:, None])
+        weights = np.bincount(point, areas, minlength=len(sums))
+        result[first:last] = (sums / np.maximum(weights, 1e-300)[:, None])[point] \
+            .reshape(-1, 3, 3)
+    return result
+
+
+def refined(elements: Elements, radiosity: np.ndarray) -> np.ndarray:
+    """The patches to cut finer: those not yet at FINEST_LEVEL with an element whose value
+    (clamped to 0..1) differs by more than REFINE_ERROR from the mean of its corners'
+    averages: where the solution bends, as at a shadow's edge, not where it only slopes."""
+    values = np.clip(radiosity, 0.0, 1.0)
+    error = np.abs(values - corner_values(elements, values).mean(axis=1)).max(axis=1)
+    worst = np.zeros(len(elements.patch_areas))
+    np.maximum.at(worst, elements.patch_of, error)
+    return np.nonzero((worst > REFINE_ERROR) & (elements.levels < FINEST_LEVEL))[0]
 
 
 def occluders(scene: Scene) -> np.ndarray:
@@ -197,29 +286,19 @@ class Solver:
         from wgshade.pipelines import compose
 
         self._wgpu = wgpu
-        self.elements = elements
         self.device = device or get_device()
         gpu = self.device.device
-        count = len(elements.areas)
-        if count == 0:
+        if len(elements.areas) == 0:
             raise InputError("radiosity needs a scene with surfaces")
-        table = np.zeros(count, ELEMENT_DTYPE)
-        table["a"][:, :3], table["b"][:, :3], table["c"][:, :3] = (
-            elements.corners[:, k] for k in range(3))
-        table["a"][:, 3] = elements.areas
-        table["centre"][:, :3] = elements.centres
-        table["normal"][:, :3] = elements.normals
-        table["reflectance"][:, :3] = elements.reflectance
+        patches = len(elements.patch_areas)
+        count = patches * ELEMENTS_PER_PATCH
         # how far off a surface its visibility rays start, direct light's and the shots'
         self.ray_offset = RAY_OFFSET * float(np.ptp(elements.corners.reshape(-1, 3),
                                                     axis=0).max())
         self.samples = _sample_weights(SAMPLE_LEVEL)
-        patch_table = np.zeros((len(elements.patch_corners), 4, 4), np.float32)
-        patch_table[:, :3, :3] = elements.patch_corners
-        patch_table[:, 0, 3] = elements.patch_areas
-        patch_table[:, 3, :3] = elements.patch_normals
-        solve = np.array([count, len(self.samples), 0, len(patch_table)], np.uint32)
+        solve = np.array([count, len(self.samples), 0, patches], np.uint32)
         solve[2] = np.float32(self.ray_offset).view(np.uint32)
+        table, patch_table = self._tables(elements)
         hierarchy = bvh.build(elements.occluders.astype(np.float32))
         usage = wgpu.BufferUsage
         storage = usage.STORAGE | usage.COPY_DST | usage.COPY_SRC
@@ -245,6 +324,7 @@ class Solver:
             MAX_SHOOTERS, min(SCRATCH_BYTES, self.device.max_storage_bytes) // row_bytes))
         self._factors = gpu.create_buffer(size=rows * row_bytes, usage=usage.STORAGE)
         self._factored = buffer(np.zeros(len(patch_table), np.uint32))
+        self._refined = buffer(np.zeros(1, np.uint32))   # the patches cut anew (refine)
         code = compose(("bvh", "radiosity"), {"LEAF_SIZE": str(bvh.LEAF_SIZE),
                                              "ELEMENTS_PER_PATCH": str(ELEMENTS_PER_PATCH),
                                              "MAX_SHOOTERS": str(MAX_SHOOTERS),
@@ -253,7 +333,7 @@ class Solver:
         compute = wgpu.ShaderStage.COMPUTE
         kinds = ["uniform", "read-only-storage", "storage", "storage", "storage",
                  "read-only-storage", "read-only-storage", "storage", "read-only-storage",
-                 "storage", "storage"]
+                 "storage", "storage", "read-only-storage"]
         self._layout = gpu.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": {"type": kind}}
             for binding, kind in enumerate(kinds)])
@@ -269,16 +349,60 @@ class Solver:
                 "module": module, "entry_point": name,
                 "constants": {"KEEP_FACTORS": 1 if self.keep_factors else 0,
                               "FACTOR_ROWS": rows}})
-            for name in ("select_shooters", "cast_factors", "shoot", "visibility")}
+            for name in ("select_shooters", "cast_factors", "recast_factors", "shoot",
+                         "visibility")}
         self._bvh_group = gpu.create_bind_group(layout=bvh_layout, entries=[
             {"binding": k, "resource": {"buffer": buffer(data)}}
             for k, data in enumerate((hierarchy.nodes, hierarchy.triangles))])
         self._group: Any = None
 
+    def _tables(self, elements: Elements) -> tuple[np.ndarray, np.ndarray]:
+        """The device's elements, ELEMENTS_PER_PATCH places a patch (those a patch does not
+        fill have no area and reflect nothing), and its patches, each with its count of
+        elements."""
+        self.elements = elements
+        self.slots = elements.slots
+        table = np.zeros(len(elements.patch_areas) * ELEMENTS_PER_PATCH, ELEMENT_DTYPE)
+        table["centre"][:, :3] = np.repeat(elements.patch_corners.mean(axis=1),
+                                           ELEMENTS_PER_PATCH, axis=0)
+        table["normal"][:, :3] = np.repeat(elements.patch_normals, ELEMENTS_PER_PATCH, axis=0)
+        placed = table[self.slots]
+        placed["a"][:, :3], placed["b"][:, :3], placed["c"][:, :3] = (
+            elements.corners[:, k] for k in range(3))
+        placed["a"][:, 3] = elements.areas
+        placed["centre"][:, :3] = elements.centres
+        placed["reflectance"][:, :3] = elements.reflectance
+        table[self.slots] = placed
+        self.areas = np.zeros(len(table))
+        self.areas[self.slots] = elements.areas
+        patch_table = np.zeros((len(elements.patch_corners), 4, 4), np.float32)
+        patch_table[:, :3, :3] = elements.patch_corners
+        patch_table[:, 0, 3] = elements.patch_areas
+        patch_table[:, 3, :3] = elements.patch_normals
+        patch_table[:, 3, 3] = elements.levels ** 2
+        return table, patch_table
+
+    def refine(self, elements: Elements, patches: np.ndarray) -> None:
+        """The same patches cut into `elements`, those listed cut anew: their form factors
+        from the patches that have shot are cast again."""
+        table, patch_table = self._tables(elements)
+        gpu = self.device.device
+        gpu.queue.write_buffer(self._fixed[1], 0, table)
+        gpu.queue.write_buffer(self._patches, 0, patch_table)
+        self._refined = gpu.create_buffer_with_data(
+            data=np.ascontiguousarray(patches, np.uint32), usage=self._wgpu.BufferUsage.STORAGE)
+        self._group = None
+        encoder = gpu.create_command_encoder()
+        compute_pass = encoder.begin_compute_pass()
+        self._dispatch(compute_pass, "recast_factors", len(patch_table) * len(patches))
+        compute_pass.end()
+        gpu.queue.submit([encoder.finish()])
+
     def _bind(self) -> Any:
         if self._group is None:
             resources = self._fixed[:2] + [self.radiosity, self.unshot] + self._fixed[4:] + [
-                self.rays, self.blocked, self._patches, self._factors, self._factored]
+                self.rays, self.blocked, self._patches, self._factors, self._factored,
+                self._refined]
             self._group = self.device.device.create_bind_group(layout=self._layout, entries=[
                 {"binding": k, "resource": {"buffer": b}} for k, b in enumerate(resources)])
         return self._group
@@ -330,9 +454,10 @@ class Solver:
         return self._read(self.blocked, np.uint32, 4 * count) != 0
 
     def start(self, radiosity: np.ndarray) -> None:
-        """Every element's radiosity, all of it unshot."""
+        """Every element's radiosity, all of it unshot, and no shots yet."""
+        self.device.device.queue.write_buffer(self.shots, 0, np.zeros(4, np.uint32))
         values = np.zeros((self.count, 4), np.float32)
-        values[:, :3] = radiosity
+        values[self.slots, :3] = radiosity
         self.device.device.queue.write_buffer(self.radiosity, 0, values)
         self.device.device.queue.write_buffer(self.unshot, 0, values)
 
@@ -356,11 +481,11 @@ class Solver:
 
     def unshot_energy(self) -> float:
         unshot = self._read(self.unshot, np.float32, 16 * self.count).reshape(-1, 4)[:, :3]
-        return float((unshot.mean(axis=1) * self.elements.areas).sum())
+        return float((unshot.mean(axis=1) * self.areas).sum())
 
     def result(self) -> np.ndarray:
-        return self._read(self.radiosity, np.float32, 16 * self.count).reshape(-1, 4)[:, :3] \
-            .astype(np.float64)
+        values = self._read(self.radiosity, np.float32, 16 * self.count).reshape(-1, 4)
+        return values[self.slots, :3].astype(np.float64)
 
 
 def direct_light(scene: Scene, elements: Elements, solver: Solver) -> np.ndarray:
@@ -395,16 +520,31 @@ def solve(scene: Scene, size: float | None = None, residual: float = 1e-3,
           max_shots: int | None = None, device: Any = None,
           progress: Callable[[float, int], None] | None = None) -> Solution:
     """The scene's radiosity solution, to `residual` (unshot energy over what the emitters
-    and the lights' first shot put in). Interrupted (Ctrl-C), what it has so far."""
+    and the lights' first shot put in). Each patch is first cut into ELEMENT_LEVELS[0]^2
+    elements; the first pass (the lights' direct light and the brightest patches' shots)
+    shows where the solution bends, and the patches there are cut finer (refined), as Cohen,
+    Greenberg, Immel and Brock (1986) cut elements after the first shots; then the solve.
+    Interrupted (Ctrl-C), what it has so far."""
     if not (math.isfinite(residual) and 0.0 < residual < 1.0):
         raise InputError(f"radiosity residual must be between 0 and 1, got {residual!r}")
-    elements = mesh_elements(scene, patch_size(scene, size))
+    size = patch_size(scene, size)
+    elements = mesh_elements(scene, size)
     solver = Solver(elements, device)
+    limit = max_shots if max_shots is not None else 20 * solver.count + 100
     direct = direct_light(scene, elements, solver)
     solver.start(elements.emission + direct)
+    for _ in ELEMENT_LEVELS[1:]:
+        solver.shoot(1, limit)
+        finer = refined(elements, solver.result())
+        if len(finer):
+            levels = elements.levels.copy()
+            levels[finer] *= 2
+            elements = mesh_elements(scene, size, levels)
+            solver.refine(elements, finer)
+            direct = direct_light(scene, elements, solver)
+        solver.start(elements.emission + direct)
     put_in = solver.unshot_energy()
     shots, left, interrupted = 0, 1.0, False
-    limit = max_shots if max_shots is not None else 20 * solver.count + 100
     try:
         while put_in > 0.0 and shots < limit:
             shots = solver.shoot(PASSES_PER_SUBMIT, limit - shots)
@@ -439,14 +579,14 @@ def terminal_progress(target: float) -> Callable[[float, int], None]:
     return show
 
 
-def vertex_radiosity(mesh: Mesh, element_values: np.ndarray) -> np.ndarray:
-    """(V, 3): each vertex's area-weighted mean of its elements' values (the notes'
-    averaging of the faces round a vertex)."""
+def vertex_radiosity(mesh: Mesh, face_values: np.ndarray) -> np.ndarray:
+    """(V, 3): each vertex's area-weighted mean of its faces' values (the notes' averaging
+    of the faces round a vertex)."""
     areas = np.linalg.norm(face_cross_products(mesh.vertices, mesh.faces), axis=1) / 2.0
     sums = np.zeros((len(mesh.vertices), 3))
     weights = np.zeros(len(mesh.vertices))
     for corner in range(3):
-        np.add.at(sums, mesh.faces[:, corner], element_values * areas[:, None])
+        np.add.at(sums, mesh.faces[:, corner], face_values * areas[:, None])
         np.add.at(weights, mesh.faces[:, corner], areas)
     return sums / np.maximum(weights, 1e-300)[:, None]
 
@@ -459,8 +599,8 @@ def _shown_meshes(solution: Solution, kind: str) -> list[tuple[Mesh, float]]:
     if kind not in solution.shown:
         elements, shown = solution.elements, []
         shown_values = solution.radiosity - (solution.direct if kind == "trace" else 0.0)
-        for index, mesh in enumerate(elements.meshes):
-            values = shown_values[elements.starts[index]:elements.starts[index + 1]]
+        for mesh, faces_elements in zip(elements.meshes, elements.shown_from):
+            values = shown_values[faces_elements]
             if kind == "flat":
                 corners = mesh.faces.reshape(-1)
                 mesh = Mesh(mesh.vertices[corners], np.arange(len(corners)).reshape(-1, 3),

@@ -36,7 +36,7 @@ def barycentric_grid(level: int) -> tuple[np.ndarray, np.ndarray]:
     return np.stack([1.0 - u - v, u, v], axis=1), np.array(triangles, np.int64)
 
 
-def _welded(points: np.ndarray, normals: np.ndarray, faces: np.ndarray, scale: float
+def welded(points: np.ndarray, normals: np.ndarray, faces: np.ndarray, scale: float
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Grid points that two faces share along an edge (equal to rounding) made one vertex,
     where their normals agree too (a crease keeps its two sides apart)."""
@@ -124,16 +124,16 @@ def _grid_mesh(mesh: Mesh, level: int, points: np.ndarray, normals: np.ndarray) 
     flat_points, flat_normals = points.reshape(-1, 3), normals.reshape(-1, 3)
     vertices = np.asarray(mesh.vertices, np.float64)
     extent = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0
-    new_points, new_normals, new_faces = _welded(flat_points, flat_normals, grid_faces, extent)
+    new_points, new_normals, new_faces = welded(flat_points, flat_normals, grid_faces, extent)
 
     def interpolated(per_vertex: np.ndarray | None) -> np.ndarray | None:
         if per_vertex is None:
             return None
         values = np.asarray(per_vertex, np.float64)[faces]            # (F, 3, C)
         grid = np.einsum("pk,fkc->fpc", weights, values).reshape(-1, values.shape[-1])
-        welded = np.empty((len(new_points), grid.shape[1]))
-        welded[new_faces.reshape(-1)] = grid[grid_faces.reshape(-1)]
-        return welded
+        joined = np.empty((len(new_points), grid.shape[1]))
+        joined[new_faces.reshape(-1)] = grid[grid_faces.reshape(-1)]
+        return joined
 
     return Mesh(new_points, new_faces, new_normals, mesh.name,
                 colours=interpolated(mesh.colours), uvs=interpolated(mesh.uvs))
@@ -156,8 +156,16 @@ def split_t_junctions(mesh: Mesh, tolerance: float = 1e-6) -> Mesh:
     the mesh's size, strictly between the edge's ends): the T-junctions of problem 5 closed,
     so that both sides of an edge interpolate through the same vertices. A vertex a little
     off the edge is snapped onto it by the split (the new corners are the vertex itself)."""
+    return split_t_junctions_traced(mesh, tolerance)[0]
+
+
+def split_t_junctions_traced(mesh: Mesh, tolerance: float = 1e-6
+                             ) -> tuple[Mesh, np.ndarray]:
+    """split_t_junctions(), and for each face of the result the face of `mesh` it was cut
+    from."""
     vertices = np.asarray(mesh.vertices, np.float64)
     faces = [[int(k) for k in face] for face in np.asarray(mesh.faces, np.int64)]
+    origins = list(range(len(faces)))
     extent = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0
     reach = tolerance * max(extent, 1e-30)
     while True:
@@ -182,9 +190,10 @@ def split_t_junctions(mesh: Mesh, tolerance: float = 1e-6) -> Mesh:
                 opposite = face[(corner + 2) % 3]
                 faces[index] = [start, split, opposite]
                 faces.append([split, end, opposite])
+                origins.append(origins[index])
                 split_any = True
                 break
         if not split_any:
             break
     return Mesh(vertices, np.array(faces, np.int64), mesh.normals, mesh.name,
-                crease=mesh.crease, colours=mesh.colours, uvs=mesh.uvs)
+                crease=mesh.crease, colours=mesh.colours, uvs=mesh.uvs), np.array(origins)

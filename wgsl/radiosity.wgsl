@@ -10,12 +10,17 @@ struct Element {
     reflectance: vec4f,  // rho, the diffuse colour
 }
 
-// A patch: the triangle whose ELEMENTS_PER_PATCH elements (consecutive) it shoots for.
+// A patch: the triangle whose elements it shoots for, ELEMENTS_PER_PATCH places of
+// `elements` of which it fills the first normal.w (it is cut 2 or 4 a side).
 struct Patch {
     a: vec4f,            // corners; a.w the area
     b: vec4f,
     c: vec4f,
     normal: vec4f,
+}
+
+fn element_count(index: u32) -> u32 {
+    return u32(patches[index].normal.w);
 }
 
 struct Solve {
@@ -57,6 +62,8 @@ struct Shots {
 // row yet; else a row for each of a pass's shooters, cast again each pass.
 @group(0) @binding(9) var<storage, read_write> factors: array<vec4u>;
 @group(0) @binding(10) var<storage, read_write> factored: array<u32>;
+// The patches just cut into new elements, whose factors are cast again (recast_factors).
+@group(0) @binding(11) var<storage, read> refined: array<u32>;
 override KEEP_FACTORS: bool = false;
 // The rows of `factors`: every patch's where KEEP_FACTORS, else the most shooters a pass.
 override FACTOR_ROWS: u32 = 1u;
@@ -78,7 +85,7 @@ var<workgroup> new_listed: atomic<u32>;
 // A patch's unshot power per channel: its elements' unshot radiosity times their areas.
 fn patch_power(index: u32) -> vec3f {
     var power = vec3f(0.0);
-    for (var k = 0u; k < ELEMENTS_PER_PATCH; k++) {
+    for (var k = 0u; k < element_count(index); k++) {
         let element = index * ELEMENTS_PER_PATCH + k;
         power += unshot[element].rgb * elements[element].a.w;
     }
@@ -216,8 +223,26 @@ fn element_factor(element: u32, shooter: Patch) -> f32 {
     return form_factor(elements[element].centre.xyz, elements[element].normal.xyz, shooter);
 }
 
-// One invocation for each pair of a shooter to be cast and a receiving patch: the form
-// factors from the patch's elements to the shooter (none to itself). One pair an
+// The form factors from the receiving patch's elements to the shooter (none to itself),
+// into the given row of `factors`.
+fn cast_row(row: u32, shooter: u32, receiver: u32) {
+    let shooting_patch = patches[shooter];
+    let first = receiver * ELEMENTS_PER_PATCH;
+    let at = (row * solve.patches + receiver) * FACTOR_BLOCKS;
+    for (var b = 0u; b < (element_count(receiver) + 7u) / 8u; b++) {
+        var packed = vec4u(0u);
+        if (shooter != receiver) {
+            for (var k = 0u; k < 4u; k++) {
+                let e = first + 8u * b + 2u * k;
+                packed[k] = pack2x16float(vec2f(element_factor(e, shooting_patch),
+                                                element_factor(e + 1u, shooting_patch)));
+            }
+        }
+        factors[at + b] = packed;
+    }
+}
+
+// One invocation for each pair of a shooter to be cast and a receiving patch. One pair an
 // invocation keeps each invocation's loops short: llvmpipe ends a shader's loops, silently,
 // after 65535 iterations in all.
 @compute @workgroup_size(64)
@@ -227,21 +252,20 @@ fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let slot = shots.new_shooter[pair / solve.patches];
-    let receiver = pair % solve.patches;
-    let shooter = shots.shooter[slot];
-    let shooting_patch = patches[shooter];
-    let first = receiver * ELEMENTS_PER_PATCH;
-    let row = (factor_row(slot) * solve.patches + receiver) * FACTOR_BLOCKS;
-    for (var b = 0u; b < FACTOR_BLOCKS; b++) {
-        var packed = vec4u(0u);
-        if (shooter != receiver) {
-            for (var k = 0u; k < 4u; k++) {
-                let e = first + 8u * b + 2u * k;
-                packed[k] = pack2x16float(vec2f(element_factor(e, shooting_patch),
-                                                element_factor(e + 1u, shooting_patch)));
-            }
-        }
-        factors[row + b] = packed;
+    cast_row(factor_row(slot), shots.shooter[slot], pair % solve.patches);
+}
+
+// One invocation for each pair of a patch that has shot and a patch just cut anew: the
+// factors to its new elements (where factors are kept; else each pass casts them anyway).
+@compute @workgroup_size(64)
+fn recast_factors(@builtin(global_invocation_id) id: vec3u) {
+    let pair = id.x + id.y * 65535u * 64u;
+    if (!KEEP_FACTORS || pair >= solve.patches * arrayLength(&refined)) {
+        return;
+    }
+    let shooter = pair % solve.patches;
+    if (factored[shooter] == 1u) {
+        cast_row(shooter, shooter, refined[pair / solve.patches]);
     }
 }
 
@@ -254,11 +278,13 @@ fn shoot(@builtin(global_invocation_id) id: vec3u) {
     if (receiver >= solve.patches) {
         return;
     }
+    let count = element_count(receiver);
+    let blocks = (count + 7u) / 8u;
     var gathered = array<vec3f, ELEMENTS_PER_PATCH>();
     for (var k = 0u; k < shots.count; k++) {
         let row = (factor_row(k) * solve.patches + receiver) * FACTOR_BLOCKS;
         let shooting = shots.shooting[k].rgb;
-        for (var b = 0u; b < FACTOR_BLOCKS; b++) {
+        for (var b = 0u; b < blocks; b++) {
             let packed = factors[row + b];
             for (var k = 0u; k < 4u; k++) {
                 let factor = unpack2x16float(packed[k]);
@@ -268,7 +294,7 @@ fn shoot(@builtin(global_invocation_id) id: vec3u) {
         }
     }
     let first = receiver * ELEMENTS_PER_PATCH;
-    for (var e = 0u; e < ELEMENTS_PER_PATCH; e++) {
+    for (var e = 0u; e < count; e++) {
         let gained = vec4f(elements[first + e].reflectance.rgb * gathered[e], 0.0);
         radiosity[first + e] += gained;
         unshot[first + e] += gained;

@@ -10,7 +10,7 @@ import trimesh
 
 from wgshade.geometry import (GeometryWarning, averaged_vertex_normals, face_cross_products,
                               face_normals, icosphere, is_closed, load_mesh_file)
-from wgshade.refine import pn_triangles, split_t_junctions
+from wgshade.refine import pn_triangles, split_at_midpoints, split_t_junctions
 from wgshade.scene import Camera, InputError, Mesh
 
 
@@ -175,3 +175,24 @@ def test_splitting_t_junctions_gives_the_undivided_neighbour_the_vertex():
     off[4, 0] = 0.01        # a little off the edge: snapped by a tolerance that reaches it
     assert len(split_t_junctions(Mesh(off, faces)).faces) == 6
     assert len(split_t_junctions(Mesh(off, faces), 0.01).faces) == 7
+
+
+def test_splitting_at_midpoints_closes_the_t_junction_and_keeps_each_faces_origin():
+    # the same square beside its two halves: split at the midpoint 4 of its edge 1-2, each
+    # piece said to come from the face it was cut from
+    vertices = np.array([[-1, 0, 0], [0, 0, 0], [0, 2, 0], [-1, 2, 0], [0, 1, 0],
+                         [1, 0, 0], [1, 1, 0], [1, 2, 0]], float)
+    faces = np.array([[0, 1, 2], [0, 2, 3], [1, 5, 6], [1, 6, 4], [4, 6, 7], [4, 7, 2]])
+    mesh, origins = split_at_midpoints(Mesh(vertices, faces))
+    assert len(mesh.faces) == 7 and sorted(origins.tolist()) == [0, 0, 1, 2, 3, 4, 5]
+    edges = {tuple(sorted((int(f[k]), int(f[(k + 1) % 3])))) for f in mesh.faces for k in range(3)}
+    assert (1, 2) not in edges and {(1, 4), (2, 4)} <= edges
+    assert np.isclose(np.linalg.norm(face_cross_products(vertices, mesh.faces), axis=1).sum() / 2,
+                      4.0)
+    # a crease: a second vertex at the midpoint with the other side's normal; the split takes
+    # the one whose normal agrees with the edge's
+    normals = np.tile([0.0, 0.0, 1.0], (9, 1))
+    normals[8] = (1.0, 0.0, 0.0)
+    mesh, origins = split_at_midpoints(Mesh(np.concatenate([vertices, vertices[4:5]]), faces,
+                                            normals))
+    assert 4 in mesh.faces[origins == 0] and 8 not in mesh.faces

@@ -34,7 +34,7 @@ import numpy as np
 
 from wgshade import bvh, illumination
 from wgshade.geometry import face_cross_products, vertex_normals
-from wgshade.refine import barycentric_grid, split_t_junctions_traced, subdivided, welded
+from wgshade.refine import barycentric_grid, split_at_midpoints, subdivided, welded
 from wgshade.scene import InputError, Mesh, Object, Scene, SceneWarning
 
 # The default patch size: this share of the scene's diagonal.
@@ -202,7 +202,7 @@ def _element_mesh(corners: np.ndarray, normals: np.ndarray, name: str | None,
     mesh = Mesh(points, faces, point_normals.astype(np.float32), name)
     if not mixed:
         return mesh, np.arange(len(faces))
-    return split_t_junctions_traced(mesh)
+    return split_at_midpoints(mesh)
 
 
 def corner_values(elements: Elements, values: np.ndarray) -> np.ndarray:

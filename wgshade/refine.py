@@ -151,21 +151,68 @@ def _open_edges(faces: list[list[int]]) -> set[tuple[int, int]]:
             if count[tuple(sorted((face[corner], face[(corner + 1) % 3])))] == 1}
 
 
+def split_at_midpoints(mesh: Mesh) -> tuple[Mesh, np.ndarray]:
+    """Each face split at those midpoints of its edges that are vertices of the mesh (within
+    rounding): the T-junctions where faces of one size meet faces of half their size,
+    closed (where a crease keeps two vertices at a midpoint, the one whose normal agrees with
+    the edge's); for each face of the result, the face it was cut from. A face with a
+    midpoint on edge (a, b) becomes a fan about that midpoint over the rest of its outline."""
+    vertices = np.asarray(mesh.vertices, np.float64)
+    faces = np.asarray(mesh.faces, np.int64)
+    quantum = max(float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0, 1e-30) * 1e-9
+    keys = np.ascontiguousarray(np.round(vertices / quantum).astype(np.int64)).view(
+        np.dtype((np.void, 24))).reshape(-1)
+    order = np.argsort(keys)
+    midpoints = (vertices[faces] + vertices[np.roll(faces, -1, axis=1)]) / 2   # edge k: k, k+1
+    wanted = np.ascontiguousarray(np.round(midpoints / quantum).astype(np.int64)).view(
+        np.dtype((np.void, 24))).reshape(len(faces), 3)
+    sorted_keys = keys[order]
+    low = np.searchsorted(sorted_keys, wanted, "left")
+    high = np.searchsorted(sorted_keys, wanted, "right")
+    found = np.full(faces.shape, -1)
+    # where a crease keeps two vertices at one point, the one on this face's side of it
+    edge_normals = None if mesh.normals is None else (
+        np.asarray(mesh.normals)[faces] + np.asarray(mesh.normals)[np.roll(faces, -1, axis=1)])
+    best = np.full(faces.shape, -np.inf)
+    for step in range(int((high - low).max(initial=0))):
+        candidate = np.minimum(low + step, len(order) - 1)
+        present = low + step < high
+        agree = np.ones(faces.shape) if edge_normals is None else np.einsum(
+            "fkc,fkc->fk", np.asarray(mesh.normals)[order[candidate]], edge_normals)
+        better = present & (agree > best) & (agree > 0.0)
+        found = np.where(better, order[candidate], found)
+        best = np.where(better, agree, best)
+    split = found >= 0
+    # turn each face so that its first split edge is edge 0 (a, b)
+    turn = np.where(split.any(axis=1), split.argmax(axis=1), 0)
+    rows = np.arange(len(faces))[:, None]
+    corners = faces[rows, (np.arange(3)[None] + turn[:, None]) % 3]
+    middles = found[rows, (np.arange(3)[None] + turn[:, None]) % 3]
+    a, b, c = corners.T
+    m_ab, m_bc, m_ca = middles.T
+    pieces, origins = [faces[~split.any(axis=1)]], [np.nonzero(~split.any(axis=1))[0]]
+    for has_bc in (False, True):
+        for has_ca in (False, True):
+            chosen = np.nonzero((m_ab >= 0) & ((m_bc >= 0) == has_bc)
+                                & ((m_ca >= 0) == has_ca))[0]
+            if not len(chosen):
+                continue
+            outline = [b[chosen]] + ([m_bc[chosen]] if has_bc else []) + [c[chosen]] \
+                + ([m_ca[chosen]] if has_ca else []) + [a[chosen]]
+            for first, second in zip(outline[:-1], outline[1:]):
+                pieces.append(np.stack([m_ab[chosen], first, second], axis=1))
+                origins.append(chosen)
+    return (Mesh(vertices, np.concatenate(pieces), mesh.normals, mesh.name, crease=mesh.crease,
+                 colours=mesh.colours, uvs=mesh.uvs), np.concatenate(origins))
+
+
 def split_t_junctions(mesh: Mesh, tolerance: float = 1e-6) -> Mesh:
     """Each face split at the vertices that lie on its open edges (within `tolerance` of
     the mesh's size, strictly between the edge's ends): the T-junctions of problem 5 closed,
     so that both sides of an edge interpolate through the same vertices. A vertex a little
     off the edge is snapped onto it by the split (the new corners are the vertex itself)."""
-    return split_t_junctions_traced(mesh, tolerance)[0]
-
-
-def split_t_junctions_traced(mesh: Mesh, tolerance: float = 1e-6
-                             ) -> tuple[Mesh, np.ndarray]:
-    """split_t_junctions(), and for each face of the result the face of `mesh` it was cut
-    from."""
     vertices = np.asarray(mesh.vertices, np.float64)
     faces = [[int(k) for k in face] for face in np.asarray(mesh.faces, np.int64)]
-    origins = list(range(len(faces)))
     extent = float(np.ptp(vertices, axis=0).max()) if len(vertices) else 1.0
     reach = tolerance * max(extent, 1e-30)
     while True:
@@ -190,10 +237,9 @@ def split_t_junctions_traced(mesh: Mesh, tolerance: float = 1e-6
                 opposite = face[(corner + 2) % 3]
                 faces[index] = [start, split, opposite]
                 faces.append([split, end, opposite])
-                origins.append(origins[index])
                 split_any = True
                 break
         if not split_any:
             break
     return Mesh(vertices, np.array(faces, np.int64), mesh.normals, mesh.name,
-                crease=mesh.crease, colours=mesh.colours, uvs=mesh.uvs), np.array(origins)
+                crease=mesh.crease, colours=mesh.colours, uvs=mesh.uvs)

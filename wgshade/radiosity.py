@@ -45,7 +45,9 @@ DEFAULT_PATCH_SHARE = 1.0 / 12.0
 # 2 x 2 elements of 60 mm patches, elements of the same size.
 ELEMENT_LEVELS = (2, 4)
 FINEST_LEVEL = ELEMENT_LEVELS[-1]
-ELEMENTS_PER_PATCH = FINEST_LEVEL ** 2   # a patch's places on the device: 2 vec4us of factors
+# a patch's places on the device (its factors from a shooter whole vec4us of 8 16-bit floats:
+# the finest level a multiple of 4)
+ELEMENTS_PER_PATCH = FINEST_LEVEL ** 2
 # A patch is cut finer where an element's value, clamped to 0..1, differs by more than this
 # from the mean of its corners' (the averages of the elements round them): about 2.5 of 255
 # levels.

@@ -69,7 +69,7 @@ override KEEP_FACTORS: bool = false;
 override FACTOR_ROWS: u32 = 1u;
 
 const ELEMENTS_PER_PATCH: u32 = {{ELEMENTS_PER_PATCH}}u;
-const FACTOR_BLOCKS: u32 = ELEMENTS_PER_PATCH / 8u;   // (ELEMENT_LEVEL is a multiple of 4)
+const FACTOR_BLOCKS: u32 = ELEMENTS_PER_PATCH / 8u;   // (the finest level a multiple of 4)
 const MAX_SHOOTERS: u32 = {{MAX_SHOOTERS}}u;
 // Patches with this share of the most unshot energy shoot together: one pass over the
 // receivers for many shots (each pass costs far more than a shot's factors read again).

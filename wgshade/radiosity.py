@@ -207,32 +207,17 @@ def _element_mesh(corners: np.ndarray, normals: np.ndarray, name: str | None,
     return split_at_midpoints(mesh)
 
 
-def corner_values(elements: Elements, values: np.ndarray) -> np.ndarray:
-    """(E, 3 corners, 3): at each element's corners, the area-weighted mean of the values of
-    the elements of its object with a corner there (the notes' averaging)."""
-    result = np.zeros((len(values), 3, 3))
-    for first, last in zip(elements.starts[:-1], elements.starts[1:]):
-        corners = elements.corners[first:last].reshape(-1, 3)
-        if not len(corners):
-            continue
-        scale = max(float(np.ptp(corners, axis=0).max()), 1e-30)
-        _, point = np.unique(np.round(corners / (scale * 1e-9)), axis=0, return_inverse=True)
-        point = point.reshape(-1)
-        areas = np.repeat(elements.areas[first:last], 3)
-        sums = np.zeros((point.max() + 1, 3))
-        np.add.at(sums, point, np.repeat(values[first:last], 3, axis=0) * areas[:, None])
-        weights = np.bincount(point, areas, minlength=len(sums))
-        result[first:last] = (sums / np.maximum(weights, 1e-300)[:, None])[point] \
-            .reshape(-1, 3, 3)
-    return result
-
-
 def refined(elements: Elements, radiosity: np.ndarray) -> np.ndarray:
     """The patches to cut finer: those not yet at FINEST_LEVEL with an element whose value
-    (clamped to 0..1) differs by more than REFINE_ERROR from the mean of its corners'
-    averages: where the solution bends, as at a shadow's edge, not where it only slopes."""
+    (clamped to 0..1) differs by more than REFINE_ERROR from the mean of its corners' in the
+    picture (the area-weighted means of the elements round them, as gouraud draws them):
+    where the solution bends, as at a shadow's edge, not where it only slopes."""
     values = np.clip(radiosity, 0.0, 1.0)
-    error = np.abs(values - corner_values(elements, values).mean(axis=1)).max(axis=1)
+    error = np.zeros(len(values))
+    for mesh, faces_elements in zip(elements.meshes, elements.shown_from):
+        at_vertices = vertex_radiosity(mesh, values[faces_elements])
+        off = np.abs(values[faces_elements] - at_vertices[mesh.faces].mean(axis=1)).max(axis=1)
+        np.maximum.at(error, faces_elements, off)
     worst = np.zeros(len(elements.patch_areas))
     np.maximum.at(worst, elements.patch_of, error)
     return np.nonzero((worst > REFINE_ERROR) & (elements.levels < FINEST_LEVEL))[0]
@@ -245,7 +230,7 @@ def occluders(scene: Scene) -> np.ndarray:
     through a tree of the rest (in the Cornell box, the blocks and the lamp: 22 triangles of
     32) cost a fraction. Points within rounding (PLANE_TOLERANCE of the scene's size) of the
     plane count as on it."""
-    triangles = _frames([obj.mesh for obj in scene.objects])[0]
+    triangles, normals, _ = _frames([obj.mesh for obj in scene.objects])
     if not len(triangles):
         return triangles
     points = [mesh.vertices for mesh in (obj.mesh for obj in scene.objects)]
@@ -259,8 +244,6 @@ def occluders(scene: Scene) -> np.ndarray:
     points = np.concatenate(points).astype(np.float64)
     if len(triangles) * len(points) > OCCLUDER_TEST_LIMIT:
         return triangles
-    normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
-    normals /= np.maximum(np.linalg.norm(normals, axis=1), 1e-300)[:, None]
     tolerance = PLANE_TOLERANCE * size
     blocks = np.zeros(len(triangles), bool)
     for start in range(0, len(triangles), 256):

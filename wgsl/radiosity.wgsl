@@ -24,7 +24,7 @@ fn element_count(index: u32) -> u32 {
 }
 
 struct Solve {
-    count: u32,          // elements
+    count: u32,          // element places (patches x ELEMENTS_PER_PATCH); the passes use patches
     samples: u32,        // points on a near shooter
     ray_offset: f32,     // how far off a surface a visibility ray starts
     patches: u32,

@@ -9,7 +9,7 @@ import pytest
 from wgshade.geometry import icosphere, vertex_normals
 from wgshade.illumination import fresnel, illuminate, normalise, to_pixels, view_vectors
 from wgshade.primitives import box
-from wgshade.scene import Camera, Light, Material, Object, Scene
+from wgshade.scene import Camera, Light, Material, Object, Scene, SceneWarning
 
 from reference import raycast, same_within
 
@@ -543,3 +543,46 @@ def test_compare_takes_modes_with_commas(tmp_path):
         assert result.returncode == 0, result.stderr
     np.testing.assert_array_equal(iio.imread(tmp_path / "1.png"), iio.imread(tmp_path / "2.png"))
     assert iio.imread(tmp_path / "1.png").shape[1] > 80   # two panels
+
+
+# ----- llvmpipe's loop limit
+
+def split_lights(scene: Scene, parts: int) -> Scene:
+    """The scene with each light split into `parts` lights at the same place, each with
+    1/parts of its colour: by the model's sum, the same picture."""
+    from dataclasses import replace
+
+    lights = [replace(light, colour=tuple(c / parts for c in light.colour))
+              for light in scene.lights for _ in range(parts)]
+    return replace(scene, lights=lights)
+
+
+def test_many_lights_down_a_ray_tree_are_all_lit(renderer, monkeypatch):
+    """llvmpipe cuts an invocation's loops short after 65,535 steps in all: 128 lights'
+    shadow rays from each hit of a mirror chain ran past it and lost light without a word. The
+    renderer now lights such a picture a group of lights a pass, and it matches the numpy ray
+    tracer's picture of the two lights they were split from."""
+    import warnings
+
+    from wgshade import renderer as renderer_module
+
+    scene = mirror_scene(maxdepth=3)
+    for obj in scene.objects[:1] + scene.objects[2:]:   # larger hierarchies: longer walks
+        obj.mesh = icosphere(4, 0.8 if obj is scene.objects[0] else 0.5,
+                             tuple(obj.mesh.vertices.mean(axis=0)))
+    many = split_lights(scene, 64)   # each of its two lights as 64
+    expected, keep = tree_reference(scene)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        traced = renderer.render(many, mode="trace")[..., :3].astype(int)
+    difference = np.abs(traced - expected.astype(int))[keep]
+    assert keep.sum() > 1500 and difference.max() <= 1, (difference.max(),
+                                                         (difference > 1).sum())
+    assert renderer.geometry(many).light_groups[128] > 1
+    # in one pass, as before, the same picture loses light, and now says so
+    monkeypatch.setattr(renderer_module, "MAX_LIGHT_GROUPS", 1)
+    with pytest.warns(SceneWarning, match="loop steps"):
+        one_pass = renderer_module.Renderer(renderer.device)
+        cut_short = one_pass.render(many, mode="trace")[..., :3]
+    lost = np.abs(cut_short.astype(int) - traced).max(axis=-1)
+    assert (lost > 10).sum() > 50, (lost > 10).sum()

@@ -249,10 +249,19 @@ class Model:
 UNLIT_MODEL = Model((), "phong", "exact", "local", False)
 
 
-def model_substitutions(model: Model | None, per_vertex: bool = False) -> dict[str, str]:
+# The trace mode's light sum where its lights are lit a group a pass (trace.wgsl's
+# light_group): each light's kind read from it.
+GROUPED_LIGHT_SUM = """for (var i = light_group.first; i < light_group.end; i++) {
+        intensity += light_term(lights[i], u32(lights[i].position.w), point, normal, view,
+                                diffuse);
+    }"""
+
+
+def model_substitutions(model: Model | None, per_vertex: bool = False,
+                        grouped: bool = False) -> dict[str, str]:
     """The light sum and light array of a module; a pass that does not light has neither."""
     kinds = model.light_kinds if model is not None else ()
-    return {"LIGHT_SUM": light_sum(kinds, unrolled=per_vertex),
+    return {"LIGHT_SUM": GROUPED_LIGHT_SUM if grouped else light_sum(kinds, unrolled=per_vertex),
             "LIGHT_CAPACITY": str(light_capacity(len(kinds)))}
 
 
@@ -263,6 +272,9 @@ class Rays:
 
     transparent: bool = False
     solids: bool = False
+    # the lights lit a group a pass (trace.wgsl's light_group), where one pass with all of
+    # them ran past llvmpipe's loop limit
+    grouped: bool = False
 
 
 @dataclass(frozen=True)
@@ -375,6 +387,12 @@ class PipelineCache:
         self.trace_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": storage}
             for binding in range(9)])
+        # The traced output pass's group 3 (wgsl/trace.wgsl): its group of lights, the count of
+        # pixels whose loops were cut short, the sums of the groups lit so far.
+        self.light_group_layout = device.create_bind_group_layout(entries=[
+            {"binding": 0, "visibility": compute, "buffer": uniform}] + [
+            {"binding": binding, "visibility": compute,
+             "buffer": {"type": wgpu.BufferBindingType.storage}} for binding in (1, 2)])
         # Rays cast on request: the rays read, the answers written (wgsl/ray_queries.wgsl).
         self.query_layout = device.create_bind_group_layout(entries=[
             {"binding": 0, "visibility": compute, "buffer": storage},
@@ -576,9 +594,9 @@ class PipelineCache:
                 "MATERIAL_COUNT": str(material_count),
                 "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
                 "PICKED_MATERIALS": str(PICKED_MATERIALS),
-                **model_substitutions(model)})
+                **model_substitutions(model, grouped=traced and rays.grouped)})
             groups = [self.output_layouts[True, faces], self.lighting_layout] + (
-                [self.trace_layout] if traced else [])
+                [self.trace_layout, self.light_group_layout] if traced else [])
         module = self.device.create_shader_module(label="wgshade output", code=code)
         constants = {"NORMALISE_MODE": normalise_mode,
                      "APPLY_GAMMA": 1 if apply_gamma else 0,
@@ -590,6 +608,7 @@ class PipelineCache:
         if rays is not None:
             constants["TRANSPARENT"] = 1 if rays.transparent else 0
             constants["SOLIDS"] = 1 if rays.solids else 0
+            constants["LIGHTS_IN_GROUPS"] = 1 if rays.grouped else 0
             constants["CONSTANT_HALFWAY"] = 0   # reflected rays see along their own V
         return self.device.create_compute_pipeline(
             label=f"wgshade output {key}",

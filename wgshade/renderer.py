@@ -150,6 +150,36 @@ def ray_offset(geometry: SceneGeometry) -> float:
     return RAY_OFFSET * float(np.linalg.norm(high - low))
 
 
+# The trace mode lights its lights in at most this many groups, a pass each, where one pass
+# runs past llvmpipe's loop limit (trace.wgsl); each try multiplies the count of groups by
+# LIGHT_GROUP_GROWTH. Each group's entry in the table of groups starts at a multiple of
+# the alignment that uniform bindings' offsets keep to.
+MAX_LIGHT_GROUPS = 64
+LIGHT_GROUP_GROWTH = 4
+UNIFORM_OFFSET_ALIGNMENT = 256
+# trace.wgsl's LightGroup.step
+ALL_LIGHTS, FIRST_GROUP, MIDDLE_GROUP, LAST_GROUP = range(4)
+
+
+def light_group_ranges(light_count: int, groups: int) -> list[tuple[int, int]]:
+    """(first, end) of each group when `light_count` lights are lit in about `groups`
+    groups of equal size: one group, perhaps empty, for one."""
+    size = max(math.ceil(light_count / max(groups, 1)), 1)
+    return [(first, min(first + size, light_count))
+            for first in range(0, max(light_count, 1), size)]
+
+
+def light_group_table(ranges: list[tuple[int, int]]) -> np.ndarray:
+    """trace.wgsl's LightGroup for each group, one at each aligned offset."""
+    words = UNIFORM_OFFSET_ALIGNMENT // 4
+    table = np.zeros((len(ranges), words), np.uint32)
+    for index, (first, end) in enumerate(ranges):
+        step = (ALL_LIGHTS if len(ranges) == 1 else FIRST_GROUP if index == 0
+                else LAST_GROUP if index == len(ranges) - 1 else MIDDLE_GROUP)
+        table[index, :4] = (first, end, step, 2)
+    return table
+
+
 # The samples' jitter comes from this seed: the same in every frame, so nothing flickers.
 SAMPLE_SEED = 20261216
 
@@ -250,6 +280,10 @@ class SceneGeometry:
     provoking: tuple[Any, Any] | None = None
     # the trace mode's solids and bind group of its hierarchies (built on first use)
     trace_group: tuple[tuple[Csg, ...], Any] | None = None
+    # by the count of lights: the groups of lights the trace mode lights a pass each, where
+    # one pass with all of them ran past llvmpipe's loop limit (trace.wgsl)
+    light_groups: dict[int, int] = field(default_factory=dict)
+    loop_limit_warned: bool = False
     # the wire frame's: each mesh's edges, the bands' buffer and the bind group
     wire: tuple[list[WireEdges], Any, Any] | None = None
     # its faces' corners, each a vertex of its own: positions, and corner and drawn edges
@@ -301,6 +335,10 @@ class FrameTargets:
     # whether the last tile encoded left its objects, faces and depth in `recorded`, rather
     # than in targets copied out
     recorded_ids: bool = False
+    # the trace mode's sums of its groups of lights (trace.wgsl's light_sums), and the traced
+    # pass's group 3 by the index of its group of lights and whether there are several
+    light_sums: Any = None
+    light_group_bindings: dict[tuple[int, bool], Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -336,6 +374,13 @@ class Renderer:
                                        usage=usage.STORAGE | usage.COPY_DST | usage.COPY_SRC)
         self._peak_readback = gpu.create_buffer(size=16,
                                                 usage=usage.MAP_READ | usage.COPY_DST)
+        # The traced pass's count of pixels whose loops llvmpipe cut short, and each group of
+        # lights' first and end light, step and the constant 2 (trace.wgsl's LightGroup), one
+        # at each offset at which a uniform binding may start.
+        self._loop_limit_hits = gpu.create_buffer(
+            size=16, usage=usage.STORAGE | usage.COPY_DST | usage.COPY_SRC)
+        self._light_group_table = self._uniform(MAX_LIGHT_GROUPS * UNIFORM_OFFSET_ALIGNMENT)
+        self._no_light_sums = gpu.create_buffer(size=16, usage=usage.STORAGE)
         self._lights = self._uniform(layout.dtype(layout.LIGHT).itemsize)
         self._materials = self._uniform(MATERIAL_STRIDE)   # one slot an object, for dynamic offsets
         # Deferred lighting's materials: a uniform array as large as a binding holds.
@@ -920,14 +965,19 @@ class Renderer:
                                model if drawing.lit in ("vertex", "fragment") else None, ids)
         render_pass.end()
         entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
-        trace_group, rays = None, None
+        trace_group, rays, light_groups = None, None, 1
         if options.mode == "trace":
             trace_group = self._trace_group(geometry, scene.solids)
+            ranges = light_group_ranges(len(scene.lights),
+                                        geometry.light_groups.get(len(scene.lights), 1))
+            queue.write_buffer(self._light_group_table, 0, light_group_table(ranges))
+            light_groups = len(ranges)
             rays = Rays(transparent=any(obj.material.transp > 0.0 for obj in scene.objects),
-                        solids=bool(scene.solids))
+                        solids=bool(scene.solids), grouped=light_groups > 1)
         self._encode_output(encoder, targets, options, entry_points,
                             model if deferred else None, len(scene.objects),
-                            faces=ids == "surface", trace_group=trace_group, rays=rays)
+                            faces=ids == "surface", trace_group=trace_group, rays=rays,
+                            light_groups=light_groups)
         if to_pixels and targets.readback is not targets.pixels:
             encoder.copy_buffer_to_buffer(targets.pixels, 0, targets.readback, 0,
                                           width * height * 4)
@@ -1091,18 +1141,22 @@ class Renderer:
     def _encode_output(self, encoder: Any, targets: FrameTargets, options: RenderOptions,
                        entry_points: list[str], model: Model | None,
                        object_count: int = 1, faces: bool = False,
-                       trace_group: Any = None, rays: Rays | None = None) -> None:
+                       trace_group: Any = None, rays: Rays | None = None,
+                       light_groups: int = 1, light_group: int = 0) -> None:
         """The output passes (`reduce_peak`, `to_pixels`) over a tile's render target; with a
         `model` they light the deferred surface of the scene's `object_count` objects, in
         its covered runs of rows (COVERED_RUNS).
 
         To find the peak, the deferred surface is first lit into the colour target
         ("colour"), so that each pixel is lit once and the reduction runs over colours, as in
-        the other modes.
+        the other modes. So it is where the trace mode lights its lights in `light_groups`
+        passes, each adding its group's light (`light_group`) to the colour target.
         """
-        if model is not None and "reduce_peak" in entry_points:
-            self._encode_output(encoder, targets, options, ["colour"], model, object_count,
-                                faces, trace_group, rays)
+        if model is not None and ("reduce_peak" in entry_points
+                                  or (light_groups > 1 and "colour" not in entry_points)):
+            for group in range(light_groups):
+                self._encode_output(encoder, targets, options, ["colour"], model, object_count,
+                                    faces, trace_group, rays, light_groups, group)
             model = None
         deferred = model is not None
         faces = faces and deferred
@@ -1122,6 +1176,8 @@ class Renderer:
                 compute_pass.set_bind_group(1, self._lighting_group())
             if traced:
                 compute_pass.set_bind_group(2, trace_group)
+                compute_pass.set_bind_group(3, self._light_group_binding(
+                    targets, light_group, light_groups > 1))
             if entry_point in ("light_runs", "colour_runs"):
                 compute_pass.dispatch_workgroups_indirect(self._covered_runs(targets)[1], 0)
             else:
@@ -1131,6 +1187,60 @@ class Renderer:
             if entry_point == "size_runs_dispatch":
                 runs, dispatch = self._covered_runs(targets)
                 encoder.copy_buffer_to_buffer(runs, 4, dispatch, 0, 12)
+
+    def _light_group_binding(self, targets: FrameTargets, index: int, grouped: bool) -> Any:
+        """The traced pass's group 3 (trace.wgsl) for the `index`th group of lights; `grouped`:
+        one of several, whose sums it adds to."""
+        key = (index, grouped)
+        if key not in targets.light_group_bindings:
+            if grouped and targets.light_sums is None:
+                targets.light_sums = self.device.device.create_buffer(
+                    size=targets.width * targets.height * 16,
+                    usage=self._wgpu.BufferUsage.STORAGE)
+            sums = targets.light_sums if grouped else self._no_light_sums
+            targets.light_group_bindings[key] = self.device.device.create_bind_group(
+                layout=self.pipelines.light_group_layout,
+                entries=[{"binding": 0, "resource": {"buffer": self._light_group_table,
+                                                     "offset": index * UNIFORM_OFFSET_ALIGNMENT,
+                                                     "size": 16}},
+                         {"binding": 1, "resource": {"buffer": self._loop_limit_hits}},
+                         {"binding": 2, "resource": {"buffer": sums}}])
+        return targets.light_group_bindings[key]
+
+    def _within_loop_limit(self, scenes: Sequence[Scene], options: RenderOptions,
+                           run: Callable[[], Any]) -> Any:
+        """run()'s result; in the trace mode, run again with the scenes' lights in more
+        groups (a pass each) while some pixel's loops ran past llvmpipe's limit, and a
+        warning where even the most groups do."""
+        if options.mode != "trace":
+            return run()
+        while True:
+            self.device.queue.write_buffer(self._loop_limit_hits, 0, np.zeros(4, np.uint32))
+            result = run()
+            hits = int(self._read_words(self._loop_limit_hits)[0])
+            if hits == 0 or not self._more_light_groups(scenes):
+                break
+        geometry = self.geometry(scenes[0])
+        if hits and not geometry.loop_limit_warned:
+            geometry.loop_limit_warned = True
+            warnings.warn(f"trace mode: {hits} pixels ran past llvmpipe's limit of 65,535 "
+                          "loop steps a pixel, even with their lights lit in groups: their "
+                          "shadows or reflections are cut short (a lower maxdepth, a higher "
+                          "cutoff or fewer lights keep within it)", SceneWarning, stacklevel=4)
+        return result
+
+    def _more_light_groups(self, scenes: Sequence[Scene]) -> bool:
+        """Whether the scenes' lights could be split into more groups (and now are)."""
+        grew = False
+        for scene in scenes:
+            geometry = self.geometry(scene)
+            count = len(scene.lights)
+            groups = geometry.light_groups.get(count, 1)
+            most = min(count, MAX_LIGHT_GROUPS)
+            if groups < most:
+                geometry.light_groups[count] = min(groups * LIGHT_GROUP_GROWTH, most)
+                grew = True
+        return grew
 
     def _read_tile(self, targets: FrameTargets, into: np.ndarray | None) -> np.ndarray:
         """The tile's pixels, copied into `into`, or (None: the tile is the whole picture)
@@ -1155,6 +1265,15 @@ class Renderer:
             side //= 2
         return [(x, y, min(side, width - x), min(side, height - y))
                 for y in range(0, height, side) for x in range(0, width, side)]
+
+    def _frame_tiles(self, scene: Scene, options: RenderOptions, bytes_per_pixel: int = 4
+                     ) -> list[tuple[int, int, int, int]]:
+        """The tiles of a frame whose outputs take `bytes_per_pixel`: the trace mode's sums
+        of groups of lights take 16."""
+        grouped = (options.mode == "trace"
+                   and self.geometry(scene).light_groups.get(len(scene.lights), 1) > 1)
+        return self.tiles(scene.camera.width, scene.camera.height,
+                          max(bytes_per_pixel, 16 if grouped else 4))
 
     def render(self, scene: Scene, options: RenderOptions | None = None,
                size: tuple[int, int] | None = None, outputs: Sequence[str] | None = None,
@@ -1181,8 +1300,8 @@ class Renderer:
         options = replace(options, **overrides) if overrides else options
         scenes = self._drawn(scenes, options)
         with self.device.lock:
-            self._reduce_peak(scenes, options)
-            return float(self._read_peak()[:1].view(np.float32)[0])
+            self._within_loop_limit(scenes, options, lambda: self._reduce_peak(scenes, options))
+            return float(self._read_words(self._peak)[:1].view(np.float32)[0])
 
     def cast_rays(self, scene: Scene, origins: np.ndarray, directions: np.ndarray,
                   reach: float | np.ndarray = math.inf, any_hit: bool = False) -> RayHits:
@@ -1375,15 +1494,15 @@ class Renderer:
         for scene in scenes:
             geometry = self.geometry(scene)
             self._write_scene_data(scene, geometry, options.power)
-            for window in self.tiles(scene.camera.width, scene.camera.height):
+            for window in self._frame_tiles(scene, options):
                 self._encode_tile(scene, options, geometry, window, reset_peak=first,
                                   reduce=True, to_pixels=False)
                 first = False
 
-    def _read_peak(self) -> np.ndarray:
-        """The peak buffer's words, read back to the host."""
+    def _read_words(self, buffer: Any) -> np.ndarray:
+        """The first four words of `buffer` (the peak's, the loop limit's), read back."""
         encoder = self.device.device.create_command_encoder()
-        encoder.copy_buffer_to_buffer(self._peak, 0, self._peak_readback, 0, 16)
+        encoder.copy_buffer_to_buffer(buffer, 0, self._peak_readback, 0, 16)
         self.device.queue.submit([encoder.finish()])
         self._peak_readback.map_sync(self._wgpu.MapMode.READ)
         try:
@@ -1396,12 +1515,18 @@ class Renderer:
         """The picture, or with `outputs` the dict of the arrays asked for."""
         if options.samples > 1 and (outputs is None or "colour" in outputs):
             return self._sampled_frame(scene, options, outputs)
+        return self._within_loop_limit([scene], options,
+                                       lambda: self._render_sample(scene, options, outputs))
+
+    def _render_sample(self, scene: Scene, options: RenderOptions,
+                       outputs: tuple[str, ...] | None) -> Any:
+        """_render_frame()'s picture or arrays, from one sample a pixel."""
         width, height = scene.camera.width, scene.camera.height
         colour = outputs is None or "colour" in outputs
         kind = None if outputs is None else attribute_outputs.attribute_targets(outputs)
         names = attribute_outputs.target_names(kind) if kind is not None else ()
-        windows = self.tiles(width, height,
-                             4 if kind is None else attribute_outputs.KIND_BYTES[kind])
+        windows = self._frame_tiles(scene, options,
+                                    4 if kind is None else attribute_outputs.KIND_BYTES[kind])
         # `frame` needs the peak of the whole picture before any tile is normalised: in one
         # submit when the picture is one tile, otherwise in a first pass over the tiles.
         reduce_in_place = options.normalise == "frame" and len(windows) == 1

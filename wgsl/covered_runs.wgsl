@@ -78,12 +78,15 @@ fn size_runs_dispatch() {
     covered.z = 1u;
 }
 
-// The pixel of the listed run that a workgroup (of light_runs' or colour_runs' dispatch) and
-// its invocation light (the last run again where x * y overshoots the count: the same pixels
-// written twice alike).
+// The listed run of a workgroup of light_runs' or colour_runs' dispatch: the last run again
+// where x * y overshoots the count (light_runs writes those pixels twice alike).
+fn listed_index(group: vec3u) -> u32 {
+    return group.y * covered.x + group.x;
+}
+
+// The pixel of the listed run that a workgroup and its invocation light.
 fn listed_pixel(group: vec3u, local: vec3u) -> vec2u {
-    let span = run_span(
-        covered.runs[min(group.y * covered.x + group.x, atomicLoad(&covered.count) - 1u)]);
+    let span = run_span(covered.runs[min(listed_index(group), atomicLoad(&covered.count) - 1u)]);
     return vec2u(span.x + local.x, span.z);
 }
 
@@ -96,5 +99,7 @@ fn light_runs(@builtin(workgroup_id) group: vec3u,
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn colour_runs(@builtin(workgroup_id) group: vec3u,
                @builtin(local_invocation_id) local: vec3u) {
-    colour_pixel(listed_pixel(group, local));
+    // (a repeated run is not added twice to the trace mode's sums of groups of lights)
+    colour_pixel(listed_pixel(group, local),
+                 listed_index(group) >= atomicLoad(&covered.count));
 }

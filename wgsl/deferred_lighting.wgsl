@@ -66,14 +66,16 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     let colour = reflected(seen.point, seen.normal,
                            illuminate(seen.point, seen.normal,
                                       pixel_colour(seen.point, seen.normal)));
+    note_loop_limit();   // (the trace mode's: whether llvmpipe cut its loops short)
     return select(vec4f(0.0), vec4f(colour, 1.0), seen.covered);
 }
 
 // The lit colour into the colour target, which the peak is then found in and encoded from
-// (colour_runs, covered_runs.wgsl).
-fn colour_pixel(pixel: vec2u) {
+// (colour_runs, covered_runs.wgsl); in the trace mode's groups of lights, the sum so far.
+// A `repeated` pixel, which another invocation lights too, writes nothing.
+fn colour_pixel(pixel: vec2u, repeated: bool) {
     let colour = linear_pixel(vec2u(min(pixel.x, output.width - 1u), pixel.y));
-    if (pixel.x < output.width) {
-        textureStore(lit_colour, pixel, colour);
+    if (pixel.x < output.width && !repeated) {
+        textureStore(lit_colour, pixel, summed(pixel, colour));
     }
 }

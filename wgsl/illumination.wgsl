@@ -148,6 +148,7 @@ fn illuminate_from(point: vec3f, normal: vec3f, colour: vec3f, view: vec3f) -> v
         diffuse = material.diffuse.rgb;
         intensity = material.ambient.rgb * colour;
     }
+    intensity *= unlit_share();   // (0 in the trace mode's later groups of lights)
     {{LIGHT_SUM}}
     return intensity;
 }

@@ -4,6 +4,62 @@
 @group(2) @binding(4) var<storage, read> trace_indices: array<u32>;
 // Each vertex's colour: with radiosity, what the solution adds to the lights' direct light.
 @group(2) @binding(5) var<storage, read> trace_colours: array<f32>;
+
+// llvmpipe (Mesa 22.3) leaves every loop of an invocation, without a word, once its loops
+// have run 65,535 steps in all (LP_MAX_TGSI_LOOP_ITERATIONS, counted per SIMD vector): a
+// pixel whose many lights send shadow rays from every hit of a deep ray tree can run past it
+// and lose shadows and reflections. Each pixel tells whether it did (note_loop_limit), and
+// the renderer then lights the picture a group of lights a pass, light_group's, the passes'
+// sums gathered in light_sums (summed).
+struct LightGroup {
+    first: u32,   // the lights this pass lights: first to before end
+    end: u32,
+    step: u32,    // ALL_LIGHTS, or the FIRST_GROUP, a MIDDLE_GROUP or the LAST_GROUP
+    two: u32,     // 2, which the compiler cannot know: note_loop_limit's loop's steps
+}
+const ALL_LIGHTS: u32 = 0u;
+const FIRST_GROUP: u32 = 1u;
+const MIDDLE_GROUP: u32 = 2u;
+const LAST_GROUP: u32 = 3u;
+@group(3) @binding(0) var<uniform> light_group: LightGroup;
+@group(3) @binding(1) var<storage, read_write> loop_limit_hits: atomic<u32>;
+@group(3) @binding(2) var<storage, read_write> light_sums: array<vec4f>;
+override LIGHTS_IN_GROUPS: bool = false;
+
+// Once the limit is spent every loop runs a single step: a loop of two steps that runs one
+// tells that this pixel's loops were cut short.
+fn note_loop_limit() {
+    var steps = 0u;
+    for (var step = 0u; step < light_group.two; step++) {
+        steps += 1u;
+    }
+    if (steps < 2u) {
+        atomicAdd(&loop_limit_hits, 1u);
+    }
+}
+
+// 1 where this pass adds what no light gives (the ambient term, or radiosity's solution, and
+// the background that rays see), 0 in a later group of lights.
+fn unlit_share() -> f32 {
+    return select(1.0, 0.0, LIGHTS_IN_GROUPS && light_group.step > FIRST_GROUP);
+}
+
+// A pixel's colour from this pass's lights, added to what the earlier groups left (a pass
+// with every light: its colour as it is).
+fn summed(pixel: vec2u, colour: vec4f) -> vec4f {
+    if (!LIGHTS_IN_GROUPS) {
+        return colour;
+    }
+    let index = pixel.y * output.width + pixel.x;
+    var total = colour.rgb;
+    if (light_group.step != FIRST_GROUP) {
+        total += light_sums[index].rgb;
+    }
+    if (light_group.step != LAST_GROUP) {
+        light_sums[index] = vec4f(total, 0.0);
+    }
+    return vec4f(total, colour.a);
+}
 // Where Rayshade puts a ray that meets nothing, for extinction along it (vector.h).
 const FAR_AWAY: f32 = 1e14;
 // Whether some surface of the scene lets light through (else a shadow ray stops at any hit).
@@ -172,7 +228,7 @@ fn mirrored(point: vec3f, normal: vec3f, local: vec3f, view_ray: vec3f) -> vec3f
         let start = at + facing * frame.ray_offset;
         let hit = nearest_hit(start, direction);
         if (hit.t >= MISSED) {
-            colour += weight * output.background.rgb;
+            colour += weight * unlit_share() * output.background.rgb;
             break;
         }
         let surface = hit_surface(start, direction, hit);
@@ -204,7 +260,7 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
         let travelled = min(hit.t, FAR_AWAY);
         let weight = ray.weight * select(1.0, pow(ray.medium.y, travelled), ray.medium.y != 1.0);
         if (hit.t >= MISSED) {
-            colour += weight * output.background.rgb;
+            colour += weight * unlit_share() * output.background.rgb;
             continue;
         }
         let surface = hit_surface(ray.origin, ray.direction, hit);

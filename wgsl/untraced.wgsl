@@ -1,5 +1,6 @@
-// The raster modes cast no rays: every light is seen, nothing is reflected, and each pixel
-// sees what the raster pass drew (all folded away by the compiler). trace.wgsl and
+// The raster modes cast no rays: every light is seen, nothing is reflected, each pixel sees
+// what the raster pass drew, and one pass lights it with every light (all folded away by
+// the compiler). trace.wgsl and
 // solids.wgsl stand in for this module in the trace mode.
 fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
                     light: Light) -> vec3f {
@@ -22,4 +23,15 @@ struct Seen {
 
 fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen {
     return Seen(point, normal, covered);
+}
+
+fn note_loop_limit() {
+}
+
+fn unlit_share() -> f32 {
+    return 1.0;
+}
+
+fn summed(pixel: vec2u, colour: vec4f) -> vec4f {
+    return colour;
 }

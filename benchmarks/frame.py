@@ -7,7 +7,8 @@ ambient; render, output pass and readback into numpy included. The floor (floor.
 light's term straight code) and every mode are timed in turn, round after round; prints each
 median and the median of each round's ratio to the floor of as many lights (phong with 8 and
 64 lights against 8- and 64-light floors; the first floor's loop over lights for comparison),
-and phong and gouraud with each normalisation besides `saturate`.
+and phong and gouraud with each normalisation besides `saturate`; then cold `wgshade render`
+beside a raw script's cold start, and a cold render's stages.
 """
 
 from __future__ import annotations
@@ -84,6 +85,54 @@ def cold_start_seconds(repeats: int = 3) -> tuple[float, float]:
     return float(np.median(times["wgshade"])), float(np.median(times["raw"]))
 
 
+# The stages of a cold `wgshade render MESH -o PNG --size 1024x1024`, timed in a fresh
+# process of their own as the command runs them; the process's start and the interpreter's
+# own imports are what its wall time leaves over.
+COLD_STAGES = """
+import json, sys, time
+stages, start = {}, time.perf_counter()
+def lap(name):
+    global start
+    now = time.perf_counter()
+    stages[name] = now - start
+    start = now
+import wgshade
+from wgshade.framing import frame
+from wgshade.geometry import load_mesh_objects
+from wgshade.output import write_image
+from wgshade.renderer import Renderer
+lap("import wgshade")
+renderer = Renderer()
+lap("device (wgpu's backend, adapter, device)")
+scene = frame(load_mesh_objects(sys.argv[1]), 1024, 1024)
+lap("mesh file read, normals")
+image = renderer.render(scene)
+lap("first frame (pipelines, upload, frame)")
+renderer.render(scene)
+lap("second frame")
+write_image(sys.argv[2], image)
+lap("PNG written")
+print(json.dumps(stages))
+"""
+
+
+def cold_stages() -> dict[str, float]:
+    """Seconds of each stage of a cold render (COLD_STAGES), and of the process around them."""
+    import trimesh
+
+    folder = tempfile.mkdtemp()
+    mesh = os.path.join(folder, "sphere.ply")
+    trimesh.creation.icosphere(subdivisions=6).export(mesh)
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, "-c", COLD_STAGES, mesh,
+                           os.path.join(folder, "out.png")],
+                          check=True, capture_output=True, text=True)
+    wall = time.perf_counter() - start
+    stages = json.loads(done.stdout)
+    stages["process start, Python"] = wall - sum(stages.values())
+    return stages
+
+
 def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--repeats", type=int, default=30)
@@ -140,6 +189,10 @@ def main() -> None:
     cold, raw_cold = results["cold_render_1024_s"], results["cold_raw_floor_1024_s"]
     print(f"{'cold: raw wgpu-py floor script 1024x1024 (s)':44s} {raw_cold:10.2f} {1.0:8.2f}")
     print(f"{'cold: wgshade render 1024x1024 (s)':44s} {cold:10.2f} {cold / raw_cold:8.2f}")
+    stages = cold_stages()
+    print("a cold render's stages, in a process of their own (s): " + ", ".join(
+        f"{name} {seconds:.3f}" for name, seconds in stages.items()))
+    results.update({f"cold_stage {name}": seconds for name, seconds in stages.items()})
     if args.json:
         with open(args.json, "w") as stream:
             json.dump(results, stream, indent=2)

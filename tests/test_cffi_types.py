@@ -68,3 +68,39 @@ def test_new_structs_work_through_the_fast_path(ffi) -> None:
     assert colour.r == 0.25
     assert ffi.typeof("WGPUColor *").item is ffi.typeof("WGPUColor")
     assert len(ffi.new("WGPUColor[]", 3)) == 3
+
+
+DECLARATIONS_DIGEST = """
+import hashlib
+from wgshade.gpu import get_device
+get_device()
+from wgpu.backends.wgpu_native._ffi import ffi
+declared = sorted((name, str(kind), quals) for name, (kind, quals)
+                  in ffi._parser._declarations.items())
+print(hashlib.sha256(repr(declared).encode()).hexdigest())
+"""
+
+
+def test_parsed_headers_come_back_from_the_cache_as_parsed(tmp_path) -> None:
+    """wgpu.h's syntax tree is kept on disk: a second start reads it (or, where the file is
+    broken, parses again), and cffi's declarations are the same either way."""
+    import os
+    import subprocess
+    import sys
+
+    environment = {**os.environ, "XDG_CACHE_HOME": str(tmp_path)}
+
+    def declarations_digest() -> str:
+        return subprocess.run([sys.executable, "-c", DECLARATIONS_DIGEST], env=environment,
+                              capture_output=True, text=True, check=True).stdout.strip()
+
+    parsed = declarations_digest()
+    kept = sorted((tmp_path / "wgshade").glob("cdef-*.pickle"))
+    assert kept and max(path.stat().st_size for path in kept) > 100_000   # wgpu.h's tree
+    written = [path.stat().st_mtime_ns for path in kept]
+    assert declarations_digest() == parsed
+    assert [path.stat().st_mtime_ns for path in kept] == written   # read, not parsed again
+    for path in kept:
+        path.write_bytes(b"not a pickle")
+    assert declarations_digest() == parsed
+    assert all(path.read_bytes() != b"not a pickle" for path in kept)   # written again

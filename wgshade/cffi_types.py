@@ -11,11 +11,21 @@ goes to cffi's parser as before.
 This relies on cffi's parser internals (`FFI._parser`, `Parser._declarations`,
 `Parser._get_type_pointer`, `cffi.model`); where they are missing the fast path is simply not
 installed, and wgpu-py works as it always did, only slower to start.
+
+Before that, wgpu-py's import hands all of wgpu.h to `ffi.cdef`, and pycparser's parse of it
+took 0.1-0.3 s of every start. `cache_parsed_headers` keeps pycparser's syntax tree of each
+text it parses, in the user's cache folder, keyed by the text and the versions of Python,
+pycparser and cffi: later starts load the tree (20-30 ms) and cffi reads it as before.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+import pickle
 import re
+import sys
+import tempfile
 from typing import Any
 
 _SIMPLE_TYPE = re.compile(r"\s*(\w+)(\s+const)?\s*(\*|\[\s*\])?\s*")
@@ -79,4 +89,63 @@ def install(ffi: Any) -> bool:
 
     parse_type_and_quals.wgshade_fast_path = True  # type: ignore[attr-defined]
     parser.parse_type_and_quals = parse_type_and_quals
+    return True
+
+
+def cache_folder() -> str:
+    """Where parsed headers are kept: $XDG_CACHE_HOME/wgshade, else ~/.cache/wgshade."""
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return os.path.join(base, "wgshade")
+
+
+class _CachingParser:
+    """pycparser's parser, its trees kept on disk by the text parsed (see the module's note)."""
+
+    def __init__(self, parser: Any, versions: str) -> None:
+        self._parser = parser
+        self._versions = versions
+
+    def parse(self, text: str) -> Any:
+        digest = hashlib.sha256((self._versions + text).encode()).hexdigest()[:40]
+        path = os.path.join(cache_folder(), f"cdef-{digest}.pickle")
+        try:
+            with open(path, "rb") as stream:
+                return pickle.load(stream)
+        except Exception:   # none yet, or unreadable: parse, and keep it for next time
+            pass
+        tree = self._parser.parse(text)
+        try:
+            os.makedirs(cache_folder(), mode=0o700, exist_ok=True)
+            handle, temporary = tempfile.mkstemp(dir=cache_folder(), suffix=".partial")
+            with os.fdopen(handle, "wb") as stream:
+                pickle.dump(tree, stream, protocol=pickle.HIGHEST_PROTOCOL)
+            os.replace(temporary, path)
+        except Exception:   # a read-only home: parse again next time
+            pass
+        return tree
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._parser, name)
+
+
+def cache_parsed_headers() -> bool:
+    """Make cffi's parses of C text go through _CachingParser (once); False where this cffi
+    does not look as expected."""
+    try:
+        import cffi
+        import cffi.cparser as cparser
+        import pycparser
+
+        make_parser = cparser._get_parser
+    except (ImportError, AttributeError):
+        return False
+    if getattr(make_parser, "wgshade_cache", False):
+        return True
+    versions = f"{sys.version} pycparser {pycparser.__version__} cffi {cffi.__version__}\n"
+
+    def caching_parser() -> _CachingParser:
+        return _CachingParser(make_parser(), versions)
+
+    caching_parser.wgshade_cache = True  # type: ignore[attr-defined]
+    cparser._get_parser = caching_parser
     return True

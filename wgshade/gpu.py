@@ -97,12 +97,13 @@ def vulkan_adapter(adapters: list[Any]) -> Any:
 
 
 def create_device() -> Device:
+    from wgshade import cffi_types
+
     _quiet_loader()
+    cffi_types.cache_parsed_headers()   # (before wgpu-py's backend parses wgpu.h)
     import wgpu
     from wgpu.backends.wgpu_native._ffi import ffi
     from wgpu.backends.wgpu_native.extras import set_instance_extras
-
-    from wgshade import cffi_types
 
     cffi_types.install(ffi)
     _ask_for_vulkan_only(set_instance_extras)

@@ -49,6 +49,8 @@ def write_bytes_atomically(path: str, data: bytes) -> None:
 
 
 def encode_image(image: np.ndarray, extension: str) -> bytes:
+    if extension.lower() == ".png":
+        return encode_fast_png(image)
     import imageio.v3 as iio
 
     if extension.lower() in (".jpg", ".jpeg"):
@@ -60,7 +62,7 @@ def encode_image(image: np.ndarray, extension: str) -> bytes:
 
 # zlib's fastest level with run-length matching: a 512x512 picture encodes in 8 ms against
 # Pillow's default 26 ms (level 6), for files about as small (rendered pictures are runs of
-# flat background and smooth shading). Batches and the explorer, which encode many, use it.
+# flat background and smooth shading). Every PNG wgshade writes uses it.
 FAST_PNG = {"compress_level": 1, "compress_type": 3}   # zlib's Z_RLE
 
 

@@ -256,3 +256,26 @@ def test_a_renderer_of_many_different_scenes_stays_flat_in_memory():
     assert len(renderer.pipelines._render) <= pipelines.RENDER_PIPELINES_KEPT
     assert len(renderer.pipelines._output) <= pipelines.OUTPUT_PIPELINES_KEPT
     assert grown < 40, f"grew by {grown:.0f} MiB over 280 more scenes"
+
+
+@pytest.mark.parametrize("mode", ["gouraud", "flat", "wireframe"])
+def test_saturated_pictures_drawn_in_the_render_pass_match_the_output_pass(renderer, mode):
+    """Saturated, gamma 1, the modes drawn in the render pass draw the picture's own 8-bit
+    target (no output pass): the same pixels as through the linear colour target and the
+    output pass (which a gamma a hair from 1 takes), within the colour target's 16-bit
+    rounding; the background encoded as the output pass encodes it; rows of any width."""
+    from dataclasses import replace
+
+    scene = parse_scene(open(os.path.join(SCENES, "four_modes.ray")).read())
+    scene = replace(scene, background=(0.2, 0.45, 0.65))   # (no channel at a half level)
+    for size in ((97, 61), (128, 96)):
+        picture = renderer.render(scene, mode=mode, size=size)
+        through_output_pass = renderer.render(scene, mode=mode, size=size, gamma=1.0000001)
+        assert picture.shape == (size[1], size[0], 4) and picture.flags["C_CONTIGUOUS"]
+        difference = np.abs(picture.astype(int) - through_output_pass.astype(int))
+        # (rounding, not truncation: that would move half the values)
+        assert difference.max() <= 1 and (difference > 0).mean() < 0.25
+        background = np.all(through_output_pass == through_output_pass[0, 0], axis=-1)
+        assert background.mean() > 0.3
+        np.testing.assert_array_equal(picture[0, 0, :3], to_pixels(np.array(scene.background)))
+        np.testing.assert_array_equal(picture[background], through_output_pass[background])

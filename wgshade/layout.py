@@ -27,6 +27,7 @@ FRAME: Fields = (
     ("ray_offset", "f32"),         # trace: how far off a surface its rays start
     ("orthographic", "f32"),       # 1 for an orthographic camera: its rays are parallel
     ("ray_tree", "vec4f"),         # trace: the cutoff per channel, w: maxdepth
+    ("background", "vec4f"),       # the wire frame's interiors, drawn into the picture
 )
 
 LIGHT: Fields = (

@@ -15,6 +15,10 @@ from wgshade.resources import packaged_file
 from wgshade.scene import POWER_MODELS, InputError
 
 COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the render pass
+# The picture itself, where nothing is left to do after the render pass: the modes lit in it,
+# saturated (each light clamped at 1/m, or not), gamma 1. The target saturates and rounds as
+# normalise.wgsl's encode() does, and is copied out; no output pass.
+PICTURE_FORMAT = "rgba8unorm"
 # Deferred Phong's unit normal and object index: 16-bit floats would put the normal off by up to
 # 5e-4, a few levels of a highlight at specular power 100.
 SURFACE_FORMAT = "rgba32float"
@@ -291,6 +295,7 @@ class PipelineKey:
     # each pixel's object and face: "target", into a second target (the primitive's index);
     # "surface", deferred Phong's, into the surface target's w (surface_faces.wgsl)
     ids: str = ""
+    picture: bool = False   # into the picture's own target (PICTURE_FORMAT)
 
 
 # Pipelines kept, the most recently used: each scene's light kinds are compiled in, so a
@@ -461,6 +466,8 @@ class PipelineCache:
         elif technique is WIREFRAME:
             groups.append(self.edge_layout)
             fragment_constants["ALL_EDGES"] = 1 if key.all_edges else 0
+            if key.stage != "bands":
+                fragment_constants["PICTURE"] = 1 if key.picture else 0
         else:
             groups.append(self.empty_layout)
         if technique is not WIREFRAME:
@@ -470,7 +477,7 @@ class PipelineCache:
                                          "depth_compare": wgpu.CompareFunction.greater}
         entry_points = {"surface": ("vs_faces", "fs_faces"),
                         "target": ("vs_main", "fs_ids")}.get(key.ids, ("vs_main", "fs_main"))
-        targets = [{"format": technique.target_format}] + (
+        targets = [{"format": PICTURE_FORMAT if key.picture else technique.target_format}] + (
             [{"format": IDS_FORMAT}] if key.ids == "target" else [])
         if technique is WIREFRAME and key.all_edges:
             depth_stencil.update(depth_write_enabled=False,

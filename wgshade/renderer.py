@@ -20,7 +20,8 @@ from wgshade.readback import ReadbackPool
 from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
 from wgshade.pipelines import (COLOUR_FORMAT, COVERED_RUNS, DEPTH_FORMAT, IDS_FORMAT,
                                MAX_DEFERRED_OBJECTS, MAX_LIGHTS, NORMAL_FORMAT,
-                               OUTPUT_WORKGROUP_SIZE, PICKED_MATERIALS, SURFACE_FACE_LIMIT,
+                               OUTPUT_WORKGROUP_SIZE, PICKED_MATERIALS, PICTURE_FORMAT,
+                               SURFACE_FACE_LIMIT,
                                SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
                                Rays, Technique, light_capacity, output_workgroups, technique)
 from wgshade.scene import (Camera, Csg, InputError, Mesh, Object, RenderOptions, Scene,
@@ -335,6 +336,10 @@ class FrameTargets:
     # whether the last tile encoded left its objects, faces and depth in `recorded`, rather
     # than in targets copied out
     recorded_ids: bool = False
+    # the picture's own target (PICTURE_FORMAT), its view, the pool of buffers it is copied
+    # into and their bytes a row (made on first use); whether `readback` is one of them
+    picture: tuple[Any, Any, ReadbackPool, int] | None = None
+    readback_is_picture: bool = False
     # the trace mode's sums of its groups of lights (trace.wgsl's light_sums), and the traced
     # pass's group 3 by the index of its group of lights and whether there are several
     light_sums: Any = None
@@ -666,11 +671,32 @@ class Renderer:
                 ReadbackPool(lambda: gpu.create_buffer(size=size,
                                                        usage=usage.MAP_READ | usage.COPY_DST)))
 
-    def _take_readback(self, targets: FrameTargets) -> None:
-        """A pixel buffer for the tile about to be encoded."""
+    def _take_readback(self, targets: FrameTargets, picture: bool) -> None:
+        """A pixel buffer for the tile about to be encoded: one the picture's own target is
+        copied into (`picture`), or one the output pass writes."""
+        targets.readback_is_picture = picture
+        if picture:
+            targets.readback = self._picture_target(targets)[2].take()
+            return
         targets.readback = targets.pixel_pool.take()
         if self.device.mappable_storage:
             targets.pixels = targets.readback
+
+    def _picture_target(self, targets: FrameTargets) -> tuple[Any, Any, ReadbackPool, int]:
+        """The tile's picture target, its view, the pool of buffers it is copied into, and
+        their bytes a row (a multiple of 256, as copies from textures keep)."""
+        if targets.picture is None:
+            wgpu, gpu = self._wgpu, self.device.device
+            texture = gpu.create_texture(size=(targets.width, targets.height, 1),
+                                         format=PICTURE_FORMAT,
+                                         usage=wgpu.TextureUsage.RENDER_ATTACHMENT
+                                         | wgpu.TextureUsage.COPY_SRC)
+            row = -(-targets.width * 4 // 256) * 256
+            size = row * targets.height
+            pool = ReadbackPool(lambda: gpu.create_buffer(
+                size=size, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST))
+            targets.picture = (texture, texture.create_view(), pool, row)
+        return targets.picture
 
     def _take_recorded(self, targets: FrameTargets) -> None:
         """The buffers deferred lighting records objects, faces and depths in (12 bytes a
@@ -871,6 +897,7 @@ class Renderer:
         frame["ray_offset"] = ray_offset(geometry)
         frame["orthographic"] = float(camera.orthographic)
         frame["ray_tree"] = (*options.cutoff, options.maxdepth)
+        frame["background"] = (*scene.background, 1.0)
         return frame
 
     def _output_uniform(self, scene: Scene, options: RenderOptions,
@@ -905,7 +932,6 @@ class Renderer:
         targets.recorded_ids = False
         separate = attributes == "surface" or not colour
         if colour:
-            self._take_readback(targets)
             self._encode_colour(encoder, scene, options, geometry, targets, reset_peak=reset_peak,
                                 reduce=reduce, to_pixels=to_pixels,
                                 carried=None if separate else attributes)
@@ -937,7 +963,12 @@ class Renderer:
         targets.recorded_ids = ids == "surface"
         if targets.recorded_ids:
             self._take_recorded(targets)
-        source = self._source(targets, deferred)
+        # Saturated, gamma 1, the modes drawn in the render pass draw the picture itself.
+        picture = (to_pixels and not reduce and not deferred
+                   and options.normalise in ("saturate", "clamp") and options.gamma == 1.0)
+        self._take_readback(targets, picture)
+        view = (self._picture_target(targets)[1] if picture
+                else self._source(targets, deferred).view)
         model = scene_model(scene, options)
         queue = self.device.queue
         queue.write_buffer(self._output_buffer, 0,
@@ -946,7 +977,9 @@ class Renderer:
             queue.write_buffer(self._peak, 0, np.zeros(4, np.uint32))
         # Deferred lighting tells background by its depth, so the surface target is not
         # cleared: on lavapipe a clear is a pass over the whole target's memory.
-        attachments = [{"view": source.view, "clear_value": (0.0, 0.0, 0.0, 0.0),
+        # The picture's target is cleared to the background, the colour target to alpha 0.
+        clear = (*np.clip(scene.background, 0.0, 1.0), 1.0) if picture else (0.0, 0.0, 0.0, 0.0)
+        attachments = [{"view": view, "clear_value": clear,
                         "load_op": wgpu.LoadOp.load if deferred else wgpu.LoadOp.clear,
                         "store_op": wgpu.StoreOp.store}]
         if ids == "target":
@@ -962,8 +995,16 @@ class Renderer:
                                                          else wgpu.StoreOp.discard)})
         if geometry.draws:
             self._encode_draws(render_pass, scene, options, geometry, drawing,
-                               model if drawing.lit in ("vertex", "fragment") else None, ids)
+                               model if drawing.lit in ("vertex", "fragment") else None, ids,
+                               picture)
         render_pass.end()
+        if picture:
+            texture, _, _, row = self._picture_target(targets)
+            encoder.copy_texture_to_buffer(
+                {"texture": texture},
+                {"buffer": targets.readback, "bytes_per_row": row, "rows_per_image": height},
+                (width, height, 1))
+            return
         entry_points = (["reduce_peak"] if reduce else []) + (["to_pixels"] if to_pixels else [])
         trace_group, rays, light_groups = None, None, 1
         if options.mode == "trace":
@@ -1081,9 +1122,10 @@ class Renderer:
 
     def _encode_draws(self, render_pass: Any, scene: Scene, options: RenderOptions,
                       geometry: SceneGeometry, drawing: Technique, model: Model | None,
-                      ids: str = "") -> None:
+                      ids: str = "", picture: bool = False) -> None:
         """Every object's draw with the technique's buffers; the wire frame draws all faces
-        (into depth, unless every edge is shown) before any edge."""
+        (into depth, unless every edge is shown) before any edge. `picture`: into the
+        picture's own target."""
         wgpu = self._wgpu
         colours, uvs = geometry.colours, geometry.uvs
         pulled = drawing.vertices == "pulled"
@@ -1116,11 +1158,11 @@ class Renderer:
             for draw in geometry.draws:
                 cull = draw.culled_from(scene.camera) and not options.all_edges
                 render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                    drawing, cull, None, all_edges=options.all_edges)))
+                    drawing, cull, None, all_edges=options.all_edges, picture=picture)))
                 render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
                 render_pass.draw(3 * draw.face_count, 1, 3 * draw.first_face)
             render_pass.set_pipeline(self.pipelines.render(PipelineKey(
-                drawing, False, None, "bands", all_edges=options.all_edges)))
+                drawing, False, None, "bands", all_edges=options.all_edges, picture=picture)))
             render_pass.draw(6 * band_starts[-1], 1, 0)
             return
         textures = drawn_textures(scene, drawing)
@@ -1130,7 +1172,8 @@ class Renderer:
         for draw in geometry.draws:
             render_pass.set_pipeline(self.pipelines.render(PipelineKey(
                 drawing, draw.culled_from(scene.camera), model, coloured=geometry.coloured,
-                textured=any(texture is not None for texture in textures), ids=ids)))
+                textured=any(texture is not None for texture in textures), ids=ids,
+                picture=picture)))
             render_pass.set_bind_group(0, scene_group, [draw.object_index * MATERIAL_STRIDE])
             render_pass.set_bind_group(2, self._texture_group(textures[draw.object_index]))
             if not pulled:
@@ -1245,15 +1288,22 @@ class Renderer:
     def _read_tile(self, targets: FrameTargets, into: np.ndarray | None) -> np.ndarray:
         """The tile's pixels, copied into `into`, or (None: the tile is the whole picture)
         lent as they are (readback.py)."""
-        buffer, shape = targets.readback, (targets.height, targets.width, 4)
+        buffer, pool = targets.readback, targets.pixel_pool
+        row = targets.width * 4
+        if targets.readback_is_picture:   # (rows padded to a multiple of 256 bytes)
+            _, _, pool, row = self._picture_target(targets)
+            if into is None and row != targets.width * 4:   # a picture of whole rows
+                into = np.empty((targets.height, targets.width, 4), np.uint8)
+        shape = (targets.height, row // 4, 4)
         if into is None:
-            return targets.pixel_pool.lend(buffer, self._wgpu.MapMode.READ).reshape(shape)
+            return pool.lend(buffer, self._wgpu.MapMode.READ).reshape(shape)[:, :targets.width]
         buffer.map_sync(self._wgpu.MapMode.READ)
         try:
-            into[...] = np.frombuffer(buffer.read_mapped(copy=False), np.uint8).reshape(shape)
+            into[...] = np.frombuffer(buffer.read_mapped(copy=False), np.uint8).reshape(
+                shape)[:, :targets.width]
         finally:
             buffer.unmap()
-        targets.pixel_pool.put_back(buffer)
+        pool.put_back(buffer)
         return into
 
     def tiles(self, width: int, height: int, bytes_per_pixel: int = 4

@@ -6,6 +6,9 @@
 // depth and paint their interiors as background; the bands are depth tested against them.
 // With ALL_EDGES the interiors are discarded and nothing is depth tested.
 override ALL_EDGES: bool = false;
+// Drawn into the picture's own target (no output pass to paint the background): the
+// interiors are the background colour.
+override PICTURE: bool = false;
 
 @group(1) @binding(0) var<storage, read> banded_edges: array<vec2u>;
 
@@ -41,7 +44,8 @@ fn fs_main(vertex: WireVertex) -> @location(0) vec4f {
     if (ALL_EDGES) {
         discard;
     }
-    return vec4f(0.0);  // alpha 0: background, which the output pass paints
+    // alpha 0: background, which the output pass paints
+    return select(vec4f(0.0), vec4f(frame.background.rgb, 1.0), PICTURE);
 }
 
 // Six vertices a band: two triangles from one end of the edge to the other, with square caps

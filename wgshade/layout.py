@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 # WGSL type -> (numpy field shape, size in bytes, alignment in bytes)
@@ -83,6 +85,7 @@ RENDER_STRUCTS: dict[str, Fields] = {"Frame": FRAME, "Light": LIGHT, "Material":
 OUTPUT_STRUCTS: dict[str, Fields] = {"Output": OUTPUT}
 
 
+@functools.cache
 def dtype(fields: Fields) -> np.dtype:
     """The numpy dtype with WGSL's offsets, its size rounded up to 16 bytes."""
     names, formats, offsets = [], [], []

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 import warnings
 from dataclasses import dataclass, field, replace
@@ -211,9 +212,12 @@ def relative_positions(meshes: Sequence[Mesh], origin: np.ndarray) -> np.ndarray
 
 def relative_camera(camera: Camera, origin: np.ndarray) -> Camera:
     """The camera with its points relative to `origin`, as the device sees the scene: its
-    coordinates are 32-bit, so they are kept small near the geometry (worked out in float64)."""
-    return replace(camera, eye=tuple(np.subtract(camera.eye, origin)),
-                   look=tuple(np.subtract(camera.look, origin)))
+    coordinates are 32-bit, so they are kept small near the geometry (worked out in float64).
+    (A copy with two points moved, not a new Camera: the camera was checked when made.)"""
+    moved = copy.copy(camera)
+    moved.eye = tuple(np.subtract(camera.eye, origin).tolist())
+    moved.look = tuple(np.subtract(camera.look, origin).tolist())
+    return moved
 
 
 @dataclass
@@ -398,6 +402,8 @@ class Renderer:
         # the last solution's objects as drawn, by the materials drawn with it
         self._radiosity_objects: dict[tuple[Any, ...], tuple[Any, list[Object]]] = {}
         self._bind_groups: dict[tuple[int, ...], Any] = {}
+        # the bytes last written into each uniform buffer (_write_uniform), with the buffer
+        self._uniform_bytes: dict[int, tuple[Any, bytes]] = {}
         self._lighting_groups: dict[tuple[int, ...], Any] = {}
         # Textures by the id of their texels, with the texels: those of the last scene drawn.
         self._textures: dict[int | None, tuple[np.ndarray | None, Any]] = {}
@@ -408,6 +414,16 @@ class Renderer:
                                            mag_filter="linear", min_filter="linear")
 
     # ----- buffers
+
+    def _write_uniform(self, buffer: Any, data: np.ndarray) -> None:
+        """`data` into the uniform `buffer`, unless it holds those very bytes already (a
+        frame that moves only a light rewrites only the lights)."""
+        raw = data.tobytes()
+        last = self._uniform_bytes.get(id(buffer))
+        if last is not None and last[0] is buffer and last[1] == raw:
+            return
+        self._uniform_bytes[id(buffer)] = (buffer, raw)
+        self.device.queue.write_buffer(buffer, 0, raw)
 
     def _uniform(self, size: int) -> Any:
         usage = self._wgpu.BufferUsage
@@ -844,7 +860,7 @@ class Renderer:
             row["cone"] = (outer_cos, inner_cos, float(light.shadows), 0.0)
         if lights.nbytes > self._lights.size:
             self._lights = self._uniform(lights.nbytes)
-        self.device.queue.write_buffer(self._lights, 0, lights)
+        self._write_uniform(self._lights, lights)
 
         table = np.zeros(max(len(scene.objects), 1), layout.dtype(layout.MATERIAL))
         for index, (row, obj) in enumerate(zip(table, scene.objects)):
@@ -866,9 +882,9 @@ class Renderer:
         slots[:, :table.itemsize] = table.view(np.uint8).reshape(len(table), table.itemsize)
         if slots.nbytes > self._materials.size:
             self._materials = self._uniform(slots.nbytes)
-        self.device.queue.write_buffer(self._materials, 0, slots)
+        self._write_uniform(self._materials, slots)
         if len(table) <= MAX_DEFERRED_OBJECTS:
-            self.device.queue.write_buffer(self._material_table, 0, table)
+            self._write_uniform(self._material_table, table)
         powers = tuple(obj.material.specpow for obj in scene.objects)
         if power == "table" and powers != self._table_powers:
             self._power_table = self._upload(power_table(powers), self._wgpu.BufferUsage.STORAGE)
@@ -926,8 +942,8 @@ class Renderer:
         x, y, width, height = window
         targets = self._targets_for(width, height)
         queue = self.device.queue
-        queue.write_buffer(self._frame_buffer, 0, self._frame_uniform(scene, options, geometry,
-                                                                      window))
+        self._write_uniform(self._frame_buffer,
+                            self._frame_uniform(scene, options, geometry, window))
         encoder = self.device.device.create_command_encoder()
         targets.recorded_ids = False
         separate = attributes == "surface" or not colour
@@ -971,8 +987,8 @@ class Renderer:
                 else self._source(targets, deferred).view)
         model = scene_model(scene, options)
         queue = self.device.queue
-        queue.write_buffer(self._output_buffer, 0,
-                           self._output_uniform(scene, options, width, height))
+        self._write_uniform(self._output_buffer,
+                            self._output_uniform(scene, options, width, height))
         if reset_peak:
             queue.write_buffer(self._peak, 0, np.zeros(4, np.uint32))
         # Deferred lighting tells background by its depth, so the surface target is not

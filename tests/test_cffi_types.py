@@ -97,10 +97,49 @@ def test_parsed_headers_come_back_from_the_cache_as_parsed(tmp_path) -> None:
     parsed = declarations_digest()
     kept = sorted((tmp_path / "wgshade").glob("cdef-*.pickle"))
     assert kept and max(path.stat().st_size for path in kept) > 100_000   # wgpu.h's tree
-    written = [path.stat().st_mtime_ns for path in kept]
+    written = [path.stat().st_ino for path in kept]
     assert declarations_digest() == parsed
-    assert [path.stat().st_mtime_ns for path in kept] == written   # read, not parsed again
+    assert [path.stat().st_ino for path in kept] == written   # read, not written again
     for path in kept:
         path.write_bytes(b"not a pickle")
     assert declarations_digest() == parsed
     assert all(path.read_bytes() != b"not a pickle" for path in kept)   # written again
+
+
+def test_the_cache_keeps_the_most_recently_used_trees(tmp_path, monkeypatch) -> None:
+    """At most MOST_KEPT_TREES trees: a new one drops the least recently used, and a tree
+    read back counts as used; texts too short to be worth keeping are parsed, not kept."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(cffi_types, "MOST_KEPT_TREES", 3)
+
+    class Counting:
+        parses = 0
+
+        def parse(self, text: str) -> str:
+            Counting.parses += 1
+            return text.upper()
+
+    parser = cffi_types._CachingParser(Counting(), "versions\n")
+    long_text = "x" * cffi_types.SHORTEST_KEPT_TEXT
+    texts = [f"{long_text} {k}" for k in range(5)]
+    folder = tmp_path / "wgshade"
+
+    def kept() -> set:
+        return set(folder.glob("cdef-*.pickle"))
+
+    import os
+    import time
+    files = {}
+    for age, text in zip((300, 200, 100), texts[:3]):   # written long ago, oldest first
+        before = kept()
+        assert parser.parse(text) == text.upper()
+        (files[text],) = kept() - before
+        os.utime(files[text], (time.time() - age, time.time() - age))
+    assert len(kept()) == 3 and Counting.parses == 3
+    assert parser.parse(texts[0]) == texts[0].upper() and Counting.parses == 3   # read back
+    parser.parse(texts[3])   # drops the least recently used: texts[1]
+    assert len(kept()) == 3 and files[texts[1]] not in kept()
+    assert files[texts[0]] in kept() and files[texts[2]] in kept()
+    assert Counting.parses == 4
+    parser.parse("short")   # parsed, not kept
+    assert Counting.parses == 5 and len(kept()) == 3

@@ -92,6 +92,14 @@ def install(ffi: Any) -> bool:
     return True
 
 
+# Only texts this long are kept (wgpu.h, and the preamble of its typedefs with which cffi
+# parses each type name it does not know, are 80-110 thousand characters), and at most this
+# many trees, the least recently used dropped first: the patch is the process's, and the type
+# names vary with what a program draws (about 150 over the test suite).
+SHORTEST_KEPT_TEXT = 16_000
+MOST_KEPT_TREES = 64
+
+
 def cache_folder() -> str:
     """Where parsed headers are kept: $XDG_CACHE_HOME/wgshade, else ~/.cache/wgshade."""
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
@@ -106,16 +114,21 @@ class _CachingParser:
         self._versions = versions
 
     def parse(self, text: str) -> Any:
+        if len(text) < SHORTEST_KEPT_TEXT:
+            return self._parser.parse(text)
         digest = hashlib.sha256((self._versions + text).encode()).hexdigest()[:40]
         path = os.path.join(cache_folder(), f"cdef-{digest}.pickle")
         try:
             with open(path, "rb") as stream:
-                return pickle.load(stream)
+                tree = pickle.load(stream)
+            os.utime(path)   # (used: the last to be dropped)
+            return tree
         except Exception:   # none yet, or unreadable: parse, and keep it for next time
             pass
         tree = self._parser.parse(text)
         try:
             os.makedirs(cache_folder(), mode=0o700, exist_ok=True)
+            _drop_least_recently_used(cache_folder(), MOST_KEPT_TREES - 1)
             handle, temporary = tempfile.mkstemp(dir=cache_folder(), suffix=".partial")
             with os.fdopen(handle, "wb") as stream:
                 pickle.dump(tree, stream, protocol=pickle.HIGHEST_PROTOCOL)
@@ -126,6 +139,18 @@ class _CachingParser:
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._parser, name)
+
+
+def _drop_least_recently_used(folder: str, kept: int) -> None:
+    """Remove the folder's trees but the `kept` most recently used."""
+    trees = [entry for entry in os.scandir(folder)
+             if entry.name.startswith("cdef-") and entry.name.endswith(".pickle")]
+    trees.sort(key=lambda entry: entry.stat().st_mtime_ns, reverse=True)
+    for entry in trees[kept:]:
+        try:
+            os.unlink(entry.path)
+        except OSError:   # (another process dropped it first)
+            pass
 
 
 def cache_parsed_headers() -> bool:

@@ -15,8 +15,8 @@ from wgshade.resources import packaged_file
 from wgshade.scene import POWER_MODELS, InputError
 
 COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the render pass
-# The picture itself, where nothing is left to do after the render pass: the modes lit in it,
-# saturated (each light clamped at 1/m, or not), gamma 1. The target saturates and rounds as
+# The picture itself, where nothing is left to do after the render pass: the modes drawn in
+# it (not deferred Phong), saturated (each light clamped at 1/m, or not), gamma 1. The target saturates and rounds as
 # normalise.wgsl's encode() does, and is copied out; no output pass.
 PICTURE_FORMAT = "rgba8unorm"
 # Deferred Phong's unit normal and object index: 16-bit floats would put the normal off by up to

@@ -1027,7 +1027,7 @@ class Renderer:
             trace_group = self._trace_group(geometry, scene.solids)
             ranges = light_group_ranges(len(scene.lights),
                                         geometry.light_groups.get(len(scene.lights), 1))
-            queue.write_buffer(self._light_group_table, 0, light_group_table(ranges))
+            self._write_uniform(self._light_group_table, light_group_table(ranges))
             light_groups = len(ranges)
             rays = Rays(transparent=any(obj.material.transp > 0.0 for obj in scene.objects),
                         solids=bool(scene.solids), grouped=light_groups > 1)

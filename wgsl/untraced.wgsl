@@ -1,7 +1,6 @@
 // The raster modes cast no rays: every light is seen, nothing is reflected, each pixel sees
 // what the raster pass drew, and one pass lights it with every light (all folded away by
-// the compiler). trace.wgsl and
-// solids.wgsl stand in for this module in the trace mode.
+// the compiler). trace.wgsl and solids.wgsl stand in for this module in the trace mode.
 fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
                     light: Light) -> vec3f {
     return vec3f(1.0);

@@ -41,13 +41,16 @@ def shooters(scene: Scene, size: float, first: int) -> int:
     return len(elements.patch_corners) - elements.patch_starts[first]
 
 
-def form_factor(renderer, receiving: Mesh, emitting: Mesh, size: float) -> tuple[float, float]:
-    """F from the receiving surface to the emitting one, and the same the other way round
-    by reciprocity's other side: after each emitting patch has shot once (and nothing else
-    has), each receiving element's radiosity is rho F(dA -> emitter) with rho = 1."""
-    scene = Scene(objects=[receiver(receiving), emitter(emitting)], lights=[])
-    solution = solve(scene, size, residual=1e-9, max_shots=shooters(scene, size, 1),
-                     device=renderer.device)
+def form_factor(renderer, receiving: Mesh, emitting: Mesh, size: float,
+                blockers: tuple[Mesh, ...] = ()) -> tuple[float, float]:
+    """F from the receiving surface to the emitting one (past black `blockers`), and the
+    receiving area: after each emitting patch has shot once (and nothing else has), each
+    receiving element's radiosity is rho F(dA -> emitter) with rho = 1."""
+    black = Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0, 0, 0))
+    scene = Scene(objects=[receiver(receiving), emitter(emitting)]
+                  + [Object(mesh, black) for mesh in blockers], lights=[])
+    shots = shooters(scene, size, 1) - (shooters(scene, size, 2) if blockers else 0)
+    solution = solve(scene, size, residual=1e-9, max_shots=shots, device=renderer.device)
     elements = solution.elements
     mine = slice(0, elements.starts[1])
     area = elements.areas[mine].sum()
@@ -66,6 +69,20 @@ def test_parallel_squares_form_factor_matches_the_closed_form(renderer):
     above = square((0, 0, 1), (0, 1, 0), (1, 0, 0))          # facing -z
     found, _ = form_factor(renderer, below, above, 0.1)
     assert abs(found - closed) < 0.01 * closed
+
+
+def test_a_blocker_across_the_shaft_shades_the_receiver_and_one_beside_it_does_not(renderer):
+    # Occlusion in the form factors: a black square beside the squares' shaft changes
+    # nothing (the closed form again), one across it lets no light through.
+    below = square((0, 0, 0), (1, 0, 0), (0, 1, 0))
+    above = square((0, 0, 1), (0, 1, 0), (1, 0, 0))
+    unblocked, _ = form_factor(renderer, below, above, 0.1)
+    beside = square((2, 0, 0.5), (1, 0, 0), (0, 1, 0))
+    across = square((-0.5, -0.5, 0.5), (1, 0, 0), (0, 1, 0), size=2.0)
+    assert form_factor(renderer, below, above, 0.1, (beside,))[0] == pytest.approx(
+        unblocked, rel=1e-6)
+    assert abs(unblocked - 0.19982) < 0.002
+    assert form_factor(renderer, below, above, 0.1, (across,))[0] == 0.0
 
 
 def test_perpendicular_rectangles_form_factor_and_reciprocity(renderer):

@@ -29,6 +29,8 @@ from wgshade.scene import (Camera, Csg, InputError, Mesh, Object, RenderOptions,
                            SceneWarning, check_size)
 
 LARGEST_TILE_SIDE = 4096
+# Output bind groups kept for each tile size and kind of source, one for each pixel buffer.
+SOURCES_KEPT = 4
 # Renderer.cast_rays: rays a workgroup (wgsl/ray_queries.wgsl), and the most at once
 QUERY_WORKGROUP = 64
 MAX_QUERY_RAYS = 1 << 24
@@ -322,8 +324,10 @@ class FrameTargets:
     readback: Any = None
     # by whether the frame is lit deferred, and whether its surface carries faces: the colour
     # target, or the surface target (made on first use; the deferred source also writes the
-    # colour target, to find a frame's peak)
-    sources: dict[tuple[bool, bool], FrameSource] = field(default_factory=dict)
+    # colour target, to find a frame's peak), bound with the pixel buffers of the last
+    # SOURCES_KEPT tiles, the newest first (a caller that keeps its last picture while the
+    # next is drawn has the next drawn into another buffer)
+    sources: dict[tuple[bool, bool], list[FrameSource]] = field(default_factory=dict)
     depth_texture: Any = None
     # the attribute pass's targets and their readback buffers, by name (made on first use)
     attribute_views: dict[str, Any] = field(default_factory=dict)
@@ -728,12 +732,13 @@ class Renderer:
                 ) -> FrameSource:
         assert not faces or targets.recorded is not None
         bound = (targets.pixels, targets.recorded[0] if faces else None)
-        source = targets.sources.get((deferred, faces))
-        if source is not None and all(a is b for a, b in zip(source.bound, bound)):
-            return source
+        kept = targets.sources.setdefault((deferred, faces), [])
+        for source in kept:
+            if all(a is b for a, b in zip(source.bound, bound)):
+                return source
         wgpu, gpu = self._wgpu, self.device.device
-        if source is not None:   # the same target, bound with this tile's buffers
-            view = source.view
+        if kept:   # the same target, bound with this tile's buffers
+            view = kept[0].view
         elif faces:  # the same surface target, recorded from
             view = self._source(targets, True).view
         else:
@@ -757,7 +762,7 @@ class Renderer:
             entries.append({"binding": 6, "resource": {"buffer": bound[1]}})
         source = FrameSource(view, gpu.create_bind_group(
             layout=self.pipelines.output_layouts[deferred, faces], entries=entries), bound)
-        targets.sources[deferred, faces] = source
+        kept[:] = [source] + kept[:SOURCES_KEPT - 1]
         return source
 
     def _covered_runs(self, targets: FrameTargets) -> tuple[Any, Any]:

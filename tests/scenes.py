@@ -82,7 +82,8 @@ def expected_intensity(scene: Scene, hits: Hits, mode: str) -> np.ndarray:
         corners = mesh.vertices[faces].astype(np.float64)
         centroids = corners.mean(axis=1)
         normals = face_normals(mesh.vertices, faces)
-        face_colours = None if colours is None else colours[faces].mean(axis=1)
+        face_colours = mesh.face_colours if mesh.face_colours is not None else (
+            None if colours is None else colours[faces].mean(axis=1))
         per_face = _model(scene, centroids, normals, face_colours)
         back = _model(scene, centroids, -normals, face_colours)
         flip = _facing(np.ones(hits.face.shape + (1,)), hits, scene, faces)[..., 0] < 0

@@ -392,6 +392,27 @@ def test_vertex_colours_scale_ambient_and_diffuse_in_every_mode(renderer, mode, 
     assert np.abs(image.astype(int) - plain.astype(int)).max() > 40   # the colours show
 
 
+def test_face_colours_are_flat_shadings_own_and_follow_transforms(renderer):
+    from wgshade.geometry import transformed
+
+    mesh = _painted_sphere()
+    face_colours = 1.0 - mesh.colours[mesh.faces].mean(axis=1)   # far from the corners' mean
+    painted = Mesh(mesh.vertices, mesh.faces, colours=mesh.colours, face_colours=face_colours)
+    scene = _sphere_scene(painted, mode="flat")
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    assert_matches(image, expected_pixels(scene, hits, "flat"), hits.interior())
+    by_corners = renderer.render(_sphere_scene(mesh, mode="flat"))
+    assert np.abs(image.astype(int) - by_corners.astype(int)).max() > 20
+    # the other modes draw the vertex colours
+    gouraud = renderer.render(_sphere_scene(painted, mode="gouraud"))
+    assert np.array_equal(gouraud, renderer.render(_sphere_scene(mesh, mode="gouraud")))
+    np.testing.assert_allclose(transformed(painted, np.diag([2.0, 2.0, 2.0, 1.0])).face_colours,
+                               face_colours)
+    with pytest.raises(InputError, match="face colours"):
+        Mesh(mesh.vertices, mesh.faces, face_colours=np.ones((3, 3)))
+
+
 def test_vertex_colours_follow_a_crease_split_and_transforms():
     from wgshade.geometry import transformed
 

@@ -160,10 +160,10 @@ def test_the_white_furnace_gives_emit_over_one_minus_rho_everywhere(renderer, mo
     assert np.abs(image[..., :3].astype(int) - expected).max() <= 1
 
 
-@pytest.mark.parametrize("mode", ["gouraud", "phong", "trace"])
+@pytest.mark.parametrize("mode", ["flat", "gouraud", "phong", "trace"])
 def test_the_solution_is_drawn_as_the_reference_model_draws_it_with_highlights(renderer, mode):
     """A quad under a point light: the solution (here the light's direct diffuse light per
-    element) is each vertex's colour; the picture is the numpy model's with the colours as
+    element) is each vertex's colour (in flat shading each element's); the picture is the numpy model's with the colours as
     the radiosity and the specular highlight on top. In the trace mode (the hybrid) the
     colour is the solution less the direct light, which the rays add per pixel (a Phong
     picture's local model, as nothing here reflects)."""
@@ -172,13 +172,15 @@ def test_the_solution_is_drawn_as_the_reference_model_draws_it_with_highlights(r
     from wgshade.radiosity import radiosity_scene
     from scenes import assert_matches, expected_pixels, hits_for, quad_scene
 
-    scene = quad_scene(mode=mode, radiosity=True, patch_size=0.25)
+    # (flat shading compares the pixels inside its elements: larger ones, whose values differ
+    # from the means of their corners' by up to 4 levels here)
+    scene = quad_scene(mode=mode, radiosity=True, patch_size=1.5 if mode == "flat" else 0.25)
     drawn = radiosity_scene(scene, renderer.radiosity(scene), mode)
     drawn = replace(drawn, options=scene.options)
     hits = hits_for(drawn)
     image = renderer.render(scene)
     assert_matches(image, expected_pixels(drawn, hits, "phong" if mode == "trace" else mode),
-                   hits.smooth_interior())
+                   hits.interior() if mode == "flat" else hits.smooth_interior())
     # the highlight is there: the same without specular is darker somewhere
     dull = renderer.render(replace(scene, objects=[replace(scene.objects[0], material=replace(
         scene.objects[0].material, specular=(0.0, 0.0, 0.0)))]))

@@ -242,11 +242,12 @@ def validate_mesh(vertices: object, faces: object, normals: object | None, name:
     return vertices, faces_array, normals, kept, kept_vertices
 
 
-def checked_colours(colours: object, rows: int, name: str) -> np.ndarray:
-    """RGB rows (0 to 1; 8-bit values divided by 255) of `rows` RGB or RGBA colours."""
+def checked_colours(colours: object, rows: int, name: str, per: str = "vertex") -> np.ndarray:
+    """RGB rows (0 to 1; 8-bit values divided by 255) of `rows` RGB or RGBA colours, one
+    `per` vertex (or face)."""
     array = np.asarray(colours)
     if array.ndim != 2 or array.shape[0] != rows or array.shape[1] not in (3, 4):
-        raise InputError(f"{name}: colours must have one RGB or RGBA row per vertex "
+        raise InputError(f"{name}: {per} colours must have one RGB or RGBA row per {per} "
                          f"({rows}, 3), got {array.shape}")
     if np.issubdtype(array.dtype, np.integer):
         rgb = array[:, :3].astype(np.float64) / 255.0
@@ -385,10 +386,12 @@ def flat_shading_vertices(mesh: Mesh, origin: np.ndarray
 
 
 def flat_shading_colours(mesh: Mesh) -> np.ndarray:
-    """The colours of flat_shading_vertices' vertices: each provoking vertex its polygon's
-    mean colour (white without vertex colours), the shared ones their own."""
+    """The colours of flat_shading_vertices' vertices: each provoking vertex its face's colour
+    or else its polygon's mean colour (white without vertex colours), the shared ones their
+    own."""
     colours = mesh.colours if mesh.colours is not None else np.ones((len(mesh.vertices), 3))
-    return np.concatenate([colours, polygon_means(mesh, colours)]).astype(np.float32)
+    faces = mesh.face_colours if mesh.face_colours is not None else polygon_means(mesh, colours)
+    return np.concatenate([colours, faces]).astype(np.float32)
 
 
 def face_polygons(mesh: Mesh, whole_polygons: bool = True) -> np.ndarray:
@@ -621,7 +624,7 @@ def transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
     """The mesh moved by a 4x4 affine transform, its polygons and colours kept."""
     vertices, faces, normals = transform_mesh(mesh.vertices, mesh.faces, mesh.normals, transform)
     return Mesh(vertices, faces, normals, name=mesh.name, face_polygon=mesh.face_polygon,
-                colours=mesh.colours, uvs=mesh.uvs)
+                colours=mesh.colours, uvs=mesh.uvs, face_colours=mesh.face_colours)
 
 
 def merge_parts(parts: list[FilePart], name: str, crease: float | None = None) -> Mesh:

@@ -577,26 +577,21 @@ def vertex_radiosity(mesh: Mesh, face_values: np.ndarray) -> np.ndarray:
 
 
 def _shown_meshes(solution: Solution, kind: str) -> list[tuple[Mesh, float]]:
-    """Each object's elements' mesh coloured with the radiosity (per vertex, or in "flat"
-    per element, on vertices of its own; in "trace" less the lights' direct light, which
-    the trace mode adds with exact shadows), the colours divided by their scale (at least 1)
-    to run 0..1."""
+    """Each object's elements' mesh coloured with the radiosity, per vertex and (for flat
+    shading, which draws the same mesh) per element as its faces' colours; in "trace" less
+    the lights' direct light, which the trace mode adds with exact shadows. The colours are
+    divided by their scale (at least 1) to run 0..1."""
     if kind not in solution.shown:
         elements, shown = solution.elements, []
         shown_values = solution.radiosity - (solution.direct if kind == "trace" else 0.0)
         for mesh, faces_elements in zip(elements.meshes, elements.shown_from):
             values = shown_values[faces_elements]
-            if kind == "flat":
-                corners = mesh.faces.reshape(-1)
-                mesh = Mesh(mesh.vertices[corners], np.arange(len(corners)).reshape(-1, 3),
-                            mesh.normals[corners] if mesh.normals is not None else None,
-                            mesh.name)
-                colours = np.repeat(values, 3, axis=0)
-            else:
-                mesh = replace(mesh)
-                colours = vertex_radiosity(mesh, values)
-            scale = max(float(colours.max()), 1.0)
-            mesh.colours = (colours / scale).astype(np.float32)
+            mesh = replace(mesh)
+            # (a vertex's value is a mean of its elements': the elements' largest bounds both)
+            scale = max(float(values.max(initial=0.0)), 1.0)
+            mesh.colours = (vertex_radiosity(mesh, values) / scale).astype(np.float32)
+            if kind != "trace":
+                mesh.face_colours = (values / scale).astype(np.float32)
             shown.append((mesh, scale))
         solution.shown[kind] = shown
     return solution.shown[kind]
@@ -612,7 +607,7 @@ def radiosity_scene(scene: Scene, solution: Solution, mode: str) -> Scene:
     if mode == "wireframe":
         raise InputError("radiosity is shown in flat, gouraud, phong or trace shading, not "
                          "the wire frame")
-    kind = mode if mode in ("flat", "trace") else "smooth"
+    kind = "trace" if mode == "trace" else "shown"
     objects = []
     for obj, (mesh, scale) in zip(scene.objects, _shown_meshes(solution, kind)):
         with warnings.catch_warnings():   # an ambient "colour" above 1: a scale, here

@@ -475,7 +475,8 @@ class Renderer:
         else:
             positions = np.zeros((1, 3), np.float32)
             index_data = np.zeros((1, 3), np.uint32)
-        coloured = any(mesh.colours is not None for mesh in meshes)
+        coloured = any(mesh.colours is not None or mesh.face_colours is not None
+                       for mesh in meshes)
         colours = np.concatenate([mesh.colours if mesh.colours is not None
                                   else np.ones((len(mesh.vertices), 3)) for mesh in meshes]
                                  ).astype(np.float32) if coloured else np.zeros(4, np.float32)
@@ -1474,7 +1475,7 @@ class Renderer:
         drawn = []
         for scene in scenes:
             solution = self.radiosity(scene, options)
-            key = (id(solution), options.mode if options.mode in ("flat", "trace") else "",
+            key = (id(solution), options.mode == "trace",
                    tuple(id(obj.material) for obj in scene.objects))
             kept = self._radiosity_objects.get(key)
             if kept is None:   # (the solution and materials kept, so that their ids stay theirs)

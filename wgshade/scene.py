@@ -536,6 +536,9 @@ class Mesh:
     material's ambient and diffuse colours there, interpolated as the mode interpolates.
     `uvs` (V, 2): each vertex's texture coordinates for the material's `texture` (OBJ's
     convention: (0, 0) the image's bottom-left corner, repeating beyond 0..1).
+    `face_colours` (F, 3): each face's own colour in flat shading, in place of the mean of
+    its polygon's vertex colours (how radiosity shows its elements); the other modes draw
+    the vertex colours.
     Coordinates are kept in float64; the renderer uploads them relative to the scene.
     """
 
@@ -548,6 +551,7 @@ class Mesh:
     crease: float | None = None
     colours: np.ndarray | None = None
     uvs: np.ndarray | None = None
+    face_colours: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         from wgshade.geometry import (checked_colours, checked_uvs, creased_normals,
@@ -568,12 +572,18 @@ class Mesh:
             self.colours = checked_colours(self.colours, vertex_count, name)
         if self.uvs is not None:
             self.uvs = checked_uvs(self.uvs, vertex_count, name)
+        if self.face_colours is not None:
+            self.face_colours = checked_colours(self.face_colours,
+                                                len(np.asarray(self.faces).reshape(-1, 3)),
+                                                name, "face")
         self.vertices, self.faces, self.normals, kept, kept_vertices = validate_mesh(
             self.vertices, self.faces, self.normals, name)
         if kept_vertices is not None:
             self._keep_vertices(kept_vertices)
         if self.face_polygon is not None and kept is not None:
             self.face_polygon = self.face_polygon[kept]
+        if self.face_colours is not None and kept is not None:
+            self.face_colours = self.face_colours[kept]
         if self.quads is not None and len(self.faces) != 2 * len(self.quads):
             self.quads = None  # a degenerate half was dropped: no longer a mesh of quads
         if self.crease is not None:
@@ -624,7 +634,7 @@ class Mesh:
         """The same faces with other normals: given, or (None) averaged, within `crease`."""
         return Mesh(self.vertices, self.faces, normals, self.name,
                     face_polygon=self.face_polygon, crease=crease, colours=self.colours,
-                    uvs=self.uvs)
+                    uvs=self.uvs, face_colours=self.face_colours)
 
     @classmethod
     def from_trimesh(cls, mesh: object, name: str = "") -> Mesh:

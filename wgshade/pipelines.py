@@ -39,6 +39,7 @@ PICKED_MATERIALS = 8
 SURFACE_FACE_LIMIT = 2 ** 24
 
 COLOUR_OUTPUT = ("normalise", "colour_target")
+LIT_OUTPUT = ("normalise", "lit_colours")   # after deferred lighting into lit colours
 DEFERRED_OUTPUT = ("normalise", "deferred_lighting", "covered_runs", "illumination")
 
 
@@ -353,12 +354,16 @@ class PipelineCache:
         ])
         self.empty_layout = device.create_bind_group_layout(entries=[])
 
-        def output_layout(source_format: str, deferred: bool, faces: bool = False) -> Any:
+        def output_layout(source_format: str | None, deferred: bool, faces: bool = False
+                          ) -> Any:
+            # (a source format None: the lit colours' buffer)
+            source = ({"buffer": {"type": wgpu.BufferBindingType.read_only_storage}}
+                      if source_format is None else
+                      {"storage_texture": {"access": wgpu.StorageTextureAccess.read_only,
+                                           "format": source_format}})
             return device.create_bind_group_layout(entries=[
                 {"binding": 0, "visibility": compute, "buffer": uniform},
-                {"binding": 1, "visibility": compute,
-                 "storage_texture": {"access": wgpu.StorageTextureAccess.read_only,
-                                     "format": source_format}},
+                {"binding": 1, "visibility": compute, **source},
                 {"binding": 2, "visibility": compute,
                  "buffer": {"type": wgpu.BufferBindingType.storage}},
                 {"binding": 3, "visibility": compute,
@@ -366,19 +371,20 @@ class PipelineCache:
             ] + ([{"binding": 4, "visibility": compute,
                    "texture": {"sample_type": wgpu.TextureSampleType.depth}},
                   {"binding": 5, "visibility": compute,
-                   "storage_texture": {"access": wgpu.StorageTextureAccess.write_only,
-                                       "format": COLOUR_FORMAT}}]
+                   "buffer": {"type": wgpu.BufferBindingType.storage}}]
                  + [{"binding": 7, "visibility": compute,   # covered_runs.wgsl's
                      "buffer": {"type": wgpu.BufferBindingType.storage}}]
                  if deferred else [])
               + ([{"binding": 6, "visibility": compute,
                    "buffer": {"type": wgpu.BufferBindingType.storage}}] if faces else []))
 
-        # The output pass's group 0, by whether it lights (the deferred source) or not, and
-        # whether it records objects, faces and depth (surface_faces.wgsl).
-        self.output_layouts = {(False, False): output_layout(COLOUR_FORMAT, False),
-                               (True, False): output_layout(SURFACE_FORMAT, True),
-                               (True, True): output_layout(SURFACE_FORMAT, True, True)}
+        # The output pass's group 0, by whether it lights (the deferred source) or not,
+        # whether it records objects, faces and depth (surface_faces.wgsl), and whether it
+        # reads the lit colours that deferred lighting left (lit_colours.wgsl).
+        self.output_layouts = {(False, False, False): output_layout(COLOUR_FORMAT, False),
+                               (False, False, True): output_layout(None, False),
+                               (True, False, False): output_layout(SURFACE_FORMAT, True),
+                               (True, True, False): output_layout(SURFACE_FORMAT, True, True)}
         self.lighting_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": uniform}
             for binding in (0, 1, 2)] + [{"binding": 3, "visibility": compute, "buffer": storage}])
@@ -563,13 +569,14 @@ class PipelineCache:
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,
-               faces: bool = False, rays: Rays | None = None) -> Any:
+               faces: bool = False, rays: Rays | None = None, lit: bool = False) -> Any:
         """The output pass; with a `model` it lights each pixel from the deferred surface,
         whose objects have `material_count` materials, with `faces` (the surface holds
         faces, not objects) it records objects, faces and depth, and with `rays` it casts
-        the trace mode's rays."""
+        the trace mode's rays; without, it reads the colour target, or (`lit`) the colours
+        that deferred lighting left."""
         if entry_point in RUN_FINDERS:   # they light nothing: one for every model
-            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None)
+            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None, False)
             return self._output.get_or_build(key, self._build_output)
         traced = rays is not None
         # Beyond the materials picked by selects, every count reads the array alike.
@@ -580,17 +587,17 @@ class PipelineCache:
             # never picked, cost a select.
             material_count = max(material_count, 2)
         key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces,
-               rays if model is not None else None)
+               rays if model is not None else None, lit and model is None)
         return self._output.get_or_build(key, self._build_output)
 
-    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None]
-                      ) -> Any:
-        entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays = key
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None,
+                                       bool]) -> Any:
+        entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays, lit = key
         traced = rays is not None
         if model is None:
-            code = compose(COLOUR_OUTPUT,
+            code = compose(LIT_OUTPUT if lit else COLOUR_OUTPUT,
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
-            groups = [self.output_layouts[False, False]]
+            groups = [self.output_layouts[False, False, lit]]
         else:
             modules = DEFERRED_OUTPUT + ("surface_faces" if faces else "surface_objects",) + (
                 ("bvh", "solids", "trace") if traced else ())
@@ -602,7 +609,7 @@ class PipelineCache:
                 "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
                 "PICKED_MATERIALS": str(PICKED_MATERIALS),
                 **model_substitutions(model, grouped=traced and rays.grouped)})
-            groups = [self.output_layouts[True, faces], self.lighting_layout] + (
+            groups = [self.output_layouts[True, faces, False], self.lighting_layout] + (
                 [self.trace_layout, self.light_group_layout] if traced else [])
         module = self.device.create_shader_module(label="wgshade output", code=code)
         constants = {"NORMALISE_MODE": normalise_mode,

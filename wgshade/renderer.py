@@ -341,6 +341,8 @@ class FrameTargets:
     # deferred lighting's list of the covered runs of rows, and its indirect dispatch
     # (covered_runs.wgsl), made on first use
     covered_runs: tuple[Any, Any] | None = None
+    # the colours deferred lighting leaves to find a frame's peak in (made on first use)
+    lit_colours: Any = None
     # whether the last tile encoded left its objects, faces and depth in `recorded`, rather
     # than in targets copied out
     recorded_ids: bool = False
@@ -729,11 +731,13 @@ class Renderer:
         storage = targets.recorded_storage
         targets.recorded = (readback if storage is None else storage, readback)
 
-    def _source(self, targets: FrameTargets, deferred: bool, faces: bool = False
-                ) -> FrameSource:
+    def _source(self, targets: FrameTargets, deferred: bool, faces: bool = False,
+                lit: bool = False) -> FrameSource:
+        """The output pass's source: the surface target (`deferred`), the colour target, or
+        (`lit`) the colours that deferred lighting left (its view None)."""
         assert not faces or targets.recorded is not None
         bound = (targets.pixels, targets.recorded[0] if faces else None)
-        kept = targets.sources.setdefault((deferred, faces), [])
+        kept = targets.sources.setdefault((deferred, faces, lit), [])
         for source in kept:
             if all(a is b for a, b in zip(source.bound, bound)):
                 return source
@@ -742,6 +746,8 @@ class Renderer:
             view = kept[0].view
         elif faces:  # the same surface target, recorded from
             view = self._source(targets, True).view
+        elif lit:
+            view = None
         else:
             view = gpu.create_texture(size=(targets.width, targets.height, 1),
                                       format=SURFACE_FORMAT if deferred else COLOUR_FORMAT,
@@ -749,22 +755,30 @@ class Renderer:
                                       | wgpu.TextureUsage.STORAGE_BINDING).create_view()
         entries = [
             {"binding": 0, "resource": {"buffer": self._output_buffer}},
-            {"binding": 1, "resource": view},
+            {"binding": 1, "resource": {"buffer": self._lit_colours(targets)} if lit else view},
             {"binding": 2, "resource": {"buffer": targets.pixels}},
             {"binding": 3, "resource": {"buffer": self._peak, "offset": 0, "size": 4}},
         ]
         if deferred:
             # Lighting rebuilds each pixel's point from its depth. To find the peak it lights
-            # into the colour target, which the colour source then reduces and encodes.
+            # into the lit colours, which the lit source then reduces and encodes.
             entries += [{"binding": 4, "resource": targets.depth_view},
-                        {"binding": 5, "resource": self._source(targets, False).view},
+                        {"binding": 5, "resource": {"buffer": self._lit_colours(targets)}},
                         {"binding": 7, "resource": {"buffer": self._covered_runs(targets)[0]}}]
         if faces:
             entries.append({"binding": 6, "resource": {"buffer": bound[1]}})
         source = FrameSource(view, gpu.create_bind_group(
-            layout=self.pipelines.output_layouts[deferred, faces], entries=entries), bound)
+            layout=self.pipelines.output_layouts[deferred, faces, lit], entries=entries), bound)
         kept[:] = [source] + kept[:SOURCES_KEPT - 1]
         return source
+
+    def _lit_colours(self, targets: FrameTargets) -> Any:
+        """The colours deferred lighting leaves where a frame is lit to find its peak (four
+        16-bit floats a pixel, lit_colours.wgsl), made on first use."""
+        if targets.lit_colours is None:
+            targets.lit_colours = self.device.device.create_buffer(
+                size=8 * targets.width * targets.height, usage=self._wgpu.BufferUsage.STORAGE)
+        return targets.lit_colours
 
     def _covered_runs(self, targets: FrameTargets) -> tuple[Any, Any]:
         """The list of covered runs (a count, the dispatch over them, then the runs) and the
@@ -1212,20 +1226,21 @@ class Renderer:
         `model` they light the deferred surface of the scene's `object_count` objects, in
         its covered runs of rows (COVERED_RUNS).
 
-        To find the peak, the deferred surface is first lit into the colour target
-        ("colour"), so that each pixel is lit once and the reduction runs over colours, as in
-        the other modes. So it is where the trace mode lights its lights in `light_groups`
-        passes, each adding its group's light (`light_group`) to the colour target.
+        To find the peak, the deferred surface is first lit into the lit colours ("colour"),
+        so that each pixel is lit once and the reduction runs over colours, as in the other
+        modes. So it is where the trace mode lights its lights in `light_groups` passes, each
+        adding its group's light (`light_group`) to the lit colours.
         """
+        lit = False
         if model is not None and ("reduce_peak" in entry_points
                                   or (light_groups > 1 and "colour" not in entry_points)):
             for group in range(light_groups):
                 self._encode_output(encoder, targets, options, ["colour"], model, object_count,
                                     faces, trace_group, rays, light_groups, group)
-            model = None
+            model, lit = None, True
         deferred = model is not None
         faces = faces and deferred
-        source = self._source(targets, deferred, faces)
+        source = self._source(targets, deferred, faces, lit)
         if deferred:   # only the covered runs lit, their count cleared first
             encoder.clear_buffer(self._covered_runs(targets)[0], 0, 4)
             entry_points = [entry for entry_point in entry_points
@@ -1235,7 +1250,7 @@ class Renderer:
             traced = deferred and trace_group is not None
             compute_pass.set_pipeline(self.pipelines.output(
                 entry_point, normalise_mode_id(options.normalise), options.gamma != 1.0, model,
-                max(object_count, 1), faces, rays if traced else None))
+                max(object_count, 1), faces, rays if traced else None, lit))
             compute_pass.set_bind_group(0, source.output_group)
             if deferred:
                 compute_pass.set_bind_group(1, self._lighting_group())

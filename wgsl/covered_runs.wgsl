@@ -4,8 +4,8 @@
 // covered runs and paints the others' background, size_runs_dispatch turns their count into
 // an indirect dispatch (copied into a buffer of its own, which a dispatch cannot both read
 // its size from and bind), and light_runs lights one listed run a workgroup into the pixels.
-// For frame normalisation, whose peak is found in the colour target, find_uncoloured_runs
-// and colour_runs do the same into the colour target, background as alpha 0.
+// For frame normalisation, whose peak is found in the lit colours, find_uncoloured_runs and
+// colour_runs do the same into them (deferred_lighting.wgsl), background as alpha 0.
 struct CoveredRuns {
     count: atomic<u32>,
     // light_runs' dispatch: x * y workgroups, at least the count, at most 65535 a side
@@ -64,7 +64,7 @@ fn find_uncoloured_runs(@builtin(global_invocation_id) id: vec3u) {
     }
     let span = run_span(id.x);
     for (var x = span.x; x < span.y; x++) {
-        textureStore(lit_colour, vec2u(x, span.z), vec4f(0.0));
+        store_lit_colour(vec2u(x, span.z), vec4f(0.0));
         record_attributes(vec2u(x, span.z), 0.0, vec2u(0u), 0.0);
     }
 }

@@ -3,7 +3,9 @@
 // the world point that the pixel's depth puts under its centre.
 @group(0) @binding(1) var surface: texture_storage_2d<rgba32float, read>;
 @group(0) @binding(4) var depth: texture_depth_2d;
-@group(0) @binding(5) var lit_colour: texture_storage_2d<rgba16float, write>;
+// The lit colour, where a frame is lit to find its peak (lit_colours.wgsl reads it): 16-bit
+// floats in a buffer, as lavapipe stores them faster than a storage texture's texels.
+@group(0) @binding(5) var<storage, read_write> lit_colours: array<vec2u>;
 @group(1) @binding(0) var<uniform> frame: Frame;
 @group(1) @binding(1) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
 // A uniform array, not a storage one: llvmpipe reads storage buffers one lane at a time.
@@ -70,12 +72,17 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     return select(vec4f(0.0), vec4f(colour, 1.0), seen.covered);
 }
 
-// The lit colour into the colour target, which the peak is then found in and encoded from
+fn store_lit_colour(pixel: vec2u, colour: vec4f) {
+    lit_colours[pixel.y * output.width + pixel.x] = vec2u(pack2x16float(colour.rg),
+                                                          pack2x16float(colour.ba));
+}
+
+// The lit colour into lit_colours, which the peak is then found in and encoded from
 // (colour_runs, covered_runs.wgsl); in the trace mode's groups of lights, the sum so far.
 // A `repeated` pixel, which another invocation lights too, writes nothing.
 fn colour_pixel(pixel: vec2u, repeated: bool) {
     let colour = linear_pixel(vec2u(min(pixel.x, output.width - 1u), pixel.y));
     if (pixel.x < output.width && !repeated) {
-        textureStore(lit_colour, pixel, summed(pixel, colour));
+        store_lit_colour(pixel, summed(pixel, colour));
     }
 }

@@ -45,6 +45,21 @@ def test_the_power_table_draws_cos_n_within_a_level_for_each_object_its_own(rend
     assert np.abs(swapped - exact).max() > 40
 
 
+@pytest.mark.parametrize("mode", ["gouraud", "phong"])
+def test_a_camera_or_scene_changed_in_place_is_drawn_as_changed(renderer, mode):
+    """The renderer keeps the last frame's uniform while nothing it holds has changed: a
+    camera moved, or an ambient light changed, on the very objects is drawn anew, as the
+    reference draws it."""
+    scene = sphere_scene(mode=mode)
+    before = renderer.render(scene)
+    scene.camera.eye = (0.6, -3.9, 1.2)
+    scene.ambient = (0.5, 0.4, 0.3)
+    hits = hits_for(scene)
+    image = renderer.render(scene)
+    assert np.abs(image.astype(int) - before.astype(int)).max() > 20
+    assert_matches(image, expected_pixels(scene, hits, mode), hits.smooth_interior())
+
+
 def test_specular_models_differ(renderer):
     """(R.V)^n and (N.H)^n give different pictures (the notes: alpha != beta)."""
     phong = renderer.render(quad_scene(mode="phong", specular="phong"))

@@ -40,6 +40,15 @@ MAX_QUERY_RAYS = 1 << 24
 NEAREST_FRACTION = 1e-9
 
 
+def _equal(first: tuple[Any, ...], second: tuple[Any, ...]) -> bool:
+    """Whether two keys of plain values are equal (False where a value, such as an array
+    set on a camera, does not compare to one truth value)."""
+    try:
+        return bool(first == second)
+    except (TypeError, ValueError):
+        return False
+
+
 def light_kinds(scene: Scene) -> tuple[int, ...]:
     """Each light's kind, as LIGHT_KINDS numbers them."""
     return tuple(LIGHT_KINDS["LIGHT_DIRECTIONAL"] if light.position is None
@@ -404,6 +413,8 @@ class Renderer:
         # cos^n tabulated per object for `power table`, and the powers it was made for
         self._power_table = self._upload(np.zeros(4, np.float32), usage.STORAGE)
         self._table_powers: tuple[float, ...] = ()
+        # the last frame uniform made, its key and geometry (_frame_uniform)
+        self._last_frame_uniform: tuple[tuple[Any, ...], SceneGeometry, np.ndarray] | None = None
         self._solutions: dict[tuple[Any, ...], tuple[list[Object], Solution]] = {}
         # the last solution's objects as drawn, by the materials drawn with it
         self._radiosity_objects: dict[tuple[Any, ...], tuple[Any, list[Object]]] = {}
@@ -912,6 +923,23 @@ class Renderer:
 
     def _frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
                        window: tuple[int, int, int, int]) -> np.ndarray:
+        """The frame uniform: the last one again where the camera, the window, the geometry
+        and the settings it holds are the same (a frame that moves only a light)."""
+        camera = scene.camera
+        key = (camera.eye, camera.look, camera.up, camera.fov, camera.vfov, camera.width,
+               camera.height, camera.projection, camera.view_height, camera.principal, window,
+               scene.ambient, scene.background, len(scene.lights), options.wire_colour,
+               options.line_width, options.cutoff, options.maxdepth)
+        last = self._last_frame_uniform
+        # (the geometry kept with it, so that its id stays its own)
+        if last is not None and last[1] is geometry and _equal(last[0], key):
+            return last[2]
+        frame = self._new_frame_uniform(scene, options, geometry, window)
+        self._last_frame_uniform = (key, geometry, frame)
+        return frame
+
+    def _new_frame_uniform(self, scene: Scene, options: RenderOptions, geometry: SceneGeometry,
+                           window: tuple[int, int, int, int]) -> np.ndarray:
         near, far = depth_range(scene.camera, geometry.draws)
         camera = relative_camera(scene.camera, geometry.origin)
         frame = np.zeros((), layout.dtype(layout.FRAME))
@@ -1627,7 +1655,7 @@ class Renderer:
                   "normal": (height, width, 4)}
         attributes = {name: np.empty(shapes[name], np.int32 if name == "ids" else np.float32)
                       for name in names}   # (ids lent, where the record is, in one tile)
-        near, far = depth_range(scene.camera, geometry.draws)
+        near, far = depth_range(scene.camera, geometry.draws) if kind else (1.0, math.inf)
 
         def depth_to(raw: np.ndarray, out: np.ndarray) -> None:
             attribute_outputs.linear_depth(raw, scene.camera, near, far, out)

@@ -48,16 +48,19 @@ def test_the_power_table_draws_cos_n_within_a_level_for_each_object_its_own(rend
 @pytest.mark.parametrize("mode", ["gouraud", "phong"])
 def test_a_camera_or_scene_changed_in_place_is_drawn_as_changed(renderer, mode):
     """The renderer keeps the last frame's uniform while nothing it holds has changed: a
-    camera moved, or an ambient light changed, on the very objects is drawn anew, as the
-    reference draws it."""
+    camera's eye moved in place (a list's items), then the ambient light changed, on the very
+    same objects, are each drawn anew, as the reference draws them."""
     scene = sphere_scene(mode=mode)
+    scene.camera.eye = [0.0, -4.0, 1.0]
     before = renderer.render(scene)
-    scene.camera.eye = (0.6, -3.9, 1.2)
-    scene.ambient = (0.5, 0.4, 0.3)
+    scene.camera.eye[0], scene.camera.eye[1], scene.camera.eye[2] = 0.6, -3.9, 1.2
+    moved = renderer.render(scene)
+    assert np.abs(moved.astype(int) - before.astype(int)).max() > 20
     hits = hits_for(scene)
-    image = renderer.render(scene)
-    assert np.abs(image.astype(int) - before.astype(int)).max() > 20
-    assert_matches(image, expected_pixels(scene, hits, mode), hits.smooth_interior())
+    assert_matches(moved, expected_pixels(scene, hits, mode), hits.smooth_interior())
+    scene.ambient = (0.5, 0.4, 0.3)
+    assert_matches(renderer.render(scene), expected_pixels(scene, hits, mode),
+                   hits.smooth_interior())
 
 
 def test_specular_models_differ(renderer):

@@ -40,15 +40,6 @@ MAX_QUERY_RAYS = 1 << 24
 NEAREST_FRACTION = 1e-9
 
 
-def _equal(first: tuple[Any, ...], second: tuple[Any, ...]) -> bool:
-    """Whether two keys of plain values are equal (False where a value, such as an array
-    set on a camera, does not compare to one truth value)."""
-    try:
-        return bool(first == second)
-    except (TypeError, ValueError):
-        return False
-
-
 def light_kinds(scene: Scene) -> tuple[int, ...]:
     """Each light's kind, as LIGHT_KINDS numbers them."""
     return tuple(LIGHT_KINDS["LIGHT_DIRECTIONAL"] if light.position is None
@@ -926,13 +917,16 @@ class Renderer:
         """The frame uniform: the last one again where the camera, the window, the geometry
         and the settings it holds are the same (a frame that moves only a light)."""
         camera = scene.camera
-        key = (camera.eye, camera.look, camera.up, camera.fov, camera.vfov, camera.width,
-               camera.height, camera.projection, camera.view_height, camera.principal, window,
-               scene.ambient, scene.background, len(scene.lights), options.wire_colour,
-               options.line_width, options.cutoff, options.maxdepth)
+        # (vectors copied as tuples of numbers: a list or array changed in place is new)
+        key = (tuple(camera.eye), tuple(camera.look), tuple(camera.up), camera.fov, camera.vfov,
+               camera.width, camera.height, camera.projection, camera.view_height,
+               None if camera.principal is None else tuple(camera.principal), window,
+               tuple(scene.ambient), tuple(scene.background), len(scene.lights),
+               tuple(options.wire_colour), options.line_width, tuple(options.cutoff),
+               options.maxdepth)
         last = self._last_frame_uniform
         # (the geometry kept with it, so that its id stays its own)
-        if last is not None and last[1] is geometry and _equal(last[0], key):
+        if last is not None and last[1] is geometry and last[0] == key:
             return last[2]
         frame = self._new_frame_uniform(scene, options, geometry, window)
         self._last_frame_uniform = (key, geometry, frame)

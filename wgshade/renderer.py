@@ -322,12 +322,12 @@ class FrameTargets:
     pixels: Any
     pixel_pool: ReadbackPool
     readback: Any = None
-    # by whether the frame is lit deferred, and whether its surface carries faces: the colour
-    # target, or the surface target (made on first use; the deferred source also writes the
-    # colour target, to find a frame's peak), bound with the pixel buffers of the last
-    # SOURCES_KEPT tiles, the newest first (a caller that keeps its last picture while the
-    # next is drawn has the next drawn into another buffer)
-    sources: dict[tuple[bool, bool], list[FrameSource]] = field(default_factory=dict)
+    # by whether the frame is lit deferred, whether its surface carries faces, and whether it
+    # reads the lit colours (_source): the colour target, the surface target (made on first
+    # use) or the lit colours, bound with the pixel buffers of the last SOURCES_KEPT tiles,
+    # the newest first (a caller that keeps its last picture while the next is drawn has the
+    # next drawn into another buffer)
+    sources: dict[tuple[bool, bool, bool], list[FrameSource]] = field(default_factory=dict)
     depth_texture: Any = None
     # the attribute pass's targets and their readback buffers, by name (made on first use)
     attribute_views: dict[str, Any] = field(default_factory=dict)

@@ -2,7 +2,9 @@
 after it against the same frames without radiosity, timed in turn, round after round.
 
     PYTHONPATH=. .venv/bin/python benchmarks/radiosity.py [--patch-size 120] [--residual 0.001]
-                                             [--size 512] [--repeats 9]
+                                             [--elements N] [--size 512] [--repeats 9]
+
+(`--elements 4`: every patch cut 4 x 4, about 10,000 elements at 120 mm.)
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--patch-size", type=float, default=120.0)
     parser.add_argument("--residual", type=float, default=1e-3)
+    parser.add_argument("--elements", type=int, default=None)
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--repeats", type=int, default=9)
     args = parser.parse_args()
@@ -38,7 +41,7 @@ def main() -> None:
         scene = load_scene(CORNELL)
     scene = replace(scene, camera=scene.camera.with_size(args.size, args.size),
                     options=replace(scene.options, patch_size=args.patch_size,
-                                    residual=args.residual))
+                                    residual=args.residual, elements=args.elements))
     renderer = Renderer()
     started = time.perf_counter()
     solution = renderer.radiosity(scene)

@@ -420,6 +420,7 @@ def test_radiosity_from_the_command_line_and_its_bad_values(tmp_path):
     corner = (2 * half * math.atan(half)) / (2 * math.pi)
     assert abs(int(iio.imread(out)[16, 16, 0]) - 255 * 0.5 * 4 * corner) <= 1.5
     for flags, words in ((["--patch-size", "0"], "patch size"), (["--residual", "2"], "residual"),
+                         (["--elements", "3"], "elements"),
                          (["--mode", "wireframe"], "wire frame")):
         bad = tmp_path / "bad.png"
         assert_one_line_error(run("render", str(scene), "-o", str(bad), *flags), 2, words)

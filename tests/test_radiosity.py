@@ -228,11 +228,68 @@ def test_kept_form_factors_give_the_solution_that_casting_again_gives(renderer, 
     from wgshade import radiosity
 
     scene = cornell(200.0)
+    # (every element traced: probes decide by the light of the shot that casts the factors)
+    monkeypatch.setattr(radiosity, "PROBED_LIGHT", 0.0)
     kept = solve(scene, 200.0, residual=1e-3, device=renderer.device)
     monkeypatch.setattr(radiosity, "FACTOR_BYTES", 0)
     cast = solve(scene, 200.0, residual=1e-3, device=renderer.device)
     assert kept.shots == cast.shots and kept.shots > 2 * len(kept.elements.patch_areas)
     np.testing.assert_allclose(kept.radiosity, cast.radiosity, rtol=1e-5, atol=1e-7)
+
+
+def test_a_dim_far_shooters_probes_decide_and_a_shadow_edge_between_them_is_traced(renderer):
+    """A dim lamp far over a floor cut 4 x 4 (too dim for every element's own ray): where
+    nothing is in the way its probes see it, and every element gets its unoccluded factor;
+    where a blocker's shadow edge crosses the floor's patches, the probes disagree and each
+    element is traced. Both against numpy: rho F (Lambert) B, times each element's
+    visibility of the lamp's patches' centroids."""
+    floor = square((0, 0, 0), (1, 0, 0), (0, 1, 0))
+    lamp = square((0.4, 0.4, 3.0), (0, 1, 0), (1, 0, 0), size=0.2)
+    # x < 0.4 at z = 1.5, half way: the shadow's edge near x = 0.3 on the floor, across the
+    # floor's patches (cut 2 a side, their edges at x = 0.5)
+    blocker = Mesh(np.array([[-1, -1, 1.5], [0.4, -1, 1.5], [0.4, 2, 1.5], [-1, 2, 1.5]], float),
+                   None, quads=np.array([[0, 1, 2, 3]]))
+    emit = 0.01
+    black = Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0, 0, 0))
+    dim = Object(lamp, Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0, 0, 0),
+                                emit=(emit,) * 3))
+    for blockers in ((), (Object(blocker, black),)):
+        scene = Scene(objects=[receiver(floor), dim, *blockers], lights=[])
+        lamps = shooters(scene, 1.0, 1) - (shooters(scene, 1.0, 2) if blockers else 0)
+        solution = solve(scene, 1.0, residual=1e-9, max_shots=lamps, device=renderer.device,
+                         elements_cut=4)
+        elements = solution.elements
+        mine = slice(0, elements.starts[1])
+        lamp_patches = elements.patch_corners[elements.patch_starts[1]:elements.patch_starts[2]]
+        centres, normals = elements.centres[mine], elements.normals[mine]
+        factors = lambert_form_factors(centres, normals, lamp_patches)
+        # where each ray to a lamp patch's centroid crosses z = 1.5, and whether x < 0.5 there
+        aims = lamp_patches.mean(axis=1)
+        crossing = centres[:, None, :2] + 0.5 * (aims[None, :, :2] - centres[:, None, :2])
+        seen = crossing[..., 0] > 0.4 if blockers else np.ones(factors.shape, bool)
+        expected = emit * (factors * seen).sum(axis=1)
+        assert 1.0 * emit * factors.max() < radiosity.PROBED_LIGHT   # dim: the probes decide
+        np.testing.assert_allclose(solution.radiosity[mine, 0], expected, rtol=2e-3)
+        if blockers:
+            # the edge crosses patches: in those, elements lit and elements in shadow
+            lit = expected > 0.0
+            crossed = [patch for patch in range(elements.patch_starts[1])
+                       if 0 < lit[elements.patch_of[mine] == patch].sum() < 16]
+            assert len(crossed) >= 2
+
+
+def test_probes_keep_the_cornell_box_within_a_level_or_so_of_every_element_traced(
+        renderer, monkeypatch):
+    """The probes' cost: far shooters dim enough to be decided by 4 elements' rays of 16
+    can miss a shadow's edge between them. On the Cornell box, every patch cut 4 x 4, the
+    solution against the one with every element traced."""
+    scene = cornell(120.0)
+    probed = solve(scene, 120.0, residual=1e-3, device=renderer.device, elements_cut=4)
+    monkeypatch.setattr(radiosity, "PROBED_LIGHT", 0.0)
+    traced = solve(scene, 120.0, residual=1e-3, device=renderer.device, elements_cut=4)
+    levels = 255 * np.abs(np.clip(probed.radiosity, 0, 1) - np.clip(traced.radiosity, 0, 1))
+    assert np.percentile(levels, 99.9) < 1.0 and levels.max() < 3.0
+    assert levels.max() > 0.0     # (the probes did decide)
 
 
 def test_an_interrupted_solve_keeps_what_it_has(renderer):

@@ -153,6 +153,9 @@ def _add_shading_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--residual", type=float, metavar="R",
                         help="radiosity: solve until the unshot energy is under R of what "
                              "the emitters and lights put in (default 0.001)")
+    parser.add_argument("--elements", type=int, metavar="N",
+                        help="radiosity: cut every patch into N x N elements, N 1, 2 or 4 "
+                             "(default 2 x 2, and 4 x 4 where the solution bends)")
 
 
 def _add_input(parser: argparse.ArgumentParser,
@@ -207,7 +210,7 @@ def _chosen_options(args: argparse.Namespace, base: RenderOptions) -> RenderOpti
               ("mode", "specular", "power", "model", "fresnel", "viewer", "interpolation",
                "normalise", "gamma",
                "all_edges", "line_width", "wire_colour", "samples", "maxdepth",
-               "radiosity", "patch_size", "residual")
+               "radiosity", "patch_size", "residual", "elements")
               if getattr(args, name, None) is not None}
     return replace(base, **chosen)
 

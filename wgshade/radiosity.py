@@ -11,7 +11,8 @@ Greenberg 1988) shoots the patches with the most unshot energy to every element,
 within SHOOT_SHARE of the most in one pass, with form factors cast as rays (Wallace,
 Elmquist and Haines 1989) through a bounding volume hierarchy of the scene's triangles that
 can block a ray, until the unshot energy is under `residual` of what the emitters and
-lights put in (wgsl/radiosity.wgsl).
+lights put in (wgsl/radiosity.wgsl). A far, dim shooter's visibility from a patch cut 4 x 4
+is decided by 4 of its elements' rays where they agree (PROBED_LIGHT).
 
 The solution is shown through the meshes' vertex colours: radiosity_scene() gives each
 object its elements' mesh (coarse elements split where they meet finer ones: no
@@ -45,6 +46,8 @@ DEFAULT_PATCH_SHARE = 1.0 / 12.0
 # 2 x 2 elements of 60 mm patches, elements of the same size.
 ELEMENT_LEVELS = (2, 4)
 FINEST_LEVEL = ELEMENT_LEVELS[-1]
+# the cuts a user can choose for every patch in their place (1: the patches themselves)
+ELEMENT_CUTS = (1, 2, 4)
 # a patch's places on the device (its factors from a shooter whole vec4us of 8 16-bit floats:
 # the finest level a multiple of 4)
 ELEMENTS_PER_PATCH = FINEST_LEVEL ** 2
@@ -53,6 +56,12 @@ ELEMENTS_PER_PATCH = FINEST_LEVEL ** 2
 # levels.
 REFINE_ERROR = 0.01
 MAX_LEVEL = 64                    # segments an edge at most, per object
+# A far shooter's factors to a patch cut 4 x 4 are decided by 4 of its elements' rays (the
+# probes) where they agree and the shooter brings an element at most this much light (pixel
+# units, a quarter of a level): as hierarchical radiosity links coarsely where B F is small
+# (Hanrahan, Salzman and Aupperle 1991). The probes can miss a shadow's edge between them;
+# 0 traces every element.
+PROBED_LIGHT = 0.25 / 255.0
 SAMPLE_LEVEL = 4                  # the shooter sampled at 4^2 = 16 points
 # Every patch with at least this share of the most unshot energy shoots in the same pass, up
 # to MAX_SHOOTERS of them; PASSES_PER_SUBMIT passes go in one submit, the unshot energy read
@@ -143,9 +152,11 @@ def _frames(meshes: list[Mesh]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return corners, cross / np.maximum(length, 1e-300)[:, None], length / 2.0
 
 
-def mesh_elements(scene: Scene, size: float, levels: np.ndarray | None = None) -> Elements:
+def mesh_elements(scene: Scene, size: float, levels: np.ndarray | int | None = None
+                  ) -> Elements:
     """Each object cut into patches no longer a side than `size` (within MAX_LEVEL), each
-    patch p into levels[p]^2 elements (ELEMENT_LEVELS[0]^2 where not given)."""
+    patch p into levels[p]^2 elements (one level for all where a number,
+    ELEMENT_LEVELS[0]^2 where not given)."""
     patch_meshes = []
     for obj in scene.objects:
         edges = np.diff(obj.mesh.vertices[obj.mesh.faces][:, [0, 1, 2, 0]], axis=1)
@@ -154,7 +165,8 @@ def mesh_elements(scene: Scene, size: float, levels: np.ndarray | None = None) -
         patch_meshes.append(subdivided(obj.mesh, level))
     patch_corners, patch_normals, patch_areas = _frames(patch_meshes)
     count = len(patch_corners)
-    levels = np.full(count, ELEMENT_LEVELS[0]) if levels is None else np.asarray(levels)
+    levels = np.full(count, ELEMENT_LEVELS[0] if levels is None else levels) \
+        if levels is None or np.isscalar(levels) else np.asarray(levels)
     corner_normals = (np.concatenate([vertex_normals(mesh)[mesh.faces] for mesh in patch_meshes])
                       if count else np.zeros((0, 3, 3)))
     firsts = np.concatenate([[0], np.cumsum(levels ** 2)]).astype(np.int64)
@@ -254,11 +266,24 @@ def occluders(scene: Scene) -> np.ndarray:
     return triangles[blocks]
 
 
+def _probe_elements(level: int) -> list[int]:
+    """The elements of a patch cut level x level whose visibility decides a far shooter's for
+    all of them where they agree: the three at its corners and the one at its centroid."""
+    weights, triangles = barycentric_grid(level)
+    centroids = weights[triangles].mean(axis=1)
+    aims = np.concatenate([np.eye(3), np.full((1, 3), 1.0 / 3.0)])
+    return [int(np.argmin(np.linalg.norm(centroids - aim, axis=1))) for aim in aims]
+
+
 def _sample_weights(level: int) -> np.ndarray:
     """Barycentric weights (level^2, 4) of the centroids of a triangle cut level x level."""
     weights, triangles = barycentric_grid(level)
     centroids = weights[triangles].mean(axis=1)
     return np.concatenate([centroids, np.zeros((len(centroids), 1))], axis=1).astype(np.float32)
+
+
+# the passes dispatched from the solver's indirect buffer, 16 bytes apart
+INDIRECT = ("cast_factors", "trace_deferred")
 
 
 class Solver:
@@ -294,8 +319,9 @@ class Solver:
         self.count = count
         self.radiosity = buffer(np.zeros((count, 4), np.float32))
         self.unshot = buffer(np.zeros((count, 4), np.float32))
-        self.shots = buffer(np.zeros(8 + 6 * MAX_SHOOTERS, np.uint32))
-        self._factor_groups = gpu.create_buffer(size=12, usage=usage.INDIRECT | usage.COPY_DST)
+        self.shots = buffer(np.zeros(12 + 6 * MAX_SHOOTERS, np.uint32))
+        # the factor pass's workgroups, then trace_deferred's
+        self._groups = gpu.create_buffer(size=32, usage=usage.INDIRECT | usage.COPY_DST)
         self.rays = buffer(np.zeros(8, np.float32))
         self.blocked = buffer(np.zeros(1, np.uint32))
         self._fixed = [buffer(solve, usage.UNIFORM), buffer(table), None, None, self.shots,
@@ -310,7 +336,13 @@ class Solver:
         self._factors = gpu.create_buffer(size=rows * row_bytes, usage=usage.STORAGE)
         self._factored = buffer(np.zeros(len(patch_table), np.uint32))
         self._refined = buffer(np.zeros(1, np.uint32))   # the patches cut anew (refine)
+        # the pairs whose elements are traced one by one, room for a pass's every pair (those
+        # cast: a pass has at most MAX_SHOOTERS shooters, and no more than `rows`)
+        capacity = min(MAX_SHOOTERS, rows) * patches
+        self._deferred = gpu.create_buffer(size=4 * (2 + capacity), usage=usage.STORAGE)
         code = compose(("bvh", "radiosity"), {"LEAF_SIZE": str(bvh.LEAF_SIZE),
+                                             "PROBES": ", ".join(f"{k}u" for k in
+                                                                 _probe_elements(FINEST_LEVEL)),
                                              "ELEMENTS_PER_PATCH": str(ELEMENTS_PER_PATCH),
                                              "MAX_SHOOTERS": str(MAX_SHOOTERS),
                                              "SHOOT_SHARE": repr(float(SHOOT_SHARE))})
@@ -318,7 +350,7 @@ class Solver:
         compute = wgpu.ShaderStage.COMPUTE
         kinds = ["uniform", "read-only-storage", "storage", "storage", "storage",
                  "read-only-storage", "read-only-storage", "storage", "read-only-storage",
-                 "storage", "storage", "read-only-storage"]
+                 "storage", "storage", "read-only-storage", "storage"]
         self._layout = gpu.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": {"type": kind}}
             for binding, kind in enumerate(kinds)])
@@ -329,13 +361,13 @@ class Solver:
         pipeline_layout = gpu.create_pipeline_layout(bind_group_layouts=[
             self._layout, empty_layout, bvh_layout])
         self._empty = gpu.create_bind_group(layout=empty_layout, entries=[])
+        constants = {"KEEP_FACTORS": 1 if self.keep_factors else 0, "FACTOR_ROWS": rows,
+                     "DEFERRED_CAPACITY": capacity, "PROBED_LIGHT": PROBED_LIGHT}
         self._pipelines = {name: gpu.create_compute_pipeline(
-            layout=pipeline_layout, compute={
-                "module": module, "entry_point": name,
-                "constants": {"KEEP_FACTORS": 1 if self.keep_factors else 0,
-                              "FACTOR_ROWS": rows}})
-            for name in ("select_shooters", "cast_factors", "recast_factors", "shoot",
-                         "visibility")}
+            layout=pipeline_layout, compute={"module": module, "entry_point": name,
+                                             "constants": constants})
+            for name in ("select_shooters", "cast_factors", "size_deferred", "trace_deferred",
+                         "recast_factors", "shoot", "visibility")}
         self._bvh_group = gpu.create_bind_group(layout=bvh_layout, entries=[
             {"binding": k, "resource": {"buffer": buffer(data)}}
             for k, data in enumerate((hierarchy.nodes, hierarchy.triangles))])
@@ -387,7 +419,7 @@ class Solver:
         if self._group is None:
             resources = self._fixed[:2] + [self.radiosity, self.unshot] + self._fixed[4:] + [
                 self.rays, self.blocked, self._patches, self._factors, self._factored,
-                self._refined]
+                self._refined, self._deferred]
             self._group = self.device.device.create_bind_group(layout=self._layout, entries=[
                 {"binding": k, "resource": {"buffer": b}} for k, b in enumerate(resources)])
         return self._group
@@ -397,10 +429,10 @@ class Solver:
         compute_pass.set_bind_group(0, self._bind())
         compute_pass.set_bind_group(1, self._empty)
         compute_pass.set_bind_group(2, self._bvh_group)
-        if name == "select_shooters":
+        if name in ("select_shooters", "size_deferred"):
             compute_pass.dispatch_workgroups(1)
-        elif name == "cast_factors":
-            compute_pass.dispatch_workgroups_indirect(self._factor_groups, 0)
+        elif name in INDIRECT:
+            compute_pass.dispatch_workgroups_indirect(self._groups, 16 * INDIRECT.index(name))
         else:
             groups = max(1, math.ceil(threads / 64))
             compute_pass.dispatch_workgroups(min(groups, 65535), math.ceil(groups / 65535))
@@ -456,9 +488,14 @@ class Solver:
             self._dispatch(compute_pass, "select_shooters", 1)
             compute_pass.end()
             # (a dispatch cannot read its size from a buffer it binds)
-            encoder.copy_buffer_to_buffer(self.shots, 16, self._factor_groups, 0, 12)
+            encoder.copy_buffer_to_buffer(self.shots, 16, self._groups, 0, 12)
             compute_pass = encoder.begin_compute_pass()
             self._dispatch(compute_pass, "cast_factors", 0)
+            self._dispatch(compute_pass, "size_deferred", 1)
+            compute_pass.end()
+            encoder.copy_buffer_to_buffer(self.shots, 32, self._groups, 16, 12)
+            compute_pass = encoder.begin_compute_pass()
+            self._dispatch(compute_pass, "trace_deferred", 0)
             self._dispatch(compute_pass, "shoot", len(self.elements.patch_areas))
             compute_pass.end()
         gpu.queue.submit([encoder.finish()])
@@ -503,22 +540,27 @@ def direct_light(scene: Scene, elements: Elements, solver: Solver) -> np.ndarray
 
 def solve(scene: Scene, size: float | None = None, residual: float = 1e-3,
           max_shots: int | None = None, device: Any = None,
-          progress: Callable[[float, int], None] | None = None) -> Solution:
+          progress: Callable[[float, int], None] | None = None,
+          elements_cut: int | None = None) -> Solution:
     """The scene's radiosity solution, to `residual` (unshot energy over what the emitters
     and the lights' first shot put in). Each patch is first cut into ELEMENT_LEVELS[0]^2
     elements; the first pass (the lights' direct light and the brightest patches' shots)
     shows where the solution bends, and the patches there are cut finer (refined), as Cohen,
     Greenberg, Immel and Brock (1986) cut elements after the first shots; then the solve.
-    Interrupted (Ctrl-C), what it has so far."""
+    Interrupted (Ctrl-C), what it has so far. `elements_cut` (one of ELEMENT_CUTS) cuts every
+    patch that many a side instead, none finer later."""
     if not (math.isfinite(residual) and 0.0 < residual < 1.0):
         raise InputError(f"radiosity residual must be between 0 and 1, got {residual!r}")
+    if elements_cut is not None and elements_cut not in ELEMENT_CUTS:
+        raise InputError(f"radiosity elements must be one of "
+                         f"{', '.join(map(str, ELEMENT_CUTS))} a side, got {elements_cut!r}")
     size = patch_size(scene, size)
-    elements = mesh_elements(scene, size)
+    elements = mesh_elements(scene, size, elements_cut)
     solver = Solver(elements, device)
     limit = max_shots if max_shots is not None else 20 * solver.count + 100
     direct = direct_light(scene, elements, solver)
     solver.start(elements.emission + direct)
-    for _ in ELEMENT_LEVELS[1:]:
+    for _ in ELEMENT_LEVELS[1:] if elements_cut is None else ():
         solver.shoot(1, limit)
         finer = refined(elements, solver.result())
         if len(finer):

@@ -1493,11 +1493,12 @@ class Renderer:
         options = options if options is not None else scene.options
         key = (tuple(id(obj.mesh) for obj in scene.objects),
                repr([(obj.material.diffuse, obj.material.emit) for obj in scene.objects]),
-               repr(scene.lights), options.patch_size, options.residual)
+               repr(scene.lights), options.patch_size, options.residual, options.elements)
         kept = self._solutions.get(key)
         if kept is None:
             with self.device.lock:
                 solution = solve(scene, options.patch_size, options.residual,
+                                 elements_cut=options.elements,
                                  device=self.device, progress=progress)
             # the last scene's (an interrupted one too: the picture shows what it has), its
             # meshes kept with it so that their ids stay theirs

@@ -696,11 +696,14 @@ class RenderOptions:
     samples: int = 1
     jitter: bool = True
     # Radiosity (wgshade/radiosity.py): diffuse interreflection solved for the scene, in
-    # elements of about `patch_size` (None: 1/24 of the scene's diagonal), until the unshot
-    # energy is under `residual` of what the emitters and lights put in.
+    # patches of about `patch_size` (None: 1/12 of the scene's diagonal), until the unshot
+    # energy is under `residual` of what the emitters and lights put in. Each patch is cut
+    # into 2 x 2 elements, and 4 x 4 where the solution bends, or into `elements` x
+    # `elements` (1, 2 or 4) everywhere.
     radiosity: bool = False
     patch_size: float | None = None
     residual: float = 1e-3
+    elements: int | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.maxdepth, (int, np.integer)) or not 0 <= self.maxdepth <= 30:
@@ -733,6 +736,9 @@ class RenderOptions:
         if not (math.isfinite(self.residual) and 0.0 < self.residual < 1.0):
             raise InputError(f"radiosity residual must be between 0 and 1, got "
                              f"{self.residual!r}")
+        if self.elements not in (None, 1, 2, 4):
+            raise InputError(f"radiosity elements must be 1, 2 or 4 a side, got "
+                             f"{self.elements!r}")
         if self.radiosity and self.mode == "wireframe":
             raise InputError("radiosity is shown in flat, gouraud, phong or trace shading, "
                              "not the wire frame")

@@ -38,6 +38,7 @@ struct Shots {
     budget: u32,         // shots left to take (set by the host)
     new_count: u32,      // of this pass's shooters, those whose factors are to be cast
     factor_groups: vec4u,  // the factor pass's workgroups (x, y, z), for its indirect dispatch
+    deferred_groups: vec4u,  // trace_deferred's workgroups, for its indirect dispatch
     shooting: array<vec4f, MAX_SHOOTERS>,   // each shooter's unshot radiosity, taken from it
     shooter: array<u32, MAX_SHOOTERS>,
     new_shooter: array<u32, MAX_SHOOTERS>,  // the slots (in `shooter`) of those to be cast
@@ -64,9 +65,17 @@ struct Shots {
 @group(0) @binding(10) var<storage, read_write> factored: array<u32>;
 // The patches just cut into new elements, whose factors are cast again (recast_factors).
 @group(0) @binding(11) var<storage, read> refined: array<u32>;
+// The pairs (as cast_factors numbers them) whose every element the factor pass leaves to
+// trace_deferred: how many near shooters' pairs, and how many undecided far ones, then the
+// list's DEFERRED_CAPACITY places (a pass's every pair), the near ones from the front, the
+// undecided ones from the back (each kind together, as its lanes take as long).
+@group(0) @binding(12) var<storage, read_write> deferred: array<atomic<u32>>;
 override KEEP_FACTORS: bool = false;
 // The rows of `factors`: every patch's where KEEP_FACTORS, else the most shooters a pass.
 override FACTOR_ROWS: u32 = 1u;
+override DEFERRED_CAPACITY: u32 = 1u;
+const NEAR: u32 = 0u;
+const UNDECIDED: u32 = 1u;
 
 const ELEMENTS_PER_PATCH: u32 = {{ELEMENTS_PER_PATCH}}u;
 const FACTOR_BLOCKS: u32 = ELEMENTS_PER_PATCH / 8u;   // (the finest level a multiple of 4)
@@ -77,6 +86,9 @@ const SHOOT_SHARE: f32 = {{SHOOT_SHARE}};
 // A shooter nearer than this many times its area (squared distance) is tested for
 // visibility at every point of sample_weights, a farther one at its centroid alone.
 const NEAR_FIELD: f32 = 10.0;
+// The probes decide for a far shooter only where it brings an element less light than this
+// (pixel units; radiosity.PROBED_LIGHT): they can miss the edge of a shadow.
+override PROBED_LIGHT: f32 = 0.0;
 const SELECT_SIZE: u32 = 256u;
 var<workgroup> most_energy: array<f32, SELECT_SIZE>;
 var<workgroup> listed: atomic<u32>;
@@ -139,6 +151,8 @@ fn select_shooters(@builtin(local_invocation_index) lane: u32) {
     }
     workgroupBarrier();
     if (lane == 0u) {
+        atomicStore(&deferred[NEAR], 0u);
+        atomicStore(&deferred[UNDECIDED], 0u);
         let count = min(atomicLoad(&listed), room);
         shots.count = count;
         shots.total += count;
@@ -177,16 +191,26 @@ fn triangle_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
 // near one's sample points. A shooter that reaches below the receiver's plane, where the
 // exact form does not hold, is a sum of discs at those points instead (Wallace et al.:
 // cos_r cos_s a / (pi r^2 + a) for each point's share a of its area).
-fn form_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
+// How many of the shooter's points a receiver at `point` samples: none where it cannot see
+// the shooter (wholly behind the receiver, or facing away from it), every point of
+// sample_weights where the shooter is near, else its centroid alone.
+fn sample_count(point: vec3f, normal: vec3f, shooter: Patch) -> u32 {
     let centre = (shooter.a.xyz + shooter.b.xyz + shooter.c.xyz) / 3.0;
     let to_centre = centre - point;
     let heights = vec3f(dot(normal, shooter.a.xyz - point), dot(normal, shooter.b.xyz - point),
                         dot(normal, shooter.c.xyz - point));
     let facing = dot(shooter.normal.xyz, point - centre) > 0.0;
-    // (no sample arrives from a shooter wholly behind the receiver, or facing away from it)
     let seen = facing && max(max(heights.x, heights.y), heights.z) > 0.0;
     let near = seen && dot(to_centre, to_centre) < NEAR_FIELD * shooter.a.w;
-    let samples = select(select(0u, 1u, seen), solve.samples, near);
+    return select(select(0u, 1u, seen), solve.samples, near);
+}
+
+// (`traced` false: as if nothing were in the way)
+fn form_factor(point: vec3f, normal: vec3f, shooter: Patch, traced: bool) -> f32 {
+    let heights = vec3f(dot(normal, shooter.a.xyz - point), dot(normal, shooter.b.xyz - point),
+                        dot(normal, shooter.c.xyz - point));
+    let samples = sample_count(point, normal, shooter);
+    let near = samples > 1u;
     let share = shooter.a.w / f32(max(samples, 1u));
     let origin = point + normal * solve.ray_offset;
     var disc_sum = 0.0;
@@ -201,8 +225,8 @@ fn form_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
         let cos_receiver = dot(normal, direction);
         let cos_shooter = -dot(shooter.normal.xyz, direction);
         if (cos_receiver > 0.0 && cos_shooter > 0.0
-            && !tree_occluded(whole_tree(), origin, direction,
-                                 distance - 2.0 * solve.ray_offset)) {
+            && !(traced && tree_occluded(whole_tree(), origin, direction,
+                                         distance - 2.0 * solve.ray_offset))) {
             disc_sum += cos_receiver * cos_shooter * share / (3.14159265 * distance2 + share);
             arriving += 1u;
         }
@@ -219,8 +243,19 @@ fn factor_row(slot: u32) -> u32 {
     return select(slot, shots.shooter[slot], KEEP_FACTORS);
 }
 
-fn element_factor(element: u32, shooter: Patch) -> f32 {
-    return form_factor(elements[element].centre.xyz, elements[element].normal.xyz, shooter);
+fn element_factor(element: u32, shooter: Patch, traced: bool) -> f32 {
+    return form_factor(elements[element].centre.xyz, elements[element].normal.xyz, shooter,
+                       traced);
+}
+
+// Whether nothing lies between the element's centre and the shooter's centroid (a far
+// shooter's one visibility ray).
+fn sees_centroid(element: u32, shooter: Patch) -> bool {
+    let point = elements[element].centre.xyz;
+    let offset = (shooter.a.xyz + shooter.b.xyz + shooter.c.xyz) / 3.0 - point;
+    let distance = length(offset);
+    return !tree_occluded(whole_tree(), point + elements[element].normal.xyz * solve.ray_offset,
+                          offset / max(distance, 1e-30), distance - 2.0 * solve.ray_offset);
 }
 
 // The form factors from the receiving patch's elements to the shooter (none to itself),
@@ -234,17 +269,42 @@ fn cast_row(row: u32, shooter: u32, receiver: u32) {
         if (shooter != receiver) {
             for (var k = 0u; k < 4u; k++) {
                 let e = first + 8u * b + 2u * k;
-                packed[k] = pack2x16float(vec2f(element_factor(e, shooting_patch),
-                                                element_factor(e + 1u, shooting_patch)));
+                packed[k] = pack2x16float(vec2f(element_factor(e, shooting_patch, true),
+                                                element_factor(e + 1u, shooting_patch, true)));
             }
         }
         factors[at + b] = packed;
     }
 }
 
+// Whether any of `seen`'s corners is in front of the plane of `viewer` (else no point of
+// `viewer` sees `seen`, and no point of `seen` is seen by `viewer`'s front: form_factor gives
+// every element of the one nothing from the other).
+fn in_front(viewer: Patch, seen: Patch) -> bool {
+    let heights = vec3f(dot(viewer.normal.xyz, seen.a.xyz - viewer.a.xyz),
+                        dot(viewer.normal.xyz, seen.b.xyz - viewer.a.xyz),
+                        dot(viewer.normal.xyz, seen.c.xyz - viewer.a.xyz));
+    return max(max(heights.x, heights.y), heights.z) > 0.0;
+}
+
+// A receiving patch's probes, the elements whose rays decide for all of a far shooter's
+// (for a patch cut 4 x 4, its three corner elements and its middle one; else all of them).
+const PROBES = array<u32, 4>({{PROBES}});
+
+fn defer(kind: u32, pair: u32) {
+    let place = atomicAdd(&deferred[kind], 1u);
+    atomicStore(&deferred[2u + select(place, DEFERRED_CAPACITY - 1u - place, kind == UNDECIDED)],
+                pair);
+}
+
 // One invocation for each pair of a shooter to be cast and a receiving patch. One pair an
 // invocation keeps each invocation's loops short: llvmpipe ends a shader's loops, silently,
-// after 65535 iterations in all.
+// after 65535 iterations in all. A far shooter's factors are its elements' unoccluded ones
+// times their visibility, one ray each from the centre: the probes' rays decide for every
+// element where they agree. Pairs with a near shooter, and those whose probes disagree, are
+// listed for trace_deferred, which traces each element's own rays, one invocation a pair of
+// elements: in one pass here a lane with 16 rays an element to trace keeps the 7 beside it
+// in its SIMD vector waiting.
 @compute @workgroup_size(64)
 fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
     let pair = id.x + id.y * 65535u * 64u;
@@ -252,7 +312,101 @@ fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let slot = shots.new_shooter[pair / solve.patches];
-    cast_row(factor_row(slot), shots.shooter[slot], pair % solve.patches);
+    let row = factor_row(slot);
+    let shooter = shots.shooter[slot];
+    let receiver = pair % solve.patches;
+    let shooting_patch = patches[shooter];
+    let count = element_count(receiver);
+    let first = receiver * ELEMENTS_PER_PATCH;
+    let at = (row * solve.patches + receiver) * FACTOR_BLOCKS;
+    if (shooter == receiver || !in_front(patches[receiver], shooting_patch)
+        || !in_front(shooting_patch, patches[receiver])) {
+        for (var b = 0u; b < FACTOR_BLOCKS; b++) {
+            factors[at + b] = vec4u(0u);
+        }
+        return;
+    }
+    var unoccluded = array<f32, ELEMENTS_PER_PATCH>();
+    var near = false;
+    var most = 0.0;   // the largest unoccluded factor
+    for (var e = 0u; e < count; e++) {
+        let element = elements[first + e];
+        near = near || sample_count(element.centre.xyz, element.normal.xyz, shooting_patch) > 1u;
+        unoccluded[e] = element_factor(first + e, shooting_patch, false);
+        most = max(most, unoccluded[e]);
+    }
+    var lit = most > 0.0;   // whether any element gets light, unoccluded
+    // the most light this shot can bring an element, in pixel units (a patch shoots less,
+    // mostly, each later time its factors are used again)
+    let brightest = elements[first].reflectance.rgb * shots.shooting[slot].rgb * most;
+    let bright = !(max(max(brightest.r, brightest.g), brightest.b) < PROBED_LIGHT);
+    if (near) {
+        defer(NEAR, pair);
+        return;
+    }
+    var seen = 0u;
+    var hidden = 0u;
+    for (var p = 0u; p < 4u; p++) {
+        let e = select(PROBES[p], p, count <= 4u);
+        if (unoccluded[e] > 0.0) {
+            if (sees_centroid(first + e, shooting_patch)) {
+                seen++;
+            } else {
+                hidden++;
+                unoccluded[e] = 0.0;
+            }
+        }
+    }
+    // (a patch cut 2 x 2 or not at all has probed every element)
+    let probed = count <= 4u;
+    let decided = probed || !lit
+        || (!bright && seen + hidden > 0u && (seen == 0u || hidden == 0u));
+    if (!decided) {
+        defer(UNDECIDED, pair);
+        return;
+    }
+    let visible = select(0.0, 1.0, hidden == 0u || probed);
+    for (var b = 0u; b < (count + 7u) / 8u; b++) {
+        var packed = vec4u(0u);
+        for (var k = 0u; k < 4u; k++) {
+            let e = 8u * b + 2u * k;
+            packed[k] = pack2x16float(visible * vec2f(unoccluded[e], unoccluded[e + 1u]));
+        }
+        factors[at + b] = packed;
+    }
+}
+
+// trace_deferred's workgroups, one for each 8 pairs listed.
+@compute @workgroup_size(1)
+fn size_deferred() {
+    let groups = (atomicLoad(&deferred[NEAR]) + atomicLoad(&deferred[UNDECIDED]) + 7u) / 8u;
+    shots.deferred_groups = vec4u(min(groups, 65535u), (groups + 65534u) / 65535u, 1u, 0u);
+}
+
+// The factors of the pairs the factor pass left, each element traced with its own rays:
+// one invocation for each pair of elements of a listed pair (8 a pair).
+@compute @workgroup_size(64)
+fn trace_deferred(@builtin(global_invocation_id) id: vec3u) {
+    let index = id.x + id.y * 65535u * 64u;
+    let place = index / 8u;
+    let near = atomicLoad(&deferred[NEAR]);
+    if (place >= near + atomicLoad(&deferred[UNDECIDED])) {
+        return;
+    }
+    let pair = atomicLoad(&deferred[2u + select(DEFERRED_CAPACITY - 1u - (place - near), place,
+                                               place < near)]);
+    let slot = shots.new_shooter[pair / solve.patches];
+    let receiver = pair % solve.patches;
+    let e = 2u * (index % 8u);
+    if (e >= element_count(receiver)) {
+        return;
+    }
+    let shooting_patch = patches[shots.shooter[slot]];
+    let element = receiver * ELEMENTS_PER_PATCH + e;
+    let at = (factor_row(slot) * solve.patches + receiver) * FACTOR_BLOCKS + e / 8u;
+    factors[at][(e % 8u) / 2u] = pack2x16float(vec2f(
+        element_factor(element, shooting_patch, true),
+        element_factor(element + 1u, shooting_patch, true)));
 }
 
 // One invocation for each pair of a patch that has shot and a patch just cut anew: the
@@ -279,12 +433,14 @@ fn shoot(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let count = element_count(receiver);
-    let blocks = (count + 7u) / 8u;
+    // (every loop over the elements of constant length, unrolled: llvmpipe keeps `gathered`
+    // in registers only where it is indexed by constants; the places past `count` gather
+    // what is never used)
     var gathered = array<vec3f, ELEMENTS_PER_PATCH>();
     for (var k = 0u; k < shots.count; k++) {
         let row = (factor_row(k) * solve.patches + receiver) * FACTOR_BLOCKS;
         let shooting = shots.shooting[k].rgb;
-        for (var b = 0u; b < blocks; b++) {
+        for (var b = 0u; b < FACTOR_BLOCKS; b++) {
             let packed = factors[row + b];
             for (var k = 0u; k < 4u; k++) {
                 let factor = unpack2x16float(packed[k]);
@@ -294,10 +450,12 @@ fn shoot(@builtin(global_invocation_id) id: vec3u) {
         }
     }
     let first = receiver * ELEMENTS_PER_PATCH;
-    for (var e = 0u; e < count; e++) {
-        let gained = vec4f(elements[first + e].reflectance.rgb * gathered[e], 0.0);
-        radiosity[first + e] += gained;
-        unshot[first + e] += gained;
+    for (var e = 0u; e < ELEMENTS_PER_PATCH; e++) {
+        if (e < count) {
+            let gained = vec4f(elements[first + e].reflectance.rgb * gathered[e], 0.0);
+            radiosity[first + e] += gained;
+            unshot[first + e] += gained;
+        }
     }
 }
 

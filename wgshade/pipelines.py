@@ -39,7 +39,6 @@ PICKED_MATERIALS = 8
 SURFACE_FACE_LIMIT = 2 ** 24
 
 COLOUR_OUTPUT = ("normalise", "colour_target")
-LIT_OUTPUT = ("normalise", "lit_colours")   # after deferred lighting into lit colours
 DEFERRED_OUTPUT = ("normalise", "deferred_lighting", "covered_runs", "illumination")
 
 
@@ -132,21 +131,22 @@ OUTPUT_WORKGROUP_SIZE = 64
 # (8 lights, 1024x1024 on lavapipe; most likely spilled registers).
 OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8,
                                 ("reduce_peak", False): 16, ("find_covered_runs", True): 1,
-                                ("find_uncoloured_runs", True): 1,
                                 ("size_runs_dispatch", True): 1, ("light_runs", True): 1,
-                                ("colour_runs", True): 1}
+                                ("colour_runs", True): 1, ("encode_runs", True): 1}
 # Deferred lighting's passes in place of lighting every pixel: the covered runs of rows found
 # (the others painted), their dispatch sized, and only they lit (covered_runs.wgsl); into the
-# pixels, or into the colour target where frame normalisation finds its peak.
+# pixels, or into the lit colours where frame normalisation finds its peak (and encode_runs
+# then encodes the same runs).
 COVERED_RUNS = {"to_pixels": ("find_covered_runs", "size_runs_dispatch", "light_runs"),
-                "colour": ("find_uncoloured_runs", "size_runs_dispatch", "colour_runs")}
-RUN_FINDERS = ("find_covered_runs", "find_uncoloured_runs", "size_runs_dispatch")
+                "colour": ("find_covered_runs", "size_runs_dispatch", "colour_runs")}
+# the passes over the covered runs that light nothing: one pipeline for every model
+UNLIT_RUNS = ("find_covered_runs", "size_runs_dispatch", "encode_runs")
 
 
 def output_workgroups(entry_point: str, deferred: bool, width: int, height: int) -> tuple[int, int]:
     """The dispatch that covers a width x height tile, one workgroup to part of a row (for
     find_covered_runs, one invocation to each run of a row that light_runs lights)."""
-    if entry_point in ("find_covered_runs", "find_uncoloured_runs"):
+    if entry_point == "find_covered_runs":
         runs = math.ceil(width / OUTPUT_WORKGROUP_SIZE) * height
         return math.ceil(runs / OUTPUT_WORKGROUP_SIZE), 1
     if entry_point == "size_runs_dispatch":
@@ -354,16 +354,12 @@ class PipelineCache:
         ])
         self.empty_layout = device.create_bind_group_layout(entries=[])
 
-        def output_layout(source_format: str | None, deferred: bool, faces: bool = False
-                          ) -> Any:
-            # (a source format None: the lit colours' buffer)
-            source = ({"buffer": {"type": wgpu.BufferBindingType.read_only_storage}}
-                      if source_format is None else
-                      {"storage_texture": {"access": wgpu.StorageTextureAccess.read_only,
-                                           "format": source_format}})
+        def output_layout(source_format: str, deferred: bool, faces: bool = False) -> Any:
             return device.create_bind_group_layout(entries=[
                 {"binding": 0, "visibility": compute, "buffer": uniform},
-                {"binding": 1, "visibility": compute, **source},
+                {"binding": 1, "visibility": compute,
+                 "storage_texture": {"access": wgpu.StorageTextureAccess.read_only,
+                                     "format": source_format}},
                 {"binding": 2, "visibility": compute,
                  "buffer": {"type": wgpu.BufferBindingType.storage}},
                 {"binding": 3, "visibility": compute,
@@ -378,13 +374,11 @@ class PipelineCache:
               + ([{"binding": 6, "visibility": compute,
                    "buffer": {"type": wgpu.BufferBindingType.storage}}] if faces else []))
 
-        # The output pass's group 0, by whether it lights (the deferred source) or not,
-        # whether it records objects, faces and depth (surface_faces.wgsl), and whether it
-        # reads the lit colours that deferred lighting left (lit_colours.wgsl).
-        self.output_layouts = {(False, False, False): output_layout(COLOUR_FORMAT, False),
-                               (False, False, True): output_layout(None, False),
-                               (True, False, False): output_layout(SURFACE_FORMAT, True),
-                               (True, True, False): output_layout(SURFACE_FORMAT, True, True)}
+        # The output pass's group 0, by whether it lights (the deferred source) or not, and
+        # whether it records objects, faces and depth (surface_faces.wgsl).
+        self.output_layouts = {(False, False): output_layout(COLOUR_FORMAT, False),
+                               (True, False): output_layout(SURFACE_FORMAT, True),
+                               (True, True): output_layout(SURFACE_FORMAT, True, True)}
         self.lighting_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": uniform}
             for binding in (0, 1, 2)] + [{"binding": 3, "visibility": compute, "buffer": storage}])
@@ -569,14 +563,13 @@ class PipelineCache:
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,
-               faces: bool = False, rays: Rays | None = None, lit: bool = False) -> Any:
+               faces: bool = False, rays: Rays | None = None) -> Any:
         """The output pass; with a `model` it lights each pixel from the deferred surface,
         whose objects have `material_count` materials, with `faces` (the surface holds
         faces, not objects) it records objects, faces and depth, and with `rays` it casts
-        the trace mode's rays; without, it reads the colour target, or (`lit`) the colours
-        that deferred lighting left."""
-        if entry_point in RUN_FINDERS:   # they light nothing: one for every model
-            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None, False)
+        the trace mode's rays; without, it reads the colour target."""
+        if entry_point in UNLIT_RUNS:
+            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None)
             return self._output.get_or_build(key, self._build_output)
         traced = rays is not None
         # Beyond the materials picked by selects, every count reads the array alike.
@@ -587,17 +580,17 @@ class PipelineCache:
             # never picked, cost a select.
             material_count = max(material_count, 2)
         key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces,
-               rays if model is not None else None, lit and model is None)
+               rays if model is not None else None)
         return self._output.get_or_build(key, self._build_output)
 
-    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None,
-                                       bool]) -> Any:
-        entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays, lit = key
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None]
+                      ) -> Any:
+        entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays = key
         traced = rays is not None
         if model is None:
-            code = compose(LIT_OUTPUT if lit else COLOUR_OUTPUT,
+            code = compose(COLOUR_OUTPUT,
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
-            groups = [self.output_layouts[False, False, lit]]
+            groups = [self.output_layouts[False, False]]
         else:
             modules = DEFERRED_OUTPUT + ("surface_faces" if faces else "surface_objects",) + (
                 ("bvh", "solids", "trace") if traced else ())
@@ -609,7 +602,7 @@ class PipelineCache:
                 "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
                 "PICKED_MATERIALS": str(PICKED_MATERIALS),
                 **model_substitutions(model, grouped=traced and rays.grouped)})
-            groups = [self.output_layouts[True, faces, False], self.lighting_layout] + (
+            groups = [self.output_layouts[True, faces], self.lighting_layout] + (
                 [self.trace_layout, self.light_group_layout] if traced else [])
         module = self.device.create_shader_module(label="wgshade output", code=code)
         constants = {"NORMALISE_MODE": normalise_mode,

@@ -322,12 +322,11 @@ class FrameTargets:
     pixels: Any
     pixel_pool: ReadbackPool
     readback: Any = None
-    # by whether the frame is lit deferred, whether its surface carries faces, and whether it
-    # reads the lit colours (_source): the colour target, the surface target (made on first
-    # use) or the lit colours, bound with the pixel buffers of the last SOURCES_KEPT tiles,
-    # the newest first (a caller that keeps its last picture while the next is drawn has the
-    # next drawn into another buffer)
-    sources: dict[tuple[bool, bool, bool], list[FrameSource]] = field(default_factory=dict)
+    # by whether the frame is lit deferred and whether its surface carries faces (_source):
+    # the colour target or the surface target (made on first use), bound with the pixel
+    # buffers of the last SOURCES_KEPT tiles, the newest first (a caller that keeps its last
+    # picture while the next is drawn has the next drawn into another buffer)
+    sources: dict[tuple[bool, bool], list[FrameSource]] = field(default_factory=dict)
     depth_texture: Any = None
     # the attribute pass's targets and their readback buffers, by name (made on first use)
     attribute_views: dict[str, Any] = field(default_factory=dict)
@@ -733,13 +732,12 @@ class Renderer:
         storage = targets.recorded_storage
         targets.recorded = (readback if storage is None else storage, readback)
 
-    def _source(self, targets: FrameTargets, deferred: bool, faces: bool = False,
-                lit: bool = False) -> FrameSource:
-        """The output pass's source: the surface target (`deferred`), the colour target, or
-        (`lit`) the colours that deferred lighting left (its view None)."""
+    def _source(self, targets: FrameTargets, deferred: bool, faces: bool = False
+                ) -> FrameSource:
+        """The output pass's source: the surface target (`deferred`) or the colour target."""
         assert not faces or targets.recorded is not None
         bound = (targets.pixels, targets.recorded[0] if faces else None)
-        kept = targets.sources.setdefault((deferred, faces, lit), [])
+        kept = targets.sources.setdefault((deferred, faces), [])
         for source in kept:
             if all(a is b for a, b in zip(source.bound, bound)):
                 return source
@@ -748,8 +746,6 @@ class Renderer:
             view = kept[0].view
         elif faces:  # the same surface target, recorded from
             view = self._source(targets, True).view
-        elif lit:
-            view = None
         else:
             view = gpu.create_texture(size=(targets.width, targets.height, 1),
                                       format=SURFACE_FORMAT if deferred else COLOUR_FORMAT,
@@ -757,26 +753,26 @@ class Renderer:
                                       | wgpu.TextureUsage.STORAGE_BINDING).create_view()
         entries = [
             {"binding": 0, "resource": {"buffer": self._output_buffer}},
-            {"binding": 1, "resource": {"buffer": self._lit_colours(targets)} if lit else view},
+            {"binding": 1, "resource": view},
             {"binding": 2, "resource": {"buffer": targets.pixels}},
             {"binding": 3, "resource": {"buffer": self._peak, "offset": 0, "size": 4}},
         ]
         if deferred:
             # Lighting rebuilds each pixel's point from its depth. To find the peak it lights
-            # into the lit colours, which the lit source then reduces and encodes.
+            # into the lit colours, which encode_runs then encodes.
             entries += [{"binding": 4, "resource": targets.depth_view},
                         {"binding": 5, "resource": {"buffer": self._lit_colours(targets)}},
                         {"binding": 7, "resource": {"buffer": self._covered_runs(targets)[0]}}]
         if faces:
             entries.append({"binding": 6, "resource": {"buffer": bound[1]}})
         source = FrameSource(view, gpu.create_bind_group(
-            layout=self.pipelines.output_layouts[deferred, faces, lit], entries=entries), bound)
+            layout=self.pipelines.output_layouts[deferred, faces], entries=entries), bound)
         kept[:] = [source] + kept[:SOURCES_KEPT - 1]
         return source
 
     def _lit_colours(self, targets: FrameTargets) -> Any:
         """The colours deferred lighting leaves where a frame is lit to find its peak (four
-        16-bit floats a pixel, lit_colours.wgsl), made on first use."""
+        16-bit floats a pixel, deferred_lighting.wgsl), made on first use."""
         if targets.lit_colours is None:
             targets.lit_colours = self.device.device.create_buffer(
                 size=8 * targets.width * targets.height, usage=self._wgpu.BufferUsage.STORAGE)
@@ -1249,30 +1245,29 @@ class Renderer:
         its covered runs of rows (COVERED_RUNS).
 
         To find the peak, the deferred surface is first lit into the lit colours ("colour"),
-        so that each pixel is lit once and the reduction runs over colours, as in the other
-        modes. So it is where the trace mode lights its lights in `light_groups` passes, each
-        adding its group's light (`light_group`) to the lit colours.
+        which finds the peak as it lights, and then the same runs are encoded from there
+        (`encode_runs`). So it is where the trace mode lights its lights in `light_groups`
+        passes, each adding its group's light (`light_group`) to the lit colours.
         """
-        lit = False
-        if model is not None and ("reduce_peak" in entry_points
-                                  or (light_groups > 1 and "colour" not in entry_points)):
+        deferred = model is not None
+        faces = faces and deferred
+        if deferred and ("reduce_peak" in entry_points
+                         or (light_groups > 1 and "colour" not in entry_points)):
             for group in range(light_groups):
                 self._encode_output(encoder, targets, options, ["colour"], model, object_count,
                                     faces, trace_group, rays, light_groups, group)
-            model, lit = None, True
-        deferred = model is not None
-        faces = faces and deferred
-        source = self._source(targets, deferred, faces, lit)
-        if deferred:   # only the covered runs lit, their count cleared first
+            entry_points = ["encode_runs"] if "to_pixels" in entry_points else []
+        elif deferred:   # only the covered runs lit, their count cleared first
             encoder.clear_buffer(self._covered_runs(targets)[0], 0, 4)
             entry_points = [entry for entry_point in entry_points
                             for entry in COVERED_RUNS[entry_point]]
+        source = self._source(targets, deferred, faces)
         for entry_point in entry_points:
             compute_pass = encoder.begin_compute_pass()
             traced = deferred and trace_group is not None
             compute_pass.set_pipeline(self.pipelines.output(
                 entry_point, normalise_mode_id(options.normalise), options.gamma != 1.0, model,
-                max(object_count, 1), faces, rays if traced else None, lit))
+                max(object_count, 1), faces, rays if traced else None))
             compute_pass.set_bind_group(0, source.output_group)
             if deferred:
                 compute_pass.set_bind_group(1, self._lighting_group())
@@ -1280,7 +1275,7 @@ class Renderer:
                 compute_pass.set_bind_group(2, trace_group)
                 compute_pass.set_bind_group(3, self._light_group_binding(
                     targets, light_group, light_groups > 1))
-            if entry_point in ("light_runs", "colour_runs"):
+            if entry_point in ("light_runs", "colour_runs", "encode_runs"):
                 compute_pass.dispatch_workgroups_indirect(self._covered_runs(targets)[1], 0)
             else:
                 compute_pass.dispatch_workgroups(*output_workgroups(

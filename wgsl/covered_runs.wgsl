@@ -4,8 +4,9 @@
 // covered runs and paints the others' background, size_runs_dispatch turns their count into
 // an indirect dispatch (copied into a buffer of its own, which a dispatch cannot both read
 // its size from and bind), and light_runs lights one listed run a workgroup into the pixels.
-// For frame normalisation, whose peak is found in the lit colours, find_uncoloured_runs and
-// colour_runs do the same into them (deferred_lighting.wgsl), background as alpha 0.
+// For frame normalisation, which needs the peak before it encodes, colour_runs lights the
+// runs into the lit colours instead (deferred_lighting.wgsl), finding the peak as it goes, and
+// encode_runs encodes them into the pixels: the background is never read again.
 struct CoveredRuns {
     count: atomic<u32>,
     // light_runs' dispatch: x * y workgroups, at least the count, at most 65535 a side
@@ -57,18 +58,6 @@ fn find_covered_runs(@builtin(global_invocation_id) id: vec3u) {
     }
 }
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn find_uncoloured_runs(@builtin(global_invocation_id) id: vec3u) {
-    if (id.x >= runs_per_row() * output.height || listed(id.x)) {
-        return;
-    }
-    let span = run_span(id.x);
-    for (var x = span.x; x < span.y; x++) {
-        store_lit_colour(vec2u(x, span.z), vec4f(0.0));
-        record_attributes(vec2u(x, span.z), 0.0, vec2u(0u), 0.0);
-    }
-}
-
 @compute @workgroup_size(1)
 fn size_runs_dispatch() {
     let count = atomicLoad(&covered.count);
@@ -102,4 +91,20 @@ fn colour_runs(@builtin(workgroup_id) group: vec3u,
     // (a repeated run is not added twice to the trace mode's sums of groups of lights)
     colour_pixel(listed_pixel(group, local),
                  listed_index(group) >= atomicLoad(&covered.count));
+}
+
+// 8 invocations a run, 8 of its pixels each, the run found once: with an invocation a pixel
+// and the run found for each, this took 6.5 ms of a 1024x1024 frame, against 5.1 (pass
+// timestamps).
+@compute @workgroup_size(8)
+fn encode_runs(@builtin(workgroup_id) group: vec3u,
+               @builtin(local_invocation_id) local: vec3u) {
+    let divisor = peak_divisor();
+    let first = listed_pixel(group, local);
+    for (var k = 0u; k < WORKGROUP_SIZE / 8u; k++) {
+        let pixel = first + vec2u(8u * k, 0u);
+        if (pixel.x < output.width) {
+            pixels[pixel.y * output.width + pixel.x] = encode_texel(lit_colour(pixel), divisor);
+        }
+    }
 }

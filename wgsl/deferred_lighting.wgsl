@@ -3,8 +3,9 @@
 // the world point that the pixel's depth puts under its centre.
 @group(0) @binding(1) var surface: texture_storage_2d<rgba32float, read>;
 @group(0) @binding(4) var depth: texture_depth_2d;
-// The lit colour, where a frame is lit to find its peak (lit_colours.wgsl reads it): 16-bit
-// floats in a buffer, as lavapipe stores them faster than a storage texture's texels.
+// The lit colour, where a frame is lit to find its peak (or the trace mode sums groups of
+// lights), then encoded from here (encode_runs, covered_runs.wgsl): 16-bit floats in a buffer,
+// as lavapipe stores them faster than a storage texture's texels.
 @group(0) @binding(5) var<storage, read_write> lit_colours: array<vec2u>;
 @group(1) @binding(0) var<uniform> frame: Frame;
 @group(1) @binding(1) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
@@ -72,17 +73,26 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     return select(vec4f(0.0), vec4f(colour, 1.0), seen.covered);
 }
 
-fn store_lit_colour(pixel: vec2u, colour: vec4f) {
-    lit_colours[pixel.y * output.width + pixel.x] = vec2u(pack2x16float(colour.rg),
-                                                          pack2x16float(colour.ba));
+fn lit_colour(pixel: vec2u) -> vec4f {
+    let packed = lit_colours[pixel.y * output.width + pixel.x];
+    return vec4f(unpack2x16float(packed.x), unpack2x16float(packed.y));
 }
 
-// The lit colour into lit_colours, which the peak is then found in and encoded from
-// (colour_runs, covered_runs.wgsl); in the trace mode's groups of lights, the sum so far.
+// The lit colour into lit_colours, to be encoded from there (colour_runs, encode_runs in
+// covered_runs.wgsl); in the trace mode's groups of lights, the sum so far. Frame and
+// sequence normalisation fold the finished colour's largest channel into the peak, with an
+// atomicMax only where it is above the peak read: after a frame's first runs, almost never.
 // A `repeated` pixel, which another invocation lights too, writes nothing.
 fn colour_pixel(pixel: vec2u, repeated: bool) {
     let colour = linear_pixel(vec2u(min(pixel.x, output.width - 1u), pixel.y));
     if (pixel.x < output.width && !repeated) {
-        store_lit_colour(pixel, summed(pixel, colour));
+        let total = summed(pixel, colour);
+        lit_colours[pixel.y * output.width + pixel.x] = vec2u(pack2x16float(total.rg),
+                                                              pack2x16float(total.ba));
+        let largest = select(0.0, largest_channel(total.rgb), total.a != 0.0);
+        if ((NORMALISE_MODE == NORMALISE_FRAME || NORMALISE_MODE == NORMALISE_SEQUENCE)
+            && summed_in_full() && largest > bitcast<f32>(atomicLoad(&peak))) {
+            atomicMax(&peak, bitcast<u32>(largest));
+        }
     }
 }

@@ -53,12 +53,16 @@ fn peak_divisor() -> f32 {
     return 1.0;
 }
 
+// A linear colour (alpha 0: background) normalised and encoded.
+fn encode_texel(texel: vec4f, divisor: f32) -> u32 {
+    return encode(select(output.background.rgb, normalised(texel.rgb, divisor), texel.a != 0.0));
+}
+
 // A pixel of the row (beyond its end: the row's last one read, nothing written) encoded.
 fn write_pixel(pixel: vec2u, divisor: f32) {
     let texel = linear_pixel(vec2u(min(pixel.x, output.width - 1u), pixel.y));
-    let colour = select(output.background.rgb, normalised(texel.rgb, divisor), texel.a != 0.0);
     if (pixel.x < output.width) {
-        pixels[pixel.y * output.width + pixel.x] = encode(colour);
+        pixels[pixel.y * output.width + pixel.x] = encode_texel(texel, divisor);
     }
 }
 

@@ -44,6 +44,11 @@ fn unlit_share() -> f32 {
     return select(1.0, 0.0, LIGHTS_IN_GROUPS && light_group.step > FIRST_GROUP);
 }
 
+// Whether this pass's sums are the pixels' whole colours (the last group's, or every light's).
+fn summed_in_full() -> bool {
+    return !LIGHTS_IN_GROUPS || light_group.step == LAST_GROUP;
+}
+
 // A pixel's colour from this pass's lights, added to what the earlier groups left (a pass
 // with every light: its colour as it is).
 fn summed(pixel: vec2u, colour: vec4f) -> vec4f {

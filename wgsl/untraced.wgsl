@@ -34,3 +34,7 @@ fn unlit_share() -> f32 {
 fn summed(pixel: vec2u, colour: vec4f) -> vec4f {
     return colour;
 }
+
+fn summed_in_full() -> bool {
+    return true;
+}

@@ -63,8 +63,14 @@ def floor_for(device: object, scene: wgshade.Scene, unrolled: bool = True) -> Fl
 
 def cold_start_seconds(repeats: int = 3) -> tuple[float, float]:
     """Process start to PNG on disk, 82k-triangle mesh file at 1024x1024: `wgshade render`,
-    and the raw wgpu-py floor script (benchmarks/raw_cold.py), run in turn."""
+    and the raw wgpu-py floor script (benchmarks/raw_cold.py), run in turn, wgshade's modules
+    compiled to bytecode first, as an installed package has them (pip compiles them; this
+    sandbox sets PYTHONDONTWRITEBYTECODE, so imports would compile them again every run)."""
+    import compileall
+
     import trimesh
+
+    compileall.compile_dir(os.path.join(os.path.dirname(__file__), "..", "wgshade"), quiet=1)
 
     folder = tempfile.mkdtemp()
     mesh = os.path.join(folder, "sphere.ply")

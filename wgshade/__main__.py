@@ -1,5 +1,3 @@
-import sys
+from wgshade.cli import run
 
-from wgshade.cli import main
-
-sys.exit(main())
+run()

@@ -726,6 +726,17 @@ def _show_warning(message: Warning | str, category: type[Warning], filename: str
     print(f"wgshade: warning: {message}", file=sys.stderr)
 
 
+def run() -> None:
+    """The `wgshade` command: main(), then out of the process at once, its streams flushed
+    (every output file is written and closed by then). A normal exit tears down the device,
+    its pipelines and llvmpipe's threads first: 80-90 ms of a cold render's 0.8 s, which the
+    operating system does at no cost."""
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if getattr(args, "modes", None):   # each MODE argument a list (commas allowed)

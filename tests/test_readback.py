@@ -13,7 +13,7 @@ import pytest
 
 from wgshade.geometry import icosphere
 from wgshade.illumination import to_pixels
-from wgshade.renderer import Renderer
+from wgshade.renderer import Draw, Renderer, depth_range, drawn_rectangle
 from wgshade.scene import Light, Mesh
 
 from reference import raycast, same_within
@@ -97,8 +97,9 @@ def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, normalise, t
     """Deferred lighting lights the runs of 64 pixels of a row that something covers
     (covered_runs.wgsl) and paints the rest: a small ball at the end of rows 150 pixels long
     (their last run 22 pixels), the picture's other runs all background, in one tile and in
-    tiles of 40 (runs cut by the tiles' edges); lit straight into the pixels, or into the
-    colour target where frame normalisation (and a sequence of one frame) finds its peak."""
+    tiles of 40 (runs cut by the tiles' edges), those outside the screen rectangle round the
+    ball painted without their depths read; lit straight into the pixels, or into the lit
+    colours where frame normalisation (and a sequence of one frame) finds its peak."""
     ball = icosphere(3)
     shifted = Mesh(ball.vertices * 0.35 + (1.05, 0.0, 0.35), ball.faces, ball.normals)
     base = sphere_scene(size=150)
@@ -122,6 +123,34 @@ def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, normalise, t
     if normalise != "saturate":   # divided by the largest channel drawn
         intensity = intensity / intensity[drawn].max()
     assert_matches(image, to_pixels(intensity), interior)
+
+
+def test_the_drawn_rectangle_holds_every_point_of_the_objects_bounds():
+    """Runs outside the screen rectangle round the objects' bounds are painted without their
+    depths read (frame.drawn): every point of the boxes projects inside it (Camera.project,
+    random points, whole image and tiles), and a box reaching behind the eye gives the whole
+    tile."""
+    rng = np.random.default_rng(7)
+    camera = sphere_scene(size=150).camera
+    camera = replace(camera, width=150, height=70)
+    boxes = [(np.array([0.7, -0.3, 0.0]), np.array([1.4, 0.4, 0.7])),
+             (np.array([-1.2, -0.2, -0.9]), np.array([-0.8, 0.1, -0.6]))]
+    draws = [Draw(0, 1, k, True, low, high) for k, (low, high) in enumerate(boxes)]
+    near, far = depth_range(camera, draws)
+    for window in ((0, 0, 150, 70), (40, 0, 40, 40), (120, 40, 30, 30)):
+        x0, y0, x1, y1 = drawn_rectangle(camera, draws, near, far, window)
+        points = np.concatenate([low + rng.random((2000, 3)) * (high - low)
+                                 for low, high in boxes])
+        pixels = camera.project(points) - window[:2]
+        inside = ((pixels[:, 0] >= 0) & (pixels[:, 0] < window[2])
+                  & (pixels[:, 1] >= 0) & (pixels[:, 1] < window[3]))
+        assert np.all((pixels[inside, 0] >= x0) & (pixels[inside, 0] < x1)
+                      & (pixels[inside, 1] >= y0) & (pixels[inside, 1] < y1))
+    x0, y0, x1, y1 = drawn_rectangle(camera, draws[:1], near, far, (0, 0, 150, 70))
+    assert (x1 - x0) * (y1 - y0) < 0.5 * 150 * 70   # (one box leaves most of it out)
+    behind = [Draw(0, 1, 0, True, np.asarray(camera.eye) - 1.0, np.asarray(camera.eye) + 1.0)]
+    assert drawn_rectangle(camera, behind, *depth_range(camera, behind),
+                           (0, 0, 150, 70)) == (0, 0, 150, 70)
 
 
 @pytest.mark.parametrize("normalise", ["saturate", "frame"])

@@ -30,6 +30,9 @@ FRAME: Fields = (
     ("orthographic", "f32"),       # 1 for an orthographic camera: its rays are parallel
     ("ray_tree", "vec4f"),         # trace: the cutoff per channel, w: maxdepth
     ("background", "vec4f"),       # the wire frame's interiors, drawn into the picture
+    # the target's pixels (x0, y0, x1, y1, ends excluded) that anything drawn can cover: the
+    # screen rectangle round the objects' bounds (drawn_rectangle)
+    ("drawn", "vec4u"),
 )
 
 LIGHT: Fields = (

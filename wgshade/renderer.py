@@ -100,6 +100,35 @@ def depth_range(camera: Camera, draws: list[Draw]) -> tuple[float, float]:
     return farthest * NEAREST_FRACTION, math.inf
 
 
+def drawn_rectangle(camera: Camera, draws: list[Draw], near: float, far: float,
+                    window: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+    """The pixels (x0, y0, x1, y1, ends excluded) of the `window` tile that what is drawn
+    can cover: round the projections of the corners of every object's bounds, a pixel of room
+    each side; the whole tile where a corner is not in front of the eye (its projection is no
+    bound there)."""
+    width, height = window[2], window[3]
+    if not draws:
+        return 0, 0, 0, 0
+    low = np.array([draw.low for draw in draws], np.float64)
+    high = np.array([draw.high for draw in draws], np.float64)
+    picks = np.array([[(k >> axis) & 1 for axis in range(3)] for k in range(8)], bool)
+    corners = np.where(picks[None], high[:, None], low[:, None]).reshape(-1, 3)
+    clip = np.concatenate([corners, np.ones((len(corners), 1))], axis=1) \
+        @ camera.view_projection(near, window, far).T
+    if not camera.orthographic and not bool(np.all(clip[:, 3] > 1e-9 * np.abs(clip[:, :3]).max(
+            initial=1.0))):
+        return 0, 0, width, height
+    ndc = clip[:, :2] / clip[:, 3:4]
+    x = (ndc[:, 0] + 1.0) * 0.5 * width
+    y = (1.0 - ndc[:, 1]) * 0.5 * height
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        return 0, 0, width, height
+    return (int(min(max(math.floor(x.min()) - 1, 0), width)),
+            int(min(max(math.floor(y.min()) - 1, 0), height)),
+            int(min(max(math.ceil(x.max()) + 2, 0), width)),
+            int(min(max(math.ceil(y.max()) + 2, 0), height)))
+
+
 def texture_coordinates(meshes: Sequence[Mesh], corners: Sequence[np.ndarray | None]
                         ) -> np.ndarray:
     """The meshes' texture coordinates for the device, each mesh's vertices followed by those
@@ -952,6 +981,7 @@ class Renderer:
         frame["orthographic"] = float(camera.orthographic)
         frame["ray_tree"] = (*options.cutoff, options.maxdepth)
         frame["background"] = (*scene.background, 1.0)
+        frame["drawn"] = drawn_rectangle(scene.camera, geometry.draws, near, far, window)
         return frame
 
     def _output_uniform(self, scene: Scene, options: RenderOptions,

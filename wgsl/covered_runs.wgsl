@@ -44,10 +44,18 @@ fn listed(run: u32) -> bool {
     return drawn;
 }
 
+// Whether the run lies in the screen rectangle round what is drawn (frame.drawn): those
+// outside hold background only, and are painted without reading their depths.
+fn within_drawn(run: u32) -> bool {
+    let span = run_span(run);
+    return span.z >= frame.drawn.y && span.z < frame.drawn.w && span.x < frame.drawn.z
+        && span.y > frame.drawn.x;
+}
+
 // One invocation a run.
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn find_covered_runs(@builtin(global_invocation_id) id: vec3u) {
-    if (id.x >= runs_per_row() * output.height || listed(id.x)) {
+    if (id.x >= runs_per_row() * output.height || (within_drawn(id.x) && listed(id.x))) {
         return;
     }
     let span = run_span(id.x);

@@ -36,7 +36,7 @@ import numpy as np
 from wgshade import bvh, illumination
 from wgshade.geometry import face_cross_products, vertex_normals
 from wgshade.refine import barycentric_grid, split_at_midpoints, subdivided, welded
-from wgshade.scene import InputError, Mesh, Object, Scene, SceneWarning
+from wgshade.scene import InputError, Mesh, Object, Scene, SceneWarning, check_radiosity
 
 # The default patch size: this share of the scene's diagonal.
 DEFAULT_PATCH_SHARE = 1.0 / 12.0
@@ -46,8 +46,6 @@ DEFAULT_PATCH_SHARE = 1.0 / 12.0
 # 2 x 2 elements of 60 mm patches, elements of the same size.
 ELEMENT_LEVELS = (2, 4)
 FINEST_LEVEL = ELEMENT_LEVELS[-1]
-# the cuts a user can choose for every patch in their place (1: the patches themselves)
-ELEMENT_CUTS = (1, 2, 4)
 # a patch's places on the device (its factors from a shooter whole vec4us of 8 16-bit floats:
 # the finest level a multiple of 4)
 ELEMENTS_PER_PATCH = FINEST_LEVEL ** 2
@@ -165,8 +163,9 @@ def mesh_elements(scene: Scene, size: float, levels: np.ndarray | int | None = N
         patch_meshes.append(subdivided(obj.mesh, level))
     patch_corners, patch_normals, patch_areas = _frames(patch_meshes)
     count = len(patch_corners)
-    levels = np.full(count, ELEMENT_LEVELS[0] if levels is None else levels) \
-        if levels is None or np.isscalar(levels) else np.asarray(levels)
+    if levels is None:
+        levels = ELEMENT_LEVELS[0]
+    levels = np.full(count, levels) if np.isscalar(levels) else np.asarray(levels)
     corner_normals = (np.concatenate([vertex_normals(mesh)[mesh.faces] for mesh in patch_meshes])
                       if count else np.zeros((0, 3, 3)))
     firsts = np.concatenate([[0], np.cumsum(levels ** 2)]).astype(np.int64)
@@ -547,13 +546,9 @@ def solve(scene: Scene, size: float | None = None, residual: float = 1e-3,
     elements; the first pass (the lights' direct light and the brightest patches' shots)
     shows where the solution bends, and the patches there are cut finer (refined), as Cohen,
     Greenberg, Immel and Brock (1986) cut elements after the first shots; then the solve.
-    Interrupted (Ctrl-C), what it has so far. `elements_cut` (one of ELEMENT_CUTS) cuts every
-    patch that many a side instead, none finer later."""
-    if not (math.isfinite(residual) and 0.0 < residual < 1.0):
-        raise InputError(f"radiosity residual must be between 0 and 1, got {residual!r}")
-    if elements_cut is not None and elements_cut not in ELEMENT_CUTS:
-        raise InputError(f"radiosity elements must be one of "
-                         f"{', '.join(map(str, ELEMENT_CUTS))} a side, got {elements_cut!r}")
+    Interrupted (Ctrl-C), what it has so far. `elements_cut` (one of RADIOSITY_ELEMENT_CUTS)
+    cuts every patch that many a side instead, none finer later."""
+    check_radiosity(residual, elements_cut)
     size = patch_size(scene, size)
     elements = mesh_elements(scene, size, elements_cut)
     solver = Solver(elements, device)

@@ -123,10 +123,9 @@ def drawn_rectangle(camera: Camera, draws: list[Draw], near: float, far: float,
     y = (1.0 - ndc[:, 1]) * 0.5 * height
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
         return 0, 0, width, height
-    return (int(min(max(math.floor(x.min()) - 1, 0), width)),
-            int(min(max(math.floor(y.min()) - 1, 0), height)),
-            int(min(max(math.ceil(x.max()) + 2, 0), width)),
-            int(min(max(math.ceil(y.max()) + 2, 0), height)))
+    x0, x1 = np.clip([math.floor(x.min()) - 1, math.ceil(x.max()) + 2], 0, width)
+    y0, y1 = np.clip([math.floor(y.min()) - 1, math.ceil(y.max()) + 2], 0, height)
+    return int(x0), int(y0), int(x1), int(y1)
 
 
 def texture_coordinates(meshes: Sequence[Mesh], corners: Sequence[np.ndarray | None]

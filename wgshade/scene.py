@@ -503,6 +503,20 @@ class Camera:
         return np.asarray(self.eye), directions
 
 
+# Radiosity's cuts of every patch into elements a user can choose (1: the patches themselves).
+RADIOSITY_ELEMENT_CUTS = (1, 2, 4)
+
+
+def check_radiosity(residual: float, elements: int | None) -> None:
+    """A radiosity solve's residual (0 to 1) and elements a side (None: adaptive)."""
+    if not (math.isfinite(residual) and 0.0 < residual < 1.0):
+        raise InputError(f"radiosity residual must be between 0 and 1, got {residual!r}")
+    if elements is not None and elements not in RADIOSITY_ELEMENT_CUTS:
+        raise InputError(f"radiosity elements must be one of "
+                         f"{', '.join(map(str, RADIOSITY_ELEMENT_CUTS))} a side, got "
+                         f"{elements!r}")
+
+
 MAX_IMAGE_SIDE = 32768
 # The picture is returned as one (H, W, 4) uint8 array: at most 1 GiB of it.
 MAX_IMAGE_PIXELS = 16384 * 16384
@@ -699,7 +713,7 @@ class RenderOptions:
     # patches of about `patch_size` (None: 1/12 of the scene's diagonal), until the unshot
     # energy is under `residual` of what the emitters and lights put in. Each patch is cut
     # into 2 x 2 elements, and 4 x 4 where the solution bends, or into `elements` x
-    # `elements` (1, 2 or 4) everywhere.
+    # `elements` (RADIOSITY_ELEMENT_CUTS) everywhere.
     radiosity: bool = False
     patch_size: float | None = None
     residual: float = 1e-3
@@ -733,12 +747,7 @@ class RenderOptions:
         if self.patch_size is not None and not (math.isfinite(self.patch_size)
                                                 and self.patch_size > 0.0):
             raise InputError(f"patch size must be a number above 0, got {self.patch_size!r}")
-        if not (math.isfinite(self.residual) and 0.0 < self.residual < 1.0):
-            raise InputError(f"radiosity residual must be between 0 and 1, got "
-                             f"{self.residual!r}")
-        if self.elements not in (None, 1, 2, 4):
-            raise InputError(f"radiosity elements must be 1, 2 or 4 a side, got "
-                             f"{self.elements!r}")
+        check_radiosity(self.residual, self.elements)
         if self.radiosity and self.mode == "wireframe":
             raise InputError("radiosity is shown in flat, gouraud, phong or trace shading, "
                              "not the wire frame")

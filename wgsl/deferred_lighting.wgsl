@@ -80,8 +80,7 @@ fn lit_colour(pixel: vec2u) -> vec4f {
 
 // The lit colour into lit_colours, to be encoded from there (colour_runs, encode_runs in
 // covered_runs.wgsl); in the trace mode's groups of lights, the sum so far. Frame and
-// sequence normalisation fold the finished colour's largest channel into the peak, with an
-// atomicMax only where it is above the peak read: after a frame's first runs, almost never.
+// sequence normalisation fold the finished colour into the peak.
 // A `repeated` pixel, which another invocation lights too, writes nothing.
 fn colour_pixel(pixel: vec2u, repeated: bool) {
     let colour = linear_pixel(vec2u(min(pixel.x, output.width - 1u), pixel.y));
@@ -89,10 +88,9 @@ fn colour_pixel(pixel: vec2u, repeated: bool) {
         let total = summed(pixel, colour);
         lit_colours[pixel.y * output.width + pixel.x] = vec2u(pack2x16float(total.rg),
                                                               pack2x16float(total.ba));
-        let largest = select(0.0, largest_channel(total.rgb), total.a != 0.0);
         if ((NORMALISE_MODE == NORMALISE_FRAME || NORMALISE_MODE == NORMALISE_SEQUENCE)
-            && summed_in_full() && largest > bitcast<f32>(atomicLoad(&peak))) {
-            atomicMax(&peak, bitcast<u32>(largest));
+            && summed_in_full()) {
+            fold_into_peak(peak_share(total));
         }
     }
 }

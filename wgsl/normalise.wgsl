@@ -53,6 +53,20 @@ fn peak_divisor() -> f32 {
     return 1.0;
 }
 
+// A linear colour's (alpha 0: background) part in the peak: its largest channel, 0 for
+// background.
+fn peak_share(texel: vec4f) -> f32 {
+    return select(0.0, largest_channel(texel.rgb), texel.a != 0.0);
+}
+
+// `value` into the peak, with an atomicMax only where it is above the peak just read: once
+// a frame's first pixels are in, almost never.
+fn fold_into_peak(value: f32) {
+    if (value > bitcast<f32>(atomicLoad(&peak))) {
+        atomicMax(&peak, bitcast<u32>(value));
+    }
+}
+
 // A linear colour (alpha 0: background) normalised and encoded.
 fn encode_texel(texel: vec4f, divisor: f32) -> u32 {
     return encode(select(output.background.rgb, normalised(texel.rgb, divisor), texel.a != 0.0));
@@ -83,10 +97,8 @@ fn reduce_peak(@builtin(global_invocation_id) id: vec3u) {
     let first_x = id.x * PIXELS_PER_INVOCATION;
     for (var k = 0u; k < PIXELS_PER_INVOCATION; k++) {
         let x = first_x + k;
-        let texel = linear_pixel(vec2u(min(x, output.width - 1u), id.y));
-        largest = max(largest, select(0.0, largest_channel(texel.rgb), texel.a != 0.0));
+        largest = max(largest, peak_share(linear_pixel(vec2u(min(x, output.width - 1u),
+                                                             id.y))));
     }
-    if (largest > 0.0) {
-        atomicMax(&peak, bitcast<u32>(largest));
-    }
+    fold_into_peak(largest);
 }

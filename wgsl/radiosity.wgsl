@@ -185,30 +185,34 @@ fn triangle_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
     return abs(total) / (2.0 * 3.14159265);
 }
 
-// The form factor from a receiver's differential area (at `point`, facing `normal`) to the
-// shooter's triangle, where nothing is in the way: the exact unoccluded form factor times the
-// share of visibility rays that arrive, one to a far shooter's centroid and one to each of a
-// near one's sample points. A shooter that reaches below the receiver's plane, where the
-// exact form does not hold, is a sum of discs at those points instead (Wallace et al.:
-// cos_r cos_s a / (pi r^2 + a) for each point's share a of its area).
+// How far each of the shooter's corners lies in front of the receiver's plane.
+fn corner_heights(point: vec3f, normal: vec3f, shooter: Patch) -> vec3f {
+    return vec3f(dot(normal, shooter.a.xyz - point), dot(normal, shooter.b.xyz - point),
+                 dot(normal, shooter.c.xyz - point));
+}
+
 // How many of the shooter's points a receiver at `point` samples: none where it cannot see
 // the shooter (wholly behind the receiver, or facing away from it), every point of
 // sample_weights where the shooter is near, else its centroid alone.
 fn sample_count(point: vec3f, normal: vec3f, shooter: Patch) -> u32 {
     let centre = (shooter.a.xyz + shooter.b.xyz + shooter.c.xyz) / 3.0;
     let to_centre = centre - point;
-    let heights = vec3f(dot(normal, shooter.a.xyz - point), dot(normal, shooter.b.xyz - point),
-                        dot(normal, shooter.c.xyz - point));
+    let heights = corner_heights(point, normal, shooter);
     let facing = dot(shooter.normal.xyz, point - centre) > 0.0;
     let seen = facing && max(max(heights.x, heights.y), heights.z) > 0.0;
     let near = seen && dot(to_centre, to_centre) < NEAR_FIELD * shooter.a.w;
     return select(select(0u, 1u, seen), solve.samples, near);
 }
 
+// The form factor from a receiver's differential area (at `point`, facing `normal`) to the
+// shooter's triangle, where nothing is in the way: the exact unoccluded form factor times the
+// share of visibility rays that arrive, one to a far shooter's centroid and one to each of a
+// near one's sample points. A shooter that reaches below the receiver's plane, where the
+// exact form does not hold, is a sum of discs at those points instead (Wallace et al.:
+// cos_r cos_s a / (pi r^2 + a) for each point's share a of its area).
 // (`traced` false: as if nothing were in the way)
 fn form_factor(point: vec3f, normal: vec3f, shooter: Patch, traced: bool) -> f32 {
-    let heights = vec3f(dot(normal, shooter.a.xyz - point), dot(normal, shooter.b.xyz - point),
-                        dot(normal, shooter.c.xyz - point));
+    let heights = corner_heights(point, normal, shooter);
     let samples = sample_count(point, normal, shooter);
     let near = samples > 1u;
     let share = shooter.a.w / f32(max(samples, 1u));
@@ -281,9 +285,7 @@ fn cast_row(row: u32, shooter: u32, receiver: u32) {
 // `viewer` sees `seen`, and no point of `seen` is seen by `viewer`'s front: form_factor gives
 // every element of the one nothing from the other).
 fn in_front(viewer: Patch, seen: Patch) -> bool {
-    let heights = vec3f(dot(viewer.normal.xyz, seen.a.xyz - viewer.a.xyz),
-                        dot(viewer.normal.xyz, seen.b.xyz - viewer.a.xyz),
-                        dot(viewer.normal.xyz, seen.c.xyz - viewer.a.xyz));
+    let heights = corner_heights(viewer.a.xyz, viewer.normal.xyz, seen);
     return max(max(heights.x, heights.y), heights.z) > 0.0;
 }
 
@@ -335,7 +337,7 @@ fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
         unoccluded[e] = element_factor(first + e, shooting_patch, false);
         most = max(most, unoccluded[e]);
     }
-    var lit = most > 0.0;   // whether any element gets light, unoccluded
+    let lit = most > 0.0;   // whether any element gets light, unoccluded
     // the most light this shot can bring an element, in pixel units (a patch shoots less,
     // mostly, each later time its factors are used again)
     let brightest = elements[first].reflectance.rgb * shots.shooting[slot].rgb * most;

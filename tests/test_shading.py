@@ -24,6 +24,24 @@ def test_quad_phong_mode_matches_reference_per_pixel(renderer, specular, power, 
     assert_matches(image, expected_pixels(scene, hits, "phong"), hits.smooth_interior())
 
 
+@pytest.mark.parametrize("specular", ["phong", "blinn"])
+def test_a_needle_highlight_keeps_its_normals_exact_through_the_deferred_surface(renderer,
+                                                                                 specular):
+    """Deferred Phong keeps each pixel's normal in 32 bits (octahedral, 16 a coordinate,
+    surface_texel.wgsl): at specular power 2000 a normal off by 5e-4, as 16-bit floats would
+    put it, moves the highlight's pixels by several levels; within 1 level of the reference
+    here. The highlight covers enough pixels to be seen, and is bright."""
+    needle = replace(PLASTIC, specular=(1.0, 1.0, 1.0), specpow=2000.0)
+    scene = sphere_scene(size=160, subdivisions=4, mode="phong", specular=specular,
+                         lights=[Light.point((1.0, -3.0, 2.0))])
+    scene = replace(scene, objects=[replace(scene.objects[0], material=needle)])
+    hits = hits_for(scene)
+    expected = expected_pixels(scene, hits, "phong")
+    highlight = hits.smooth_interior() & (expected[..., 0] > 80)
+    assert highlight.sum() >= 12 and expected[highlight].max() == 255
+    assert_matches(renderer.render(scene), expected, hits.smooth_interior())
+
+
 @pytest.mark.parametrize("mode", ["flat", "gouraud", "phong", "trace"])
 def test_the_power_table_draws_cos_n_within_a_level_for_each_object_its_own(renderer, mode):
     """`power table` against the exact power's reference, on two spheres whose powers (3 and

@@ -19,9 +19,8 @@ COLOUR_FORMAT = "rgba16float"   # linear colour, from the modes lit in the rende
 # it (not deferred Phong), saturated (each light clamped at 1/m, or not), gamma 1. The target saturates and rounds as
 # normalise.wgsl's encode() does, and is copied out; no output pass.
 PICTURE_FORMAT = "rgba8unorm"
-# Deferred Phong's unit normal and object index: 16-bit floats would put the normal off by up to
-# 5e-4, a few levels of a highlight at specular power 100.
-SURFACE_FORMAT = "rgba32float"
+# Deferred Phong's unit normal and object index (surface_texel.wgsl).
+SURFACE_FORMAT = "rg32uint"
 DEPTH_FORMAT = "depth32float"
 # The attribute pass's targets: object and face indices (-1 for background), unit normals.
 IDS_FORMAT = "rg32sint"
@@ -34,12 +33,14 @@ MAX_DEFERRED_OBJECTS = UNIFORM_BINDING_BYTES // layout.dtype(layout.MATERIAL).it
 # Deferred lighting picks among up to this many materials by selects between uniform loads;
 # more are read by indexing (a lane-by-lane gather on llvmpipe).
 PICKED_MATERIALS = 8
-# Deferred Phong carries each pixel's face in the surface target's f32 w (surface_faces.wgsl):
-# exact below this, for scenes of up to PICKED_MATERIALS objects.
+# Deferred Phong carries each pixel's face in its surface target (surface_faces.wgsl), for
+# scenes of up to PICKED_MATERIALS objects, whose first faces its materials hold as f32: exact
+# below this.
 SURFACE_FACE_LIMIT = 2 ** 24
 
 COLOUR_OUTPUT = ("normalise", "colour_target")
-DEFERRED_OUTPUT = ("normalise", "deferred_lighting", "covered_runs", "illumination")
+DEFERRED_OUTPUT = ("normalise", "surface_texel", "deferred_lighting", "covered_runs",
+                   "illumination")
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,8 @@ FLAT = Technique("flat", ("common", "illumination", "lit_colour", "flat"), "prov
 GOURAUD = Technique("gouraud", ("common", "illumination", "lit_colour", "gouraud"), "indexed",
                     "vertex")
 DEFERRED_PHONG = Technique("phong deferred",
-                           ("common", "illumination", "surface_vertex", "phong_deferred"),
+                           ("common", "illumination", "surface_vertex", "surface_texel",
+                            "phong_deferred"),
                            "indexed", "output", varyings="SurfaceVertex")
 FORWARD_PHONG = Technique("phong forward",
                           ("common", "illumination", "phong_vertex", "phong_forward"),
@@ -294,7 +296,7 @@ class PipelineKey:
     coloured: bool = False  # the scene has vertex colours: load_colour() reads them
     textured: bool = False  # the scene has textures: load_uv() and texture_colour() read them
     # each pixel's object and face: "target", into a second target (the primitive's index);
-    # "surface", deferred Phong's, into the surface target's w (surface_faces.wgsl)
+    # "surface", deferred Phong's, into the surface target's index (surface_faces.wgsl)
     ids: str = ""
     picture: bool = False   # into the picture's own target (PICTURE_FORMAT)
 
@@ -425,6 +427,7 @@ class PipelineCache:
             "INTERPOLATE": ("@interpolate(flat)" if technique is FLAT
                             else "@interpolate(perspective)"),
             "VARYINGS": technique.varyings,
+            "SHADED": "vec4u" if technique.deferred else "vec4f",
             **model_substitutions(key.model, per_vertex=lit_in_vertex_stage),
         })
         module = self.device.create_shader_module(label=f"wgshade {technique.name}", code=code)

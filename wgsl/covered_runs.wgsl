@@ -62,7 +62,7 @@ fn find_covered_runs(@builtin(global_invocation_id) id: vec3u) {
     let background = encode(output.background.rgb);
     for (var x = span.x; x < span.y; x++) {
         pixels[span.z * output.width + x] = background;
-        record_attributes(vec2u(x, span.z), 0.0, vec2u(0u), 0.0);
+        record_attributes(vec2u(x, span.z), 0u, vec2u(0u), 0.0);
     }
 }
 

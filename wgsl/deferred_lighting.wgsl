@@ -1,7 +1,7 @@
 // The output pass's source for deferred Phong shading: the model at each covered pixel, from
 // the unit normal and object index that phong_deferred.wgsl left in the surface target, at
 // the world point that the pixel's depth puts under its centre.
-@group(0) @binding(1) var surface: texture_storage_2d<rgba32float, read>;
+@group(0) @binding(1) var surface: texture_storage_2d<rg32uint, read>;
 @group(0) @binding(4) var depth: texture_depth_2d;
 // The lit colour, where a frame is lit to find its peak (or the trace mode sums groups of
 // lights), then encoded from here (encode_runs, covered_runs.wgsl): 16-bit floats in a buffer,
@@ -53,18 +53,21 @@ fn world_point(pixel: vec2u, depth_value: f32) -> vec3f {
 // Branch-free (see normalise.wgsl): background is lit too, as nonsense, and then dropped.
 // Background is where nothing was drawn: depth 0, its clear value. (The surface target is not
 // cleared: there it holds whatever the pixel had before.)
-// surface_objects.wgsl or surface_faces.wgsl tells the pixel's object from the surface's w.
+// surface_objects.wgsl or surface_faces.wgsl tells the pixel's object from the surface's
+// index.
 fn linear_pixel(pixel: vec2u) -> vec4f {
     let texel = textureLoad(surface, pixel);
-    let object = surface_object(texel.a);
+    let index = surface_index(texel);
+    let object = surface_object(index);
     material = pixel_material(min(object.x, {{MATERIAL_CAPACITY}}u - 1u));
     let depth_value = textureLoad(depth, pixel, 0);
-    record_attributes(pixel, texel.a, object, depth_value);
+    record_attributes(pixel, index, object, depth_value);
     // Scenes with vertex colours are lit in the render pass (phong_forward), not here. The
     // background's stale normal is zeroed: it sends the trace mode no shadow rays.
     // In the trace mode a CSG solid is seen by a ray (solids.wgsl); else what was drawn.
     let seen = seen_surface(object.x, world_point(pixel, depth_value),
-                            select(vec3f(0.0), texel.xyz, depth_value > 0.0), depth_value > 0.0);
+                            select(vec3f(0.0), surface_normal(texel), depth_value > 0.0),
+                            depth_value > 0.0);
     // plus, in the trace mode, what the mirror reflects (untraced.wgsl, trace.wgsl)
     let colour = reflected(seen.point, seen.normal,
                            illuminate(seen.point, seen.normal,

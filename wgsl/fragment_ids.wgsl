@@ -2,7 +2,7 @@
 // its material's ambient.w) and face index (its primitive's: each object is one draw, whose
 // primitives are numbered from 0). Needs WGSL's primitive_index extension.
 struct ShadedWithIds {
-    @location(0) colour: vec4f,
+    @location(0) colour: {{SHADED}},
     @location(1) ids: vec2i,
 }
 

@@ -1,6 +1,6 @@
-// Deferred Phong's surface target holds each pixel's object index in w.
-fn surface_object(w: f32) -> vec2u {
-    return vec2u(u32(max(w, 0.0)), 0u);
+// Deferred Phong's surface target holds each pixel's object index.
+fn surface_object(index: u32) -> vec2u {
+    return vec2u(index, 0u);
 }
 
-fn record_attributes(pixel: vec2u, w: f32, object: vec2u, depth_value: f32) {}
+fn record_attributes(pixel: vec2u, index: u32, object: vec2u, depth_value: f32) {}

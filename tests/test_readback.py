@@ -125,6 +125,24 @@ def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, normalise, t
     assert_matches(image, to_pixels(intensity), interior)
 
 
+@pytest.mark.parametrize("normalise", ["saturate", "frame"])
+def test_rows_of_whole_quads_are_written_four_pixels_at_a_time_to_the_same_picture(
+        renderer, normalise):
+    """Where a tile's width is a multiple of 4, the passes over the covered runs that light
+    nothing paint the background and encode the lit colours a quad at a time
+    (pixel_quads.wgsl): the very pixels that the passes writing one at a time leave
+    (pixel_words.wgsl), background and lit runs alike."""
+    scene = replace(sphere_scene(size=96), background=(0.2, 0.4, 0.6),
+                    options=replace(sphere_scene().options, normalise=normalise))
+    by_quads = renderer.render(scene)
+    by_words = Renderer(device=renderer.device)
+    output = by_words.pipelines.output
+    by_words.pipelines.output = lambda *args, quads=False, **named: output(*args, **named)
+    by_pixels = by_words.render(scene)
+    assert np.array_equal(by_quads, by_pixels)
+    assert (by_quads[0, :, :3] == to_pixels(np.array(scene.background))).all()
+
+
 def test_the_drawn_rectangle_holds_every_point_of_the_objects_bounds():
     """Runs outside the screen rectangle round the objects' bounds are painted without their
     depths read (frame.drawn): every point of the boxes projects inside it (Camera.project,

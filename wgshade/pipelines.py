@@ -566,13 +566,16 @@ class PipelineCache:
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,
-               faces: bool = False, rays: Rays | None = None) -> Any:
+               faces: bool = False, rays: Rays | None = None, quads: bool = False) -> Any:
         """The output pass; with a `model` it lights each pixel from the deferred surface,
         whose objects have `material_count` materials, with `faces` (the surface holds
         faces, not objects) it records objects, faces and depth, and with `rays` it casts
-        the trace mode's rays; without, it reads the colour target."""
+        the trace mode's rays; without, it reads the colour target. `quads`: the tile's
+        rows are whole quads of pixels (its width a multiple of 4), which the passes over
+        the covered runs that light nothing write 4 at a time."""
         if entry_point in UNLIT_RUNS:
-            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None)
+            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None,
+                   quads)
             return self._output.get_or_build(key, self._build_output)
         traced = rays is not None
         # Beyond the materials picked by selects, every count reads the array alike.
@@ -583,19 +586,22 @@ class PipelineCache:
             # never picked, cost a select.
             material_count = max(material_count, 2)
         key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces,
-               rays if model is not None else None)
+               rays if model is not None else None, False)
         return self._output.get_or_build(key, self._build_output)
 
-    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None]
-                      ) -> Any:
-        entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays = key
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None,
+                                       bool]) -> Any:
+        (entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays,
+         quads) = key
         traced = rays is not None
         if model is None:
             code = compose(COLOUR_OUTPUT,
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
             groups = [self.output_layouts[False, False]]
         else:
-            modules = DEFERRED_OUTPUT + ("surface_faces" if faces else "surface_objects",) + (
+            modules = DEFERRED_OUTPUT + (
+                "surface_faces" if faces else "surface_objects",
+                "pixel_quads" if quads else "pixel_words") + (
                 ("bvh", "solids", "trace") if traced else ())
             code = compose(modules, {
                 "LEAF_SIZE": str(LEAF_SIZE),

@@ -1296,7 +1296,8 @@ class Renderer:
             traced = deferred and trace_group is not None
             compute_pass.set_pipeline(self.pipelines.output(
                 entry_point, normalise_mode_id(options.normalise), options.gamma != 1.0, model,
-                max(object_count, 1), faces, rays if traced else None))
+                max(object_count, 1), faces, rays if traced else None,
+                quads=targets.width % 4 == 0))
             compute_pass.set_bind_group(0, source.output_group)
             if deferred:
                 compute_pass.set_bind_group(1, self._lighting_group())

@@ -59,10 +59,11 @@ fn find_covered_runs(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let span = run_span(id.x);
-    let background = encode(output.background.rgb);
+    let row = span.z * output.width;
+    // (pixel_words.wgsl, or pixel_quads.wgsl where rows are whole quads)
+    paint_pixels(row + span.x, row + span.y, encode(output.background.rgb));
     for (var x = span.x; x < span.y; x++) {
-        pixels[span.z * output.width + x] = background;
-        record_attributes(vec2u(x, span.z), 0u, vec2u(0u), 0.0);
+        record_attributes(vec2u(x, span.z), 0u, vec2u(0u), 0.0);   // (where faces are kept)
     }
 }
 
@@ -107,12 +108,6 @@ fn colour_runs(@builtin(workgroup_id) group: vec3u,
 @compute @workgroup_size(8)
 fn encode_runs(@builtin(workgroup_id) group: vec3u,
                @builtin(local_invocation_id) local: vec3u) {
-    let divisor = peak_divisor();
     let first = listed_pixel(group, local);
-    for (var k = 0u; k < WORKGROUP_SIZE / 8u; k++) {
-        let pixel = first + vec2u(8u * k, 0u);
-        if (pixel.x < output.width) {
-            pixels[pixel.y * output.width + pixel.x] = encode_texel(lit_colour(pixel), divisor);
-        }
-    }
+    encode_lit_pixels(first - vec2u(local.x, 0u), local.x, peak_divisor());
 }

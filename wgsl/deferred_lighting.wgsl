@@ -76,9 +76,12 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     return select(vec4f(0.0), vec4f(colour, 1.0), seen.covered);
 }
 
-fn lit_colour(pixel: vec2u) -> vec4f {
-    let packed = lit_colours[pixel.y * output.width + pixel.x];
+fn unpacked_lit(packed: vec2u) -> vec4f {
     return vec4f(unpack2x16float(packed.x), unpack2x16float(packed.y));
+}
+
+fn lit_colour(pixel: vec2u) -> vec4f {
+    return unpacked_lit(lit_colours[pixel.y * output.width + pixel.x]);
 }
 
 // The lit colour into lit_colours, to be encoded from there (colour_runs, encode_runs in

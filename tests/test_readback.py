@@ -92,26 +92,39 @@ def test_tiled_pictures_are_copied_together(renderer):
 
 @pytest.mark.parametrize("mode,normalise", [("phong", "saturate"), ("trace", "saturate"),
                                             ("phong", "frame"), ("phong", "sequence")])
-@pytest.mark.parametrize("tile_side", [4096, 40])
-def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, normalise, tile_side):
+@pytest.mark.parametrize("tile_side,width,height,centre", [
+    (4096, 150, 70, (1.05, 0.0, 0.35)), (40, 150, 70, (1.05, 0.0, 0.35)),
+    (4096, 151, 71, (1.15, 0.0, -0.5))])
+def test_only_covered_runs_are_lit_and_the_rest_is_background(mode, normalise, tile_side,
+                                                              width, height, centre):
     """Deferred lighting lights the runs of 64 pixels of a row that something covers
     (covered_runs.wgsl) and paints the rest: a small ball at the end of rows 150 pixels long
     (their last run 22 pixels), the picture's other runs all background, in one tile and in
     tiles of 40 (runs cut by the tiles' edges), those outside the screen rectangle round the
     ball painted without their depths read; lit straight into the pixels, or into the lit
-    colours where frame normalisation (and a sequence of one frame) finds its peak."""
+    colours where frame normalisation (and a sequence of one frame) finds its peak. The
+    runs are found two rows at a time: with an odd width and height (151 x 71) the ball
+    covers the last row and the last column, which have none beside them."""
     ball = icosphere(3)
-    shifted = Mesh(ball.vertices * 0.35 + (1.05, 0.0, 0.35), ball.faces, ball.normals)
+    shifted = Mesh(ball.vertices * 0.35 + centre, ball.faces, ball.normals)
     base = sphere_scene(size=150)
     scene = replace(base, objects=[replace(base.objects[0], mesh=shifted)],
                     lights=[Light.point((0.5, -4.0, 1.5))],   # beside the eye: no terminator
-                    background=(0.2, 0.4, 0.6),
-                    camera=replace(base.camera, width=150, height=70),
+                    background=(0.0, 1.0, 0.0),   # (which the lit ball never is: its red > 0)
+                    camera=replace(base.camera, width=width, height=height),
                     options=replace(base.options, mode=mode, normalise=normalise))
-    image = Renderer(tile_side=tile_side).render(scene)
+    renderer = Renderer(tile_side=tile_side)
+    image = renderer.render(scene)
+    # Exactly the pixels the rasteriser covered are lit: no covered pixel is left in a run
+    # painted as background, however few of its run's pixels are covered.
+    with_depth = renderer.render(scene, outputs=["colour", "depth"])
+    assert np.array_equal(with_depth["colour"], image)
+    background = (image[..., :3] == to_pixels(np.array(scene.background))).all(axis=-1)
+    assert np.array_equal(background, ~np.isfinite(with_depth["depth"]))
     hits = raycast(scene.camera, shifted.vertices, shifted.faces)
     drawn = hits.face >= 0
-    assert 0.01 < drawn.mean() < 0.2 and drawn[:, -22:].any()
+    assert 0.01 < drawn.mean() < 0.2 and drawn[:, -(width % 64):].any()
+    assert drawn[-1, -1] or height % 2 == 0
     padded = np.pad(drawn, 1)
     near = np.zeros_like(drawn)
     for dy in range(3):

@@ -147,9 +147,10 @@ UNLIT_RUNS = ("find_covered_runs", "size_runs_dispatch", "encode_runs")
 
 def output_workgroups(entry_point: str, deferred: bool, width: int, height: int) -> tuple[int, int]:
     """The dispatch that covers a width x height tile, one workgroup to part of a row (for
-    find_covered_runs, one invocation to each run of a row that light_runs lights)."""
+    find_covered_runs, one invocation to each run of a row that light_runs lights and the
+    run below it)."""
     if entry_point == "find_covered_runs":
-        runs = math.ceil(width / OUTPUT_WORKGROUP_SIZE) * height
+        runs = math.ceil(width / OUTPUT_WORKGROUP_SIZE) * math.ceil(height / 2)
         return math.ceil(runs / OUTPUT_WORKGROUP_SIZE), 1
     if entry_point == "size_runs_dispatch":
         return 1, 1
@@ -371,7 +372,9 @@ class PipelineCache:
                   {"binding": 5, "visibility": compute,
                    "buffer": {"type": wgpu.BufferBindingType.storage}}]
                  + [{"binding": 7, "visibility": compute,   # covered_runs.wgsl's
-                     "buffer": {"type": wgpu.BufferBindingType.storage}}]
+                     "buffer": {"type": wgpu.BufferBindingType.storage}},
+                    {"binding": 9, "visibility": compute,
+                     "sampler": {"type": wgpu.SamplerBindingType.non_filtering}}]
                  if deferred else [])
               + ([{"binding": 6, "visibility": compute,
                    "buffer": {"type": wgpu.BufferBindingType.storage}}] if faces else []))

@@ -447,6 +447,7 @@ class Renderer:
                                                   entries=[])
         self._sampler = gpu.create_sampler(address_mode_u="repeat", address_mode_v="repeat",
                                            mag_filter="linear", min_filter="linear")
+        self._edge_sampler = gpu.create_sampler()   # (clamped to the edges, nearest)
 
     # ----- buffers
 
@@ -790,7 +791,8 @@ class Renderer:
             # into the lit colours, which encode_runs then encodes.
             entries += [{"binding": 4, "resource": targets.depth_view},
                         {"binding": 5, "resource": {"buffer": self._lit_colours(targets)}},
-                        {"binding": 7, "resource": {"buffer": self._covered_runs(targets)[0]}}]
+                        {"binding": 7, "resource": {"buffer": self._covered_runs(targets)[0]}},
+                        {"binding": 9, "resource": self._edge_sampler}]
         if faces:
             entries.append({"binding": 6, "resource": {"buffer": bound[1]}})
         source = FrameSource(view, gpu.create_bind_group(

@@ -30,41 +30,59 @@ fn run_span(run: u32) -> vec3u {
     return vec3u(first, min(first + WORKGROUP_SIZE, output.width), run / row_runs);
 }
 
-// Whether any of the run's pixels is drawn (depth above its clear value 0); a covered run is
-// listed.
-fn listed(run: u32) -> bool {
-    let span = run_span(run);
-    var drawn = false;
-    for (var x = span.x; x < span.y; x++) {
-        drawn = drawn || textureLoad(depth, vec2u(x, span.z), 0) > 0.0;
-    }
-    if (drawn) {
-        covered.runs[atomicAdd(&covered.count, 1u)] = run;
-    }
-    return drawn;
-}
-
 // Whether the run lies in the screen rectangle round what is drawn (frame.drawn): those
 // outside hold background only, and are painted without reading their depths.
-fn within_drawn(run: u32) -> bool {
-    let span = run_span(run);
+fn within_drawn(span: vec3u) -> bool {
     return span.z >= frame.drawn.y && span.z < frame.drawn.w && span.x < frame.drawn.z
         && span.y > frame.drawn.x;
 }
 
-// One invocation a run.
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn find_covered_runs(@builtin(global_invocation_id) id: vec3u) {
-    if (id.x >= runs_per_row() * output.height || (within_drawn(id.x) && listed(id.x))) {
+// The nearest depths (0, the clear value, where nothing is drawn) of the runs `top` and the
+// one below it, gathered 2 x 2 pixels at a time: for each 4 depths textureGather reads,
+// textureLoad took 2.3 times as long (a 1024x1024 depth texture scanned, llvmpipe).
+fn nearest_depths(top: vec3u) -> vec2f {
+    var nearest = vec4f(0.0);
+    if (within_drawn(top) || within_drawn(top + vec3u(0u, 0u, 1u))) {
+        let size = vec2f(textureDimensions(depth));
+        for (var x = top.x; x < top.y; x += 2u) {
+            // the 2 x 2 texels round the corner they share (the last row and column clamped)
+            nearest = max(nearest, textureGather(depth, edge_clamped,
+                                                 (vec2f(f32(x), f32(top.z)) + 1.0) / size));
+        }
+    }
+    // (gather's w and z are the top row's, x and y the bottom's)
+    return vec2f(max(nearest.w, nearest.z), max(nearest.x, nearest.y));
+}
+
+// The run listed where anything is drawn in it, its background painted where not.
+fn list_or_paint(span: vec3u, nearest: f32) {
+    if (span.z >= output.height) {
+        return;   // (below the tile's last row)
+    }
+    if (nearest > 0.0 && within_drawn(span)) {
+        covered.runs[atomicAdd(&covered.count, 1u)] = span.z * runs_per_row()
+            + span.x / WORKGROUP_SIZE;
         return;
     }
-    let span = run_span(id.x);
     let row = span.z * output.width;
     // (pixel_words.wgsl, or pixel_quads.wgsl where rows are whole quads)
     paint_pixels(row + span.x, row + span.y, encode(output.background.rgb));
     for (var x = span.x; x < span.y; x++) {
         record_attributes(vec2u(x, span.z), 0u, vec2u(0u), 0.0);   // (where faces are kept)
     }
+}
+
+// One invocation to a run and the one below it.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn find_covered_runs(@builtin(global_invocation_id) id: vec3u) {
+    let pair = run_span(id.x);
+    let top = vec3u(pair.xy, 2u * pair.z);
+    if (top.z >= output.height) {
+        return;
+    }
+    let nearest = nearest_depths(top);
+    list_or_paint(top, nearest.x);
+    list_or_paint(top + vec3u(0u, 0u, 1u), nearest.y);
 }
 
 @compute @workgroup_size(1)

@@ -3,6 +3,8 @@
 // the world point that the pixel's depth puts under its centre.
 @group(0) @binding(1) var surface: texture_storage_2d<rg32uint, read>;
 @group(0) @binding(4) var depth: texture_depth_2d;
+// (clamped at the edges: covered_runs.wgsl gathers depths with it)
+@group(0) @binding(9) var edge_clamped: sampler;
 // The lit colour, where a frame is lit to find its peak (or the trace mode sums groups of
 // lights), then encoded from here (encode_runs, covered_runs.wgsl): 16-bit floats in a buffer,
 // as lavapipe stores them faster than a storage texture's texels.

@@ -129,12 +129,15 @@ def technique(mode: str, interpolation: str, object_count: int,
 
 OUTPUT_WORKGROUP_SIZE = 64
 # The pixels of a row each invocation of the output pass handles, by entry point and whether it
-# lights: more spread an invocation's cost, but lighting 2 or 4 at once ran 2-3 times slower
-# (8 lights, 1024x1024 on lavapipe; most likely spilled registers).
+# lights: more spread an invocation's cost (about 3 ms for each million invocations on
+# llvmpipe). Deferred lighting lights 4 pixels of a run an invocation, in straight code (in a
+# loop llvmpipe reads the model's uniforms lane by lane): 4-7% less processor time than 1
+# (2, 8 and 64 lights, 512x512 and 1024x1024). The trace mode lights 1: its rays' code is
+# large.
 OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8,
                                 ("reduce_peak", False): 16, ("find_covered_runs", True): 1,
-                                ("size_runs_dispatch", True): 1, ("light_runs", True): 1,
-                                ("colour_runs", True): 1, ("encode_runs", True): 1}
+                                ("size_runs_dispatch", True): 1, ("light_runs", True): 4,
+                                ("colour_runs", True): 4, ("encode_runs", True): 1}
 # Deferred lighting's passes in place of lighting every pixel: the covered runs of rows found
 # (the others painted), their dispatch sized, and only they lit (covered_runs.wgsl); into the
 # pixels, or into the lit colours where frame normalisation finds its peak (and encode_runs
@@ -620,7 +623,7 @@ class PipelineCache:
         constants = {"NORMALISE_MODE": normalise_mode,
                      "APPLY_GAMMA": 1 if apply_gamma else 0,
                      "WORKGROUP_SIZE": OUTPUT_WORKGROUP_SIZE,
-                     "PIXELS_PER_INVOCATION":
+                     "PIXELS_PER_INVOCATION": 1 if traced else
                          OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]}
         if model is not None:
             constants.update(model.constants())

@@ -106,18 +106,38 @@ fn listed_pixel(group: vec3u, local: vec3u) -> vec2u {
     return vec2u(span.x + local.x, span.z);
 }
 
-@compute @workgroup_size(WORKGROUP_SIZE)
-fn light_runs(@builtin(workgroup_id) group: vec3u,
-              @builtin(local_invocation_id) local: vec3u) {
-    write_pixel(listed_pixel(group, local), peak_divisor());
+// PIXELS_PER_INVOCATION (1 or 4) pixels of the run an invocation, WORKGROUP_SIZE /
+// PIXELS_PER_INVOCATION apart: the others in straight code, where a loop would have
+// llvmpipe read the model's uniforms lane by lane.
+fn lighting_stride() -> vec2u {
+    return vec2u(WORKGROUP_SIZE / PIXELS_PER_INVOCATION, 0u);
 }
 
-@compute @workgroup_size(WORKGROUP_SIZE)
+@compute @workgroup_size(WORKGROUP_SIZE / PIXELS_PER_INVOCATION)
+fn light_runs(@builtin(workgroup_id) group: vec3u,
+              @builtin(local_invocation_id) local: vec3u) {
+    let divisor = peak_divisor();
+    let first = listed_pixel(group, local);
+    write_pixel(first, divisor);
+    if (PIXELS_PER_INVOCATION == 4u) {
+        write_pixel(first + lighting_stride(), divisor);
+        write_pixel(first + 2u * lighting_stride(), divisor);
+        write_pixel(first + 3u * lighting_stride(), divisor);
+    }
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE / PIXELS_PER_INVOCATION)
 fn colour_runs(@builtin(workgroup_id) group: vec3u,
                @builtin(local_invocation_id) local: vec3u) {
     // (a repeated run is not added twice to the trace mode's sums of groups of lights)
-    colour_pixel(listed_pixel(group, local),
-                 listed_index(group) >= atomicLoad(&covered.count));
+    let repeated = listed_index(group) >= atomicLoad(&covered.count);
+    let first = listed_pixel(group, local);
+    colour_pixel(first, repeated);
+    if (PIXELS_PER_INVOCATION == 4u) {
+        colour_pixel(first + lighting_stride(), repeated);
+        colour_pixel(first + 2u * lighting_stride(), repeated);
+        colour_pixel(first + 3u * lighting_stride(), repeated);
+    }
 }
 
 // 8 invocations a run, 8 of its pixels each, the run found once: with an invocation a pixel

@@ -11,6 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from wgshade import pipelines
 from wgshade.geometry import icosphere
 from wgshade.illumination import to_pixels
 from wgshade.renderer import Draw, Renderer, depth_range, drawn_rectangle
@@ -154,6 +155,22 @@ def test_rows_of_whole_quads_are_written_four_pixels_at_a_time_to_the_same_pictu
     by_pixels = by_words.render(scene)
     assert np.array_equal(by_quads, by_pixels)
     assert (by_quads[0, :, :3] == to_pixels(np.array(scene.background))).all()
+
+
+@pytest.mark.parametrize("normalise", ["saturate", "frame"])
+def test_a_lighting_pipeline_used_again_lights_four_pixels_an_invocation_alike(renderer,
+                                                                                normalise):
+    """A frame's lighting pipeline lights a pixel an invocation; asked for again (the next
+    frame), it is made to light 4 (pipelines.REPEATED_LIGHTING_PIXELS): the same picture, bit
+    for bit."""
+    scene = replace(sphere_scene(size=96), background=(0.2, 0.4, 0.6),
+                    options=replace(sphere_scene().options, normalise=normalise))
+    first = renderer.render(scene).copy()
+    second = renderer.render(scene)
+    built = [key[-1] for key in renderer.pipelines._output
+             if key[0] in pipelines.LIGHTING_RUNS]
+    assert built == [1, pipelines.REPEATED_LIGHTING_PIXELS]
+    assert np.array_equal(first, second)
 
 
 def test_the_drawn_rectangle_holds_every_point_of_the_objects_bounds():

@@ -130,14 +130,32 @@ def technique(mode: str, interpolation: str, object_count: int,
 OUTPUT_WORKGROUP_SIZE = 64
 # The pixels of a row each invocation of the output pass handles, by entry point and whether it
 # lights: more spread an invocation's cost (about 3 ms for each million invocations on
-# llvmpipe). Deferred lighting lights 4 pixels of a run an invocation, in straight code (in a
-# loop llvmpipe reads the model's uniforms lane by lane): 4-7% less processor time than 1
-# (2, 8 and 64 lights, 512x512 and 1024x1024). The trace mode lights 1: its rays' code is
-# large.
+# llvmpipe).
 OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8,
                                 ("reduce_peak", False): 16, ("find_covered_runs", True): 1,
-                                ("size_runs_dispatch", True): 1, ("light_runs", True): 4,
-                                ("colour_runs", True): 4, ("encode_runs", True): 1}
+                                ("size_runs_dispatch", True): 1, ("light_runs", True): 1,
+                                ("colour_runs", True): 1, ("encode_runs", True): 1}
+# Deferred lighting's passes lighting pixels, which light REPEATED_LIGHTING_PIXELS of a run an
+# invocation from a pipeline's second use on, in straight code (in a loop llvmpipe reads the
+# model's uniforms lane by lane): 4-7% less processor time a frame than 1 (2, 8 and 64
+# lights, 512x512 and 1024x1024), but 50 ms more to make the pipeline, which a single
+# picture (a cold `wgshade render`) does not win back. The trace mode lights 1: its rays'
+# code is large.
+LIGHTING_RUNS = ("light_runs", "colour_runs")
+REPEATED_LIGHTING_PIXELS = 4
+# What each of them does to a pixel of the run (covered_runs.wgsl)
+LIGHTING_CALLS = {"light_runs": "write_pixel({}, divisor);",
+                  "colour_runs": "colour_pixel({}, repeated);"}
+
+
+def lighting_calls(entry_point: str, pixels: int) -> dict[str, str]:
+    """The straight code of light_runs and colour_runs (covered_runs.wgsl): `pixels` calls in
+    the one being built, one in the other. Only what is lit is written: the code's size costs
+    the pipeline's making (50 ms for 4 pixels), even where an override would leave it out."""
+    return {f"{name.upper()}_PIXELS": "\n    ".join(
+        call.format(f"first + {k}u * stride")
+        for k in range(pixels if name == entry_point else 1))
+        for name, call in LIGHTING_CALLS.items()}
 # Deferred lighting's passes in place of lighting every pixel: the covered runs of rows found
 # (the others painted), their dispatch sized, and only they lit (covered_runs.wgsl); into the
 # pixels, or into the lit colours where frame normalisation finds its peak (and encode_runs
@@ -414,6 +432,8 @@ class PipelineCache:
         self._queries = _LeastRecentlyUsed(4)
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
+        # how often each lighting pipeline was asked for (REPEATED_LIGHTING_PIXELS)
+        self._lighting_uses: dict[tuple[Any, ...], int] = {}
         self._attributes: dict[tuple[bool, bool, str], Any] = {}
 
     def render(self, key: PipelineKey) -> Any:
@@ -581,7 +601,7 @@ class PipelineCache:
         the covered runs that light nothing write 4 at a time."""
         if entry_point in UNLIT_RUNS:
             key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None,
-                   quads)
+                   quads, OUTPUT_PIXELS_PER_INVOCATION[entry_point, True])
             return self._output.get_or_build(key, self._build_output)
         traced = rays is not None
         # Beyond the materials picked by selects, every count reads the array alike.
@@ -593,12 +613,18 @@ class PipelineCache:
             material_count = max(material_count, 2)
         key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces,
                rays if model is not None else None, False)
-        return self._output.get_or_build(key, self._build_output)
+        pixels = OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]
+        if entry_point in LIGHTING_RUNS and not traced:
+            if len(self._lighting_uses) > RENDER_PIPELINES_KEPT * 16:
+                self._lighting_uses.clear()
+            uses = self._lighting_uses[key] = self._lighting_uses.get(key, 0) + 1
+            pixels = REPEATED_LIGHTING_PIXELS if uses > 1 else pixels
+        return self._output.get_or_build(key + (pixels,), self._build_output)
 
     def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None,
-                                       bool]) -> Any:
+                                       bool, int]) -> Any:
         (entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays,
-         quads) = key
+         quads, pixels) = key
         traced = rays is not None
         if model is None:
             code = compose(COLOUR_OUTPUT,
@@ -616,6 +642,7 @@ class PipelineCache:
                 "MATERIAL_COUNT": str(material_count),
                 "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
                 "PICKED_MATERIALS": str(PICKED_MATERIALS),
+                **lighting_calls(entry_point, pixels),
                 **model_substitutions(model, grouped=traced and rays.grouped)})
             groups = [self.output_layouts[True, faces], self.lighting_layout] + (
                 [self.trace_layout, self.light_group_layout] if traced else [])
@@ -623,8 +650,7 @@ class PipelineCache:
         constants = {"NORMALISE_MODE": normalise_mode,
                      "APPLY_GAMMA": 1 if apply_gamma else 0,
                      "WORKGROUP_SIZE": OUTPUT_WORKGROUP_SIZE,
-                     "PIXELS_PER_INVOCATION": 1 if traced else
-                         OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]}
+                     "PIXELS_PER_INVOCATION": pixels}
         if model is not None:
             constants.update(model.constants())
         if rays is not None:

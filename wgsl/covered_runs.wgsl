@@ -106,42 +106,30 @@ fn listed_pixel(group: vec3u, local: vec3u) -> vec2u {
     return vec2u(span.x + local.x, span.z);
 }
 
-// PIXELS_PER_INVOCATION (1 or 4) pixels of the run an invocation, WORKGROUP_SIZE /
-// PIXELS_PER_INVOCATION apart, lit into the pixels or (`colour`) into the lit colours: the
-// others in straight code, where a loop would have llvmpipe read the model's uniforms lane
-// by lane.
-fn light_listed(group: vec3u, local: vec3u, colour: bool) {
-    let divisor = peak_divisor();
-    // (a repeated run is not added twice to the trace mode's sums of groups of lights)
-    let repeated = listed_index(group) >= atomicLoad(&covered.count);
-    let first = listed_pixel(group, local);
-    let stride = vec2u(WORKGROUP_SIZE / PIXELS_PER_INVOCATION, 0u);
-    light_pixel(first, divisor, repeated, colour);
-    if (PIXELS_PER_INVOCATION == 4u) {
-        light_pixel(first + stride, divisor, repeated, colour);
-        light_pixel(first + 2u * stride, divisor, repeated, colour);
-        light_pixel(first + 3u * stride, divisor, repeated, colour);
-    }
-}
-
-fn light_pixel(pixel: vec2u, divisor: f32, repeated: bool, colour: bool) {
-    if (colour) {
-        colour_pixel(pixel, repeated);
-    } else {
-        write_pixel(pixel, divisor);
-    }
+// PIXELS_PER_INVOCATION pixels of the run an invocation, WORKGROUP_SIZE /
+// PIXELS_PER_INVOCATION apart, in straight code written out by wgshade/pipelines.py
+// (lighting_calls): in a loop llvmpipe would read the model's uniforms lane by lane.
+fn lighting_stride() -> vec2u {
+    return vec2u(WORKGROUP_SIZE / PIXELS_PER_INVOCATION, 0u);
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE / PIXELS_PER_INVOCATION)
 fn light_runs(@builtin(workgroup_id) group: vec3u,
               @builtin(local_invocation_id) local: vec3u) {
-    light_listed(group, local, false);
+    let divisor = peak_divisor();
+    let first = listed_pixel(group, local);
+    let stride = lighting_stride();
+    {{LIGHT_RUNS_PIXELS}}
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE / PIXELS_PER_INVOCATION)
 fn colour_runs(@builtin(workgroup_id) group: vec3u,
                @builtin(local_invocation_id) local: vec3u) {
-    light_listed(group, local, true);
+    // (a repeated run is not added twice to the trace mode's sums of groups of lights)
+    let repeated = listed_index(group) >= atomicLoad(&covered.count);
+    let first = listed_pixel(group, local);
+    let stride = lighting_stride();
+    {{COLOUR_RUNS_PIXELS}}
 }
 
 // 8 invocations a run, 8 of its pixels each, the run found once: with an invocation a pixel

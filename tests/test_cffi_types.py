@@ -77,13 +77,18 @@ get_device()
 from wgpu.backends.wgpu_native._ffi import ffi
 declared = sorted((name, str(kind), quals) for name, (kind, quals)
                   in ffi._parser._declarations.items())
-print(hashlib.sha256(repr(declared).encode()).hexdigest())
+constants = sorted(ffi._parser._int_constants.items())
+colour = ffi.new("WGPUColor *")
+colour.g = 0.5
+assert colour.g == 0.5 and ffi.sizeof("WGPUColor") == 32
+print(hashlib.sha256(repr((declared, constants)).encode()).hexdigest())
 """
 
 
 def test_parsed_headers_come_back_from_the_cache_as_parsed(tmp_path) -> None:
-    """wgpu.h's syntax tree is kept on disk: a second start reads it (or, where the file is
-    broken, parses again), and cffi's declarations are the same either way."""
+    """wgpu.h's declarations (what cffi made of its `cdef`) and the syntax trees of the other
+    long texts cffi parses are kept on disk: a second start reads them (or, where a file is
+    broken, parses again), and cffi's declarations and constants are the same either way."""
     import os
     import subprocess
     import sys
@@ -95,8 +100,10 @@ def test_parsed_headers_come_back_from_the_cache_as_parsed(tmp_path) -> None:
                               capture_output=True, text=True, check=True).stdout.strip()
 
     parsed = declarations_digest()
-    kept = sorted((tmp_path / "wgshade").glob("cdef-*.pickle"))
-    assert kept and max(path.stat().st_size for path in kept) > 100_000   # wgpu.h's tree
+    declarations = sorted((tmp_path / "wgshade").glob("declarations-*.pickle"))
+    assert len(declarations) == 1 and declarations[0].stat().st_size > 50_000   # wgpu.h's
+    kept = sorted((tmp_path / "wgshade").glob("*.pickle"))
+    assert len(kept) > 1
     written = [path.stat().st_ino for path in kept]
     assert declarations_digest() == parsed
     assert [path.stat().st_ino for path in kept] == written   # read, not written again

@@ -16,6 +16,9 @@ Before that, wgpu-py's import hands all of wgpu.h to `ffi.cdef`, and pycparser's
 took 0.1-0.3 s of every start. `cache_parsed_headers` keeps pycparser's syntax tree of each
 text it parses, in the user's cache folder, keyed by the text and the versions of Python,
 pycparser and cffi: later starts load the tree (20-30 ms) and cffi reads it as before.
+A fresh parser's first text (wgpu.h's `ffi.cdef`) keeps what cffi made of it instead, its
+declarations (`Parser._declarations` and the rest of the parser's state), which load in
+3 ms where the tree took 58 ms to load and cffi 45 ms more to read.
 """
 
 from __future__ import annotations
@@ -106,6 +109,32 @@ def cache_folder() -> str:
     return os.path.join(base, "wgshade")
 
 
+def _kept_path(kind: str, versions: str, text: str) -> str:
+    digest = hashlib.sha256((versions + text).encode()).hexdigest()[:40]
+    return os.path.join(cache_folder(), f"{kind}-{digest}.pickle")
+
+
+def _read_kept(path: str) -> Any:
+    """What _keep left at `path`; raises where there is none, or it is unreadable."""
+    with open(path, "rb") as stream:
+        value = pickle.load(stream)
+    os.utime(path)   # (used: the last to be dropped)
+    return value
+
+
+def _keep(path: str, value: Any) -> None:
+    """`value` pickled at `path`, whole or not at all; nothing where the home is read-only."""
+    try:
+        os.makedirs(cache_folder(), mode=0o700, exist_ok=True)
+        _drop_least_recently_used(cache_folder(), MOST_KEPT_TREES - 1)
+        handle, temporary = tempfile.mkstemp(dir=cache_folder(), suffix=".partial")
+        with os.fdopen(handle, "wb") as stream:
+            pickle.dump(value, stream, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(temporary, path)
+    except Exception:   # parsed again next time
+        pass
+
+
 class _CachingParser:
     """pycparser's parser, its trees kept on disk by the text parsed (see the module's note)."""
 
@@ -116,35 +145,60 @@ class _CachingParser:
     def parse(self, text: str) -> Any:
         if len(text) < SHORTEST_KEPT_TEXT:
             return self._parser.parse(text)
-        digest = hashlib.sha256((self._versions + text).encode()).hexdigest()[:40]
-        path = os.path.join(cache_folder(), f"cdef-{digest}.pickle")
+        path = _kept_path("cdef", self._versions, text)
         try:
-            with open(path, "rb") as stream:
-                tree = pickle.load(stream)
-            os.utime(path)   # (used: the last to be dropped)
-            return tree
+            return _read_kept(path)
         except Exception:   # none yet, or unreadable: parse, and keep it for next time
             pass
         tree = self._parser.parse(text)
-        try:
-            os.makedirs(cache_folder(), mode=0o700, exist_ok=True)
-            _drop_least_recently_used(cache_folder(), MOST_KEPT_TREES - 1)
-            handle, temporary = tempfile.mkstemp(dir=cache_folder(), suffix=".partial")
-            with os.fdopen(handle, "wb") as stream:
-                pickle.dump(tree, stream, protocol=pickle.HIGHEST_PROTOCOL)
-            os.replace(temporary, path)
-        except Exception:   # a read-only home: parse again next time
-            pass
+        _keep(path, tree)
         return tree
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._parser, name)
 
 
+# What a cffi Parser's parse leaves behind, and is kept of a fresh parser's first text.
+PARSER_STATE = ("_declarations", "_int_constants", "_included_declarations",
+                "_anonymous_counter", "_recomplete", "_uses_new_feature")
+
+
+def _caching_declarations(parse: Any, versions: str) -> Any:
+    """cffi's Parser.parse, where the parser is fresh (nothing declared yet) and the text long,
+    keeping the parser's state afterwards on disk by the text and options, and loading it in
+    place of parsing next time."""
+
+    def caching_parse(parser: Any, csource: str, override: bool = False,
+                      packed: bool = False, pack: int | None = None,
+                      dllexport: bool = False) -> None:
+        fresh = not (parser._declarations or parser._int_constants
+                     or parser._included_declarations or parser._anonymous_counter)
+        if not fresh or len(csource) < SHORTEST_KEPT_TEXT:
+            return parse(parser, csource, override, packed, pack, dllexport)
+        path = _kept_path("declarations", versions,
+                          f"{override} {packed} {pack} {dllexport}\n{csource}")
+        try:
+            state = _read_kept(path)
+            if isinstance(state, dict) and set(state) == set(PARSER_STATE):
+                for name, value in state.items():
+                    setattr(parser, name, value)
+                return None
+        except Exception:   # none yet, or unreadable: parse, and keep it for next time
+            pass
+        parse(parser, csource, override, packed, pack, dllexport)
+        # (one pickle: the types the declarations share stay shared)
+        _keep(path, {name: getattr(parser, name) for name in PARSER_STATE})
+        return None
+
+    caching_parse.wgshade_cache = True  # type: ignore[attr-defined]
+    return caching_parse
+
+
 def _drop_least_recently_used(folder: str, kept: int) -> None:
-    """Remove the folder's trees but the `kept` most recently used."""
+    """Remove the folder's trees and declarations but the `kept` most recently used."""
     trees = [entry for entry in os.scandir(folder)
-             if entry.name.startswith("cdef-") and entry.name.endswith(".pickle")]
+             if entry.name.startswith(("cdef-", "declarations-"))
+             and entry.name.endswith(".pickle")]
     trees.sort(key=lambda entry: entry.stat().st_mtime_ns, reverse=True)
     for entry in trees[kept:]:
         try:
@@ -154,14 +208,18 @@ def _drop_least_recently_used(folder: str, kept: int) -> None:
 
 
 def cache_parsed_headers() -> bool:
-    """Make cffi's parses of C text go through _CachingParser (once); False where this cffi
-    does not look as expected."""
+    """Make cffi's parses of C text go through _CachingParser, and a fresh parser's first
+    through _caching_declarations (once); False where this cffi does not look as expected."""
     try:
         import cffi
         import cffi.cparser as cparser
         import pycparser
 
         make_parser = cparser._get_parser
+        parse = cparser.Parser.parse
+        fresh = cparser.Parser()
+        if not all(hasattr(fresh, name) for name in PARSER_STATE):
+            return False
     except (ImportError, AttributeError):
         return False
     if getattr(make_parser, "wgshade_cache", False):
@@ -173,4 +231,6 @@ def cache_parsed_headers() -> bool:
 
     caching_parser.wgshade_cache = True  # type: ignore[attr-defined]
     cparser._get_parser = caching_parser
+    if not getattr(parse, "wgshade_cache", False):
+        cparser.Parser.parse = _caching_declarations(parse, versions)
     return True

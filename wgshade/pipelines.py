@@ -432,8 +432,6 @@ class PipelineCache:
         self._queries = _LeastRecentlyUsed(4)
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)
-        # how often each lighting pipeline was asked for (REPEATED_LIGHTING_PIXELS)
-        self._lighting_uses: dict[tuple[Any, ...], int] = {}
         self._attributes: dict[tuple[bool, bool, str], Any] = {}
 
     def render(self, key: PipelineKey) -> Any:
@@ -614,11 +612,11 @@ class PipelineCache:
         key = (entry_point, normalise_mode, apply_gamma, model, material_count, faces,
                rays if model is not None else None, False)
         pixels = OUTPUT_PIXELS_PER_INVOCATION[entry_point, model is not None]
-        if entry_point in LIGHTING_RUNS and not traced:
-            if len(self._lighting_uses) > RENDER_PIPELINES_KEPT * 16:
-                self._lighting_uses.clear()
-            uses = self._lighting_uses[key] = self._lighting_uses.get(key, 0) + 1
-            pixels = REPEATED_LIGHTING_PIXELS if uses > 1 else pixels
+        # asked for before: one of its variants is kept
+        if entry_point in LIGHTING_RUNS and not traced and any(
+                key + (variant,) in self._output
+                for variant in (pixels, REPEATED_LIGHTING_PIXELS)):
+            pixels = REPEATED_LIGHTING_PIXELS
         return self._output.get_or_build(key + (pixels,), self._build_output)
 
     def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None,

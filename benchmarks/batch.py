@@ -22,7 +22,7 @@ import statistics
 import tempfile
 import time
 
-from wgshade.batch import run_batch
+from wgshade.batch.jobs import run_batch
 
 SCENES = os.path.join(os.path.dirname(__file__), "..", "scenes")
 MANIFESTS = {"shipped": """

@@ -22,7 +22,8 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import interleaved_ms  # noqa: E402
 from frame import bench_scene, floor_for  # noqa: E402
-from wgshade.geometry import icosphere  # noqa: E402
+
+from wgshade.geometry.primitives import icosphere
 from wgshade.renderer import Renderer  # noqa: E402
 
 FOV = 40.0

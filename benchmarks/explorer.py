@@ -21,8 +21,8 @@ import urllib.request
 
 from PIL import Image
 
-from wgshade.explorer import Explorer
-from wgshade.server import ExplorerServer
+from wgshade.serve.explorer import Explorer
+from wgshade.serve.server import ExplorerServer
 
 SCENE = os.path.join(os.path.dirname(__file__), "..", "scenes", "four_modes.ray")
 

@@ -25,9 +25,10 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-import wgshade  # noqa: E402
 from floor import Floor, interleaved_ms  # noqa: E402
-from wgshade.geometry import icosphere  # noqa: E402
+
+import wgshade  # noqa: E402
+from wgshade.geometry.primitives import icosphere
 from wgshade.renderer import Renderer  # noqa: E402
 
 
@@ -103,9 +104,9 @@ def lap(name):
     stages[name] = now - start
     start = now
 import wgshade
-from wgshade.framing import frame
-from wgshade.geometry import load_mesh_objects
-from wgshade.output import write_image
+from wgshade.geometry.framing import frame
+from wgshade.formats.meshes import load_mesh_objects
+from wgshade.formats.images import write_image
 from wgshade.renderer import Renderer
 lap("import wgshade")
 renderer = Renderer()

@@ -19,6 +19,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import median_ms  # noqa: E402
 from frame import bench_scene  # noqa: E402
+
 from wgshade.renderer import Renderer, scene_model  # noqa: E402
 
 

@@ -21,6 +21,7 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import interleaved_ms  # noqa: E402
 from frame import bench_scene  # noqa: E402
+
 from wgshade.renderer import Renderer  # noqa: E402
 
 CASES: dict[str, tuple[str, ...] | None] = {

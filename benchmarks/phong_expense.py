@@ -21,9 +21,10 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import interleaved_ms  # noqa: E402
 from frame import bench_scene  # noqa: E402
-from wgshade import pipelines  # noqa: E402
+
+from wgshade.gpu import shaders  # noqa: E402
 from wgshade.renderer import Renderer  # noqa: E402
-from wgshade.scene import Light  # noqa: E402
+from wgshade.scene.lights import Light
 
 
 def main() -> None:
@@ -37,18 +38,18 @@ def main() -> None:
                                                      (0.12, 0.12, 0.12)) for a in angles])
     with_constant = Renderer()
     per_pixel = Renderer(device=with_constant.device)
-    constants = pipelines.Model.constants
+    constants = shaders.Model.constants
 
-    def without_constant_halfway(model: pipelines.Model) -> dict[str, float]:
+    def without_constant_halfway(model: shaders.Model) -> dict[str, float]:
         return {**constants(model), "CONSTANT_HALFWAY": 0}
 
     def per_pixel_frame(power: str) -> None:
-        pipelines.Model.constants = without_constant_halfway   # type: ignore[method-assign]
+        shaders.Model.constants = without_constant_halfway   # type: ignore[method-assign]
         try:
             per_pixel.render(scene, mode="phong", specular="blinn", viewer="infinite",
                              power=power)
         finally:
-            pipelines.Model.constants = constants   # type: ignore[method-assign]
+            shaders.Model.constants = constants   # type: ignore[method-assign]
 
     powers = ("exact", "approx", "table")
     # pipelines are built (and their constants read) on first use: one of each, first

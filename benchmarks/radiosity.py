@@ -21,9 +21,10 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import interleaved_ms  # noqa: E402
-from wgshade.rayfile import SceneFileWarning, load_scene  # noqa: E402
+
+from wgshade.formats.rayfile import SceneFileWarning, load_scene
 from wgshade.renderer import Renderer  # noqa: E402
-from wgshade.scene import Light  # noqa: E402
+from wgshade.scene.lights import Light
 
 CORNELL = os.path.join(os.path.dirname(__file__), "..", "scenes", "cornell_box.ray")
 

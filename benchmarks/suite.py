@@ -26,7 +26,8 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import interleaved_ms  # noqa: E402
 from frame import bench_scene, cold_start_seconds, floor_for  # noqa: E402
-from wgshade.geometry import icosphere  # noqa: E402
+
+from wgshade.geometry.primitives import icosphere
 from wgshade.renderer import Renderer  # noqa: E402
 
 MODES = ("phong", "flat", "gouraud", "wireframe")
@@ -54,8 +55,8 @@ def peak_memory_gib(size: int) -> float:
 
 def load_seconds(path: str) -> float:
     """A PLY without normals: load, averaged normals, upload (process already warm)."""
-    from wgshade.geometry import load_mesh_file
-    from wgshade.scene import Object, Scene
+    from wgshade.formats.meshes import load_mesh_file
+    from wgshade.scene.objects import Object, Scene
 
     renderer = Renderer()
     start = time.perf_counter()
@@ -116,7 +117,7 @@ def main() -> None:
         rows.append((f"phong 81k {size}: 8 lights / 1 light", eight / one, "ratio"))
         rows.append((f"phong 81k {size}: cost per extra light", (eight - one) / 7, "ms"))
 
-    from wgshade.tools import orbit
+    from wgshade.figures.tools import orbit
 
     base = bench_scene(512)
     scenes = orbit(base, 120, "light")

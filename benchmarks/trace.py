@@ -27,12 +27,12 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(__file__))
 
-import wgshade  # noqa: E402
 from floor import interleaved_ms  # noqa: E402
-from wgshade import bvh  # noqa: E402
-from wgshade.geometry import icosphere  # noqa: E402
-from wgshade.primitives import box  # noqa: E402
+
+import wgshade  # noqa: E402
+from wgshade.geometry.primitives import box, icosphere
 from wgshade.renderer import Renderer  # noqa: E402
+from wgshade.trace import bvh
 
 
 def sphere_on_floor(size: int) -> wgshade.Scene:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 
-from wgshade.batch import Job, JobResult, run_job
+from wgshade.batch.jobs import Job, JobResult, run_job
 
 
 def dies_once(job: Job) -> JobResult:

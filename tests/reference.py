@@ -9,8 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from paths import RAYSHADE
 
-from wgshade.scene import Camera
+from wgshade.scene.camera import Camera
 
 
 @dataclass
@@ -149,9 +150,9 @@ def traced_like_rayshade(renderer, name: str, edit=None, **load_options: object
 
     import imageio.v3 as iio
 
-    from wgshade.rayfile import load_scene
+    from wgshade.formats.rayfile import load_scene
 
-    folder = os.path.join(os.path.dirname(__file__), "rayshade")
+    folder = RAYSHADE
     scene = load_scene(os.path.join(folder, f"{name}.ray"), mode="trace",
                        **load_options)  # type: ignore[arg-type]
     if edit is not None:

@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 import numpy as np
-
-from wgshade.geometry import face_normals, icosphere, vertex_normals
-from wgshade.illumination import illuminate, normalise, to_pixels, view_vectors
-from wgshade.scene import Camera, Light, Material, Mesh, Object, RenderOptions, Scene
-
 from reference import Hits, raycast
+
+from wgshade.geometry.mesh import face_normals, vertex_normals
+from wgshade.geometry.primitives import icosphere
+from wgshade.model.illumination import illuminate, normalise, to_pixels, view_vectors
+from wgshade.scene.camera import Camera
+from wgshade.scene.lights import Light
+from wgshade.scene.materials import Material
+from wgshade.scene.objects import Mesh, Object, Scene
+from wgshade.scene.options import RenderOptions
 
 PLASTIC = Material(ambient=(0.05, 0.08, 0.1), diffuse=(0.6, 0.4, 0.3), specular=(0.5, 0.6, 0.7),
                    specpow=12.0)

@@ -4,29 +4,59 @@ from __future__ import annotations
 
 import copy
 import math
+import threading
 import warnings
-from dataclasses import dataclass, field, replace
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from wgshade import attributes as attribute_outputs, bvh, layout
-from wgshade.geometry import (WireEdges, closed_winding, face_polygons, flat_shading_colours,
-                              flat_shading_vertices, vertex_normals, wire_edges)
-from wgshade.gpu import Device, DeviceError, get_device
-from wgshade.illumination import power_table
-from wgshade.radiosity import Solution, radiosity_scene, solve
-from wgshade.readback import ReadbackPool
-from wgshade.layout import LIGHT_KINDS, MATERIAL_STRIDE, normalise_mode_id
-from wgshade.pipelines import (COLOUR_FORMAT, COVERED_RUNS, DEPTH_FORMAT, IDS_FORMAT,
-                               MAX_DEFERRED_OBJECTS, MAX_LIGHTS, NORMAL_FORMAT,
-                               OUTPUT_WORKGROUP_SIZE, PICKED_MATERIALS, PICTURE_FORMAT,
-                               SURFACE_FACE_LIMIT,
-                               SURFACE_FORMAT, WIREFRAME, Model, PipelineCache, PipelineKey,
-                               Rays, Technique, light_capacity, output_workgroups, technique)
-from wgshade.scene import (Camera, Csg, InputError, Mesh, Object, RenderOptions, Scene,
-                           SceneWarning, check_size)
+from wgshade.geometry.mesh import (
+    WireEdges,
+    closed_winding,
+    face_polygons,
+    flat_shading_colours,
+    flat_shading_vertices,
+    vertex_normals,
+    wire_edges,
+)
+from wgshade.gpu import layout
+from wgshade.gpu.device import Device, DeviceError, get_device
+from wgshade.gpu.layout import (
+    COLOUR_FORMAT,
+    DEPTH_FORMAT,
+    IDS_FORMAT,
+    LIGHT_KINDS,
+    MATERIAL_STRIDE,
+    MAX_DEFERRED_OBJECTS,
+    MAX_LIGHTS,
+    NORMAL_FORMAT,
+    PICKED_MATERIALS,
+    PICTURE_FORMAT,
+    SURFACE_FACE_LIMIT,
+    SURFACE_FORMAT,
+    normalise_mode_id,
+)
+from wgshade.gpu.pipelines import (
+    COVERED_RUNS,
+    OUTPUT_WORKGROUP_SIZE,
+    PipelineCache,
+    PipelineKey,
+    Rays,
+    output_workgroups,
+)
+from wgshade.gpu.readback import ReadbackPool
+from wgshade.gpu.shaders import Model, light_capacity
+from wgshade.gpu.techniques import WIREFRAME, Technique, technique
+from wgshade.model.illumination import power_table
+from wgshade.output import attributes as attribute_outputs
+from wgshade.radiosity.solver import Solution, radiosity_scene, solve
+from wgshade.scene.camera import Camera
+from wgshade.scene.errors import InputError, SceneWarning, check_size
+from wgshade.scene.objects import Csg, Mesh, Object, Scene
+from wgshade.scene.options import RenderOptions
+from wgshade.trace import bvh
 
 LARGEST_TILE_SIDE = 4096
 # Output bind groups kept for each tile size and kind of source, one for each pixel buffer.
@@ -1601,7 +1631,7 @@ class Renderer:
         except self._wgpu.GPUError as error:
             if "lost" in str(error):
                 raise DeviceError("the Vulkan device was lost; make a new Renderer (with "
-                                  "wgshade.gpu.create_device()) to go on") from None
+                                  "wgshade.gpu.device.create_device()) to go on") from None
             raise
 
     def _sampled_frame(self, scene: Scene, options: RenderOptions,
@@ -1696,3 +1726,17 @@ class Renderer:
         if outputs is None:
             return image
         return attribute_outputs.frame_outputs(outputs, image, attributes, scene.camera)
+
+
+_renderer: Renderer | None = None
+_renderer_lock = threading.Lock()
+
+
+def default_renderer() -> Renderer:
+    """The process-wide Renderer that `render` uses. Threads may share it: their frames take
+    turns on the device."""
+    global _renderer
+    with _renderer_lock:
+        if _renderer is None:
+            _renderer = Renderer()
+        return _renderer

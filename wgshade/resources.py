@@ -12,12 +12,17 @@ from pathlib import Path
 _SOURCE_TREE = Path(__file__).resolve().parent.parent
 
 
-def packaged_file(folder: str, name: str) -> Path:
-    """The path of `name` in the shipped `folder` ("wgsl" or "scenes")."""
+def packaged_folder(folder: str) -> Path:
+    """The shipped `folder` ("wgsl" or "scenes")."""
     try:
-        path = Path(str(resources.files(f"wgshade.{folder}") / name))
-        if path.is_file():
+        path = Path(str(resources.files(f"wgshade.{folder}")))
+        if path.is_dir():
             return path
     except ModuleNotFoundError:
         pass
-    return _SOURCE_TREE / folder / name
+    return _SOURCE_TREE / folder
+
+
+def packaged_file(folder: str, name: str) -> Path:
+    """The path of `name` in the shipped `folder` ("wgsl" or "scenes")."""
+    return packaged_folder(folder) / name

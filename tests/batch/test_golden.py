@@ -1,0 +1,154 @@
+"""Golden pictures: the comparison's measures, `wgshade check` and its report, and the pytest
+plugin's fixture and marker."""
+
+from __future__ import annotations
+
+import os
+import shutil
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+from paths import SCENES
+
+from wgshade.batch.golden import (
+    SSIM_WINDOW,
+    Tolerance,
+    compare_pictures,
+    difference_picture,
+    structural_similarity,
+)
+from wgshade.cli import main
+
+
+def naive_ssim(first: np.ndarray, second: np.ndarray) -> float:
+    """SSIM by its definition, window by window (sample variances, scikit-image's default)."""
+    a, b = (picture[..., :3].astype(np.float64).mean(axis=2) for picture in (first, second))
+    c1, c2 = (0.01 * 255) ** 2, (0.03 * 255) ** 2
+    values = []
+    for y in range(a.shape[0] - SSIM_WINDOW + 1):
+        for x in range(a.shape[1] - SSIM_WINDOW + 1):
+            u = a[y:y + SSIM_WINDOW, x:x + SSIM_WINDOW].ravel()
+            v = b[y:y + SSIM_WINDOW, x:x + SSIM_WINDOW].ravel()
+            covariance = np.cov(u, v)   # ddof 1
+            values.append((2 * u.mean() * v.mean() + c1) * (2 * covariance[0, 1] + c2)
+                          / ((u.mean() ** 2 + v.mean() ** 2 + c1)
+                             * (covariance[0, 0] + covariance[1, 1] + c2)))
+    return float(np.mean(values))
+
+
+def test_ssim_matches_its_definition():
+    generator = np.random.default_rng(3)
+    first = generator.integers(0, 256, (23, 31, 4), dtype=np.uint8)
+    noisy = np.clip(first + generator.normal(0, 25, first.shape), 0, 255).astype(np.uint8)
+    assert structural_similarity(first, first) == pytest.approx(1.0)
+    assert structural_similarity(first, noisy) == pytest.approx(naive_ssim(first, noisy),
+                                                                abs=1e-9)
+    assert structural_similarity(first, noisy) < 0.95
+
+
+def test_tolerance_counts_pixels_beyond_max_diff():
+    approved = np.full((10, 20, 4), 100, np.uint8)
+    new = approved.copy()
+    new[0, :5, 1] += 3      # 5 of 200 pixels 3 levels off
+    new[5, 5, 2] -= 1       # one 1 level off
+    assert not compare_pictures(approved, new, Tolerance()).passed
+    result = compare_pictures(approved, new, Tolerance(max_diff=1))
+    assert not result.passed and result.fraction == pytest.approx(5 / 200) and result.largest == 3
+    assert compare_pictures(approved, new, Tolerance(max_diff=1, max_fraction=0.025)).passed
+    assert compare_pictures(approved, new, Tolerance(max_diff=3)).passed
+    assert not compare_pictures(approved, new[:, :10], Tolerance(max_diff=255)).passed
+    assert not compare_pictures(approved, new, Tolerance(max_diff=3, min_ssim=1.0)).passed
+    difference = difference_picture(approved, new)
+    assert difference[0, 0, 1] == 3 * 8 and difference[9, 9, :3].max() == 0
+
+
+def test_check_passes_fails_with_a_report_and_updates(tmp_path, capsys):
+    golden, new = tmp_path / "golden", tmp_path / "new"
+    for folder in (golden, new):
+        folder.mkdir()
+    for mode in ("flat", "phong"):
+        assert main(["render", os.path.join(SCENES, "four_modes.ray"), "--size", "48x32",
+                     "--mode", mode, "-o", str(new / f"{mode}.png")]) == 0
+        shutil.copy(new / f"{mode}.png", golden / f"{mode}.png")
+    assert main(["check", str(golden), str(new)]) == 0
+    changed = iio.imread(new / "phong.png")
+    changed[10:12, 10:20, 0] ^= 0x40   # a deliberate change in 20 pixels
+    iio.imwrite(new / "phong.png", changed)
+    capsys.readouterr()
+    assert main(["check", str(golden), str(new), "--max-diff", "1"]) == 1
+    printed = capsys.readouterr().out
+    assert "FAILED phong.png" in printed and "flat.png" not in printed.split("pictures pass")[0]
+    report = (new / "report.html").read_text()
+    assert "phong.png" in report and "flat.png" not in report
+    assert report.count("data:image/png;base64,") == 3   # approved, new, difference
+    assert main(["check", str(golden), str(new), "--max-diff", "1", "--max-fraction",
+                 "0.02"]) == 0   # 20 / 1536 pixels is within 2%
+    assert main(["check", str(golden), str(new), "--update"]) == 0
+    assert np.array_equal(iio.imread(golden / "phong.png"), changed)
+    assert main(["check", str(golden), str(new)]) == 0
+    (new / "flat.png").unlink()
+    assert main(["check", str(golden), str(new)]) == 1
+    assert "no new picture" in capsys.readouterr().out
+
+
+PLUGIN_TESTS = '''
+import numpy as np
+import pytest
+
+from wgshade import Camera, Light, Material, Object, Scene, icosphere
+
+SCENE = Scene([Object(icosphere(2), Material())], [Light.point((2, -3, 4))],
+              Camera(eye=(0, -4, 0), look=(0, 0, 0), fov=40, width=40, height=30))
+
+
+def brighter(picture, levels):
+    return np.clip(picture.astype(int) + levels, 0, 255).astype(np.uint8)
+
+
+def test_scene(golden_picture):
+    golden_picture.check("sphere", SCENE, mode="gouraud")
+
+
+def test_file(golden_picture):
+    golden_picture.check("file", {scene!r}, size=(40, 30))
+
+
+@pytest.mark.wgshade_golden(max_diff=1)
+def test_marked(golden_picture):
+    golden_picture.check("marked", brighter(golden_picture.render(SCENE), {marked_shift}))
+
+
+def test_unmarked(golden_picture):
+    golden_picture.check("unmarked", brighter(golden_picture.render(SCENE), {shift}))
+'''
+
+
+def test_the_pytest_plugin_approves_passes_and_fails(pytester):
+    scene = os.path.abspath(os.path.join(SCENES, "brass.ray"))
+    pytester.makepyfile(test_pictures=PLUGIN_TESTS.format(scene=scene, shift=0,
+                                                          marked_shift=0))
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
+    result.assert_outcomes(failed=4)   # nothing approved yet
+    result.stdout.fnmatch_lines(["*no approved picture*golden/sphere.png*--wgshade-update*"])
+    assert (pytester.path / "wgshade-report" / "test_scene-sphere.new.png").is_file()
+    pytester.runpytest_subprocess("-p", "no:cacheprovider", "--wgshade-update"
+                                  ).assert_outcomes(passed=4)
+    golden = pytester.path / "golden"
+    assert sorted(os.listdir(golden)) == ["file.png", "marked.png", "sphere.png",
+                                          "unmarked.png"]
+    assert main(["render", scene, "--size", "40x30", "-o", str(pytester.path / "f.png")]) == 0
+    assert np.array_equal(iio.imread(golden / "file.png"), iio.imread(pytester.path / "f.png"))
+    pytester.runpytest_subprocess("-p", "no:cacheprovider").assert_outcomes(passed=4)
+    # one level off: the marker's max_diff=1 lets it pass; the unmarked test fails
+    pytester.makepyfile(test_pictures=PLUGIN_TESTS.format(scene=scene, shift=1,
+                                                          marked_shift=1))
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider")
+    result.assert_outcomes(passed=3, failed=1)
+    result.stdout.fnmatch_lines(["*unmarked*differ by more than 0 levels*report.html*"])
+    report = (pytester.path / "wgshade-report" / "report.html").read_text()
+    assert "test_unmarked: unmarked" in report and "test_marked" not in report
+    pytester.makepyfile(test_pictures=PLUGIN_TESTS.format(scene=scene, shift=0,
+                                                          marked_shift=2))
+    pytester.runpytest_subprocess("-p", "no:cacheprovider").assert_outcomes(passed=3,
+                                                                            failed=1)

@@ -1,0 +1,232 @@
+"""wgshade serve: the explorer's settings render what its downloaded scene file renders; bad
+and hostile requests change nothing; stale requests are dropped; uploads stay confined."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import os
+import random
+import socket
+import threading
+import time
+import urllib.error
+import urllib.request
+
+import numpy as np
+import pytest
+from paths import SCENES
+from PIL import Image
+
+from wgshade.cli import main
+from wgshade.serve.explorer import Explorer
+from wgshade.serve.server import ExplorerServer
+
+
+@pytest.fixture
+def server(renderer):
+    # a Renderer of its own (on the suite's device): what earlier tests left in the shared
+    # one's caches is no part of what these tests compare
+    from wgshade.renderer import Renderer
+
+    own = Renderer(device=renderer.device)
+    explorer = Explorer(os.path.join(SCENES, "brass.ray"), own, size=(96, 72))
+    running = ExplorerServer(("127.0.0.1", 0), explorer)
+    thread = threading.Thread(target=running.serve_forever, daemon=True)
+    thread.start()
+    yield running
+    running.shutdown()
+    running.server_close()
+
+
+def address(server: ExplorerServer, path: str) -> str:
+    host, port = server.server_address[:2]
+    return f"http://{host}:{port}{path}"
+
+
+def call(server: ExplorerServer, path: str, body: bytes | None = None,
+         headers: dict[str, str] | None = None) -> tuple[int, bytes]:
+    request = urllib.request.Request(address(server, path), data=body, headers=headers or {},
+                                     method="POST" if body is not None else "GET")
+    try:
+        with urllib.request.urlopen(request, timeout=60) as answer:
+            return answer.status, answer.read()
+    except urllib.error.HTTPError as error:
+        return error.code, error.read()
+
+
+def render(server: ExplorerServer, settings: dict, seq: int = 1, client: str = "test"
+           ) -> dict:
+    status, body = call(server, "/api/render",
+                        json.dumps({"client": client, "seq": seq, "settings": settings}).encode())
+    document = json.loads(body)
+    assert status == 200, document
+    return document
+
+
+def pictures(document: dict) -> list[np.ndarray]:
+    return [np.asarray(Image.open(io.BytesIO(base64.b64decode(pane["png"]))))
+            for pane in document["panes"]]
+
+
+MOVED = {"mode": "gouraud", "compare": "phong", "light": [2.5, -7.0, 6.0],
+         "light_colour": [0.9, 0.8, 0.7], "eye": [1.0, -38.0, 7.0], "fov": 14.0,
+         "gamma": 1.3, "normalise": "clamp", "specular": "blinn", "object": 2,
+         "preset": "cbrass"}
+
+
+def test_the_page_renders_what_its_scene_file_renders(server, tmp_path):
+    document = render(server, MOVED)
+    document = render(server, {"specpow": 6.0, "diffuse": [0.2, 0.5, 0.3]}, seq=2)
+    gouraud, phong = pictures(document)
+    assert [pane["mode"] for pane in document["panes"]] == ["gouraud", "phong"]
+    assert document["state"]["ambient"] == [0.17, 0.10, 0.01]   # cbrass's, then changed
+    status, text = call(server, "/api/scene.ray")
+    assert status == 200
+    (tmp_path / "explored.ray").write_bytes(text)
+    for mode, shown in (("gouraud", gouraud), ("phong", phong)):
+        out = tmp_path / f"{mode}.png"
+        assert main(["render", str(tmp_path / "explored.ray"), "--mode", mode, "-o",
+                     str(out)]) == 0
+        again = np.asarray(Image.open(out)).astype(int)
+        assert np.abs(again - shown.astype(int)).max() <= 1, mode
+    # the settings did change the picture: the shipped scene renders otherwise
+    original = tmp_path / "original.png"
+    assert main(["render", os.path.join(SCENES, "brass.ray"), "--size", "96x72", "-o",
+                 str(original)]) == 0
+    assert np.abs(np.asarray(Image.open(original)).astype(int) - phong).max() > 20
+
+
+def test_bad_requests_say_why_and_change_nothing(server, tmp_path):
+    before = json.loads(call(server, "/api/state")[1])["state"]
+    bad = [
+        ("/api/render", json.dumps({"settings": {"gamma": "x"}}).encode(), "gamma"),
+        ("/api/render", json.dumps({"settings": {"mode": "sketch"}}).encode(), "mode"),
+        ("/api/render", json.dumps({"settings": {"eye": [0, 0]}}).encode(), "eye"),
+        ("/api/render", json.dumps({"settings": {"fov": 1e9}}).encode(), "fov"),
+        ("/api/render", json.dumps({"settings": {"object": 99}}).encode(), "object"),
+        ("/api/render", json.dumps({"settings": {"colour": 1}}).encode(), "unknown setting"),
+        ("/api/render", json.dumps({"settings": {"look": [0, -38, 7], "eye": [0, -38, 7]}}
+                                   ).encode(), "coincide"),
+        ("/api/render", json.dumps({"settings": {"width": 20000}}).encode(), "width"),
+        ("/api/render", b"{not json", "not JSON"),
+        ("/api/render", json.dumps([1, 2]).encode(), "object"),
+        ("/api/pick", json.dumps({"x": "a"}).encode(), "pick"),
+        ("/api/upload?name=evil.sh", b"rm -rf /", "upload a scene or mesh file"),
+        ("/api/upload?name=broken.ray", b"sphere 1 0 0\n", "broken.ray"),
+    ]
+    for path, body, words in bad:
+        status, answer = call(server, path, body)
+        assert status == 400, (path, body)
+        assert words in json.loads(answer)["error"], (words, answer)
+    assert call(server, "/api/nothing")[0] == 404
+    host, port = server.server_address[:2]
+    with socket.create_connection((host, port), timeout=10) as raw:   # a body said to be 1 GB
+        raw.sendall(b"POST /api/render HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000000"
+                    b"\r\n\r\n{}")
+        answer = b""
+        while chunk := raw.recv(4096):   # the server answers, then closes the connection
+            answer += chunk
+    assert b" 400 " in answer.split(b"\r\n")[0] and b"over" in answer
+    after = json.loads(call(server, "/api/state")[1])["state"]
+    assert after == before
+
+
+def test_an_upload_reads_nothing_outside_itself(server, tmp_path):
+    secret = tmp_path / "secret.ray"
+    secret.write_text("light 1 point 0 -5 5\n")
+    scene = f'#include "{secret}"\nsphere 1 0 0 0\n'.encode()
+    status, answer = call(server, "/api/upload?name=sneaky.ray", scene)
+    assert status == 400 and "secret.ray" in json.loads(answer)["error"]
+    assert json.loads(call(server, "/api/state")[1])["name"] == "brass.ray"
+    import trimesh
+
+    mesh = tmp_path / "ball.obj"
+    trimesh.creation.icosphere(subdivisions=2).export(str(mesh))
+    status, answer = call(server, "/api/upload?name=ball.obj", mesh.read_bytes())
+    assert status == 200, answer
+    document = render(server, {"compare": "flat"})
+    assert document["name"] == "ball.obj" and len(document["objects"]) == 1
+    smooth, flat = pictures(document)
+    assert smooth.shape == (512, 512, 4) and smooth[256, 256, :3].max() > 40
+    assert np.abs(smooth.astype(int) - flat).max() > 10
+
+
+def test_a_burst_of_hostile_requests_leaves_it_serving(server):
+    first = render(server, {"mode": "phong"})
+    expected = pictures(first)[0]
+    generator = random.Random(7)
+    names = ["mode", "gamma", "eye", "light", "object", "width", "preset", "x", "", "__class__"]
+    values = [None, True, -1, 1e308, float("nan"), "phong", [1, 2, 3], [[1]], {"a": 1},
+              "\x00" * 50, 2 ** 70]
+    host, port = server.server_address[:2]
+
+    def hostile(index: int) -> None:
+        kind = index % 4
+        if kind == 0:   # raw bytes on the socket
+            with socket.create_connection((host, port), timeout=10) as raw:
+                raw.sendall(bytes(generator.getrandbits(8) for _ in range(200)))
+                raw.settimeout(2)
+                try:
+                    raw.recv(100)
+                except OSError:
+                    pass
+        elif kind == 1:
+            settings = {generator.choice(names): generator.choice(values)}
+            body = json.dumps({"client": "hostile", "seq": index, "settings": settings},
+                              default=str).replace("NaN", "1e999").encode()
+            call(server, "/api/render", body)
+        elif kind == 2:
+            call(server, generator.choice(["/api/pick", "/api/upload?name=a.ray", "/../../etc",
+                                           "/api/render"]),
+                 bytes(generator.getrandbits(8) for _ in range(64)))
+        else:
+            call(server, "/" + "a" * generator.randint(1, 3000))
+
+    threads = [threading.Thread(target=hostile, args=(index,)) for index in range(300)]
+    for thread in threads:
+        thread.start()
+    deadline = time.monotonic() + 300
+    for thread in threads:
+        thread.join(timeout=max(deadline - time.monotonic(), 0.0))
+    assert not any(thread.is_alive() for thread in threads), "the burst is still running"
+    # (some of the burst were good settings: the first ones again give the first picture)
+    again_document = render(server, first["state"], seq=10 ** 6)
+    again = pictures(again_document)[0]
+    changed = {key: (value, again_document["state"].get(key)) for key, value in
+               first["state"].items() if again_document["state"].get(key) != value}
+    off = np.abs(again.astype(int) - expected).max(axis=-1)
+    assert np.array_equal(again, expected), (
+        f"{(off > 0).sum()} pixels differ, by up to {off.max()} levels; settings that "
+        f"differ: {changed}")
+
+
+def test_requests_overtaken_while_waiting_are_dropped(server):
+    answers: dict[int, dict] = {}
+
+    def send(seq: int) -> None:
+        answers[seq] = render(server, {"specpow": 10.0 + seq}, seq=seq, client="racer")
+
+    with server.explorer.lock:   # the renderer is busy: both requests wait
+        first = threading.Thread(target=send, args=(1,))
+        first.start()
+        time.sleep(0.3)
+        second = threading.Thread(target=send, args=(2,))
+        second.start()
+        time.sleep(0.3)
+    first.join(30)
+    second.join(30)
+    assert answers[1].get("stale") is True or answers[2].get("stale") is True
+    rendered = [answer for answer in answers.values() if not answer.get("stale")]
+    assert len(rendered) == 1 and rendered[0]["seq"] == 2
+
+
+def test_pick_names_the_object_under_a_pixel(server):
+    render(server, {"eye": [0.0, -30.0, 0.0], "look": [0.0, 0.0, 0.0], "fov": 60.0})
+    found = []
+    for x in range(0, 96, 4):
+        status, answer = call(server, "/api/pick", json.dumps({"x": x, "y": 36}).encode())
+        assert status == 200
+        found.append(json.loads(answer)["object"])
+    assert found[0] is None and sorted({f for f in found if f is not None}) == [0, 1, 2, 3, 4]

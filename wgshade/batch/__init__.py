@@ -1,0 +1,1 @@
+"""Many pictures from a manifest, golden images, and the pytest plugin."""

@@ -1,0 +1,1 @@
+"""Mesh maths in vectorised numpy: normals, checks, polygons, Rayshade's primitives tessellated, refinements and framing."""

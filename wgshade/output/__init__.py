@@ -1,0 +1,1 @@
+"""What a frame leaves: normalisation into pictures and the attribute outputs (depth, normals, ids)."""

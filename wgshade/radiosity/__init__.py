@@ -1,0 +1,1 @@
+"""Radiosity: the notes' colour bleeding, solved by progressive refinement on the device."""

@@ -1,0 +1,1 @@
+"""The explorer: its controller, the local web server, the notebook widgets and the page."""

@@ -1,0 +1,210 @@
+"""`wgshade serve`: the explorer as a local web page, on the standard library's HTTP server.
+
+The page (wgshade/serve/web/, shipped in the wheel; no build step) sends the settings it shows, and
+the server renders them with the one Explorer and answers with each pane's PNG. A page keeps
+one request in flight and sends only its newest settings when the answer comes, and the
+server drops a request that a newer one from the same page has overtaken while it waited for
+the renderer: settings that change faster than frames are drawn are coalesced, never queued.
+
+Only the file the server was started with and the files uploaded through the page are read;
+every setting is checked (wgshade.explorer), request bodies are limited in size, and a bad
+request is answered with a one-line error and changes nothing.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+import tempfile
+import threading
+from http import HTTPStatus
+from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
+from typing import Any
+from urllib.parse import parse_qs, urlparse
+
+from wgshade.formats.images import encode_fast_png
+from wgshade.scene.errors import InputError
+
+WEB_FOLDER = Path(__file__).with_name("web")   # the page: package data in the wheel
+MAX_SETTINGS_BYTES = 64 * 1024
+MAX_UPLOAD_BYTES = 64 * 1024 * 1024
+UPLOAD_EXTENSIONS = (".ray", ".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+PAGES = {"/": ("index.html", "text/html; charset=utf-8"),
+         "/explorer.js": ("explorer.js", "text/javascript; charset=utf-8"),
+         "/explorer.css": ("explorer.css", "text/css; charset=utf-8")}
+
+
+class ExplorerServer(ThreadingHTTPServer):
+    daemon_threads = True
+
+    def __init__(self, address: tuple[str, int], explorer: Any) -> None:
+        super().__init__(address, ExplorerHandler)
+        self.explorer = explorer
+        self.newest: dict[str, int] = {}     # each page's newest request number
+        self.newest_lock = threading.Lock()
+        self.uploads = tempfile.TemporaryDirectory(prefix="wgshade-uploads-")
+
+    def server_close(self) -> None:
+        super().server_close()
+        self.uploads.cleanup()
+
+    def overtaken(self, client: str, number: int, arriving: bool) -> bool:
+        """Whether a newer request of this page has come (noting this one when arriving)."""
+        with self.newest_lock:
+            if arriving:
+                self.newest[client] = max(self.newest.get(client, -1), number)
+                if len(self.newest) > 1000:   # pages that left
+                    self.newest = {client: self.newest[client]}
+            return number < self.newest.get(client, -1)
+
+
+class ExplorerHandler(BaseHTTPRequestHandler):
+    server: ExplorerServer
+    protocol_version = "HTTP/1.1"
+
+    def log_message(self, format: str, *args: Any) -> None:   # quiet: a page polls a lot
+        pass
+
+    # ----- answers
+
+    def _send(self, status: int, body: bytes, kind: str,
+              headers: dict[str, str] | None = None) -> None:
+        self.send_response(status)
+        self.send_header("Content-Type", kind)
+        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Cache-Control", "no-store")
+        self.send_header("X-Content-Type-Options", "nosniff")
+        for name, value in (headers or {}).items():
+            self.send_header(name, value)
+        self.end_headers()
+        if self.command != "HEAD":
+            self.wfile.write(body)
+
+    def _json(self, document: Any, status: int = HTTPStatus.OK) -> None:
+        self._send(status, json.dumps(document).encode(), "application/json")
+
+    def _error(self, message: str, status: int = HTTPStatus.BAD_REQUEST) -> None:
+        self._json({"error": message.splitlines()[0] if message else "bad request"}, status)
+
+    def _body(self, limit: int) -> bytes:
+        length = self.headers.get("Content-Length")
+        if length is None or not length.isdigit():
+            raise InputError("a request body needs its Content-Length")
+        if int(length) > limit:
+            self.close_connection = True
+            raise InputError(f"request body over {limit} bytes")
+        return self.rfile.read(int(length))
+
+    def _settings(self) -> dict[str, Any]:
+        body = self._body(MAX_SETTINGS_BYTES)
+        try:
+            document = json.loads(body)
+        except (ValueError, UnicodeDecodeError):
+            raise InputError("the body is not JSON") from None
+        if not isinstance(document, dict):
+            raise InputError("the body must be a JSON object")
+        return document
+
+    # ----- routes
+
+    def do_GET(self) -> None:
+        path = urlparse(self.path).path
+        try:
+            if path in PAGES:
+                name, kind = PAGES[path]
+                body = (WEB_FOLDER / name).read_bytes()
+                self._send(HTTPStatus.OK, body, kind)
+            elif path == "/api/state":
+                self._json(self.server.explorer.description())
+            elif path == "/api/scene.ray":
+                explorer = self.server.explorer
+                stem = os.path.splitext(explorer.name)[0]
+                self._send(HTTPStatus.OK, explorer.scene_file().encode(), "text/plain; "
+                           "charset=utf-8", {"Content-Disposition":
+                                             f'attachment; filename="{stem}-explored.ray"'})
+            else:
+                self._error(f"no such page {path}", HTTPStatus.NOT_FOUND)
+        except InputError as error:
+            self._error(str(error))
+
+    do_HEAD = do_GET
+
+    def do_POST(self) -> None:
+        path = urlparse(self.path).path
+        try:
+            if path == "/api/render":
+                self._render()
+            elif path == "/api/pick":
+                document = self._settings()
+                x, y = document.get("x"), document.get("y")
+                if not all(isinstance(v, int) and not isinstance(v, bool) for v in (x, y)):
+                    raise InputError("pick needs whole numbers x and y")
+                self._json({"object": self.server.explorer.pick(x, y)})
+            elif path == "/api/upload":
+                self._upload()
+            else:
+                self._error(f"no such action {path}", HTTPStatus.NOT_FOUND)
+        except InputError as error:
+            self._error(str(error))
+        except Exception as error:   # the server goes on serving; the page says what failed
+            self._error(f"internal error: {type(error).__name__}: {error}",
+                        HTTPStatus.INTERNAL_SERVER_ERROR)
+
+    def _render(self) -> None:
+        document = self._settings()
+        client, number = document.get("client", ""), document.get("seq", 0)
+        if not isinstance(client, str) or len(client) > 64 or not isinstance(number, int) \
+                or isinstance(number, bool):
+            raise InputError("client must be a short string and seq a whole number")
+        explorer = self.server.explorer
+        self.server.overtaken(client, number, arriving=True)
+        # Its settings and its picture in one hold of the lock: the picture is of the state
+        # its own settings made, not of another request's that came in between; while
+        # waiting for the renderer a newer request may come, and this one's picture is skipped.
+        with explorer.lock:
+            explorer.update(document.get("settings", {}))
+            if self.server.overtaken(client, number, arriving=False):
+                self._json({"seq": number, "stale": True})
+                return
+            panes = explorer.render()
+            description = explorer.description()
+        self._json({"seq": number, **description,
+                    "panes": [{"mode": mode, "png": base64.b64encode(encode_fast_png(image)).decode()}
+                              for mode, image in panes]})
+
+    def _upload(self) -> None:
+        query = parse_qs(urlparse(self.path).query)
+        name = os.path.basename((query.get("name") or [""])[0])
+        extension = os.path.splitext(name)[1].lower()
+        if extension not in UPLOAD_EXTENSIONS:
+            raise InputError(f"upload a scene or mesh file ({', '.join(UPLOAD_EXTENSIONS)}), "
+                             f"not {name or 'a file with no name'!r}")
+        body = self._body(MAX_UPLOAD_BYTES)
+        folder = tempfile.mkdtemp(dir=self.server.uploads.name)
+        path = os.path.join(folder, name)
+        with open(path, "wb") as stream:
+            stream.write(body)
+        from wgshade.inputs.cache import confined_reads
+
+        with confined_reads(folder):   # its includes and meshes: none from elsewhere
+            self.server.explorer.load(path)   # a broken file raises; the old scene stays
+        self._json(self.server.explorer.description())
+
+
+def serve(source: str, host: str = "127.0.0.1", port: int = 8000,
+          size: tuple[int, int] | None = None, ready: Any = None) -> None:
+    """Serve the explorer of `source` until interrupted; `ready(server)` is called once it
+    listens (tests and the command line print its address)."""
+    from wgshade.serve.explorer import Explorer
+
+    explorer = Explorer(source, size=size)
+    try:
+        server = ExplorerServer((host, port), explorer)
+    except OSError as error:
+        raise InputError(f"cannot listen on {host}:{port} ({error.strerror})") from None
+    with server:
+        if ready is not None:
+            ready(server)
+        server.serve_forever()

@@ -1,0 +1,1 @@
+"""The trace mode: the hierarchy over the scene's triangles and the rays cast through it."""

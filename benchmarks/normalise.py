@@ -20,7 +20,10 @@ sys.path.insert(0, os.path.dirname(__file__))
 from floor import median_ms  # noqa: E402
 from frame import bench_scene  # noqa: E402
 
-from wgshade.renderer import Renderer, scene_model  # noqa: E402
+from wgshade.gpu.passes import Tile  # noqa: E402
+from wgshade.output.output_pass import OutputPass  # noqa: E402
+from wgshade.plan import plan_tile  # noqa: E402
+from wgshade.renderer import Renderer  # noqa: E402
 
 
 def main() -> None:
@@ -35,16 +38,18 @@ def main() -> None:
         frame_ms = median_ms(lambda: renderer.render(scene, mode="phong", normalise=mode),
                              args.repeats)
         targets = renderer._targets_for(args.size, args.size)
-        entry_points = (["reduce_peak"] if mode == "frame" else []) + ["to_pixels"]
-        options = replace(scene.options, normalise=mode)
+        options = replace(scene.options, mode="phong", normalise=mode)
         gpu = renderer.device.device
+        geometry = renderer.geometry(scene)
+        plan = plan_tile(scene, options, geometry, (0, 0, args.size, args.size),
+                         reset_peak=False, reduce=mode == "frame", to_pixels=True)
+        tile = Tile(renderer.context, scene, options, geometry, targets, plan)
 
         def output_passes() -> None:
             encoder = gpu.create_command_encoder()
-            renderer._encode_output(encoder, targets, options, entry_points,
-                                    scene_model(scene, options))
+            OutputPass().encode(encoder, tile)
             gpu.queue.submit([encoder.finish()])
-            targets.readback.map_sync(renderer._wgpu.MapMode.READ)
+            targets.readback.map_sync(renderer.context.wgpu.MapMode.READ)
             targets.readback.unmap()
 
         pass_ms = median_ms(output_passes, args.repeats)

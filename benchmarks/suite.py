@@ -62,7 +62,7 @@ def load_seconds(path: str) -> float:
     start = time.perf_counter()
     mesh = load_mesh_file(path)
     geometry = renderer.geometry(Scene(objects=[Object(mesh)]))
-    renderer._normals(geometry)
+    geometry.normals(renderer.context)
     return time.perf_counter() - start
 
 

@@ -1,7 +1,7 @@
 """An independent numpy ray caster: which face each pixel centre sees, where, with what weights.
 
 The GPU rasterises; this casts one ray per pixel centre. Where both agree on the face (away
-from silhouettes and face edges), the pixel's value follows from wgshade.illumination alone.
+from silhouettes and face edges), the pixel's value follows from wgshade.model.illumination alone.
 """
 
 from __future__ import annotations

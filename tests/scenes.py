@@ -1,4 +1,4 @@
-"""Small test scenes, and the reference pixel values that wgshade.illumination predicts for them."""
+"""Small test scenes, and the reference pixel values that wgshade.model.illumination predicts for them."""
 
 from __future__ import annotations
 

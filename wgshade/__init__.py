@@ -44,7 +44,7 @@ def __getattr__(name: str) -> Any:
 
 def load_camera(path: str) -> Camera:
     """A calibrated pinhole Camera from a JSON file of intrinsics and a pose (see
-    wgshade.cameras.load_camera)."""
+    wgshade.formats.cameras.load_camera)."""
     from wgshade.formats.cameras import load_camera as load
 
     return load(path)
@@ -87,7 +87,7 @@ def render(scene: Scene, size: tuple[int, int] | None = None, **options: Any) ->
 
 def show(subject: Any, **options: Any) -> Any:
     """A picture a notebook displays: of a rendered array, or of a Scene or a scene or mesh
-    file rendered with `options` (see wgshade.notebook)."""
+    file rendered with `options` (see wgshade.serve.notebook)."""
     from wgshade.serve.notebook import show as shown
 
     return shown(subject, **options)

@@ -1,5 +1,5 @@
 """What a frame's output pass writes and how it comes back: only the covered runs of rows lit
-(covered_runs.wgsl), and frames read back without a copy (wgshade/readback.py): every picture
+(covered_runs.wgsl), and frames read back without a copy (wgshade/gpu/readback.py): every picture
 and id array a frame returns is its own, keeps its pixels however many frames follow, may be
 written to, and frees its buffer for later frames once nobody holds it."""
 
@@ -15,8 +15,10 @@ from reference import raycast, same_within
 from scenes import assert_matches, expected_intensity, sphere_scene
 from wgshade.geometry.primitives import icosphere
 from wgshade.gpu import shaders
+from wgshade.gpu.geometry import Draw
+from wgshade.gpu.uniforms import depth_range, drawn_rectangle
 from wgshade.model.illumination import to_pixels
-from wgshade.renderer import Draw, Renderer, depth_range, drawn_rectangle
+from wgshade.renderer import Renderer
 from wgshade.scene.lights import Light
 from wgshade.scene.objects import Mesh
 

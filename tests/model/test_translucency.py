@@ -1,6 +1,6 @@
 """Rayshade's translucency (`translu K R G B STEXP`), the notes' incoherent transmission: a
 light behind a surface comes through it, diffusely and as a transmitted highlight, in every
-mode against wgshade.illumination; in the trace mode with the shadows of what lies between
+mode against wgshade.model.illumination; in the trace mode with the shadows of what lies between
 the surface and the light behind it, against the numpy ray tracer; and against Rayshade."""
 
 from __future__ import annotations

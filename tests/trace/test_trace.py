@@ -475,7 +475,8 @@ def test_many_lights_down_a_ray_tree_are_all_lit(renderer, monkeypatch):
     tracer's picture of the two lights they were split from."""
     import warnings
 
-    from wgshade import renderer as renderer_module
+    from wgshade.renderer import Renderer
+    from wgshade.trace import light_groups
 
     scene = mirror_scene(maxdepth=3)
     for obj in scene.objects[:1] + scene.objects[2:]:   # larger hierarchies: longer walks
@@ -491,9 +492,9 @@ def test_many_lights_down_a_ray_tree_are_all_lit(renderer, monkeypatch):
                                                          (difference > 1).sum())
     assert renderer.geometry(many).light_groups[128] > 1
     # in one pass, as before, the same picture loses light, and now says so
-    monkeypatch.setattr(renderer_module, "MAX_LIGHT_GROUPS", 1)
+    monkeypatch.setattr(light_groups, "MAX_LIGHT_GROUPS", 1)
     with pytest.warns(SceneWarning, match="loop steps"):
-        one_pass = renderer_module.Renderer(renderer.device)
+        one_pass = Renderer(renderer.device)
         cut_short = one_pass.render(many, mode="trace")[..., :3]
     lost = np.abs(cut_short.astype(int) - traced).max(axis=-1)
     assert (lost > 10).sum() > 50, (lost > 10).sum()

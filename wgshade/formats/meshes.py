@@ -115,7 +115,7 @@ def load_mesh_file(path: str, crease: float | None = None) -> Mesh:
 
 def load_mesh_objects(path: str, crease: float | None = None) -> list[Object]:
     """A mesh file as objects: its parts with one material each (MTL, glTF metallic-roughness,
-    or one colour for all vertices or faces, as wgshade.materials maps them), merged where
+    or one colour for all vertices or faces, as wgshade.formats.mesh_materials maps them), merged where
     they share one; parts with none in the default material; colours that vary over a part
     as its vertex colours; base-colour textures over the part's texture coordinates. What is
     not drawn (a texture without coordinates) is named in one warning."""

@@ -1,4 +1,4 @@
-"""A Scene written in the scene language (wgshade.rayfile reads it back to the same pictures).
+"""A Scene written in the scene language (wgshade.formats.rayfile reads it back to the same pictures).
 
 Objects are written as `triangles` blocks of their vertices, the normals they are shaded with,
 and their faces, so that any scene (a tessellated sphere, a mesh file, one built in Python)

@@ -318,7 +318,7 @@ def polygon_shading(mesh: Mesh) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass
 class WireEdges:
-    """A mesh's polygon edges for the wire frame (see wgsl/wireframe.wgsl).
+    """A mesh's polygon edges for the wire frame (see wgsl/raster/wireframe.wgsl).
 
     Each face draws the polygon edges among its own three, inside itself (`face_masks`: bit k
     for the edge opposite corner k); an edge with faces on only one side of it in the picture

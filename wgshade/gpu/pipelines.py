@@ -182,18 +182,18 @@ class PipelineCache:
         self.edge_layout = device.create_bind_group_layout(entries=[
             {"binding": 0, "visibility": stages, "buffer": storage}])
         # The trace mode's hierarchy (nodes, triangles, their faces), the scene's vertex
-        # normals, corners and colours (wgsl/trace.wgsl), and its trees and CSG solids
-        # (wgsl/solids.wgsl).
+        # normals, corners and colours (wgsl/trace/trace.wgsl), and its trees and CSG solids
+        # (wgsl/trace/solids.wgsl).
         self.trace_layout = device.create_bind_group_layout(entries=[
             {"binding": binding, "visibility": compute, "buffer": storage}
             for binding in range(9)])
-        # The traced output pass's group 3 (wgsl/trace.wgsl): its group of lights, the count of
+        # The traced output pass's group 3 (wgsl/trace/trace.wgsl): its group of lights, the count of
         # pixels whose loops were cut short, the sums of the groups lit so far.
         self.light_group_layout = device.create_bind_group_layout(entries=[
             {"binding": 0, "visibility": compute, "buffer": uniform}] + [
             {"binding": binding, "visibility": compute,
              "buffer": {"type": wgpu.BufferBindingType.storage}} for binding in (1, 2)])
-        # Rays cast on request: the rays read, the answers written (wgsl/ray_queries.wgsl).
+        # Rays cast on request: the rays read, the answers written (wgsl/trace/ray_queries.wgsl).
         self.query_layout = device.create_bind_group_layout(entries=[
             {"binding": 0, "visibility": compute, "buffer": storage},
             {"binding": 1, "visibility": compute,
@@ -341,7 +341,7 @@ class PipelineCache:
         )
 
     def ray_query(self, entry_point: str, solids: bool) -> Any:
-        """The pass that casts rays on request (wgsl/ray_queries.wgsl): `nearest_hits` or
+        """The pass that casts rays on request (wgsl/trace/ray_queries.wgsl): `nearest_hits` or
         `any_hits`, through the trace mode's hierarchies, following CSG solids where the
         scene has them."""
         return self._queries.get_or_build((entry_point, solids), self._build_ray_query)

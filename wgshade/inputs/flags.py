@@ -288,7 +288,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     batch = commands.add_parser("batch", help="render a manifest's jobs (scenes x options x "
                                               "frames) on worker processes or a Dask cluster")
-    batch.add_argument("manifest", help="jobs: a .toml or .json manifest (README: Batches)")
+    batch.add_argument("manifest", help="jobs: a .toml or .json manifest (docs/batches.md)")
     batch.add_argument("-o", "--output", required=True, metavar="FOLDER",
                        help="folder for the pictures and results.json")
     batch.add_argument("--workers", type=int, metavar="N",

@@ -1,6 +1,6 @@
 """The notes' illumination model in numpy: the reference that the tests trust.
 
-Its twin is wgsl/illumination.wgsl; the two must say the same thing, line for line:
+Its twin is wgsl/model/illumination.wgsl; the two must say the same thing, line for line:
 
     I = Ia*Ka*Ca + sum_i fatt_i * Ip_i * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec_i]
 

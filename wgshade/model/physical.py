@@ -1,6 +1,6 @@
 """The physical model's hemisphere: its directional albedo, integrated on the device.
 
-directional_albedo() runs wgsl/albedo.wgsl, which integrates the very physical_term() that
+directional_albedo() runs wgsl/model/albedo.wgsl, which integrates the very physical_term() that
 every shading mode lights with, over the hemisphere of light directions, for a grid of view
 angles and roughnesses: the white-furnace check that no setting reflects more light than it
 receives, and the curves of albedo against angle and roughness.

@@ -1,6 +1,6 @@
 """Outputs beyond colour: what the attribute pass leaves per pixel, and the arrays made of it.
 
-The attribute pass (wgsl/attributes.wgsl) draws the scene's triangles once more into depth,
+The attribute pass (wgsl/raster/attributes.wgsl) draws the scene's triangles once more into depth,
 object and face indices and shaded normals, only when such outputs are asked for; depth is
 turned into distances and points here, in float64, on the host.
 """

@@ -11,7 +11,7 @@ Greenberg 1988) shoots the patches with the most unshot energy to every element,
 within SHOOT_SHARE of the most in one pass, with form factors cast as rays (Wallace,
 Elmquist and Haines 1989) through a bounding volume hierarchy of the scene's triangles that
 can block a ray, until the unshot energy is under `residual` of what the emitters and
-lights put in (wgsl/radiosity.wgsl). A far, dim shooter's visibility from a patch cut 4 x 4
+lights put in (wgsl/radiosity/radiosity.wgsl). A far, dim shooter's visibility from a patch cut 4 x 4
 is decided by 4 of its elements' rays where they agree (PROBED_LIGHT).
 
 The solution is shown through the meshes' vertex colours: radiosity_scene() gives each

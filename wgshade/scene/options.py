@@ -70,7 +70,7 @@ class RenderOptions:
     # stratified over the pixel, each jittered within its cell by a fixed seed, or centred
     samples: int = 1
     jitter: bool = True
-    # Radiosity (wgshade/radiosity.py): diffuse interreflection solved for the scene, in
+    # Radiosity (wgshade/radiosity/solver.py): diffuse interreflection solved for the scene, in
     # patches of about `patch_size` (None: 1/12 of the scene's diagonal), until the unshot
     # energy is under `residual` of what the emitters and lights put in. Each patch is cut
     # into 2 x 2 elements, and 4 x 4 where the solution bends, or into `elements` x

@@ -1,6 +1,6 @@
 """The explorer's controller: one scene, one Renderer, and the settings a teacher moves.
 
-`wgshade serve` (wgshade.server) and the notebook's `wgshade.explore` drive the same Explorer:
+`wgshade serve` (wgshade.serve.server) and the notebook's `wgshade.explore` drive the same Explorer:
 they send it changed settings (`update`, every value checked before any is taken) and show
 what `render` returns. The scene is loaded once and its meshes stay uploaded; a change of
 light, eye, material or option changes only uniforms. `scene_file` writes the scene as it is

@@ -7,7 +7,7 @@ server drops a request that a newer one from the same page has overtaken while i
 the renderer: settings that change faster than frames are drawn are coalesced, never queued.
 
 Only the file the server was started with and the files uploaded through the page are read;
-every setting is checked (wgshade.explorer), request bodies are limited in size, and a bad
+every setting is checked (wgshade.serve.explorer), request bodies are limited in size, and a bad
 request is answered with a one-line error and changes nothing.
 """
 

@@ -1,4 +1,4 @@
-"""A bounding volume hierarchy over a scene's triangles for the trace mode's rays (wgsl/trace.wgsl).
+"""A bounding volume hierarchy over a scene's triangles for the trace mode's rays (wgsl/trace/trace.wgsl).
 
 A linear BVH: the triangles sorted by size class and then along a 30-bit Morton curve of their
 centroids, cut into

@@ -1,5 +1,5 @@
 // Bindings shared by every shading mode. The structs are generated from the numpy
-// layouts in wgshade/layout.py, so the Python and WGSL sides cannot drift apart.
+// layouts in wgshade/gpu/layout.py, so the Python and WGSL sides cannot drift apart.
 {{STRUCTS}}
 
 // Lights and the material are uniforms (cheap loads on a CPU); the light array is sized for

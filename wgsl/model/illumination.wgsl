@@ -1,5 +1,5 @@
 // The notes' illumination model, evaluated by every shading mode. Its twin, the
-// reference the tests trust, is wgshade/illumination.py:
+// reference the tests trust, is wgshade/model/illumination.py:
 //   I = Ia*Ka*Ca + sum_i fatt_i * Ip_i * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec_i]
 
 // The model's choices are pipeline constants, so that each variant compiles to straight code.
@@ -8,7 +8,7 @@ override POWER_MODEL: u32 = 0u;      // 0: exact cos^n, 1: cos / (n - n*cos + co
 override VIEWER_INFINITE: bool = false;
 override CLAMP_LIGHTS: bool = false;  // normalise=clamp: each light at frame.light_limit (1/m)
 override PHYSICAL: bool = false;      // the microfacet model (physical.wgsl) instead
-// The vertex colour is a radiosity solution (wgshade/radiosity.py): the point's ambient and
+// The vertex colour is a radiosity solution (wgshade/radiosity/solver.py): the point's ambient and
 // diffuse light, scaled by the material's ambient colour, to which the lights add their
 // specular terms (the material's diffuse colour is 0 there).
 override RADIOSITY: bool = false;
@@ -60,7 +60,7 @@ fn view_vector(point: vec3f) -> vec3f {
     return safe_normalise(frame.eye.xyz - point);
 }
 
-// Light kinds, stored in Light.position.w (generated from wgshade/layout.py's LIGHT_KINDS):
+// Light kinds, stored in Light.position.w (generated from wgshade/gpu/layout.py's LIGHT_KINDS):
 // at infinity (constant L, fatt = 1), point with fatt = 1, point with attenuation, spot.
 {{LIGHT_KINDS}}
 

@@ -1,7 +1,7 @@
 // The physical model of the notes' first slides, beside the empirical one: Fresnel's equation
 // and Cook and Torrance's microfacets. illumination.wgsl's light_term() calls physical_term()
 // where PHYSICAL is set; the directional-albedo pass (albedo.wgsl) integrates it. Its twin,
-// the reference the tests trust, is wgshade/illumination.py's physical_term().
+// the reference the tests trust, is wgshade/model/illumination.py's physical_term().
 
 override FRESNEL_SCHLICK: bool = false;
 const PI: f32 = 3.14159265358979;

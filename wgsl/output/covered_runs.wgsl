@@ -107,7 +107,7 @@ fn listed_pixel(group: vec3u, local: vec3u) -> vec2u {
 }
 
 // PIXELS_PER_INVOCATION pixels of the run an invocation, WORKGROUP_SIZE /
-// PIXELS_PER_INVOCATION apart, in straight code written out by wgshade/pipelines.py
+// PIXELS_PER_INVOCATION apart, in straight code written out by wgshade/gpu/pipelines.py
 // (lighting_calls): in a loop llvmpipe would read the model's uniforms lane by lane.
 fn lighting_stride() -> vec2u {
     return vec2u(WORKGROUP_SIZE / PIXELS_PER_INVOCATION, 0u);

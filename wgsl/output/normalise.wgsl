@@ -13,12 +13,12 @@
 @group(0) @binding(3) var<storage, read_write> peak: atomic<u32>;
 
 // Pipeline constants, so that each variant compiles to straight code.
-override NORMALISE_MODE: u32 = 0u;  // one of these (wgshade/layout.py's NORMALISE_MODES):
+override NORMALISE_MODE: u32 = 0u;  // one of these (wgshade/gpu/layout.py's NORMALISE_MODES):
 {{NORMALISE_MODES}}
 override APPLY_GAMMA: bool = false;
-override WORKGROUP_SIZE: u32 = 64u;  // OUTPUT_WORKGROUP_SIZE in wgshade/pipelines.py
+override WORKGROUP_SIZE: u32 = 64u;  // OUTPUT_WORKGROUP_SIZE in wgshade/gpu/pipelines.py
 // The pixels of a row that each invocation handles, per entry point and source
-// (OUTPUT_PIXELS_PER_INVOCATION in wgshade/pipelines.py).
+// (OUTPUT_PIXELS_PER_INVOCATION in wgshade/gpu/pipelines.py).
 override PIXELS_PER_INVOCATION: u32 = 8u;
 
 fn largest_channel(colour: vec3f) -> f32 {

@@ -1,4 +1,4 @@
-// Rays through bounding volume hierarchies over triangles (wgshade/bvh.py), for the trace
+// Rays through bounding volume hierarchies over triangles (wgshade/trace/bvh.py), for the trace
 // mode and the radiosity solver. Each tree is complete and binary, stored breadth first (node
 // i's children 2i + 1 and 2i + 2), each node its box's low and high corners, each leaf
 // LEAF_SIZE triangle slots in Morton order; several trees may share the buffers.

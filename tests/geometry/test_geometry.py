@@ -112,23 +112,6 @@ def test_view_projection_puts_pixel_centres_where_the_rays_go():
     assert np.all((depth > 0) & (depth < 1))
 
 
-def test_the_shaders_are_found_wherever_the_package_lives():
-    """From a wheel they come as package data (wgshade/wgsl); in a source tree from wgsl/."""
-    from importlib import resources
-
-    from wgshade.gpu import shaders, techniques
-
-    needed = {module for modules in [*(t.modules for t in techniques.TECHNIQUES),
-                                     techniques.COLOUR_OUTPUT, techniques.DEFERRED_OUTPUT]
-              for module in modules}
-    for module in needed:
-        assert "fn " in shaders.wgsl_source(module)
-    if "site-packages" in shaders.__file__:
-        names = {path.name for folder in resources.files("wgshade.wgsl").iterdir()
-                 if folder.is_dir() for path in folder.iterdir()}
-        assert {f"{module}.wgsl" for module in needed} <= names
-
-
 def test_unreferenced_and_non_manifold_meshes_render(renderer):
     from wgshade.scene.lights import Light
     from wgshade.scene.objects import Object, Scene

@@ -19,13 +19,13 @@ from wgshade.gpu.layout import (
     PICTURE_FORMAT,
     SURFACE_FORMAT,
 )
+from wgshade.gpu.composer import compose
 from wgshade.gpu.shaders import (
     LIGHTING_RUNS,
     PRIMITIVE_INDEX,
     REPEATED_LIGHTING_PIXELS,
     UNLIT_MODEL,
     Model,
-    compose,
     lighting_calls,
     model_substitutions,
 )
@@ -211,10 +211,10 @@ class PipelineCache:
         technique = key.technique
         lit_in_vertex_stage = technique.lit == "vertex"
         modules = technique.modules
-        if key.textured:  # the textured interstage struct, only where a texture is drawn
-            modules = tuple("lit_texture" if name == "lit_colour" else name for name in modules)
         if technique is not WIREFRAME:
             modules += ("fragment", "fragment_ids") if key.ids == "target" else ("fragment",)
+        # (the textured interstage struct only where a texture is drawn)
+        choices = {"lit": "lit_texture" if key.textured else "lit_colour"}
         code = (PRIMITIVE_INDEX if key.ids == "target" else "") + compose(modules, {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
             "INTERPOLATE": ("@interpolate(flat)" if technique is FLAT
@@ -222,7 +222,7 @@ class PipelineCache:
             "VARYINGS": technique.varyings,
             "SHADED": "vec4u" if technique.deferred else "vec4f",
             **model_substitutions(key.model, per_vertex=lit_in_vertex_stage),
-        })
+        }, choices)
         module = self.device.create_shader_module(label=f"wgshade {technique.name}", code=code)
         vertex_constants: dict[str, float] = {}
         fragment_constants: dict[str, float] = {}
@@ -308,7 +308,7 @@ class PipelineCache:
 
     def _build_attributes(self, cull: bool, smooth: bool, targets: str) -> Any:
         wgpu = self._wgpu
-        code = PRIMITIVE_INDEX + compose(("common", "illumination", "attributes"), {
+        code = PRIMITIVE_INDEX + compose(("attributes",), {
             "STRUCTS": layout.wgsl_structs(layout.RENDER_STRUCTS),
             "INTERPOLATE": "@interpolate(perspective)" if smooth else "@interpolate(flat)",
             **model_substitutions(None)})
@@ -348,7 +348,7 @@ class PipelineCache:
 
     def _build_ray_query(self, key: tuple[str, bool]) -> Any:
         entry_point, solids = key
-        code = compose(("bvh", "solids", "ray_queries"), {"LEAF_SIZE": str(LEAF_SIZE)})
+        code = compose(("ray_queries",), {"LEAF_SIZE": str(LEAF_SIZE)})
         module = self.device.create_shader_module(label="wgshade ray queries", code=code)
         return self.device.create_compute_pipeline(
             label=f"wgshade ray queries {key}",
@@ -398,11 +398,10 @@ class PipelineCache:
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
             groups = [self.output_layouts[False, False]]
         else:
-            modules = DEFERRED_OUTPUT + (
-                "surface_faces" if faces else "surface_objects",
-                "pixel_quads" if quads else "pixel_words") + (
-                ("bvh", "solids", "trace") if traced else ())
-            code = compose(modules, {
+            choices = {"surface_ids": "surface_faces" if faces else "surface_objects",
+                       "pixel_runs": "pixel_quads" if quads else "pixel_words",
+                       "rays": "trace" if traced else "untraced"}
+            code = compose(DEFERRED_OUTPUT, {
                 "LEAF_SIZE": str(LEAF_SIZE),
                 "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
                                                 **layout.OUTPUT_STRUCTS}),
@@ -410,7 +409,7 @@ class PipelineCache:
                 "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
                 "PICKED_MATERIALS": str(PICKED_MATERIALS),
                 **lighting_calls(entry_point, pixels),
-                **model_substitutions(model, grouped=traced and rays.grouped)})
+                **model_substitutions(model, grouped=traced and rays.grouped)}, choices)
             groups = [self.output_layouts[True, faces], self.lighting_layout] + (
                 [self.trace_layout, self.light_group_layout] if traced else [])
         module = self.device.create_shader_module(label="wgshade output", code=code)

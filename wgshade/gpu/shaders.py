@@ -1,14 +1,10 @@
-"""WGSL composed from the modules in wgsl/, with the illumination model's choices compiled in."""
+"""The illumination model's choices compiled into the WGSL that lights (Model), and the straight
+code written out for its sums of lights and its runs of pixels."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
-from pathlib import Path
 
-from wgshade.gpu import layout
-from wgshade.model.illumination import POWER_TABLE_SIZE
-from wgshade.resources import packaged_folder
 from wgshade.scene.options import POWER_MODELS
 
 # WGSL's extension for the primitive's index, which object and face outputs read.
@@ -81,32 +77,6 @@ def light_sum(light_kinds: tuple[int, ...], unrolled: bool) -> str:
                 "diffuse);\n"
                 "    }")
     return "\n    ".join(statements)
-
-
-@cache
-@cache
-def _wgsl_paths() -> dict[str, Path]:
-    """Each shader module's file by its name: wgsl/PART/NAME.wgsl (names are unique)."""
-    return {path.stem: path for path in packaged_folder("wgsl").glob("*/*.wgsl")}
-
-
-def wgsl_source(name: str) -> str:
-    """A shader module's text (shipped in the wheel, or wgsl/ in a source tree)."""
-    return _wgsl_paths()[name].read_text()
-
-
-def compose(modules: tuple[str, ...], substitutions: dict[str, str]) -> str:
-    """The modules' WGSL, substituted; with the illumination model its physical half, and its
-    light_visibility(): the trace mode's where "trace" is among them, else every light is
-    seen ("untraced")."""
-    if "illumination" in modules:
-        modules += ("physical",) + (() if "trace" in modules else ("untraced",))
-    text = "\n".join(wgsl_source(module) for module in modules)
-    for key, value in {**substitutions, "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
-                       "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES),
-                       "POWER_TABLE_SIZE": str(POWER_TABLE_SIZE)}.items():
-        text = text.replace("{{" + key + "}}", value)
-    return text
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,5 @@
-"""The ways a raster mode is drawn (techniques): the WGSL modules, vertices and lighting stage of each."""
+"""The ways a raster mode is drawn (techniques): the WGSL entry module, vertices and lighting
+stage of each."""
 
 from __future__ import annotations
 
@@ -7,9 +8,9 @@ from dataclasses import dataclass
 from wgshade.gpu.layout import COLOUR_FORMAT, MAX_DEFERRED_OBJECTS, SURFACE_FORMAT
 from wgshade.scene.errors import InputError
 
+# The output pass's entry module and its source: the colour target or deferred lighting.
 COLOUR_OUTPUT = ("normalise", "colour_target")
-DEFERRED_OUTPUT = ("normalise", "surface_texel", "deferred_lighting", "covered_runs",
-                   "illumination")
+DEFERRED_OUTPUT = ("normalise", "deferred_lighting")
 
 
 @dataclass(frozen=True)
@@ -41,19 +42,18 @@ class Technique:
         return SURFACE_FORMAT if self.deferred else COLOUR_FORMAT
 
 
-WIREFRAME = Technique("wireframe", ("common", "wireframe"), "edges", "none")
-FLAT = Technique("flat", ("common", "illumination", "lit_colour", "flat"), "provoking", "vertex")
-GOURAUD = Technique("gouraud", ("common", "illumination", "lit_colour", "gouraud"), "indexed",
+WIREFRAME = Technique("wireframe", ("wireframe",), "edges", "none")
+FLAT = Technique("flat", ("flat",), "provoking", "vertex")
+GOURAUD = Technique("gouraud", ("gouraud",), "indexed",
                     "vertex")
 DEFERRED_PHONG = Technique("phong deferred",
-                           ("common", "illumination", "surface_vertex", "surface_texel",
-                            "phong_deferred"),
+                           ("phong_deferred",),
                            "indexed", "output", varyings="SurfaceVertex")
 FORWARD_PHONG = Technique("phong forward",
-                          ("common", "illumination", "phong_vertex", "phong_forward"),
+                          ("phong_forward",),
                           "indexed", "fragment", varyings="PhongVertex")
-SCANLINE_GOURAUD = ("common", "illumination", "scanline", "scanline_gouraud")
-SCANLINE_PHONG = ("common", "illumination", "scanline", "scanline_phong")
+SCANLINE_GOURAUD = ("scanline_gouraud",)
+SCANLINE_PHONG = ("scanline_phong",)
 TECHNIQUES = (WIREFRAME, FLAT, GOURAUD, DEFERRED_PHONG, FORWARD_PHONG,
               Technique("gouraud screen", SCANLINE_GOURAUD, "pulled", "vertex",
                         varyings="ScanVertex"),

@@ -30,8 +30,8 @@ def directional_albedo(material: Material, view_angles: Sequence[float],
     the physical model lights it."""
     import wgpu
 
+    from wgshade.gpu.composer import compose
     from wgshade.gpu.device import get_device
-    from wgshade.gpu.shaders import compose
 
     if fresnel not in FRESNEL_MODELS:
         raise InputError(f"fresnel must be one of {', '.join(FRESNEL_MODELS)}, got {fresnel!r}")
@@ -43,7 +43,7 @@ def directional_albedo(material: Material, view_angles: Sequence[float],
         Material(roughness=float(value))   # checks the range
     device = device or get_device()
     gpu = device.device
-    code = compose(("physical", "albedo"), {"STRUCTS": layout.wgsl_structs(
+    code = compose(("albedo",), {"STRUCTS": layout.wgsl_structs(
         {"Material": layout.MATERIAL})})
     pipeline = gpu.create_compute_pipeline(
         layout="auto", compute={"module": gpu.create_shader_module(code=code),

@@ -294,8 +294,8 @@ class Solver:
     def __init__(self, elements: Elements, device: Any = None) -> None:
         import wgpu
 
+        from wgshade.gpu.composer import compose
         from wgshade.gpu.device import get_device
-        from wgshade.gpu.shaders import compose
 
         self._wgpu = wgpu
         self.device = device or get_device()
@@ -342,7 +342,7 @@ class Solver:
         # cast: a pass has at most MAX_SHOOTERS shooters, and no more than `rows`)
         capacity = min(MAX_SHOOTERS, rows) * patches
         self._deferred = gpu.create_buffer(size=4 * (2 + capacity), usage=usage.STORAGE)
-        code = compose(("bvh", "radiosity"), {"LEAF_SIZE": str(bvh.LEAF_SIZE),
+        code = compose(("radiosity",), {"LEAF_SIZE": str(bvh.LEAF_SIZE),
                                              "PROBES": ", ".join(f"{k}u" for k in
                                                                  _probe_elements(FINEST_LEVEL)),
                                              "ELEMENTS_PER_PATCH": str(ELEMENTS_PER_PATCH),

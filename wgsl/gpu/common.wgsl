@@ -1,3 +1,4 @@
+//! provides lighting_bindings
 // Bindings shared by every shading mode. The structs are generated from the numpy
 // layouts in wgshade/gpu/layout.py, so the Python and WGSL sides cannot drift apart.
 {{STRUCTS}}

@@ -1,3 +1,4 @@
+//! import physical
 // The directional albedo of the physical model: for each view angle and roughness of a grid,
 // the light a surface reflects of a uniform unit radiance from the whole hemisphere above it,
 // (1/pi) * integral of physical_term() over the light's directions (sin(theta) dtheta dphi,

@@ -1,3 +1,4 @@
+//! import normalise, deferred_lighting, pixel_runs, surface_ids
 // Deferred lighting lights only the runs of a row (WORKGROUP_SIZE pixels each) that something
 // covers: llvmpipe runs a branch's body for every lane whether any takes it or not, so the
 // background is not lit and then dropped but never dispatched. find_covered_runs lists the

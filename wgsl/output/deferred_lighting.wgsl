@@ -1,3 +1,5 @@
+//! import normalise, covered_runs, surface_texel, surface_ids, illumination
+//! provides pixel_source, lighting_bindings
 // The output pass's source for deferred Phong shading: the model at each covered pixel, from
 // the unit normal and object index that phong_deferred.wgsl left in the surface target, at
 // the world point that the pixel's depth puts under its centre.

@@ -1,3 +1,4 @@
+//! import pixel_source
 // The output pass: linear colour to rgba8 pixels in a buffer that is mapped for readback.
 // The colour comes from linear_pixel(), which colour_target.wgsl or deferred_lighting.wgsl
 // provides; alpha 0 marks background, which is painted with the background colour and takes

@@ -1,3 +1,5 @@
+//! import normalise, deferred_lighting
+//! provides pixel_runs
 // The passes over the covered runs that light nothing, where every row of the tile is whole
 // quads of pixels (its width a multiple of 4): they read and write 4 pixels at a time.
 // llvmpipe reads and writes storage a lane at a time, so a quad costs it what a pixel does.

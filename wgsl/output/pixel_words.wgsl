@@ -1,3 +1,5 @@
+//! import normalise, deferred_lighting
+//! provides pixel_runs
 // The passes over the covered runs that light nothing, a pixel at a time (pixel_quads.wgsl
 // where a tile's rows are whole quads of pixels).
 

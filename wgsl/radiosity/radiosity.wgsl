@@ -1,3 +1,4 @@
+//! import bvh
 // Progressive-refinement radiosity (Cohen, Chen, Wallace and Greenberg 1988) with ray-cast
 // form factors (Wallace, Elmquist and Haines 1989), through bvh.wgsl's hierarchy over the
 // elements' triangles. Radiosities are radiances, in pixel units, per channel.

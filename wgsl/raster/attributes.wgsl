@@ -1,3 +1,4 @@
+//! import common, illumination
 // The attribute pass, drawn only for outputs beyond colour: each pixel's depth, its object's
 // index and the face's index within the object, and the normal as the mode shades it (the
 // interpolated vertex normal, or for constant shading the polygon's, which flat mode's

@@ -1,3 +1,4 @@
+//! import common, illumination, lit
 // Constant shading: the model once per face, at its centroid, with its geometric normal.
 // Each face has a vertex of its own as its first corner, the provoking vertex of flat
 // interpolation, which carries the face's centroid and normal; the face's other corners are

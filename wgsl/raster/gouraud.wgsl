@@ -1,3 +1,4 @@
+//! import common, illumination, lit
 // Gouraud shading: the model at each vertex with its vertex normal; colours interpolated.
 @vertex
 fn vs_main(@location(0) position: vec3f, @location(1) normal: vec3f,

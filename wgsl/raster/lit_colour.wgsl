@@ -1,3 +1,4 @@
+//! provides lit
 // Flat and Gouraud shading: the model is evaluated in the vertex stage and the colour
 // interpolated; `back` is the colour of the face's other side for two-sided meshes.
 // (lit_texture.wgsl stands in for this module where the scene has textures.)

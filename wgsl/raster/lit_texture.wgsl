@@ -1,3 +1,5 @@
+//! import common
+//! provides lit
 // Flat and Gouraud shading with textures (lit_colour.wgsl's stand-in). The vertex also
 // lights the surface as if black (`*_dark`: what no surface colour scales, the highlight),
 // and each pixel takes dark + texture * (lit - dark): the model with the surface colour

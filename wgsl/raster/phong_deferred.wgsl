@@ -1,3 +1,4 @@
+//! import common, illumination, surface_vertex, surface_texel
 // Deferred Phong shading: the render pass only leaves each pixel's unit normal and its
 // object's index (kept in its material's ambient.w) in the surface target (surface_texel.wgsl),
 // and its depth;

@@ -1,3 +1,4 @@
+//! import common, illumination, phong_vertex
 // Phong shading lit in the render pass, where the point must be the interpolated one
 // (screen-space interpolation, which depth cannot give back).
 fn shade(vertex: PhongVertex, is_front: bool) -> vec4f {

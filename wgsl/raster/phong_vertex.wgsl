@@ -1,3 +1,4 @@
+//! import common
 // Phong shading lit in the render pass (phong_forward): the point, normal, colour and texture
 // coordinates interpolated, the model at every pixel.
 struct PhongVertex {

@@ -1,3 +1,4 @@
+//! import common
 // Screen-space and scan-line interpolation over whole polygons (up to 4 corners), shared by
 // Gouraud (which interpolates the corners' intensities) and Phong (their points and normals).
 // The notes' scan-line algorithm: values interpolated down the polygon's edges to the scan

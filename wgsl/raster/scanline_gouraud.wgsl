@@ -1,3 +1,4 @@
+//! import common, illumination, scanline
 // Gouraud shading interpolated in screen space (over triangles) or by the scan-line algorithm
 // (over whole polygons): the model at each corner, the intensities weighted by scanline.wgsl.
 struct ScanVertex {

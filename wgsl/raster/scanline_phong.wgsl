@@ -1,3 +1,4 @@
+//! import common, illumination, scanline
 // Phong shading interpolated in screen space (over triangles) or by the scan-line algorithm
 // (over whole polygons): the corners' points and normals weighted by scanline.wgsl, the
 // normal renormalised and the model evaluated at every pixel.

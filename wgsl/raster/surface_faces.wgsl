@@ -1,3 +1,5 @@
+//! import deferred_lighting, normalise
+//! provides surface_ids
 // Deferred Phong with object and face outputs: the surface target's index is each pixel's face
 // in the scene's numbering, and the output pass tells its object by the
 // objects' first faces (each in its material's diffuse.w), then records the object, the face

@@ -1,3 +1,4 @@
+//! provides surface_ids
 // Deferred Phong's surface target holds each pixel's object index.
 fn surface_object(index: u32) -> vec2u {
     return vec2u(index, 0u);

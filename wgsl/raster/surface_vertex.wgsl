@@ -1,3 +1,4 @@
+//! import common
 // Deferred Phong's render pass carries only what its surface target keeps: the normal, and
 // with object and face outputs the face. Each varying costs llvmpipe's triangle setup: with
 // the point, colour and texture coordinates carried as well, 512x512 frames of the 82k-triangle

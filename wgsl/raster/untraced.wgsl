@@ -1,3 +1,4 @@
+//! provides rays
 // The raster modes cast no rays: every light is seen, nothing is reflected, each pixel sees
 // what the raster pass drew, and one pass lights it with every light (all folded away by
 // the compiler). trace.wgsl and solids.wgsl stand in for this module in the trace mode.

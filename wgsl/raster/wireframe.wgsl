@@ -1,3 +1,4 @@
+//! import common
 // Wire frame: the polygons' edges, 1.5 pixels wide (frame.wire.w). Each face draws, inside
 // itself, the pixels within half a line of those of its three edges that are polygon edges
 // (not the diagonals of a polygon's fan). Where an edge has faces on one side of it only in

@@ -1,3 +1,4 @@
+//! import bvh, solids
 // Rays cast on request (Renderer.cast_rays): each ray's nearest hit in the scene, or whether
 // anything lies on it before its reach, through the trace mode's hierarchies and CSG solids
 // (bvh.wgsl, solids.wgsl), in the device's coordinates.

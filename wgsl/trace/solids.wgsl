@@ -1,3 +1,4 @@
+//! import bvh
 // The trace mode's rays against the whole scene: the tree over every object outside CSG
 // solids, and each solid (Rayshade's union, intersect and difference, csg.c) by intervals
 // along the ray. Each of a solid's objects has its own tree; a ray asks each for its next hit,

@@ -1,3 +1,5 @@
+//! import lighting_bindings, deferred_lighting, covered_runs, bvh, solids
+//! provides rays
 // The trace mode's rays (through bvh.wgsl's hierarchies, solids.wgsl's scene): the scene's
 // corners and vertex normals.
 @group(2) @binding(3) var<storage, read> trace_normals: array<f32>;

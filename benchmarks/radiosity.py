@@ -22,7 +22,8 @@ sys.path.insert(0, os.path.dirname(__file__))
 
 from floor import interleaved_ms  # noqa: E402
 
-from wgshade.formats.rayfile import SceneFileWarning, load_scene
+from wgshade.formats.rayfile import load_scene
+from wgshade.formats.rayshade.tokens import SceneFileWarning
 from wgshade.renderer import Renderer  # noqa: E402
 from wgshade.scene.lights import Light
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from wgshade.formats.rayfile import SceneFileWarning, Tessellation, load_scene, parse_scene
+from wgshade.formats.rayfile import load_scene, parse_scene
+from wgshade.formats.rayshade.language import Tessellation
+from wgshade.formats.rayshade.tokens import SceneFileWarning
 from wgshade.geometry.framing import frame
 from wgshade.geometry.primitives import box, cone, cylinder, disc, icosphere, torus, uv_sphere
 from wgshade.scene.camera import Camera

@@ -22,7 +22,7 @@ from wgshade.output import attributes as attribute_outputs
 from wgshade.output.targets import FrameTargets
 from wgshade.plan import DeviceLimits, frame_windows, plan_frame, plan_tile, tile_windows
 from wgshade.radiosity.drawn import RadiositySolutions, warn_of_radiosity
-from wgshade.radiosity.solver import Solution
+from wgshade.radiosity.elements import Solution
 from wgshade.scene.errors import SceneWarning, check_size
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import RenderOptions

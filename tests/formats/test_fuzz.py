@@ -16,7 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from paths import SCENES as SCENE_FOLDER
 
-from wgshade.formats.rayfile import parse_scene, tokenize
+from wgshade.formats.rayfile import parse_scene
+from wgshade.formats.rayshade.tokens import tokenize
 from wgshade.scene.errors import InputError
 
 EXAMPLES = int(os.environ.get("WGSHADE_FUZZ_EXAMPLES", "2500"))

@@ -10,13 +10,9 @@ import numpy as np
 import pytest
 from paths import SCENES
 
-from wgshade.formats.rayfile import (
-    ParseError,
-    SceneFileWarning,
-    Tessellation,
-    load_scene,
-    parse_scene,
-)
+from wgshade.formats.rayfile import load_scene, parse_scene
+from wgshade.formats.rayshade.language import Tessellation
+from wgshade.formats.rayshade.tokens import ParseError, SceneFileWarning
 from wgshade.model.illumination import illuminate, to_pixels, view_vectors
 from wgshade.scene.errors import InputError
 from wgshade.scene.materials import BRASS

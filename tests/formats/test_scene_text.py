@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from paths import SCENES
 
-from wgshade.formats.rayfile import SceneFileWarning, load_scene, parse_scene
+from wgshade.formats.rayfile import load_scene, parse_scene
+from wgshade.formats.rayshade.tokens import SceneFileWarning
 from wgshade.formats.scene_text import scene_text
 from wgshade.scene.lights import Light
 from wgshade.scene.options import RenderOptions

@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 from paths import SCENES
 
-from wgshade.formats.rayfile import KEEP_FILE_CREASE, SceneFileWarning, load_scene
+from wgshade.formats.rayfile import KEEP_FILE_CREASE, load_scene
+from wgshade.formats.rayshade.tokens import SceneFileWarning
 from wgshade.geometry.refine import pn_triangles, split_t_junctions
 
 STAIRCASE = os.path.join(SCENES, "staircase.ray")

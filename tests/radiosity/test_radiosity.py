@@ -12,9 +12,11 @@ import numpy as np
 import pytest
 from paths import SCENES
 
-from wgshade.formats.rayfile import SceneFileWarning, load_scene
+from wgshade.formats.rayfile import load_scene
+from wgshade.formats.rayshade.tokens import SceneFileWarning
 from wgshade.radiosity import solver as radiosity
-from wgshade.radiosity.solver import mesh_elements, solve
+from wgshade.radiosity.elements import ELEMENT_LEVELS, FINEST_LEVEL, mesh_elements
+from wgshade.radiosity.solver import solve
 from wgshade.scene.camera import Camera
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
@@ -173,7 +175,7 @@ def test_the_solution_is_drawn_as_the_reference_model_draws_it_with_highlights(r
     from dataclasses import replace
 
     from scenes import assert_matches, expected_pixels, hits_for, quad_scene
-    from wgshade.radiosity.solver import radiosity_scene
+    from wgshade.radiosity.shown import radiosity_scene
 
     # (flat shading compares the pixels inside its elements: larger ones, whose values differ
     # from the means of their corners' by up to 4 levels here)
@@ -430,8 +432,8 @@ def test_patches_are_cut_finer_where_the_shadow_edge_crosses_them(renderer):
     some_dark = np.bincount(patches, ~lit[:elements.starts[1]], len(crossed)) > 0
     crossed = some_lit & some_dark
     assert crossed[floor].sum() >= 8   # the shadow's edge, 4 sides of it
-    assert np.all(elements.levels[crossed] == radiosity.FINEST_LEVEL)
-    assert np.mean(elements.levels[floor] == radiosity.ELEMENT_LEVELS[0]) > 0.5
+    assert np.all(elements.levels[crossed] == FINEST_LEVEL)
+    assert np.mean(elements.levels[floor] == ELEMENT_LEVELS[0]) > 0.5
 
 
 def test_pictures_of_coarse_and_fine_elements_have_no_t_junctions(renderer):

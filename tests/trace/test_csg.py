@@ -14,7 +14,8 @@ import pytest
 from reference import same_within, smooth_pixels, traced_like_rayshade
 
 from wgshade import Camera, Csg, InputError, Light, Material, Mesh, Object, Scene
-from wgshade.formats.rayfile import SceneFileWarning, parse_scene
+from wgshade.formats.rayfile import parse_scene
+from wgshade.formats.rayshade.tokens import SceneFileWarning
 from wgshade.geometry.mesh import vertex_normals
 from wgshade.geometry.primitives import box, cylinder, disc, icosphere
 from wgshade.model.illumination import illuminate, normalise, to_pixels, view_vectors
@@ -383,7 +384,7 @@ def test_csg_matches_rayshades_own_picture(renderer):
     samples pixel i at i - 0.5). Its balls are exact where wgshade's are 82k triangles:
     compared away from edges (where Rayshade's picture changes by over 12 levels within a
     pixel), within a level."""
-    from wgshade.formats.rayfile import Tessellation
+    from wgshade.formats.rayshade.language import Tessellation
 
     traced, rayshade = traced_like_rayshade(renderer, "csg",
                                             tessellation=Tessellation(sphere_subdivisions=6))

@@ -29,7 +29,9 @@ from wgshade.figures.tools import (
     write_animation,
 )
 from wgshade.formats.images import encode_image, write_bytes_atomically
-from wgshade.formats.rayfile import SceneFileWarning, Tessellation, load_scene
+from wgshade.formats.rayfile import load_scene
+from wgshade.formats.rayshade.language import Tessellation
+from wgshade.formats.rayshade.tokens import SceneFileWarning
 from wgshade.geometry.refine import pn_triangles, split_t_junctions
 from wgshade.renderer import Renderer
 from wgshade.resources import packaged_file

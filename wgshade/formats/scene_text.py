@@ -14,7 +14,7 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from wgshade.formats.rayfile import STATEMENT_WORDS
+from wgshade.formats.rayshade.language import STATEMENT_WORDS
 from wgshade.geometry.mesh import vertex_normals
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material

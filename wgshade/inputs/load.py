@@ -66,7 +66,8 @@ def load_input(args: argparse.Namespace, cache: InputCache | None = None) -> Sce
 
     scene_file = args.input.lower().endswith(".ray")
     if scene_file:
-        from wgshade.formats.rayfile import KEEP_FILE_CREASE, Tessellation, load_scene
+        from wgshade.formats.rayfile import KEEP_FILE_CREASE, load_scene
+        from wgshade.formats.rayshade.language import Tessellation
 
         tessellation = Tessellation(*args.tessellation) if args.tessellation is not None \
             else None

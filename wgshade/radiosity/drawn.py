@@ -9,7 +9,9 @@ from dataclasses import replace
 
 from wgshade.gpu.device import Device
 from wgshade.gpu.kept import KeptByIdentity
-from wgshade.radiosity.solver import Solution, radiosity_scene, solve
+from wgshade.radiosity.elements import Solution
+from wgshade.radiosity.shown import radiosity_scene
+from wgshade.radiosity.solver import solve
 from wgshade.scene.errors import SceneWarning
 from wgshade.scene.objects import Object, Scene
 from wgshade.scene.options import RenderOptions

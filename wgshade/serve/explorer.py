@@ -114,7 +114,8 @@ MATERIAL_SETTINGS = {"ambient": "ambient", "diffuse": "diffuse", "specular_colou
 def _loaded(path: str, polygons: str = "file") -> Scene:
     """A scene file (its spheres cut as `polygons` says) or a mesh file, framed, as
     `wgshade render` loads it."""
-    from wgshade.formats.rayfile import Tessellation, load_scene
+    from wgshade.formats.rayfile import load_scene
+    from wgshade.formats.rayshade.language import Tessellation
     from wgshade.inputs.flags import parse_render
     from wgshade.inputs.load import load_input
 

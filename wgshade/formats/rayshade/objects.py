@@ -1,0 +1,314 @@
+"""The scene language's objects: primitives, triangle lists and meshes, containers, CSG solids and
+the transforms that follow them."""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import replace
+
+import numpy as np
+
+from wgshade.formats.meshes import load_mesh_file
+from wgshade.formats.rayshade.language import (
+    BLOCK_STATEMENTS,
+    CONTAINERS,
+    PRIMITIVES,
+    TRANSFORMS,
+    FileSolid,
+    Part,
+)
+from wgshade.formats.rayshade.reader import TokenReader
+from wgshade.formats.rayshade.tokens import MAX_NESTING, ParseError, Token
+from wgshade.geometry import primitives
+from wgshade.geometry.primitives import transformed
+from wgshade.scene.errors import InputError
+from wgshade.scene.materials import Material
+from wgshade.scene.objects import CSG_OPERATIONS, MAX_CSG_OBJECTS, Csg, Mesh
+
+
+class ObjectReader(TokenReader):
+    """The statements that make objects (parts), read within any statement."""
+
+    def statement(self) -> None:
+        raise NotImplementedError   # the parser's (parser.py): a container's statements
+
+
+    # ----- objects
+
+    def object(self, token: Token) -> list[Part]:
+        self.depth += 1
+        if self.depth > MAX_NESTING:
+            raise ParseError(token, f"objects nested more than {MAX_NESTING} deep")
+        keyword = token.text
+        if keyword == "object":
+            surface = self.surface_spec() or self.state.current_surfaces[-1]
+            name = self.word("an object name")
+            if name.text not in self.state.named:
+                raise ParseError(name, f"unknown object {name.text!r}")
+            parts = placed_anew([part.with_surface(surface)
+                                  for part in self.state.named[name.text]])
+        elif keyword in CONTAINERS:
+            parts = self.container(token, self.surface_spec())
+        else:
+            surface = self.surface_spec() or self.state.current_surfaces[-1]
+            parts = self.primitive(token, surface)
+        self.depth -= 1
+        return self.transforms(parts)
+
+    def primitive(self, token: Token, surface: Material | None) -> list[Part]:
+        keyword = token.text
+        tess = self.tessellation
+        try:
+            if keyword == "sphere":
+                radius = self.number("sphere radius")
+                centre = self.vector("sphere centre")
+                if tess.sphere_grid is not None:
+                    mesh = primitives.uv_sphere(radius, centre, *tess.sphere_grid)
+                else:
+                    mesh = primitives.sphere(radius, centre, tess.sphere_subdivisions)
+            elif keyword == "box":
+                mesh = primitives.box(self.vector("box corner"), self.vector("box corner"))
+            elif keyword == "cylinder":
+                radius = self.number("cylinder radius")
+                mesh = primitives.cylinder(radius, self.vector("cylinder base"),
+                                           self.vector("cylinder apex"), tess.segments)
+            elif keyword == "cone":
+                base_radius = self.number("cone base radius")
+                base = self.vector("cone base")
+                apex_radius = self.number("cone apex radius")
+                mesh = primitives.cone(base_radius, base, apex_radius, self.vector("cone apex"),
+                                       tess.segments)
+            elif keyword == "disc":
+                radius = self.number("disc radius")
+                mesh = primitives.disc(radius, self.vector("disc centre"),
+                                       self.vector("disc normal"), tess.segments)
+            elif keyword == "torus":
+                swept = self.number("torus swept radius")
+                tube = self.number("torus tube radius")
+                mesh = primitives.torus(swept, tube, self.vector("torus centre"),
+                                        self.vector("torus normal"), tess.segments)
+            elif keyword == "triangle":
+                mesh = self.triangle(token)
+            elif keyword in ("poly", "polygon"):
+                points = []
+                while self.at_number():
+                    points.append(self.vector("polygon vertex"))
+                mesh = primitives.polygon(np.array(points))
+            elif keyword == "plane":
+                point, normal = self.vector("plane point"), self.vector("plane normal")
+                if np.linalg.norm(normal) == 0:
+                    raise InputError("plane normal must not be zero")
+                return [Part(None, surface, (point, normal))]
+            elif keyword == "mesh":
+                mesh = self.mesh_file()
+            elif keyword == "triangles":
+                mesh = self.triangle_list(token)
+            elif keyword == "blob":
+                threshold = self.number("blob threshold")
+                balls = []
+                while self.at_number():
+                    balls.append([self.number("metaball strength"),
+                                  self.number("metaball radius"),
+                                  *self.vector("metaball centre")])
+                mesh = primitives.blob(threshold, np.array(balls), tess.segments)
+            else:  # heightfield
+                self.warn_once(keyword, token, f"'{keyword}' cannot be rasterised; skipped")
+                self.skip_to_keyword()
+                return []
+        except ParseError:
+            raise
+        except InputError as error:
+            raise ParseError(token, str(error)) from None
+        return [Part(mesh, surface)]
+
+    def triangle(self, token: Token) -> Mesh:
+        values = []
+        while self.at_number() and len(values) < 18:
+            values.append(self.number("triangle coordinate"))
+        if len(values) == 9:
+            return Mesh(np.array(values).reshape(3, 3), np.array([[0, 1, 2]]), name="triangle")
+        if len(values) == 18:
+            data = np.array(values).reshape(3, 2, 3)
+            return Mesh(data[:, 0], np.array([[0, 1, 2]]), data[:, 1], name="triangle")
+        raise ParseError(token, f"triangle needs 9 numbers (V1 V2 V3) or 18 (V1 N1 V2 N2 V3 "
+                                f"N3), got {len(values)}")
+
+    def mesh_file(self) -> Mesh:
+        token = self.next("a mesh file name")
+        name = token.text[1:-1] if token.kind == "string" else token.text
+        path = os.path.join(os.path.dirname(token.file), name)
+        try:
+            return load_mesh_file(path)
+        except InputError as error:
+            raise ParseError(token, str(error)) from None
+
+    def triangle_list(self, start: Token) -> Mesh:
+        """The notes' inline list: v X Y Z, n X Y Z (the normal of the vertex before it),
+        t I J K (0-based), closed by end."""
+        vertices: list[np.ndarray] = []
+        normals: dict[int, np.ndarray] = {}
+        faces: list[list[int]] = []
+        while True:
+            token = self.next("v, n, t or end")
+            if token.text == "end":
+                break
+            if token.text == "v":
+                vertices.append(self.vector("vertex"))
+            elif token.text == "n":
+                if not vertices:
+                    raise ParseError(token, "a normal must follow its vertex")
+                normals[len(vertices) - 1] = self.vector("normal")
+            elif token.text == "t":
+                indices = []
+                for _ in range(3):
+                    index_token = self.peek()
+                    value = self.number("vertex index")
+                    if value != int(value) or not 0 <= value < len(vertices):
+                        raise ParseError(index_token, f"vertex index {value:g} out of range "
+                                                      f"0..{len(vertices) - 1}")
+                    indices.append(int(value))
+                faces.append(indices)
+            else:
+                raise ParseError(token, f"expected v, n, t or end, got {token.text!r}")
+        if not faces:
+            raise ParseError(start, "triangles block has no triangles")
+        vertex_array = np.array(vertices)
+        normal_array = None
+        if len(normals) == len(vertices):
+            normal_array = np.array([normals[i] for i in range(len(vertices))])
+        elif normals:
+            self.warn_once("partial-normals", start, "some vertices have no normal: all normals "
+                                                     "are averaged from the faces instead")
+        try:
+            return Mesh(vertex_array, np.array(faces), normal_array, name="triangles")
+        except InputError as error:
+            raise ParseError(start, str(error)) from None
+
+    def container(self, token: Token, surface: Material | None) -> list[Part]:
+        """A list, grid or CSG block: objects, and (as in Rayshade's grammar) surface
+        definitions, applysurf and named objects, whose applysurf holds to the block's end.
+        Its parts with no surface take the block's, or the surface current after it."""
+        if token.text == "grid":
+            self.numbers(3, "grid size")
+        if token.text in ("intersect", "difference") and self.state.csg_token is None:
+            self.state.csg_token = token
+        outer, self.state.parts = self.state.parts, []
+        self.state.current_surfaces.append(None)
+        operands: list[list[Part]] = []   # each statement's objects
+        while True:
+            inner = self.peek()
+            if inner is None:
+                raise ParseError(token, f"'{token.text}' block has no matching 'end'")
+            if inner.text == "end":
+                self.position += 1
+                break
+            if inner.text not in PRIMITIVES and inner.text not in BLOCK_STATEMENTS:
+                raise ParseError(inner, f"expected an object or 'end', got {inner.text!r}")
+            before = len(self.state.parts)
+            self.statement()  # objects are added to state.parts
+            if len(self.state.parts) > before:
+                operands.append(self.state.parts[before:])
+        self.state.current_surfaces.pop()
+        parts, self.state.parts = self.state.parts, outer
+        if token.text in CSG_OPERATIONS:
+            parts = self.solid(token, operands)
+        surface = surface or self.state.current_surfaces[-1]
+        return [part.with_surface(surface) for part in parts]
+
+    def solid(self, token: Token, operands: list[list[Part]]) -> list[Part]:
+        """A CSG block's objects, made the leaves of one solid: each statement in it one
+        operand (a solid of its own, or the union of the objects it holds)."""
+        if len(operands) < 2:
+            if not operands:
+                return []
+            raise ParseError(token, f"CSG '{token.text}' needs at least two objects")
+        parts: list[Part] = []
+        shapes: list[int | Csg] = []
+        for operand in operands:
+            pieces: list[int | FileSolid] = []
+            inner: dict[FileSolid, dict[int, int]] = {}   # an inner solid's leaves, renumbered
+            for part in operand:
+                if part.solid is None:
+                    pieces.append(len(parts))
+                else:
+                    if part.solid not in inner:
+                        inner[part.solid] = {}
+                        pieces.append(part.solid)
+                    inner[part.solid][part.leaf] = len(parts)
+                parts.append(part)
+            shaped = [piece.shape.renumbered(inner[piece]) if isinstance(piece, FileSolid)
+                      else piece for piece in pieces]
+            shapes.append(shaped[0] if len(shaped) == 1 else Csg("union", tuple(shaped)))
+        if len(parts) > MAX_CSG_OBJECTS:
+            raise ParseError(token, f"CSG '{token.text}' of {len(parts)} objects; at most "
+                                    f"{MAX_CSG_OBJECTS} are supported")
+        solid = FileSolid(Csg(token.text, tuple(shapes)))  # type: ignore[arg-type]
+        return [replace(part, solid=solid, leaf=leaf) for leaf, part in enumerate(parts)]
+
+    def transforms(self, parts: list[Part]) -> list[Part]:
+        """The transforms written after an object, applied to it. As in Rayshade's grammar,
+        those written after a `texture` belong to that texture (which is not drawn)."""
+        matrix = np.eye(4)
+        textured = False
+        while (token := self.peek()) is not None and token.text in TRANSFORMS + ("texture",):
+            self.position += 1
+            step = np.eye(4)
+            if token.text == "translate":
+                step[:3, 3] = self.vector("translation")
+            elif token.text == "scale":
+                factors = self.vector("scale factors")
+                if np.any(factors == 0):
+                    raise ParseError(token, "scale factors must not be zero")
+                step[:3, :3] = np.diag(factors)
+            elif token.text == "rotate":
+                axis = self.vector("rotation axis")
+                angle = math.radians(self.number("rotation angle"))
+                if np.linalg.norm(axis) == 0:
+                    raise ParseError(token, "rotation axis must not be zero")
+                step[:3, :3] = rotation(axis / np.linalg.norm(axis), angle)
+            elif token.text == "transform":
+                values = self.numbers(9, "transform value")
+                step[:3, :3] = np.array(values).reshape(3, 3).T  # Rayshade: row vectors
+                if self.at_number():
+                    step[:3, 3] = self.vector("transform translation")
+                if abs(np.linalg.det(step[:3, :3])) < 1e-12:
+                    raise ParseError(token, "transform matrix is singular")
+            else:
+                self.warn_once("texture", token, "textures are not rendered")
+                self.skip_texture_arguments()
+                textured = True
+                continue
+            if not textured:
+                matrix = step @ matrix
+        if np.array_equal(matrix, np.eye(4)):
+            return parts
+        moved = []
+        for part in parts:
+            if part.plane is not None:
+                point, normal = part.plane
+                moved.append(replace(part, plane=(
+                    matrix[:3, :3] @ point + matrix[:3, 3],
+                    np.linalg.inv(matrix[:3, :3]).T @ normal)))
+            else:
+                assert part.mesh is not None
+                moved.append(replace(part, mesh=transformed(part.mesh, matrix)))
+        return moved
+
+
+def placed_anew(parts: list[Part]) -> list[Part]:
+    """A named object's parts placed once more: each CSG solid among them a solid of its own."""
+    fresh: dict[FileSolid, FileSolid] = {}
+    return [part if part.solid is None else
+            replace(part, solid=fresh.setdefault(part.solid, FileSolid(part.solid.shape)))
+            for part in parts]
+
+
+def rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([
+        [c + x * x * (1 - c), x * y * (1 - c) - z * s, x * z * (1 - c) + y * s],
+        [y * x * (1 - c) + z * s, c + y * y * (1 - c), y * z * (1 - c) - x * s],
+        [z * x * (1 - c) - y * s, z * y * (1 - c) + x * s, c + z * z * (1 - c)],
+    ])

@@ -1,0 +1,224 @@
+"""The parser of the scene language's statements: the camera, lights, surfaces, options and
+objects, into the state a Scene is made from (wgshade.formats.rayfile)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from wgshade.formats.rayshade.language import (
+    NEW_SURFACE,
+    PRIMITIVES,
+    RAY_TRACER_OPTIONS,
+    ParseState,
+    Tessellation,
+)
+from wgshade.formats.rayshade.objects import ObjectReader
+from wgshade.formats.rayshade.tokens import ParseError, Token
+from wgshade.scene.camera import PROJECTIONS
+from wgshade.scene.errors import InputError
+from wgshade.scene.lights import Light
+from wgshade.scene.options import (
+    FRESNEL_MODELS,
+    ILLUMINATION_MODELS,
+    INTERPOLATIONS,
+    NORMALISE_MODES,
+    POWER_MODELS,
+    SHADING_MODES,
+    SPECULAR_MODELS,
+)
+
+
+class SceneParser(ObjectReader):
+
+    # ----- statements
+
+    def parse(self) -> ParseState:
+        while self.peek() is not None:
+            self.statement()
+        return self.state
+
+    def statement(self) -> None:
+        token = self.word("a keyword")
+        try:
+            self._statement(token)
+        except ParseError:
+            raise
+        except InputError as error:  # a value the model refuses: named by its statement
+            raise ParseError(token, str(error)) from None
+
+    def _statement(self, token: Token) -> None:
+        keyword = token.text
+        state = self.state
+        if keyword in ("eyep", "lookp", "up"):
+            state.camera[{"eyep": "eye", "lookp": "look", "up": "up"}[keyword]] = \
+                tuple(self.vector(f"{keyword} coordinates"))
+        elif keyword == "fov":
+            state.fov_token = token
+            state.camera["fov"] = self.angle("field of view")
+            if self.at_number():
+                state.camera["vfov"] = self.angle("vertical field of view")
+        elif keyword in ("screen", "resolution"):
+            width, height = self.numbers(2, "screen size")
+            if width != int(width) or height != int(height) or width < 1 or height < 1:
+                raise ParseError(token, f"screen size must be whole numbers >= 1, got "
+                                        f"{width:g} {height:g}")
+            state.camera["width"], state.camera["height"] = int(width), int(height)
+        elif keyword == "projection":  # wgshade's: Rayshade's camera is a pinhole
+            state.camera["projection"] = self.choice(PROJECTIONS)
+            state.camera["view_height"] = None
+            if state.camera["projection"] == "orthographic" and self.at_number():
+                height_token = self.peek()
+                state.camera["view_height"] = self.number("view height")
+                if not state.camera["view_height"] > 0.0:
+                    raise ParseError(height_token, "the view height must be above 0, got "
+                                                   f"{state.camera['view_height']:g}")
+        elif keyword == "background":
+            state.background = tuple(self.vector("background colour"))
+        elif keyword == "surface":
+            name = self.word("a surface name")
+            state.surfaces[name.text] = self.surface_properties(
+                replace(NEW_SURFACE, name=name.text), name)
+        elif keyword == "applysurf":
+            state.current_surfaces[-1] = self.surface_spec(required=True)
+        elif keyword == "light":
+            self.light(token)
+        elif keyword == "define":
+            name = self.word("a name to define")
+            state.defines[name.text] = self.number(f"the value of {name.text}")
+        elif keyword == "name":
+            name = self.word("an object name")
+            object_token = self.word("an object")
+            state.named[name.text] = self.object(object_token)
+        elif keyword in PRIMITIVES:
+            state.parts += self.object(token)
+        elif keyword == "shading":
+            state.options["mode"] = self.choice(SHADING_MODES)
+        elif keyword == "specular" and self.peek() is not None and self.peek().kind == "word":
+            state.options["specular"] = self.choice(SPECULAR_MODELS)
+        elif keyword == "specpower":
+            state.options["power"] = self.choice(POWER_MODELS)
+        elif keyword == "model":      # wgshade's: the empirical or the physical model
+            state.options["model"] = self.choice(ILLUMINATION_MODELS)
+        elif keyword == "fresnel":
+            state.options["fresnel"] = self.choice(FRESNEL_MODELS)
+        elif keyword == "normalise":
+            state.options["normalise"] = self.choice(NORMALISE_MODES)
+        elif keyword == "viewer":
+            state.options["viewer"] = self.choice(("infinite", "local"))
+        elif keyword == "interpolation":
+            state.options["interpolation"] = self.choice(INTERPOLATIONS)
+        elif keyword == "tessellation":
+            if self.peek() is not None and self.peek().text == "uv":
+                self.position += 1
+                given = Tessellation(sphere_grid=(self.count("slices", 3, 4096),
+                                                  self.count("stacks", 2, 4096)))
+            else:
+                given = Tessellation(self.count("sphere subdivisions", 0, 8),
+                                     self.count("segments", 3, 4096))
+            if not self.tessellation_fixed:
+                self.tessellation = given
+        elif keyword == "normals":
+            state.averaged_normals = self.choice(("averaged", "surface")) == "averaged"
+        elif keyword == "crease":
+            if self.peek() is not None and self.peek().text == "none":
+                self.position += 1
+                state.crease = None
+            else:
+                angle_token = self.peek()
+                state.crease = self.number("crease angle (degrees)")
+                if not 0.0 <= state.crease <= 180.0:
+                    raise ParseError(angle_token, f"crease angle must be 0 to 180 degrees, "
+                                                  f"got {state.crease:g}")
+        elif keyword == "sample":     # samples per pixel side, Rayshade's
+            state.options["samples"] = self.count("samples", 1, 16)
+            if self.peek() is not None and self.peek().text in ("jitter", "nojitter"):
+                state.options["jitter"] = self.next("jitter").text == "jitter"
+        elif keyword == "gamma":      # wgshade's: the output gamma
+            gamma_token = self.peek()
+            state.options["gamma"] = self.number("gamma")
+            if not state.options["gamma"] > 0.0:
+                raise ParseError(gamma_token, f"gamma must be above 0, got "
+                                              f"{state.options['gamma']:g}")
+        elif keyword == "radiosity":  # wgshade's: radiosity [PATCHSIZE]
+            state.options["radiosity"] = True
+            if self.at_number():
+                size_token = self.peek()
+                state.options["patch_size"] = self.number("patch size")
+                if state.options["patch_size"] <= 0.0:
+                    raise ParseError(size_token, "patch size must be above 0")
+        elif keyword == "maxdepth":   # the trace mode's ray tree
+            state.options["maxdepth"] = self.count("maxdepth", 0, 30)
+        elif keyword == "cutoff":     # one value or R G B, as Rayshade's Intensity
+            values = [self.number("cutoff value")]
+            if self.at_number():
+                values += self.numbers(2, "cutoff value")
+            state.options["cutoff"] = tuple(values * 3 if len(values) == 1 else values)
+        elif keyword in RAY_TRACER_OPTIONS:
+            if keyword == "outfile":
+                self.next("a file name")
+            else:
+                for _ in range(RAY_TRACER_OPTIONS[keyword]):
+                    self.number(f"{keyword} value")
+            self.warn_once(keyword, token, f"'{keyword}' is for a ray tracer; ignored")
+        else:
+            raise ParseError(token, f"unknown keyword {keyword!r}")
+
+    def light(self, token: Token) -> None:
+        intensity = [self.number("light intensity")]
+        while self.at_number():
+            intensity.append(self.number("light intensity"))
+        if len(intensity) not in (1, 3):
+            raise ParseError(token, "light intensity must be one value or R G B")
+        colour = tuple(intensity * 3 if len(intensity) == 1 else intensity)
+        kind = self.word("a light type (ambient, point, directional, spot, extended, area)")
+        if kind.text == "ambient":
+            self.state.ambient = colour  # type: ignore[assignment]
+            return
+        if kind.text == "point":
+            position = self.vector("light position")
+            attenuation = (1.0, 0.0, 0.0)
+            if self.peek() is not None and self.peek().text == "attenuate":
+                self.position += 1
+                attenuation = tuple(self.numbers(3, "attenuation coefficient"))
+            self.state.lights.append(Light(colour=colour, position=tuple(position),
+                                           attenuation=attenuation))
+        elif kind.text == "directional":
+            direction = self.vector("light direction")
+            if np.linalg.norm(direction) == 0:
+                raise ParseError(kind, "directional light needs a non-zero direction")
+            self.state.lights.append(Light(colour=colour, direction=tuple(direction)))
+        elif kind.text == "spot":
+            position = self.vector("spot position")
+            target = self.vector("spot target")
+            power_token = self.peek()
+            power = self.number("spot coefficient")
+            cone = tuple(self.numbers(2, "spot angle")) if self.at_number() else None
+            try:
+                self.state.lights.append(Light.spot(tuple(position), tuple(target), colour,
+                                                    power, cone))
+            except InputError as error:
+                raise ParseError(power_token or kind, str(error)) from None
+        elif kind.text == "extended":
+            self.number("extended light radius")
+            position = self.vector("light position")
+            self.warn_once("extended", kind, "extended lights are drawn as point lights at "
+                                             "their centre")
+            self.state.lights.append(Light(colour=colour, position=tuple(position)))
+        elif kind.text == "area":
+            corner = self.vector("area light corner")
+            u = self.vector("area light edge")
+            self.number("area light samples")
+            v = self.vector("area light edge")
+            self.number("area light samples")
+            self.warn_once("area", kind, "area lights are drawn as point lights at their centre")
+            self.state.lights.append(Light(colour=colour,
+                                           position=tuple(corner + (u + v) / 2.0)))
+        else:
+            raise ParseError(kind, f"unknown light type {kind.text!r}")
+        if self.peek() is not None and self.peek().text == "noshadow":
+            self.position += 1
+            self.state.lights[-1] = replace(self.state.lights[-1], shadows=False)
+        elif self.state.shadow_token is None:
+            self.state.shadow_token = token

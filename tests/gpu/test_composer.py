@@ -89,3 +89,29 @@ def test_a_provider_that_breaks_its_interface_is_refused():
     silent = dataclasses.replace(untraced, provides=())
     with pytest.raises(ShaderError, match="does not say"):
         composer.check_provider(rays, silent)
+
+
+def test_every_binding_is_declared_once_and_every_declared_one_is_bound_somewhere():
+    """Binding numbers come from gpu/bindings.py alone: the WGSL reads them as placeholders
+    (a literal number would be a second declaration), and a declared binding no shader reads
+    is a stale one."""
+    from wgshade.gpu.bindings import BIND_GROUPS, group_entries
+
+    used = set()
+    for name in composer.module_names():
+        text = wgsl_module(name).text
+        assert not re.search(r"@(group|binding)\(\s*\d", text), name
+        declarations = re.findall(
+            r"@group\(\{\{(\w+)\}\}\)\s*@binding\(\{\{(\w+)\.(\w+)\}\}\)", text)
+        assert len(declarations) == text.count("@binding("), name
+        for group, group_again, binding in declarations:
+            assert group == group_again and group in BIND_GROUPS, (name, group, group_again)
+            BIND_GROUPS[group].number(binding)   # raises for one not declared
+            used.add((group, binding))
+    declared = {(group, binding) for group, declared_group in BIND_GROUPS.items()
+                for binding, _ in declared_group.bindings}
+    assert used == declared, declared ^ used
+    with pytest.raises(KeyError, match="no binding"):
+        group_entries("output", {"pixel": object()})
+    numbers = [BIND_GROUPS["output"].number(name) for name, _ in BIND_GROUPS["output"].bindings]
+    assert numbers == list(range(len(numbers)))

@@ -12,8 +12,8 @@ each other state what they share:
 An import of an interface takes the module asked for that provides it, else its default; that
 module must declare each function with the interface's parameter and result types, each struct
 and each variable. A pipeline asks for its entry modules (and the providers it chooses); the
-composer adds what they import, each module once. Placeholders {{KEY}} are substituted; one
-left over is an error.
+composer adds what they import, each module once. Placeholders {{KEY}} are substituted (the
+bindings' numbers among them, {{GROUP.NAME}}: gpu/bindings.py); one left over is an error.
 """
 
 from __future__ import annotations
@@ -25,11 +25,12 @@ from functools import cache
 from pathlib import Path
 
 from wgshade.gpu import layout
+from wgshade.gpu.bindings import wgsl_numbers
 from wgshade.model.illumination import POWER_TABLE_SIZE
 from wgshade.resources import packaged_folder
 
 _DIRECTIVE = re.compile(r"^//!\s*(\w+)\s*(.*?)\s*$", re.M)
-_PLACEHOLDER = re.compile(r"\{\{(\w+)\}\}")
+_PLACEHOLDER = re.compile(r"\{\{([\w.]+)\}\}")
 _COMMENT = re.compile(r"//.*")
 
 
@@ -187,9 +188,10 @@ def composed_modules(requested: Sequence[str], choices: Mapping[str, str] | None
 
 @cache
 def _constants() -> dict[str, str]:
-    """What every module may read: the numbering of light kinds and normalisations, and the
-    size of the table of powers."""
-    return {"LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
+    """What every module may read: the bind groups' and bindings' numbers, the numbering of
+    light kinds and normalisations, and the size of the table of powers."""
+    return {**wgsl_numbers(),
+            "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
             "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES),
             "POWER_TABLE_SIZE": str(POWER_TABLE_SIZE)}
 

@@ -10,6 +10,7 @@ from typing import Any, TypeVar
 import numpy as np
 
 from wgshade.gpu import layout
+from wgshade.gpu.bindings import group_entries
 from wgshade.gpu.device import Device
 from wgshade.gpu.kept import KeptByIdentity
 from wgshade.gpu.layout import MATERIAL_STRIDE, MAX_DEFERRED_OBJECTS
@@ -119,32 +120,33 @@ class GpuContext:
 
     # ----- bind groups
 
-    def buffer_group(self, kept: KeptByIdentity[Any], group_layout: Any,
-                     resources: list[dict[str, Any]]) -> Any:
-        """A bind group of these buffers at bindings 0, 1, ..., kept while the very same
-        buffers are bound (the light and material buffers are replaced when they grow). The
-        buffers are kept with it: a bind group holds no Python reference to them, and a
-        buffer that died could leave its id to a new one, which would find the old group."""
-        buffers = tuple(resource["buffer"] for resource in resources)
+    def buffer_group(self, kept: KeptByIdentity[Any], group: str, group_layout: Any,
+                     resources: dict[str, dict[str, Any]]) -> Any:
+        """The bind group `group` of these buffers, kept while the very same buffers are
+        bound (the light and material buffers are replaced when they grow). The buffers are
+        kept with it: a bind group holds no Python reference to them, and a buffer that died
+        could leave its id to a new one, which would find the old group."""
+        buffers = tuple(resource["buffer"] for resource in resources.values())
         return kept.get(buffers, None, lambda: self.device.device.create_bind_group(
-            layout=group_layout, entries=[{"binding": binding, "resource": resource}
-                                          for binding, resource in enumerate(resources)]))
+            layout=group_layout, entries=group_entries(group, resources)))
 
     def scene_group(self, positions: Any, indices: Any, colours: Any, uvs: Any) -> Any:
         """Group 0 of the render pass, with `colours` and `uvs` for the vertices the draw
         indexes."""
-        return self.buffer_group(self._scene_groups, self.pipelines.scene_layout, [
-            {"buffer": self.frame_buffer}, {"buffer": self.lights},
-            {"buffer": self.materials, "offset": 0,
-             "size": layout.dtype(layout.MATERIAL).itemsize},
-            {"buffer": positions}, {"buffer": indices},
-            {"buffer": colours}, {"buffer": uvs}, {"buffer": self.power_table}])
+        return self.buffer_group(self._scene_groups, "scene", self.pipelines.scene_layout, {
+            "frame": {"buffer": self.frame_buffer}, "lights": {"buffer": self.lights},
+            "material": {"buffer": self.materials, "offset": 0,
+                         "size": layout.dtype(layout.MATERIAL).itemsize},
+            "positions": {"buffer": positions}, "indices": {"buffer": indices},
+            "colours": {"buffer": colours}, "uvs": {"buffer": uvs},
+            "power_table": {"buffer": self.power_table}})
 
     def lighting_group(self) -> Any:
         """Frame, lights and materials for the output pass of deferred lighting."""
-        return self.buffer_group(self._lighting_groups, self.pipelines.lighting_layout, [
-            {"buffer": self.frame_buffer}, {"buffer": self.lights},
-            {"buffer": self.material_table}, {"buffer": self.power_table}])
+        return self.buffer_group(self._lighting_groups, "lighting", self.pipelines.lighting_layout, {
+            "frame": {"buffer": self.frame_buffer}, "lights": {"buffer": self.lights},
+            "materials": {"buffer": self.material_table},
+            "power_table": {"buffer": self.power_table}})
 
     def keep_textures(self, textures: list[np.ndarray | None]) -> None:
         """Drop the bind groups of textures that none of `textures` is any more."""
@@ -172,5 +174,5 @@ class GpuContext:
                                         (width, height, 1))
         return self.device.device.create_bind_group(
             layout=self.pipelines.texture_layout,
-            entries=[{"binding": 0, "resource": gpu_texture.create_view()},
-                     {"binding": 1, "resource": self._sampler}])
+            entries=group_entries("texture", {"texture": gpu_texture.create_view(),
+                                              "sampler": self._sampler}))

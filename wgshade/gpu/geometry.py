@@ -19,6 +19,7 @@ from wgshade.geometry.mesh import (
     vertex_normals,
     wire_edges,
 )
+from wgshade.gpu.bindings import group_entries
 from wgshade.scene.camera import Camera
 from wgshade.scene.errors import SceneWarning
 from wgshade.scene.objects import Csg, Mesh, Scene
@@ -226,10 +227,9 @@ class SceneGeometry:
                 for mesh, offset in zip(self.meshes, self.vertex_offsets())])
             buffer = context.upload(polygons, context.wgpu.BufferUsage.STORAGE)
             self._polygon_groups[whole_polygons] = context.device.device.create_bind_group(
-                layout=context.pipelines.polygon_layout, entries=[
-                    {"binding": 0, "resource": {"buffer": self.normals(context)}},
-                    {"binding": 1, "resource": {"buffer": buffer}},
-                ])
+                layout=context.pipelines.polygon_layout, entries=group_entries("polygons", {
+                    "normals": {"buffer": self.normals(context)},
+                    "polygons": {"buffer": buffer}}))
         return self._polygon_groups[whole_polygons]
 
     def wire_group(self, context: GpuContext, viewer: np.ndarray) -> tuple[Any, list[int]]:
@@ -243,7 +243,7 @@ class SceneGeometry:
                                    usage.STORAGE)
             group = context.device.device.create_bind_group(
                 layout=context.pipelines.edge_layout,
-                entries=[{"binding": 0, "resource": {"buffer": bands}}])
+                entries=group_entries("edges", {"bands": {"buffer": bands}}))
             self._wire = (meshes, bands, group)
             faces = np.concatenate([mesh.faces for mesh in self.meshes]).astype(np.int64)
             faces += np.repeat(self.vertex_offsets(),

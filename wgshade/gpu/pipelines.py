@@ -9,6 +9,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from wgshade.gpu import layout
+from wgshade.gpu.bindings import layout_entries
+from wgshade.gpu.composer import compose
 from wgshade.gpu.layout import (
     COLOUR_FORMAT,
     DEPTH_FORMAT,
@@ -19,7 +21,6 @@ from wgshade.gpu.layout import (
     PICTURE_FORMAT,
     SURFACE_FORMAT,
 )
-from wgshade.gpu.composer import compose
 from wgshade.gpu.shaders import (
     LIGHTING_RUNS,
     PRIMITIVE_INDEX,
@@ -121,83 +122,29 @@ class PipelineCache:
 
         self._wgpu = wgpu
         self.device = device
-        stages = wgpu.ShaderStage.VERTEX | wgpu.ShaderStage.FRAGMENT
-        compute = wgpu.ShaderStage.COMPUTE
-        uniform = {"type": wgpu.BufferBindingType.uniform}
-        storage = {"type": wgpu.BufferBindingType.read_only_storage}
-        self.scene_layout = device.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": stages, "buffer": uniform},
-            {"binding": 1, "visibility": stages, "buffer": uniform},
-            {"binding": 2, "visibility": stages,
-             "buffer": {**uniform, "has_dynamic_offset": True,
-                        "min_binding_size": layout.dtype(layout.MATERIAL).itemsize}},
-            {"binding": 3, "visibility": stages, "buffer": storage},
-            {"binding": 4, "visibility": stages, "buffer": storage},
-            {"binding": 5, "visibility": stages, "buffer": storage},
-            {"binding": 6, "visibility": stages, "buffer": storage},
-            {"binding": 7, "visibility": stages, "buffer": storage},
-        ])
+        def made(group: str, names: tuple[str, ...] | None = None, source: str = "") -> Any:
+            return device.create_bind_group_layout(entries=layout_entries(
+                group, names, {"source": source} if source else None))
+
+        self.scene_layout = made("scene")
         # Group 2 of every lit render pipeline: the drawn object's texture (1x1 white where
         # it has none; read only by the pipelines of scenes with textures).
-        self.texture_layout = device.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": wgpu.ShaderStage.FRAGMENT,
-             "texture": {"sample_type": wgpu.TextureSampleType.float}},
-            {"binding": 1, "visibility": wgpu.ShaderStage.FRAGMENT,
-             "sampler": {"type": wgpu.SamplerBindingType.filtering}},
-        ])
+        self.texture_layout = made("texture")
         self.empty_layout = device.create_bind_group_layout(entries=[])
-
-        def output_layout(source_format: str, deferred: bool, faces: bool = False) -> Any:
-            return device.create_bind_group_layout(entries=[
-                {"binding": 0, "visibility": compute, "buffer": uniform},
-                {"binding": 1, "visibility": compute,
-                 "storage_texture": {"access": wgpu.StorageTextureAccess.read_only,
-                                     "format": source_format}},
-                {"binding": 2, "visibility": compute,
-                 "buffer": {"type": wgpu.BufferBindingType.storage}},
-                {"binding": 3, "visibility": compute,
-                 "buffer": {"type": wgpu.BufferBindingType.storage}},
-            ] + ([{"binding": 4, "visibility": compute,
-                   "texture": {"sample_type": wgpu.TextureSampleType.depth}},
-                  {"binding": 5, "visibility": compute,
-                   "buffer": {"type": wgpu.BufferBindingType.storage}}]
-                 + [{"binding": 7, "visibility": compute,   # covered_runs.wgsl's
-                     "buffer": {"type": wgpu.BufferBindingType.storage}},
-                    {"binding": 9, "visibility": compute,
-                     "sampler": {"type": wgpu.SamplerBindingType.non_filtering}}]
-                 if deferred else [])
-              + ([{"binding": 6, "visibility": compute,
-                   "buffer": {"type": wgpu.BufferBindingType.storage}}] if faces else []))
-
         # The output pass's group 0, by whether it lights (the deferred source) or not, and
         # whether it records objects, faces and depth (surface_faces.wgsl).
-        self.output_layouts = {(False, False): output_layout(COLOUR_FORMAT, False),
-                               (True, False): output_layout(SURFACE_FORMAT, True),
-                               (True, True): output_layout(SURFACE_FORMAT, True, True)}
-        self.lighting_layout = device.create_bind_group_layout(entries=[
-            {"binding": binding, "visibility": compute, "buffer": uniform}
-            for binding in (0, 1, 2)] + [{"binding": 3, "visibility": compute, "buffer": storage}])
-        self.polygon_layout = device.create_bind_group_layout(entries=[
-            {"binding": binding, "visibility": stages, "buffer": storage} for binding in (0, 1)])
-        self.edge_layout = device.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": stages, "buffer": storage}])
-        # The trace mode's hierarchy (nodes, triangles, their faces), the scene's vertex
-        # normals, corners and colours (wgsl/trace/trace.wgsl), and its trees and CSG solids
-        # (wgsl/trace/solids.wgsl).
-        self.trace_layout = device.create_bind_group_layout(entries=[
-            {"binding": binding, "visibility": compute, "buffer": storage}
-            for binding in range(9)])
-        # The traced output pass's group 3 (wgsl/trace/trace.wgsl): its group of lights, the count of
-        # pixels whose loops were cut short, the sums of the groups lit so far.
-        self.light_group_layout = device.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": compute, "buffer": uniform}] + [
-            {"binding": binding, "visibility": compute,
-             "buffer": {"type": wgpu.BufferBindingType.storage}} for binding in (1, 2)])
-        # Rays cast on request: the rays read, the answers written (wgsl/trace/ray_queries.wgsl).
-        self.query_layout = device.create_bind_group_layout(entries=[
-            {"binding": 0, "visibility": compute, "buffer": storage},
-            {"binding": 1, "visibility": compute,
-             "buffer": {"type": wgpu.BufferBindingType.storage}}])
+        plain = ("output", "source", "pixels", "peak")
+        deferred = plain + ("depth", "lit_colours", "covered_runs", "edge_sampler")
+        self.output_layouts = {(False, False): made("output", plain, COLOUR_FORMAT),
+                               (True, False): made("output", deferred, SURFACE_FORMAT),
+                               (True, True): made("output", deferred + ("recorded",),
+                                                  SURFACE_FORMAT)}
+        self.lighting_layout = made("lighting")
+        self.polygon_layout = made("polygons")
+        self.edge_layout = made("edges")
+        self.trace_layout = made("trace")
+        self.light_group_layout = made("light_group")
+        self.query_layout = made("query")
         self._queries = _LeastRecentlyUsed(4)
         self._render = _LeastRecentlyUsed(RENDER_PIPELINES_KEPT)
         self._output = _LeastRecentlyUsed(OUTPUT_PIPELINES_KEPT)

@@ -30,6 +30,7 @@ def directional_albedo(material: Material, view_angles: Sequence[float],
     the physical model lights it."""
     import wgpu
 
+    from wgshade.gpu.bindings import group_entries
     from wgshade.gpu.composer import compose
     from wgshade.gpu.device import get_device
 
@@ -63,9 +64,9 @@ def directional_albedo(material: Material, view_angles: Sequence[float],
     size = len(angles) * len(rough) * 16
     out = gpu.create_buffer(size=size, usage=usage.STORAGE | usage.COPY_SRC)
     readback = gpu.create_buffer(size=size, usage=usage.MAP_READ | usage.COPY_DST)
-    group = gpu.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=[
-        {"binding": index, "resource": {"buffer": buffer}}
-        for index, buffer in enumerate(buffers + [out])])
+    group = gpu.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=group_entries(
+        "albedo", {name: {"buffer": buffer} for name, buffer in zip(
+            ("albedo", "view_angles", "roughnesses", "reflected"), buffers + [out])}))
     with device.lock:
         encoder = gpu.create_command_encoder()
         compute = encoder.begin_compute_pass()

@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from wgshade.gpu.bindings import group_entries
 from wgshade.gpu.context import GpuContext
 from wgshade.gpu.layout import (
     COLOUR_FORMAT,
@@ -167,23 +168,21 @@ class FrameTargets:
                                       format=SURFACE_FORMAT if deferred else COLOUR_FORMAT,
                                       usage=wgpu.TextureUsage.RENDER_ATTACHMENT
                                       | wgpu.TextureUsage.STORAGE_BINDING).create_view()
-        entries = [
-            {"binding": 0, "resource": {"buffer": context.output_buffer}},
-            {"binding": 1, "resource": view},
-            {"binding": 2, "resource": {"buffer": self.pixels}},
-            {"binding": 3, "resource": {"buffer": context.peak, "offset": 0, "size": 4}},
-        ]
+        resources: dict[str, Any] = {
+            "output": {"buffer": context.output_buffer}, "source": view,
+            "pixels": {"buffer": self.pixels},
+            "peak": {"buffer": context.peak, "offset": 0, "size": 4}}
         if deferred:
             # Lighting rebuilds each pixel's point from its depth. To find the peak it lights
             # into the lit colours, which encode_runs then encodes.
-            entries += [{"binding": 4, "resource": self.depth_view},
-                        {"binding": 5, "resource": {"buffer": self.lit_colours()}},
-                        {"binding": 7, "resource": {"buffer": self.covered_runs()[0]}},
-                        {"binding": 9, "resource": context.edge_sampler}]
+            resources.update(depth=self.depth_view, lit_colours={"buffer": self.lit_colours()},
+                             covered_runs={"buffer": self.covered_runs()[0]},
+                             edge_sampler=context.edge_sampler)
         if faces:
-            entries.append({"binding": 6, "resource": {"buffer": bound[1]}})
+            resources["recorded"] = {"buffer": bound[1]}
         source = FrameSource(view, gpu.create_bind_group(
-            layout=context.pipelines.output_layouts[deferred, faces], entries=entries), bound)
+            layout=context.pipelines.output_layouts[deferred, faces],
+            entries=group_entries("output", resources)), bound)
         kept[:] = [source] + kept[:SOURCES_KEPT - 1]
         return source
 

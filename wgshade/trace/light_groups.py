@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from wgshade.gpu.bindings import group_entries
 from wgshade.gpu.context import GpuContext
 from wgshade.gpu.geometry import SceneGeometry
 from wgshade.scene.errors import SceneWarning
@@ -87,11 +88,10 @@ def light_group_binding(context: GpuContext, targets: FrameTargets, index: int,
         sums = targets.light_sums if grouped else kept.no_light_sums
         targets.light_group_bindings[key] = context.device.device.create_bind_group(
             layout=context.pipelines.light_group_layout,
-            entries=[{"binding": 0, "resource": {"buffer": kept.table,
-                                                 "offset": index * UNIFORM_OFFSET_ALIGNMENT,
-                                                 "size": 16}},
-                     {"binding": 1, "resource": {"buffer": kept.loop_limit_hits}},
-                     {"binding": 2, "resource": {"buffer": sums}}])
+            entries=group_entries("light_group", {
+                "group": {"buffer": kept.table, "offset": index * UNIFORM_OFFSET_ALIGNMENT,
+                          "size": 16},
+                "loop_limit_hits": {"buffer": kept.loop_limit_hits}, "sums": {"buffer": sums}}))
     return targets.light_group_bindings[key]
 
 

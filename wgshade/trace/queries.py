@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wgshade.gpu.bindings import group_entries
 from wgshade.gpu.context import GpuContext
 from wgshade.gpu.geometry import SceneGeometry
 from wgshade.scene.errors import InputError
@@ -69,9 +70,10 @@ def cast_rays(context: GpuContext, geometry_of: Callable[[Scene], SceneGeometry]
         gpu = context.device.device
         answers = gpu.create_buffer(size=16 * count, usage=usage.STORAGE | usage.COPY_SRC)
         readback = gpu.create_buffer(size=16 * count, usage=usage.MAP_READ | usage.COPY_DST)
-        group = gpu.create_bind_group(layout=context.pipelines.query_layout, entries=[
-            {"binding": 0, "resource": {"buffer": context.upload(rays, usage.STORAGE)}},
-            {"binding": 1, "resource": {"buffer": answers}}])
+        group = gpu.create_bind_group(layout=context.pipelines.query_layout,
+                                      entries=group_entries("query", {
+                                          "rays": {"buffer": context.upload(rays, usage.STORAGE)},
+                                          "answers": {"buffer": answers}}))
         encoder = gpu.create_command_encoder()
         compute_pass = encoder.begin_compute_pass()
         compute_pass.set_pipeline(context.pipelines.ray_query(

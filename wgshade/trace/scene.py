@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from wgshade.geometry.mesh import vertex_normals
+from wgshade.gpu.bindings import group_entries
 from wgshade.gpu.context import GpuContext
 from wgshade.gpu.geometry import SceneGeometry
 from wgshade.scene.objects import Csg, Mesh
@@ -54,16 +55,16 @@ def trace_group(context: GpuContext, geometry: SceneGeometry, solids: Sequence[C
                                  or [[0, 0, 0, 0]], np.uint32)
         usage = context.wgpu.BufferUsage.STORAGE
         hierarchy = forest.hierarchy
-        buffers = [context.upload(hierarchy.nodes, usage),
-                   context.upload(hierarchy.triangles, usage),
-                   context.upload(hierarchy.slot_faces, usage), geometry.normals(context),
-                   geometry.indices, geometry.colours,
-                   context.upload(forest.trees, usage),
-                   context.upload(solid_entries, usage),
-                   context.upload(np.concatenate(tables) if tables
-                                  else np.zeros(1, np.uint32), usage)]
+        buffers = {"nodes": context.upload(hierarchy.nodes, usage),
+                   "triangles": context.upload(hierarchy.triangles, usage),
+                   "slot_faces": context.upload(hierarchy.slot_faces, usage),
+                   "normals": geometry.normals(context), "indices": geometry.indices,
+                   "colours": geometry.colours, "trees": context.upload(forest.trees, usage),
+                   "solids": context.upload(solid_entries, usage),
+                   "tables": context.upload(np.concatenate(tables) if tables
+                                            else np.zeros(1, np.uint32), usage)}
         geometry.trace_group = (key, context.device.device.create_bind_group(
             layout=context.pipelines.trace_layout,
-            entries=[{"binding": binding, "resource": {"buffer": buffer}}
-                     for binding, buffer in enumerate(buffers)]))
+            entries=group_entries("trace", {name: {"buffer": buffer}
+                                            for name, buffer in buffers.items()})))
     return geometry.trace_group[1]

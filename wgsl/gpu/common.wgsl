@@ -5,22 +5,22 @@
 
 // Lights and the material are uniforms (cheap loads on a CPU); the light array is sized for
 // the pipeline's light count, and the material is chosen per draw by a dynamic offset.
-@group(0) @binding(0) var<uniform> frame: Frame;
-@group(0) @binding(1) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
-@group(0) @binding(2) var<uniform> material: Material;
-@group(0) @binding(3) var<storage, read> positions: array<f32>;
-@group(0) @binding(4) var<storage, read> indices: array<u32>;
+@group({{scene}}) @binding({{scene.frame}}) var<uniform> frame: Frame;
+@group({{scene}}) @binding({{scene.lights}}) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
+@group({{scene}}) @binding({{scene.material}}) var<uniform> material: Material;
+@group({{scene}}) @binding({{scene.positions}}) var<storage, read> positions: array<f32>;
+@group({{scene}}) @binding({{scene.indices}}) var<storage, read> indices: array<u32>;
 // Each vertex's own colour (a mesh's vertex colours, 1 where a mesh has none), read only by
 // the pipelines of scenes that have some: elsewhere load_colour() folds to white.
-@group(0) @binding(5) var<storage, read> colours: array<f32>;
+@group({{scene}}) @binding({{scene.colours}}) var<storage, read> colours: array<f32>;
 override COLOURED: bool = false;
 // Texture coordinates and the object's texture, read only by the pipelines of scenes that
 // have textures (the texture already in WebGPU's convention: v = 0 at the image's top row).
-@group(0) @binding(6) var<storage, read> uvs: array<f32>;
+@group({{scene}}) @binding({{scene.uvs}}) var<storage, read> uvs: array<f32>;
 // cos^n tabulated per object (illumination.power_table), read only with `power table`.
-@group(0) @binding(7) var<storage, read> power_table: array<f32>;
-@group(2) @binding(0) var surface_texture: texture_2d<f32>;
-@group(2) @binding(1) var surface_sampler: sampler;
+@group({{scene}}) @binding({{scene.power_table}}) var<storage, read> power_table: array<f32>;
+@group({{texture}}) @binding({{texture.texture}}) var surface_texture: texture_2d<f32>;
+@group({{texture}}) @binding({{texture.sampler}}) var surface_sampler: sampler;
 override TEXTURED: bool = false;
 
 // Open meshes are drawn without culling and lit on the side that faces the viewer.

@@ -12,10 +12,10 @@ struct Albedo {
     counts: vec4u,     // view angles, roughnesses, theta steps, phi steps
 }
 
-@group(0) @binding(0) var<uniform> albedo: Albedo;
-@group(0) @binding(1) var<storage, read> view_angles: array<f32>;   // radians from the normal
-@group(0) @binding(2) var<storage, read> roughnesses: array<f32>;
-@group(0) @binding(3) var<storage, read_write> reflected: array<vec4f>;
+@group({{albedo}}) @binding({{albedo.albedo}}) var<uniform> albedo: Albedo;
+@group({{albedo}}) @binding({{albedo.view_angles}}) var<storage, read> view_angles: array<f32>;   // radians from the normal
+@group({{albedo}}) @binding({{albedo.roughnesses}}) var<storage, read> roughnesses: array<f32>;
+@group({{albedo}}) @binding({{albedo.reflected}}) var<storage, read_write> reflected: array<vec4f>;
 var<private> material: Material;
 
 @compute @workgroup_size(8, 8)

@@ -17,7 +17,7 @@ struct CoveredRuns {
     runs: array<u32>,   // y * runs_per_row + the run's index in its row
 }
 
-@group(0) @binding(7) var<storage, read_write> covered: CoveredRuns;
+@group({{output}}) @binding({{output.covered_runs}}) var<storage, read_write> covered: CoveredRuns;
 
 fn runs_per_row() -> u32 {
     return (output.width + WORKGROUP_SIZE - 1u) / WORKGROUP_SIZE;

@@ -3,19 +3,19 @@
 // The output pass's source for deferred Phong shading: the model at each covered pixel, from
 // the unit normal and object index that phong_deferred.wgsl left in the surface target, at
 // the world point that the pixel's depth puts under its centre.
-@group(0) @binding(1) var surface: texture_storage_2d<rg32uint, read>;
-@group(0) @binding(4) var depth: texture_depth_2d;
+@group({{output}}) @binding({{output.source}}) var surface: texture_storage_2d<rg32uint, read>;
+@group({{output}}) @binding({{output.depth}}) var depth: texture_depth_2d;
 // (clamped at the edges: covered_runs.wgsl gathers depths with it)
-@group(0) @binding(9) var edge_clamped: sampler;
+@group({{output}}) @binding({{output.edge_sampler}}) var edge_clamped: sampler;
 // The lit colour, where a frame is lit to find its peak (or the trace mode sums groups of
 // lights), then encoded from here (encode_runs, covered_runs.wgsl): 16-bit floats in a buffer,
 // as lavapipe stores them faster than a storage texture's texels.
-@group(0) @binding(5) var<storage, read_write> lit_colours: array<vec2u>;
-@group(1) @binding(0) var<uniform> frame: Frame;
-@group(1) @binding(1) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
+@group({{output}}) @binding({{output.lit_colours}}) var<storage, read_write> lit_colours: array<vec2u>;
+@group({{lighting}}) @binding({{lighting.frame}}) var<uniform> frame: Frame;
+@group({{lighting}}) @binding({{lighting.lights}}) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
 // A uniform array, not a storage one: llvmpipe reads storage buffers one lane at a time.
-@group(1) @binding(2) var<uniform> materials: array<Material, {{MATERIAL_CAPACITY}}>;
-@group(1) @binding(3) var<storage, read> power_table: array<f32>;
+@group({{lighting}}) @binding({{lighting.materials}}) var<uniform> materials: array<Material, {{MATERIAL_CAPACITY}}>;
+@group({{lighting}}) @binding({{lighting.power_table}}) var<storage, read> power_table: array<f32>;
 // The scene's count of materials, up to PICKED_MATERIALS; one more stands for any more.
 const MATERIAL_COUNT: u32 = {{MATERIAL_COUNT}}u;
 

@@ -7,11 +7,11 @@
 // last one: inside a branch llvmpipe loads uniforms lane by lane, and lighting reads many.
 {{STRUCTS}}
 
-@group(0) @binding(0) var<uniform> output: Output;
-@group(0) @binding(2) var<storage, read_write> pixels: array<u32>;
+@group({{output}}) @binding({{output.output}}) var<uniform> output: Output;
+@group({{output}}) @binding({{output.pixels}}) var<storage, read_write> pixels: array<u32>;
 // The largest channel value seen (as the bits of a non-negative f32, which order like u32),
 // over one image (`frame`) or over every frame of an animation (`sequence`).
-@group(0) @binding(3) var<storage, read_write> peak: atomic<u32>;
+@group({{output}}) @binding({{output.peak}}) var<storage, read_write> peak: atomic<u32>;
 
 // Pipeline constants, so that each variant compiles to straight code.
 override NORMALISE_MODE: u32 = 0u;  // one of these (wgshade/gpu/layout.py's NORMALISE_MODES):

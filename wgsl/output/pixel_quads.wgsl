@@ -4,8 +4,8 @@
 // quads of pixels (its width a multiple of 4): they read and write 4 pixels at a time.
 // llvmpipe reads and writes storage a lane at a time, so a quad costs it what a pixel does.
 // The same buffers as `pixels` and `lit_colours`, seen as quads (2 lit colours a vec4u).
-@group(0) @binding(2) var<storage, read_write> pixel_quads: array<vec4u>;
-@group(0) @binding(5) var<storage, read_write> lit_quads: array<vec4u>;
+@group({{output}}) @binding({{output.pixels}}) var<storage, read_write> pixel_quads: array<vec4u>;
+@group({{output}}) @binding({{output.lit_colours}}) var<storage, read_write> lit_quads: array<vec4u>;
 
 fn paint_pixels(first: u32, end: u32, value: u32) {
     for (var pixel = first; pixel < end; pixel += 4u) {

@@ -45,32 +45,32 @@ struct Shots {
     new_shooter: array<u32, MAX_SHOOTERS>,  // the slots (in `shooter`) of those to be cast
 }
 
-@group(0) @binding(0) var<uniform> solve: Solve;
-@group(0) @binding(1) var<storage, read> elements: array<Element>;
-@group(0) @binding(2) var<storage, read_write> radiosity: array<vec4f>;
-@group(0) @binding(3) var<storage, read_write> unshot: array<vec4f>;
-@group(0) @binding(4) var<storage, read_write> shots: Shots;
+@group({{radiosity}}) @binding({{radiosity.solve}}) var<uniform> solve: Solve;
+@group({{radiosity}}) @binding({{radiosity.elements}}) var<storage, read> elements: array<Element>;
+@group({{radiosity}}) @binding({{radiosity.radiosity}}) var<storage, read_write> radiosity: array<vec4f>;
+@group({{radiosity}}) @binding({{radiosity.unshot}}) var<storage, read_write> unshot: array<vec4f>;
+@group({{radiosity}}) @binding({{radiosity.shots}}) var<storage, read_write> shots: Shots;
 // The shooter's sample points as barycentric weights of its corners (stratified: the
 // centroids of a regular subdivision), each standing for an equal share of its area.
-@group(0) @binding(5) var<storage, read> sample_weights: array<vec4f>;
+@group({{radiosity}}) @binding({{radiosity.sample_weights}}) var<storage, read> sample_weights: array<vec4f>;
 // Visibility queries: (origin, reach) and direction per ray; 1 where something is in the way.
-@group(0) @binding(6) var<storage, read> rays: array<vec4f>;
-@group(0) @binding(7) var<storage, read_write> blocked: array<u32>;
-@group(0) @binding(8) var<storage, read> patches: array<Patch>;
+@group({{radiosity}}) @binding({{radiosity.rays}}) var<storage, read> rays: array<vec4f>;
+@group({{radiosity}}) @binding({{radiosity.blocked}}) var<storage, read_write> blocked: array<u32>;
+@group({{radiosity}}) @binding({{radiosity.patches}}) var<storage, read> patches: array<Patch>;
 // Form factors from shooters to every element, a row of FACTOR_BLOCKS vec4us for each
 // receiving patch (its elements', 8 to a vec4u as 16-bit floats: a factor's 11 bits are
 // within 0.05% of it, and twice as many patches keep theirs). Where they fit, a row for every patch, cast at its first
 // shot and kept (a patch shoots again as light comes back to it), and whether a patch has its
 // row yet; else a row for each of a pass's shooters, cast again each pass.
-@group(0) @binding(9) var<storage, read_write> factors: array<vec4u>;
-@group(0) @binding(10) var<storage, read_write> factored: array<u32>;
+@group({{radiosity}}) @binding({{radiosity.factors}}) var<storage, read_write> factors: array<vec4u>;
+@group({{radiosity}}) @binding({{radiosity.factored}}) var<storage, read_write> factored: array<u32>;
 // The patches just cut into new elements, whose factors are cast again (recast_factors).
-@group(0) @binding(11) var<storage, read> refined: array<u32>;
+@group({{radiosity}}) @binding({{radiosity.refined}}) var<storage, read> refined: array<u32>;
 // The pairs (as cast_factors numbers them) whose every element the factor pass leaves to
 // trace_deferred: how many near shooters' pairs, and how many undecided far ones, then the
 // list's DEFERRED_CAPACITY places (a pass's every pair), the near ones from the front, the
 // undecided ones from the back (each kind together, as its lanes take as long).
-@group(0) @binding(12) var<storage, read_write> deferred: array<atomic<u32>>;
+@group({{radiosity}}) @binding({{radiosity.deferred}}) var<storage, read_write> deferred: array<atomic<u32>>;
 override KEEP_FACTORS: bool = false;
 // The rows of `factors`: every patch's where KEEP_FACTORS, else the most shooters a pass.
 override FACTOR_ROWS: u32 = 1u;

@@ -6,8 +6,8 @@
 // screen-space interpolation; for a quad it depends on the quad's orientation in the picture
 // (the notes' problem 4). The weights come from the polygon's own projected corners, never
 // from the rasteriser's clipped pieces of it, so that clipping and tiling change nothing.
-@group(1) @binding(0) var<storage, read> normals: array<f32>;
-@group(1) @binding(1) var<storage, read> polygons: array<vec4u>;  // a face's polygon corners
+@group({{polygons}}) @binding({{polygons.normals}}) var<storage, read> normals: array<f32>;
+@group({{polygons}}) @binding({{polygons.polygons}}) var<storage, read> polygons: array<vec4u>;  // a face's polygon corners
 
 fn load_normal(vertex: u32) -> vec3f {
     return vec3f(normals[3u * vertex], normals[3u * vertex + 1u], normals[3u * vertex + 2u]);

@@ -5,7 +5,7 @@
 // objects' first faces (each in its material's diffuse.w), then records the object, the face
 // within it and the raw depth for readback: objects' ids at 2 i and 2 i + 1, depths after all
 // of them. Cheaper on lavapipe than a second target or the primitive's index.
-@group(0) @binding(6) var<storage, read_write> attributes: array<u32>;
+@group({{output}}) @binding({{output.recorded}}) var<storage, read_write> attributes: array<u32>;
 
 // (object, its first face): the last object whose first face is not beyond the pixel's.
 fn surface_object(face: u32) -> vec2u {

@@ -11,7 +11,7 @@ override ALL_EDGES: bool = false;
 // interiors are the background colour.
 override PICTURE: bool = false;
 
-@group(1) @binding(0) var<storage, read> banded_edges: array<vec2u>;
+@group({{edges}}) @binding({{edges.bands}}) var<storage, read> banded_edges: array<vec2u>;
 
 struct WireVertex {
     @builtin(position) clip: vec4f,

@@ -2,10 +2,10 @@
 // mode and the radiosity solver. Each tree is complete and binary, stored breadth first (node
 // i's children 2i + 1 and 2i + 2), each node its box's low and high corners, each leaf
 // LEAF_SIZE triangle slots in Morton order; several trees may share the buffers.
-@group(2) @binding(0) var<storage, read> bvh_nodes: array<vec4f>;
-@group(2) @binding(1) var<storage, read> bvh_triangles: array<vec4f>;
+@group({{trace}}) @binding({{trace.nodes}}) var<storage, read> bvh_nodes: array<vec4f>;
+@group({{trace}}) @binding({{trace.triangles}}) var<storage, read> bvh_triangles: array<vec4f>;
 // Each slot's face in the scene and its object (bound where a pass asks what a ray met).
-@group(2) @binding(2) var<storage, read> bvh_slot_faces: array<vec2u>;
+@group({{trace}}) @binding({{trace.slot_faces}}) var<storage, read> bvh_slot_faces: array<vec2u>;
 const MISSED: f32 = 1e30;
 const LEAF_SIZE: u32 = {{LEAF_SIZE}}u;
 const EDGE_MARGIN: f32 = 1e-6;

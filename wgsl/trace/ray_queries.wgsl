@@ -3,10 +3,10 @@
 // anything lies on it before its reach, through the trace mode's hierarchies and CSG solids
 // (bvh.wgsl, solids.wgsl), in the device's coordinates.
 // Each ray: its origin and reach, its unit direction.
-@group(0) @binding(0) var<storage, read> query_rays: array<vec4f>;
+@group({{query}}) @binding({{query.rays}}) var<storage, read> query_rays: array<vec4f>;
 // Each ray's answer: (t as bits, face, object, 1) for a hit, (MISSED's bits, 0, 0, 0) for
 // none; or, asking only whether anything is in the way, (1 or 0, 0, 0, 0).
-@group(0) @binding(1) var<storage, read_write> query_answers: array<vec4u>;
+@group({{query}}) @binding({{query.answers}}) var<storage, read_write> query_answers: array<vec4u>;
 
 const QUERY_WORKGROUP: u32 = 64u;
 // Rays per row of workgroups (a dispatch is at most 65535 workgroups a side).

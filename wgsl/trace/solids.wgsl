@@ -6,9 +6,9 @@
 // object (wgshade.scene.Csg.truth_table).
 // bvh_trees: the scene's tree outside solids, then each solid's objects' trees: (first node,
 // leaf count, first slot, object). csg_solids: (first tree, object count, first table word).
-@group(2) @binding(6) var<storage, read> bvh_trees: array<vec4u>;
-@group(2) @binding(7) var<storage, read> csg_solids: array<vec4u>;
-@group(2) @binding(8) var<storage, read> csg_tables: array<u32>;
+@group({{trace}}) @binding({{trace.trees}}) var<storage, read> bvh_trees: array<vec4u>;
+@group({{trace}}) @binding({{trace.solids}}) var<storage, read> csg_solids: array<vec4u>;
+@group({{trace}}) @binding({{trace.tables}}) var<storage, read> csg_tables: array<u32>;
 // Whether the scene has CSG solids (else the scene's rays see its one tree alone).
 override SOLIDS: bool = false;
 const MAX_SOLID_OBJECTS: u32 = 16u;

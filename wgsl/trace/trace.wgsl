@@ -2,10 +2,10 @@
 //! provides rays
 // The trace mode's rays (through bvh.wgsl's hierarchies, solids.wgsl's scene): the scene's
 // corners and vertex normals.
-@group(2) @binding(3) var<storage, read> trace_normals: array<f32>;
-@group(2) @binding(4) var<storage, read> trace_indices: array<u32>;
+@group({{trace}}) @binding({{trace.normals}}) var<storage, read> trace_normals: array<f32>;
+@group({{trace}}) @binding({{trace.indices}}) var<storage, read> trace_indices: array<u32>;
 // Each vertex's colour: with radiosity, what the solution adds to the lights' direct light.
-@group(2) @binding(5) var<storage, read> trace_colours: array<f32>;
+@group({{trace}}) @binding({{trace.colours}}) var<storage, read> trace_colours: array<f32>;
 
 // llvmpipe (Mesa 22.3) leaves every loop of an invocation, without a word, once its loops
 // have run 65,535 steps in all (LP_MAX_TGSI_LOOP_ITERATIONS, counted per SIMD vector): a
@@ -23,9 +23,9 @@ const ALL_LIGHTS: u32 = 0u;
 const FIRST_GROUP: u32 = 1u;
 const MIDDLE_GROUP: u32 = 2u;
 const LAST_GROUP: u32 = 3u;
-@group(3) @binding(0) var<uniform> light_group: LightGroup;
-@group(3) @binding(1) var<storage, read_write> loop_limit_hits: atomic<u32>;
-@group(3) @binding(2) var<storage, read_write> light_sums: array<vec4f>;
+@group({{light_group}}) @binding({{light_group.group}}) var<uniform> light_group: LightGroup;
+@group({{light_group}}) @binding({{light_group.loop_limit_hits}}) var<storage, read_write> loop_limit_hits: atomic<u32>;
+@group({{light_group}}) @binding({{light_group.sums}}) var<storage, read_write> light_sums: array<vec4f>;
 override LIGHTS_IN_GROUPS: bool = false;
 
 // Once the limit is spent every loop runs a single step: a loop of two steps that runs one

@@ -55,10 +55,50 @@ def picture_angles(width: int, height: int, fov: float) -> tuple[float, float]:
     return (math.degrees(2.0 * math.atan(half_x)), math.degrees(2.0 * math.atan(half_y)))
 
 
+def _apex(lateral: np.ndarray, depth: np.ndarray, tan: float) -> tuple[float, float]:
+    """The apex (lateral, depth) of the narrowest wedge of half-angle atan(`tan`), opening
+    along +depth, that holds every point: its two sides each touch a point. A point (s, z)
+    lies inside while s - a <= tan (z - d) and a - s <= tan (z - d)."""
+    upper = float(np.max(lateral - tan * depth))    # a - tan d, the side on +lateral
+    lower = float(np.max(-lateral - tan * depth))   # -a - tan d, the side on -lateral
+    return (upper - lower) / 2.0, -(upper + lower) / (2.0 * tan)
+
+
+def _centred(lateral: np.ndarray, ahead: np.ndarray) -> float:
+    """The lateral offset a of the eye that centres the points' projection (s - a) / ahead
+    (ahead > 0: each point's depth in front of the eye): the largest and the smallest
+    ratio opposite. Their sum falls as a grows, piecewise linearly: each step solves the
+    pieces through the current guess, kept inside a bracket that halves where a step would
+    leave it."""
+    def imbalance(a: float) -> tuple[float, int, int]:
+        ratios = (lateral - a) / ahead
+        top, bottom = int(np.argmax(ratios)), int(np.argmin(ratios))
+        return float(ratios[top] + ratios[bottom]), top, bottom
+
+    low, high = float(lateral.min()), float(lateral.max())
+    a = (low + high) / 2.0
+    for _ in range(200):
+        value, top, bottom = imbalance(a)
+        if value == 0.0:
+            break
+        low, high = (a, high) if value > 0.0 else (low, a)
+        # where the two pieces through a sum to 0
+        step = (lateral[top] * ahead[bottom] + lateral[bottom] * ahead[top]) \
+            / (ahead[top] + ahead[bottom])
+        following = float(step) if low < step < high else (low + high) / 2.0
+        if following == a or high - low <= 4.0 * np.spacing(max(abs(low), abs(high))):
+            break
+        a = following
+    return a
+
+
 def framing_camera(points: np.ndarray, width: int, height: int, view: str = DEFAULT_VIEW,
                    up: str = DEFAULT_UP, fov: float = DEFAULT_FOV) -> Camera:
     """The camera that looks at `points` (N, 3) from `view` and sees all of them, their
-    projection centred and filling the picture's width or height, whichever it reaches first."""
+    projection centred and filling the picture's width or height, whichever it reaches first,
+    but for the margin. The eye stands where the wedge of the binding side's angle touches
+    the points on both sides; the other side is centred at that distance. The look point is
+    on the line of sight, as deep as the middle of the points' bounding box."""
     if view not in VIEWS:
         raise InputError(f"unknown view {view!r}; choose one of {', '.join(VIEWS)}")
     axes = model_axes(up)
@@ -67,34 +107,26 @@ def framing_camera(points: np.ndarray, width: int, height: int, view: str = DEFA
     horizontal, vertical = picture_angles(width, height, fov)
     points = np.asarray(points, np.float64).reshape(-1, 3)
     low, high = points.min(axis=0), points.max(axis=0)
-    look = (low + high) / 2.0
-    scale = max(float(np.linalg.norm(high - low)), 1e-9 * max(float(np.abs(look).max()), 1.0),
-                1e-12)
-    # A provisional camera only for its basis; the distance and the look point follow.
+    middle = (low + high) / 2.0
+    scale = max(float(np.linalg.norm(high - low)),
+                1e-9 * max(float(np.abs(middle).max()), 1.0), 1e-12)
+    # A provisional camera only for its basis; the eye and the look point follow.
     right, upward, forward = Camera(
-        eye=tuple(look + towards_eye * scale), look=tuple(look), up=tuple(picture_up),
+        eye=tuple(middle + towards_eye * scale), look=tuple(middle), up=tuple(picture_up),
         fov=horizontal, vfov=vertical, width=width, height=height).basis()
     tan_x = math.tan(math.radians(horizontal) / 2.0) / MARGIN
     tan_y = math.tan(math.radians(vertical) / 2.0) / MARGIN
-
-    def fit(look: np.ndarray) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
-        """The least distance from `look` that shows every point, and the points' offsets."""
-        relative = points - look
-        across, above, depth = relative @ right, relative @ upward, relative @ forward
-        # A point at depth offset z, distance D from the eye, fits while |x| <= tan_x (D + z).
-        distance = float(np.max(np.maximum(np.abs(across) / tan_x, np.abs(above) / tan_y)
-                                - depth))
-        return max(distance, float(np.max(-depth)) + 0.05 * scale), across, above, depth
-
-    for _ in range(4):
-        # The look point moves sideways to centre the projection in the picture.
-        distance, across, above, depth = fit(look)
-        x = across / (distance + depth) / tan_x
-        y = above / (distance + depth) / tan_y
-        look = look + distance * (right * tan_x * (x.max() + x.min()) / 2.0
-                                  + upward * tan_y * (y.max() + y.min()) / 2.0)
-    distance = fit(look)[0]
-    return Camera(eye=tuple(look + towards_eye * distance), look=tuple(look),
+    # Offsets from the middle, far from the origin or not (no cancellation in the eye's).
+    relative = points - middle
+    across, above, depth = relative @ right, relative @ upward, relative @ forward
+    # The further back of the two apexes binds. Only points on a line through the apex put
+    # it on the nearest point: the eye then stands a little in front of it.
+    eye_depth = min(_apex(across, depth, tan_x)[1], _apex(above, depth, tan_y)[1],
+                    float(depth.min()) - 1e-3 * scale)
+    ahead = depth - eye_depth
+    eye = middle + right * _centred(across, ahead) + upward * _centred(above, ahead) \
+        + forward * eye_depth
+    return Camera(eye=tuple(eye), look=tuple(eye - forward * eye_depth),
                   up=tuple(picture_up), fov=horizontal, vfov=vertical, width=width,
                   height=height)
 

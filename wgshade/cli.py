@@ -28,6 +28,7 @@ def command_render(args: argparse.Namespace) -> int:
     from wgshade.formats.images import (
         DEFAULT_DEPTH_SCALE,
         check_array_path,
+        check_distinct_paths,
         check_output_path,
         encode_depth,
         encode_ids,
@@ -53,6 +54,8 @@ def command_render(args: argparse.Namespace) -> int:
         check_output_path(args.output)
     for flag, path in arrays.items():
         check_array_path(path, ARRAY_FLAGS[flag][1])
+    check_distinct_paths(({"-o": args.output} if args.output is not None else {})
+                         | {f"--{flag}": path for flag, path in arrays.items()})
     renderer = Renderer()
     scene, peak = animation_frame(args, load_input(args), renderer)
     if scene.options.radiosity:

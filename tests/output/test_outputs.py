@@ -491,3 +491,20 @@ def test_object_ids_of_many_objects_in_every_mode(renderer, count):
         np.testing.assert_array_equal(out["face"][interior], expected["face"][interior])
         inside = same_within(expected["object"]) & (expected["object"] >= 0)
         assert np.abs(out["depth"][inside] - expected["depth"][inside]).max() < 1e-4 * 6
+
+
+def test_cli_refuses_two_outputs_on_one_path_before_rendering(scene_path, tmp_path):
+    from commands import assert_one_line_error, run
+
+    same = str(tmp_path / "same.png")
+    assert_one_line_error(run("render", scene_path, "--depth", same, "--ids", same), 2,
+                          "same.png", "--depth", "--ids")
+    # the same file however it is spelt, the picture among them
+    (tmp_path / "sub").mkdir()
+    spelt = str(tmp_path / "sub" / ".." / "same.png")
+    assert_one_line_error(run("render", scene_path, "-o", same, "--depth", spelt), 2,
+                          "same.png", "-o", "--depth")
+    assert_one_line_error(run("render", scene_path, "--normals", same, "-o", same), 2,
+                          "-o", "--normals")
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["sub"]
+    assert not any((tmp_path / "sub").iterdir())

@@ -33,6 +33,20 @@ def check_output_path(path: str, extensions: tuple[str, ...] = IMAGE_EXTENSIONS)
         raise InputError(f"{path}: is a folder")
 
 
+def check_distinct_paths(paths: dict[str, str]) -> None:
+    """Refuse, before anything is rendered, two outputs (flag: path) that name one file,
+    however spelt: the second would silently replace the first."""
+    seen: dict[str, str] = {}
+    for flag, path in paths.items():
+        if path == STANDARD_OUTPUT:
+            continue
+        key = os.path.normcase(os.path.realpath(path))
+        if key in seen:
+            raise InputError(f"{path}: {seen[key]} and {flag} both write this file; give "
+                             "each output its own")
+        seen[key] = flag
+
+
 def write_bytes_atomically(path: str, data: bytes) -> None:
     """Write to a temporary file beside `path`, then rename: never a partial file."""
     folder = os.path.dirname(os.path.abspath(path))

@@ -91,8 +91,36 @@ def orthographic_rays(eye=EYE, look=LOOK, width=WIDTH, height=HEIGHT, view_heigh
     return origins, np.broadcast_to(forward, origins.shape)
 
 
+ORTHOGRAPHIC_INTRINSICS = (28.0, 28.0, 62.0, 45.5)   # pixels per unit, principal point
+
+
+def orthographic_intrinsics_camera(kind: str = "camera_to_world",
+                                   convention: str = "opencv") -> Camera:
+    right, up, forward = look_at_basis(EYE, LOOK)
+    pose = np.eye(4)
+    pose[:3, :3] = np.column_stack([right, -up, forward] if convention == "opencv"
+                                   else [right, up, -forward])
+    pose[:3, 3] = EYE
+    if kind == "world_to_camera":
+        pose = np.linalg.inv(pose)
+    return Camera.from_intrinsics(*ORTHOGRAPHIC_INTRINSICS, WIDTH, HEIGHT, pose, kind,
+                                  convention, projection="orthographic")
+
+
+def orthographic_intrinsics_rays():
+    """The affine camera: pixel (i, j) sees the point ((i - cx) / fx, (j - cy) / fy, z) in
+    OpenCV's camera axes, along z."""
+    fx, fy, cx, cy = ORTHOGRAPHIC_INTRINSICS
+    i, j = np.meshgrid(np.arange(WIDTH, dtype=float), np.arange(HEIGHT, dtype=float))
+    right, up, forward = look_at_basis(EYE, LOOK)
+    origins = EYE + ((i - cx) / fx)[..., None] * right + ((j - cy) / fy)[..., None] * -up
+    return origins, np.broadcast_to(forward, origins.shape)
+
+
 CAMERAS = {"fov": (fov_camera, lambda: None), "intrinsics": (intrinsics_camera, intrinsics_rays),
-           "orthographic": (orthographic_camera, orthographic_rays)}
+           "orthographic": (orthographic_camera, orthographic_rays),
+           "orthographic intrinsics": (orthographic_intrinsics_camera,
+                                       orthographic_intrinsics_rays)}
 
 
 def reference(scene: Scene, rays) -> dict[str, np.ndarray]:
@@ -258,6 +286,27 @@ def test_every_pose_convention_gives_the_same_camera():
             np.testing.assert_allclose(camera.eye, EYE, atol=1e-12)
             np.testing.assert_allclose(camera.intrinsics, [[150, 0, 57.3], [0, 140, 50.1],
                                                            [0, 0, 1]], rtol=1e-12)
+
+
+def test_orthographic_intrinsics_project_as_the_affine_camera():
+    """u = fx x + cx, v = fy y + cy in OpenCV's camera axes, whatever the pose's form."""
+    fx, fy, cx, cy = ORTHOGRAPHIC_INTRINSICS
+    right, up, forward = look_at_basis(EYE, LOOK)
+    points = np.random.default_rng(3).normal(size=(50, 3)) * 2.0 + LOOK
+    x, y = (points - EYE) @ right, (points - EYE) @ -up
+    expected = np.stack([fx * x + cx, fy * y + cy], axis=1)
+    for kind in ("camera_to_world", "world_to_camera"):
+        for convention in ("opencv", "opengl"):
+            camera = orthographic_intrinsics_camera(kind, convention)
+            assert camera.orthographic and camera.view_height == pytest.approx(HEIGHT / fy)
+            # project() puts a pixel's centre at +0.5, OpenCV at 0
+            np.testing.assert_allclose(camera.project(points) - 0.5, expected, atol=1e-6)
+    with pytest.raises(InputError, match="square"):
+        Camera.from_intrinsics(28.0, 30.0, cx, cy, WIDTH, HEIGHT, np.eye(4),
+                               projection="orthographic")
+    with pytest.raises(InputError, match="projection"):
+        Camera.from_intrinsics(28.0, 28.0, cx, cy, WIDTH, HEIGHT, np.eye(4),
+                               projection="fisheye")
 
 
 def test_bad_cameras_are_refused():

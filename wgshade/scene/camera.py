@@ -25,7 +25,8 @@ class Camera:
 
     `principal` (cx, cy): the principal point in pixels, OpenCV's convention (pixel (i, j)'s
     centre at (i, j)); None puts it at the picture's centre, ((W - 1) / 2, (H - 1) / 2).
-    `Camera.from_intrinsics` makes one from fx, fy, cx, cy and a pose.
+    `Camera.from_intrinsics` makes one from fx, fy, cx, cy and a pose (or an orthographic
+    one from its pixels per scene unit).
     `projection` "orthographic": parallel rays along the view direction through a picture
     `view_height` scene units high (None: the height the vertical fov spans at the look
     point), centred on the eye's line of sight; the fov then only sets that default.
@@ -77,11 +78,19 @@ class Camera:
     @classmethod
     def from_intrinsics(cls, fx: float, fy: float, cx: float, cy: float, width: int,
                         height: int, pose: object, kind: str = "camera_to_world",
-                        convention: str = "opencv") -> Camera:
+                        convention: str = "opencv", projection: str = "perspective") -> Camera:
         """A pinhole camera from its intrinsics (focal lengths and principal point in pixels,
         OpenCV's convention: pixel (i, j)'s centre at (i, j)) and a 4x4 rigid `pose`, either
         camera-to-world or world-to-camera (`kind`), in OpenCV's axes (x right, y down, z
-        forward) or OpenGL's (x right, y up, z backward)."""
+        forward) or OpenGL's (x right, y up, z backward).
+
+        `projection` "orthographic": an affine camera, pixel (fx x + cx, fy y + cy) for the
+        point (x, y, z) in OpenCV's camera axes; fx = fy (square pixels) are pixels per scene
+        unit, and the picture is height / fy units high. Its fov spans that height at the look
+        point, one unit in front of the eye."""
+        if projection not in PROJECTIONS:
+            raise InputError(f"unknown projection {projection!r}; choose one of "
+                             f"{', '.join(PROJECTIONS)}")
         if kind not in POSE_KINDS:
             raise InputError(f"unknown pose kind {kind!r}; choose one of {', '.join(POSE_KINDS)}")
         if convention not in POSE_CONVENTIONS:
@@ -111,10 +120,16 @@ class Camera:
         right, second, third = rotation.T
         forward, up = (third, -second) if convention == "opencv" else (-third, second)
         check_size(width, height)
+        orthographic = projection == "orthographic"
+        if orthographic and not math.isclose(fx, fy, rel_tol=1e-9):
+            raise InputError(f"an orthographic camera's pixels are square: fx and fy (pixels "
+                             f"per scene unit) must be equal, got fx={fx}, fy={fy}")
         return cls(eye=tuple(centre), look=tuple(centre + forward), up=tuple(up),
                    fov=math.degrees(2.0 * math.atan(width / (2.0 * fx))),
                    vfov=math.degrees(2.0 * math.atan(height / (2.0 * fy))),
-                   width=width, height=height, principal=(float(cx), float(cy)))
+                   width=width, height=height, projection=projection,
+                   view_height=height / float(fy) if orthographic else None,
+                   principal=(float(cx), float(cy)))
 
     @property
     def vertical_fov(self) -> float:

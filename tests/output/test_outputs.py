@@ -557,3 +557,116 @@ def test_cli_refuses_two_outputs_on_one_path_before_rendering(scene_path, tmp_pa
                           "-o", "--normals")
     assert sorted(path.name for path in tmp_path.iterdir()) == ["sub"]
     assert not any((tmp_path / "sub").iterdir())
+
+
+# ----- camera files: what they may hold, and what is refused
+
+def _camera_description(**changes) -> dict:
+    """The intrinsics camera as a camera file holds it; a change to None drops the key."""
+    right, up, forward = look_at_basis(EYE, LOOK)
+    pose = np.eye(4)
+    pose[:3, :3] = np.column_stack([right, -up, forward])
+    pose[:3, 3] = EYE
+    fx, fy, cx, cy = INTRINSICS
+    description = {"width": WIDTH, "height": HEIGHT, "fx": fx, "fy": fy, "cx": cx, "cy": cy,
+                   "camera_to_world": pose.tolist()}
+    description.update(changes)
+    return {key: value for key, value in description.items() if value is not None}
+
+
+def _load(tmp_path, **changes) -> Camera:
+    import json
+
+    from wgshade.formats.cameras import load_camera
+
+    path = tmp_path / "camera.json"
+    path.write_text(json.dumps(_camera_description(**changes)))
+    return load_camera(str(path))
+
+
+def _same_camera(a: Camera, b: Camera) -> None:
+    assert (a.width, a.height, a.projection) == (b.width, b.height, b.projection)
+    for u, v in zip(a.basis(), b.basis()):
+        np.testing.assert_allclose(u, v, atol=1e-12)
+    np.testing.assert_allclose(a.eye, b.eye, atol=1e-12)
+    np.testing.assert_allclose(a.intrinsics, b.intrinsics, rtol=1e-12)
+
+
+def test_a_camera_file_refuses_keys_it_does_not_know(tmp_path):
+    with pytest.raises(InputError, match=r"camera.json: unknown key 'convension' \(did you "
+                                         r"mean 'convention'\?\)"):
+        _load(tmp_path, convension="opengl")
+    with pytest.raises(InputError, match="'focal', key 'skew'"):
+        _load(tmp_path, focal=150.0, skew=0.0)
+    with pytest.raises(InputError, match="camera.json: unknown projection 'fisheye'"):
+        _load(tmp_path, projection="fisheye")
+    # a pinhole draws no lens distortion: zeros pass, anything else is refused
+    _same_camera(_load(tmp_path, distortion=[0, 0, 0, 0, 0.0]), intrinsics_camera())
+    with pytest.raises(InputError, match="distortion .* not drawn"):
+        _load(tmp_path, distortion=[-0.2, 0.05, 0, 0, 0])
+    with pytest.raises(InputError, match="distortion must be a list"):
+        _load(tmp_path, distortion="none")
+
+
+def test_a_camera_file_takes_whole_numbers_written_as_floats(tmp_path):
+    camera = _load(tmp_path, width=float(WIDTH), height=float(HEIGHT))
+    assert type(camera.width) is int and type(camera.height) is int
+    _same_camera(camera, intrinsics_camera())
+    with pytest.raises(InputError, match="camera.json: width must be a whole number, got "
+                                         "120.5"):
+        _load(tmp_path, width=120.5)
+    with pytest.raises(InputError, match="height must be a finite number, got '96'"):
+        _load(tmp_path, height="96")
+    with pytest.raises(InputError, match="fx must be a finite number, got True"):
+        _load(tmp_path, fx=True)
+
+
+def test_a_camera_files_K_is_a_pinhole_or_refused(tmp_path):
+    fx, fy, cx, cy = INTRINSICS
+    K = np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
+    plain = dict(fx=None, fy=None, cx=None, cy=None)
+    _same_camera(_load(tmp_path, K=K.tolist(), **plain), intrinsics_camera())
+    # any multiple of K is the same camera (homogeneous coordinates): fx is 150, not 300
+    scaled = _load(tmp_path, K=(2.0 * K).tolist(), **plain)
+    np.testing.assert_allclose(scaled.intrinsics, K, rtol=1e-12)
+    _same_camera(_load(tmp_path, K=(-0.5 * K).tolist(), **plain), intrinsics_camera())
+    skewed = K.copy()
+    skewed[0, 1] = 0.7
+    with pytest.raises(InputError, match="camera.json: K has a skew"):
+        _load(tmp_path, K=skewed.tolist(), **plain)
+    mixed = K.copy()
+    mixed[1, 0] = 2.0
+    with pytest.raises(InputError, match=r"K\[1\]\[0\] must be 0"):
+        _load(tmp_path, K=mixed.tolist(), **plain)
+    for last in ((0.0, 0.001, 1.0), (0.2, 0.0, 1.0), (0.0, 0.0, 0.0)):
+        row = K.copy()
+        row[2] = last
+        with pytest.raises(InputError, match="K's last row must be 0 0 1"):
+            _load(tmp_path, K=row.tolist(), **plain)
+    with pytest.raises(InputError, match="K and fx, cy both give the intrinsics"):
+        _load(tmp_path, K=K.tolist(), fy=None, cx=None)
+    with pytest.raises(InputError, match="K must be a 3x3 matrix"):
+        _load(tmp_path, K=K[:2].tolist(), **plain)
+
+
+def test_an_orthographic_camera_file_by_scale_or_view_height(tmp_path):
+    fx, fy, cx, cy = ORTHOGRAPHIC_INTRINSICS
+    expected = orthographic_intrinsics_camera()
+    by_scale = _load(tmp_path, projection="orthographic", fx=fx, fy=fy, cx=cx, cy=cy)
+    by_height = _load(tmp_path, projection="orthographic", fx=None, fy=None,
+                      view_height=HEIGHT / fy, cx=cx, cy=cy)
+    points = np.random.default_rng(5).normal(size=(40, 3)) + LOOK
+    for camera in (by_scale, by_height):
+        assert camera.orthographic and camera.view_height == pytest.approx(HEIGHT / fy)
+        np.testing.assert_allclose(camera.project(points), expected.project(points), atol=1e-6)
+    # without cx, cy the view is centred: the eye's line of sight through the middle
+    centred = _load(tmp_path, projection="orthographic", fx=None, fy=None, cx=None, cy=None,
+                    view_height=2.0)
+    np.testing.assert_allclose(centred.project(np.array(EYE) + 3.0 * (LOOK - EYE)),
+                               [[WIDTH / 2.0, HEIGHT / 2.0]], atol=1e-9)
+    with pytest.raises(InputError, match="view_height is for an orthographic camera"):
+        _load(tmp_path, view_height=2.0)
+    with pytest.raises(InputError, match="view_height and fx, fy both give the scale"):
+        _load(tmp_path, projection="orthographic", view_height=2.0)
+    with pytest.raises(InputError, match="square"):
+        _load(tmp_path, projection="orthographic", fx=28.0, fy=30.0)

@@ -670,3 +670,93 @@ def test_an_orthographic_camera_file_by_scale_or_view_height(tmp_path):
         _load(tmp_path, projection="orthographic", view_height=2.0)
     with pytest.raises(InputError, match="square"):
         _load(tmp_path, projection="orthographic", fx=28.0, fy=30.0)
+
+
+def _render_args(*argv: str):
+    from wgshade.inputs.flags import build_parser
+
+    return build_parser().parse_args(["render", *argv])
+
+
+def _write_camera(tmp_path, name: str, **changes) -> str:
+    import json
+
+    path = tmp_path / name
+    path.write_text(json.dumps(_camera_description(**changes)))
+    return str(path)
+
+
+def test_cli_camera_file_made_orthographic_keeps_its_pose(scene_path, tmp_path):
+    """--camera with --projection orthographic: the pose and principal point kept, the
+    scale the file's fy gives at the depth of the scene's middle (or --view-height's)."""
+    from wgshade.formats.rayfile import load_scene
+    from wgshade.inputs.load import load_input
+
+    camera_file = _write_camera(tmp_path, "camera.json")
+    output = str(tmp_path / "x.png")
+    points = np.concatenate([obj.mesh.vertices for obj in load_scene(scene_path).objects])
+    right, up, forward = look_at_basis(EYE, LOOK)
+    depth = ((points.min(axis=0) + points.max(axis=0)) / 2.0 - EYE) @ forward
+    fx, fy, cx, cy = INTRINSICS
+    probes = np.random.default_rng(9).normal(size=(30, 3)) + LOOK
+    x, y = (probes - EYE) @ right, (probes - EYE) @ -up
+    for extra, scale in (((), fy / depth), (("--view-height", "2.5"), HEIGHT / 2.5)):
+        camera = load_input(_render_args(scene_path, "-o", output, "--camera", camera_file,
+                                         "--projection", "orthographic", *extra)).camera
+        assert camera.orthographic
+        np.testing.assert_allclose(camera.project(probes) - 0.5,
+                                   np.stack([scale * x + cx, scale * y + cy], axis=1),
+                                   atol=1e-6)
+
+
+def test_cli_orthographic_camera_files_render_and_refuse_perspective(scene_path, tmp_path):
+    import imageio.v3 as iio
+    from commands import assert_one_line_error, run
+
+    fx, fy, cx, cy = ORTHOGRAPHIC_INTRINSICS
+    camera_file = _write_camera(tmp_path, "ortho.json", projection="orthographic", fx=fx,
+                                fy=fy, cx=cx, cy=cy)
+    output = tmp_path / "ortho.png"
+    result = run("render", scene_path, "-o", str(output), "--camera", camera_file)
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    from dataclasses import replace
+
+    from wgshade.formats.rayfile import load_scene
+
+    expected = Renderer().render(replace(load_scene(scene_path),
+                                         camera=orthographic_intrinsics_camera()))
+    np.testing.assert_array_equal(iio.imread(output), expected)
+    output.unlink()
+    assert_one_line_error(run("render", scene_path, "-o", str(output), "--camera", camera_file,
+                              "--projection", "perspective"), 2, "ortho.json", "orthographic")
+    assert_one_line_error(run("render", scene_path, "-o", str(output), "--camera",
+                              _write_camera(tmp_path, "c.json"), "--view-height", "2"), 2,
+                          "--projection orthographic")
+    assert_one_line_error(run("render", scene_path, "-o", str(output), "--camera",
+                              _write_camera(tmp_path, "typo.json", convension="opengl")), 2,
+                          "typo.json", "'convension'")
+    assert not output.exists()
+
+
+def test_cli_warns_when_a_camera_file_sees_nothing(scene_path, tmp_path):
+    from commands import run
+
+    output = str(tmp_path / "x.png")
+    seeing = run("render", scene_path, "-o", output, "--camera",
+                 _write_camera(tmp_path, "good.json"))
+    assert seeing.returncode == 0 and seeing.stderr == "", seeing.stderr
+    # the OpenCV pose read as OpenGL's: the camera looks away from the scene
+    backwards = _write_camera(tmp_path, "backwards.json", convention="opengl")
+    result = run("render", scene_path, "-o", output, "--camera", backwards)
+    assert result.returncode == 0
+    assert result.stderr.strip() == (f"wgshade: warning: {backwards}: the camera sees nothing "
+                                     "of the scene (is its convention, opencv or opengl, or "
+                                     "the pose's kind right?)")
+    # turned a little off to one side, every vertex beyond the picture's left edge
+    turn = trimesh.transformations.rotation_matrix(math.radians(-60), (0, 0, 1), EYE)
+    pose = turn @ np.array(_camera_description()["camera_to_world"])
+    aside = run("render", scene_path, "-o", output, "--camera",
+                _write_camera(tmp_path, "aside.json", camera_to_world=pose.tolist()))
+    assert "sees nothing" in aside.stderr
+    assert "sees nothing" in run("render", scene_path, "-o", output, "--eye", "0,-20,0",
+                                 "--look", "0,-30,0").stderr

@@ -93,17 +93,19 @@ def load_input(args: argparse.Namespace, cache: InputCache | None = None) -> Sce
         from wgshade.formats.cameras import load_camera
 
         for flag, value in (("--eye", args.eye), ("--look", args.look), ("--fov", args.fov),
-                            ("--size", args.size), ("--projection", args.projection)):
+                            ("--size", args.size)):
             if value is not None:
                 raise InputError(f"{flag} and --camera both give the camera: the camera file's "
                                  "intrinsics are for its own size and pose")
-        scene = replace(scene, camera=load_camera(args.camera))
+        scene = replace(scene, camera=_calibrated(load_camera(args.camera), scene, args))
     if args.eye is not None or args.look is not None:
         scene = replace(scene, camera=replace(
             scene.camera, eye=args.eye if args.eye is not None else scene.camera.eye,
             look=args.look if args.look is not None else scene.camera.look))
-    if args.projection is not None or args.view_height is not None:
+    if args.camera is None and (args.projection is not None or args.view_height is not None):
         scene = replace(scene, camera=_projected(scene, args, scene_file))
+    if args.camera is not None or args.eye is not None or args.look is not None:
+        _warn_if_unseen(scene, args.camera)
     options = _chosen_options(args, scene.options)
     _warn_of_idle_flags(args, options, scene_file)
     return replace(scene, objects=_with_materials(scene.objects, args), options=options)
@@ -212,3 +214,57 @@ def _projected(scene: Scene, args: argparse.Namespace, scene_file: bool) -> Came
     return replace(camera, projection=projection,
                    view_height=args.view_height if args.view_height is not None
                    else camera.view_height)
+
+
+def _calibrated(camera: Camera, scene: Scene, args: argparse.Namespace) -> Camera:
+    """A camera file's camera with --projection and --view-height, its pose and principal
+    point kept. A perspective file made orthographic spans, unless --view-height says, what
+    its vertical angle spans at the depth of the scene's middle (its look point moved there
+    along the line of sight)."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from wgshade.scene.errors import InputError
+
+    projection = args.projection or camera.projection
+    if projection == "perspective" and camera.orthographic:
+        raise InputError(f"--projection perspective: {args.camera} is an orthographic camera; "
+                         "a pinhole needs its focal lengths")
+    if args.view_height is not None and projection != "orthographic":
+        raise InputError("--view-height is for the orthographic projection (add "
+                         "--projection orthographic)")
+    if args.view_height is not None:
+        return replace(camera, projection=projection, view_height=args.view_height)
+    if projection == camera.projection:
+        return camera
+    points = np.concatenate([obj.mesh.vertices for obj in scene.objects])
+    eye, forward = np.asarray(camera.eye), camera.basis()[2]
+    depth = float(((points.min(axis=0) + points.max(axis=0)) / 2.0 - eye) @ forward)
+    if not depth > 0.0:
+        raise InputError(f"--projection orthographic: the scene's middle is behind the "
+                         f"camera of {args.camera}; give its height (--view-height)")
+    return replace(camera, look=tuple(eye + depth * forward), projection=projection)
+
+
+def _warn_if_unseen(scene: Scene, camera_file: str | None) -> None:
+    """Warn where the camera sees nothing of the scene: every vertex outside one side of its
+    view (behind the eye, or beyond one edge of the picture). That is certain, however the
+    faces join them; a camera that sees only faces' insides is not told."""
+    import numpy as np
+
+    if not scene.objects:
+        return
+    camera = scene.camera
+    points = np.concatenate([obj.mesh.vertices for obj in scene.objects])
+    clip = np.concatenate([points, np.ones((len(points), 1))], axis=1) @ \
+        camera.view_projection(1.0, far=2.0).T
+    x, y, w = clip[:, 0], clip[:, 1], clip[:, 3]
+    outside = [np.all(x > w), np.all(x < -w), np.all(y > w), np.all(y < -w)]
+    if not camera.orthographic:
+        outside.append(np.all(w <= 0.0))   # w: the depth in front of the eye
+    if any(outside):
+        source = f"{camera_file}: the camera" if camera_file is not None else "the camera"
+        hint = " (is its convention, opencv or opengl, or the pose's kind right?)" \
+            if camera_file is not None else ""
+        warnings.warn(f"{source} sees nothing of the scene{hint}", UserWarning, stacklevel=3)

@@ -291,7 +291,7 @@ def test_every_pose_convention_gives_the_same_camera():
 def test_orthographic_intrinsics_project_as_the_affine_camera():
     """u = fx x + cx, v = fy y + cy in OpenCV's camera axes, whatever the pose's form."""
     fx, fy, cx, cy = ORTHOGRAPHIC_INTRINSICS
-    right, up, forward = look_at_basis(EYE, LOOK)
+    right, up, _ = look_at_basis(EYE, LOOK)
     points = np.random.default_rng(3).normal(size=(50, 3)) * 2.0 + LOOK
     x, y = (points - EYE) @ right, (points - EYE) @ -up
     expected = np.stack([fx * x + cx, fy * y + cy], axis=1)
@@ -624,7 +624,7 @@ def test_a_camera_file_takes_whole_numbers_written_as_floats(tmp_path):
 def test_a_camera_files_K_is_a_pinhole_or_refused(tmp_path):
     fx, fy, cx, cy = INTRINSICS
     K = np.array([[fx, 0.0, cx], [0.0, fy, cy], [0.0, 0.0, 1.0]])
-    plain = dict(fx=None, fy=None, cx=None, cy=None)
+    plain = {"fx": None, "fy": None, "cx": None, "cy": None}
     _same_camera(_load(tmp_path, K=K.tolist(), **plain), intrinsics_camera())
     # any multiple of K is the same camera (homogeneous coordinates): fx is 150, not 300
     scaled = _load(tmp_path, K=(2.0 * K).tolist(), **plain)
@@ -697,7 +697,7 @@ def test_cli_camera_file_made_orthographic_keeps_its_pose(scene_path, tmp_path):
     points = np.concatenate([obj.mesh.vertices for obj in load_scene(scene_path).objects])
     right, up, forward = look_at_basis(EYE, LOOK)
     depth = ((points.min(axis=0) + points.max(axis=0)) / 2.0 - EYE) @ forward
-    fx, fy, cx, cy = INTRINSICS
+    _, fy, cx, cy = INTRINSICS
     probes = np.random.default_rng(9).normal(size=(30, 3)) + LOOK
     x, y = (probes - EYE) @ right, (probes - EYE) @ -up
     for extra, scale in (((), fy / depth), (("--view-height", "2.5"), HEIGHT / 2.5)):

@@ -202,12 +202,20 @@ def test_batch_on_a_local_dask_cluster(suite):
                                   scheduler_port=_free_port()) as cluster:
         summary = run_batch(str(suite / "jobs.toml"), str(suite / "cluster"),
                             cluster=cluster.scheduler_address)
-    assert [result.name for result in summary.failed] == ["broken"]
-    assert summary.count("rendered") == 17
-    for job in read_manifest(str(suite / "jobs.toml"), str(suite / "cluster")):
-        if job.name != "broken":
-            single = single_render(list(job.argv), str(suite / "single.png"))
-            assert np.array_equal(iio.imread(job.output), single), job.command
+        assert [result.name for result in summary.failed] == ["broken"]
+        assert summary.count("rendered") == 17
+        jobs = read_manifest(str(suite / "jobs.toml"), str(suite / "cluster"))
+        for job in jobs:
+            if job.name != "broken":
+                single = single_render(list(job.argv), str(suite / "single.png"))
+                assert np.array_equal(iio.imread(job.output), single), job.command
+        # a rerun renders nothing: the files its pictures record are the scenes' alone
+        # (issue 36, item 9)
+        again = run_batch(str(suite / "jobs.toml"), str(suite / "cluster"),
+                          cluster=cluster.scheduler_address)
+        assert (again.count("rendered"), again.count("skipped")) == (0, 17), [
+            (result.name, sorted(result.files)) for result in again.results
+            if result.status == "rendered"]
 
 
 def test_no_vulkan_driver_stops_the_batch_in_one_line(suite):
@@ -252,3 +260,34 @@ def test_render_flags_for_materials_and_frames(tmp_path):
     assert main(["render", path, "--frames", "3", "--frame", "3", "-o",
                  str(tmp_path / "x.png")]) == 2
     assert not (tmp_path / "x.png").exists()
+
+
+def test_files_read_leaves_out_what_a_collection_opens_meanwhile(tmp_path):
+    """Dask's memory monitor reads /proc/<pid>/statm from a gc callback, in whichever thread
+    a collection interrupts: in the middle of a scene's loading, say (issue 36, item 9)."""
+    import gc
+
+    from wgshade.inputs.cache import files_read
+
+    scene, other = tmp_path / "scene.ray", tmp_path / "monitor.txt"
+    scene.write_text("sphere 1 0 0 0\n")
+    other.write_text("not an input\n")
+
+    def monitor(phase: str, info: dict) -> None:
+        for path in (other, f"/proc/{os.getpid()}/statm"):
+            with open(path, "rb") as stream:
+                stream.read()
+
+    gc.callbacks.append(monitor)
+    try:
+        with files_read() as files:
+            scene.read_text()
+            gc.collect()
+    finally:
+        gc.callbacks.remove(monitor)
+    assert set(files) == {os.path.realpath(scene)}
+    with files_read() as files:   # a pseudo file read by the loading itself is no input
+        with open(f"/proc/{os.getpid()}/statm", "rb") as stream:
+            stream.read()
+    assert set(files) == set()
+

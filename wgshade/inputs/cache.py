@@ -10,9 +10,11 @@ libraries and texture images.
 from __future__ import annotations
 
 import contextvars
+import gc
 import hashlib
 import os
 import sys
+import threading
 from collections import OrderedDict
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -25,7 +27,13 @@ _confined: contextvars.ContextVar[str | None] = contextvars.ContextVar(
 _hook_installed = False
 # What Python itself opens while loading (modules imported lazily) is not an input.
 _PYTHON_FILES = (".py", ".pyc", ".so", ".pyd")
+# Nor is the state of the process or the machine: its bytes change from one read to the next.
+_PSEUDO_FOLDERS = ("/proc/", "/sys/", "/dev/")
 _WRITING = os.O_WRONLY | os.O_RDWR | os.O_APPEND | os.O_CREAT
+# A garbage collection runs gc.callbacks and finalizers in whichever thread it interrupts
+# (Dask's memory monitor reads /proc/<pid>/statm so, in the middle of a scene's loading):
+# what they open is not read by the loading.
+_collecting = threading.local()
 
 
 def _python_folders() -> tuple[str, ...]:
@@ -51,8 +59,28 @@ def _on_audit(event: str, arguments: tuple[Any, ...]) -> None:
         return
     if folder is not None and not real.startswith(folder):
         raise PermissionError(f"{os.fsdecode(path)}: outside the files it may read")
-    if files is not None:
+    if files is not None and not getattr(_collecting, "active", False) \
+            and not real.startswith(_PSEUDO_FOLDERS):
         files.add(real)
+
+
+def _collection_starts(phase: str, info: dict[str, int]) -> None:
+    if phase == "start":
+        _collecting.active = True
+
+
+def _collection_ends(phase: str, info: dict[str, int]) -> None:
+    if phase == "stop":
+        _collecting.active = False
+
+
+def _bracket_collections() -> None:
+    """Our callbacks first and last of gc.callbacks, around the others' start and stop."""
+    for callback in (_collection_starts, _collection_ends):
+        if callback in gc.callbacks:
+            gc.callbacks.remove(callback)
+    gc.callbacks.append(_collection_ends)   # the end first: no collection left marked
+    gc.callbacks.insert(0, _collection_starts)
 
 
 def _install_hook() -> None:
@@ -78,6 +106,7 @@ def confined_reads(folder: str) -> Iterator[None]:
 def files_read() -> Iterator[set[str]]:
     """The set of the files opened for reading in this context (this thread or task)."""
     _install_hook()
+    _bracket_collections()
     files: set[str] = set()
     outer = _recording.get()
     token = _recording.set(files)

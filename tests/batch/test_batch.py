@@ -209,13 +209,24 @@ def test_batch_on_a_local_dask_cluster(suite):
             if job.name != "broken":
                 single = single_render(list(job.argv), str(suite / "single.png"))
                 assert np.array_equal(iio.imread(job.output), single), job.command
-        # a rerun renders nothing: the files its pictures record are the scenes' alone
-        # (issue 36, item 9)
+        # a rerun renders nothing (the files its pictures record are the scenes' alone,
+        # issue 36 item 9) ...
         again = run_batch(str(suite / "jobs.toml"), str(suite / "cluster"),
                           cluster=cluster.scheduler_address)
         assert (again.count("rendered"), again.count("skipped")) == (0, 17), [
             (result.name, sorted(result.files)) for result in again.results
             if result.status == "rendered"]
+        # ... and a changed scene is loaded anew by the workers that hold it (item 10)
+        with open(suite / "brass.ray", "a") as stream:
+            stream.write("\nlight 0.6 point 0 -20 0\n")
+        changed = run_batch(str(suite / "jobs.toml"), str(suite / "cluster"),
+                            cluster=cluster.scheduler_address)
+    brass = {job.name for job in jobs if job.argv[0].endswith("brass.ray")}
+    assert {result.name for result in changed.results if result.status == "rendered"} == brass
+    for job in jobs:
+        if job.name in brass:
+            single = single_render(list(job.argv), str(suite / "single.png"))
+            assert np.array_equal(iio.imread(job.output), single), job.command
 
 
 def test_no_vulkan_driver_stops_the_batch_in_one_line(suite):
@@ -290,4 +301,40 @@ def test_files_read_leaves_out_what_a_collection_opens_meanwhile(tmp_path):
         with open(f"/proc/{os.getpid()}/statm", "rb") as stream:
             stream.read()
     assert set(files) == set()
+
+
+BALL = """surface ball
+ambient 0.1 0.1 0.1
+diffuse {colour}
+eyep 0 -5 0
+lookp 0 0 0
+light 1 point 2 -4 3
+sphere ball 1 0 0 0
+"""
+
+
+def test_a_long_lived_worker_loads_a_changed_scene_anew(tmp_path):
+    """A worker (here this process, as a Dask worker keeps one) that loaded a red scene
+    renders it green once the file says green, and stamps the picture with the digest of
+    what it loaded (issue 36, item 10)."""
+    from wgshade.batch.jobs import run_job
+
+    scene = tmp_path / "ball.ray"
+    scene.write_text(BALL.format(colour="0.8 0 0"))
+    (tmp_path / "jobs.toml").write_text(f'[[job]]\ninput = "ball.ray"\nsize = "{SIZE}"\n')
+    job = read_manifest(str(tmp_path / "jobs.toml"), str(tmp_path / "out"))[0]
+    red = run_job(job)
+    scene.write_text(BALL.format(colour="0 0.8 0"))
+    green = run_job(job)
+    assert red.status == green.status == "rendered"
+    expected = single_render(list(job.argv), str(tmp_path / "single.png"))
+    assert expected[..., 1].max() > 100 and expected[..., 0].max() < 50   # green, not red
+    assert np.array_equal(iio.imread(green.png), expected)
+    os.makedirs(tmp_path / "out")
+    (tmp_path / "out" / "ball.png").write_bytes(green.png)
+    assert up_to_date(job, {})
+    # a picture whose scene changed while it was loaded is not up to date: its stamp
+    # holds the digest of the bytes loaded
+    (tmp_path / "out" / "ball.png").write_bytes(red.png)
+    assert not up_to_date(job, {})
 

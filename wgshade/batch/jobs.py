@@ -273,13 +273,13 @@ def _this_worker() -> _Worker:
 
 def _prepared(job: Job, worker: _Worker) -> tuple[Any, Any, dict[str, str | None]]:
     """The job's arguments, its scene (the frame it draws) and the files it was read from."""
-    from wgshade.inputs.cache import file_digest, files_read
+    from wgshade.inputs.cache import files_read
     from wgshade.inputs.load import load_input
 
     args = parse_render(job.argv, job.name)
     with files_read() as files:
         scene = load_input(args, worker.inputs)
-    return args, scene, {path: file_digest(path) for path in sorted(files)}
+    return args, scene, files
 
 
 def run_job(job: Job) -> JobResult:

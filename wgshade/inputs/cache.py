@@ -18,9 +18,19 @@ import threading
 from collections import OrderedDict
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass, field
 from typing import Any
 
-_recording: contextvars.ContextVar[set[str] | None] = contextvars.ContextVar(
+Digests = dict[str, "str | None"]   # files by real path: the SHA-256 of their bytes
+
+
+@dataclass
+class _Record:
+    opened: set[str] = field(default_factory=set)
+    loaded: Digests = field(default_factory=dict)   # noted by a cache: digests as loaded
+
+
+_recording: contextvars.ContextVar[_Record | None] = contextvars.ContextVar(
     "wgshade_files_read", default=None)
 _confined: contextvars.ContextVar[str | None] = contextvars.ContextVar(
     "wgshade_reads_confined_to", default=None)
@@ -44,8 +54,8 @@ def _python_folders() -> tuple[str, ...]:
 def _on_audit(event: str, arguments: tuple[Any, ...]) -> None:
     if event != "open":
         return
-    files, folder = _recording.get(), _confined.get()
-    if files is None and folder is None:
+    record, folder = _recording.get(), _confined.get()
+    if record is None and folder is None:
         return
     path, mode, flags = arguments
     if not isinstance(path, (str, bytes, os.PathLike)):
@@ -59,9 +69,9 @@ def _on_audit(event: str, arguments: tuple[Any, ...]) -> None:
         return
     if folder is not None and not real.startswith(folder):
         raise PermissionError(f"{os.fsdecode(path)}: outside the files it may read")
-    if files is not None and not getattr(_collecting, "active", False) \
+    if record is not None and not getattr(_collecting, "active", False) \
             and not real.startswith(_PSEUDO_FOLDERS):
-        files.add(real)
+        record.opened.add(real)
 
 
 def _collection_starts(phase: str, info: dict[str, int]) -> None:
@@ -103,26 +113,32 @@ def confined_reads(folder: str) -> Iterator[None]:
 
 
 @contextmanager
-def files_read() -> Iterator[set[str]]:
-    """The set of the files opened for reading in this context (this thread or task)."""
+def files_read() -> Iterator[Digests]:
+    """The files opened for reading in this context (this thread or task), filled in as it
+    ends with their SHA-256: as they were loaded where a cache says so (note_files), else as
+    the files are then."""
     _install_hook()
     _bracket_collections()
-    files: set[str] = set()
+    record, digests = _Record(), {}
     outer = _recording.get()
-    token = _recording.set(files)
+    token = _recording.set(record)
     try:
-        yield files
+        yield digests
     finally:
         _recording.reset(token)
         if outer is not None:
-            outer |= files
+            outer.opened |= record.opened
+            outer.loaded.update(record.loaded)
+    digests.update({path: record.loaded[path] if path in record.loaded else file_digest(path)
+                    for path in sorted(record.opened | record.loaded.keys())})
 
 
-def note_files(files: set[str] | frozenset[str]) -> None:
-    """Count these files as read in the current files_read() context (a cache hit)."""
+def note_files(digests: Digests) -> None:
+    """Count these files, as loaded, as read in the current files_read() context (a cache
+    hit)."""
     current = _recording.get()
     if current is not None:
-        current |= files
+        current.loaded.update(digests)
 
 
 def file_digest(path: str) -> str | None:
@@ -137,23 +153,33 @@ def file_digest(path: str) -> str | None:
     return digest.hexdigest()
 
 
+@dataclass(frozen=True)
+class _Loaded:
+    value: Any
+    files: Digests   # what the loading read, as it read it
+
+
 class InputCache:
-    """The last few loaded inputs by key, each with the files it was read from."""
+    """The last few loaded inputs by key and the content of the files each was read from:
+    an input whose files have changed since is loaded anew."""
 
     def __init__(self, size: int = 4) -> None:
         self.size = size
-        self._entries: OrderedDict[Any, tuple[Any, frozenset[str]]] = OrderedDict()
+        self._entries: OrderedDict[Any, _Loaded] = OrderedDict()
 
     def get(self, key: Any, load: Callable[[], Any]) -> Any:
-        entry = self._entries.get(key)
-        if entry is None:
-            with files_read() as files:
-                value = load()
-            entry = (value, frozenset(files))
-            self._entries[key] = entry
-            while len(self._entries) > self.size:
-                self._entries.popitem(last=False)
-        else:
-            self._entries.move_to_end(key)
-        note_files(entry[1])
-        return entry[0]
+        entry = self._entries.pop(key, None)
+        if entry is None or any(file_digest(path) != digest
+                                for path, digest in entry.files.items()):
+            entry = _loaded(load)
+        self._entries[key] = entry
+        while len(self._entries) > self.size:
+            self._entries.popitem(last=False)
+        note_files(entry.files)
+        return entry.value
+
+
+def _loaded(load: Callable[[], Any]) -> _Loaded:
+    with files_read() as files:
+        value = load()
+    return _Loaded(value, files)

@@ -297,9 +297,9 @@ def test_files_read_leaves_out_what_a_collection_opens_meanwhile(tmp_path):
     finally:
         gc.callbacks.remove(monitor)
     assert set(files) == {os.path.realpath(scene)}
-    with files_read() as files:   # a pseudo file read by the loading itself is no input
-        with open(f"/proc/{os.getpid()}/statm", "rb") as stream:
-            stream.read()
+    # a pseudo file read by the loading itself is no input either
+    with files_read() as files, open(f"/proc/{os.getpid()}/statm", "rb") as stream:
+        stream.read()
     assert set(files) == set()
 
 
@@ -338,3 +338,33 @@ def test_a_long_lived_worker_loads_a_changed_scene_anew(tmp_path):
     (tmp_path / "out" / "ball.png").write_bytes(red.png)
     assert not up_to_date(job, {})
 
+
+def test_every_job_of_a_scene_records_its_warnings(tmp_path):
+    """The jobs after a scene's first on a worker, which take the scene from its cache,
+    record its warnings too; a trace job does not borrow the raster modes' (issue 36, item
+    15)."""
+    import warnings
+
+    from wgshade.batch.jobs import run_job
+    from wgshade.formats.rayfile import load_scene
+
+    shutil.copy(os.path.join(SCENES, "brass.ray"), tmp_path / "brass.ray")
+    (tmp_path / "jobs.toml").write_text(f'[[job]]\ninput = "brass.ray"\nsize = "{SIZE}"\n'
+                                        'mode = ["flat", "gouraud", "phong", "trace"]\n'
+                                        'specpow = [4, 30]\n')
+    jobs = read_manifest(str(tmp_path / "jobs.toml"), str(tmp_path / "out"))
+
+    def scene_warnings(mode: str) -> set[str]:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            load_scene(str(tmp_path / "brass.ray"), mode=mode)
+        return {str(warning.message) for warning in caught}
+
+    raster, traced = scene_warnings("phong"), scene_warnings("trace")
+    assert len(raster) == 2 and not raster & traced
+    for job in jobs:   # in a row, in this one process: every job after the first a cache hit
+        result = run_job(job)
+        assert result.status == "rendered", result.error
+        expected = traced if "trace" in job.argv else raster
+        assert expected <= set(result.warnings) and not (raster - expected) & set(
+            result.warnings), (job.name, result.warnings)

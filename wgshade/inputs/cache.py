@@ -15,8 +15,9 @@ import hashlib
 import os
 import sys
 import threading
+import warnings
 from collections import OrderedDict
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
@@ -156,7 +157,8 @@ def file_digest(path: str) -> str | None:
 @dataclass(frozen=True)
 class _Loaded:
     value: Any
-    files: Digests   # what the loading read, as it read it
+    files: Digests                                  # what the loading read, as it read it
+    warnings: tuple[warnings.WarningMessage, ...]   # what it warned of, told on every use
 
 
 class InputCache:
@@ -176,10 +178,23 @@ class InputCache:
         while len(self._entries) > self.size:
             self._entries.popitem(last=False)
         note_files(entry.files)
+        _warn_again(entry.warnings)
         return entry.value
 
 
 def _loaded(load: Callable[[], Any]) -> _Loaded:
-    with files_read() as files:
-        value = load()
-    return _Loaded(value, files)
+    caught: list[warnings.WarningMessage] | None = None
+    try:
+        with files_read() as files, warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            value = load()
+    except BaseException:
+        _warn_again(caught)
+        raise
+    return _Loaded(value, files, tuple(caught or ()))
+
+
+def _warn_again(caught: Sequence[warnings.WarningMessage] | None) -> None:
+    for warning in caught or ():
+        warnings.warn_explicit(warning.message, warning.category, warning.filename,
+                               warning.lineno, source=warning.source)

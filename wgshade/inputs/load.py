@@ -72,10 +72,14 @@ def load_input(args: argparse.Namespace, cache: InputCache | None = None) -> Sce
         tessellation = Tessellation(*args.tessellation) if args.tessellation is not None \
             else None
         crease = KEEP_FILE_CREASE if args.crease is CREASE_UNSET else args.crease
+        mode = getattr(args, "mode", None)
+        # The mode changes only the file's warnings (what a raster mode cannot draw), which
+        # the cache tells again on each use: a trace job may not borrow a raster job's.
+        drawn_by = None if mode is None else mode == "trace"
         scene = _loaded(cache, ("scene", os.path.realpath(args.input), tessellation, crease,
-                                args.pn_triangles, args.split_t_junctions),
+                                args.pn_triangles, args.split_t_junctions, drawn_by),
                         lambda: _refined_scene(load_scene(args.input, tessellation, crease,
-                                                          getattr(args, "mode", None)), args))
+                                                          mode), args))
         if args.size is not None:
             scene = replace(scene, camera=scene.camera.with_size(*args.size))
         if args.fov is not None:

@@ -368,3 +368,30 @@ def test_every_job_of_a_scene_records_its_warnings(tmp_path):
         expected = traced if "trace" in job.argv else raster
         assert expected <= set(result.warnings) and not (raster - expected) & set(
             result.warnings), (job.name, result.warnings)
+
+
+def test_every_path_of_a_manifest_is_beside_the_manifest(tmp_path, monkeypatch):
+    """`input` and `camera` both resolved against the manifest's folder, whatever the
+    working folder (issue 36, item 11)."""
+    folder = tmp_path / "shots"
+    folder.mkdir()
+    shutil.copy(os.path.join(SCENES, "four_modes.ray"), folder / "four_modes.ray")
+    # eye (0, -5, 0) looking at the origin, OpenCV axes: x right, y down, z forward
+    pose = [[1, 0, 0, 0], [0, 0, 1, -5], [0, -1, 0, 0], [0, 0, 0, 1]]
+    (folder / "cam.json").write_text(json.dumps(
+        {"width": 64, "height": 48, "fx": 60, "fy": 60, "cx": 31.5, "cy": 23.5,
+         "camera_to_world": pose}))
+    (folder / "jobs.toml").write_text('[[job]]\ninput = "four_modes.ray"\n'
+                                      'camera = "cam.json"\n')
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    job = read_manifest(str(folder / "jobs.toml"), "out")[0]
+    assert job.argv[job.argv.index("--camera") + 1] == str(folder / "cam.json")
+    summary = run_batch(str(folder / "jobs.toml"), "out", workers=1)
+    assert [result.status for result in summary.results] == ["rendered"], summary.results
+    picture = iio.imread(elsewhere / "out" / "four_modes.png")
+    expected = single_render([str(folder / "four_modes.ray"), "--camera",
+                              str(folder / "cam.json")], str(tmp_path / "single.png"))
+    assert picture.shape == (48, 64, 4) and np.array_equal(picture, expected)
+    assert picture.std() > 0.5   # the sphere is in sight

@@ -41,6 +41,8 @@ TABLE_KEYS = ("input", "name", "frames", "frame", "orbit")
 # Render flags a batch sets itself, or that write files of their own.
 NOT_IN_JOBS = {"output", "depth", "depth_scale", "normals", "ids", "positions", "frames",
                "frame", "orbit_light", "orbit_eye", "help"}
+# Render flags that name a file to read: like `input`, relative to the manifest's folder.
+PATH_FLAGS = ("camera",)
 
 
 @dataclass(frozen=True)
@@ -204,6 +206,8 @@ def _table_jobs(spec: dict[str, Any], where: str, base: str, folder: str,
         argv = [os.path.normpath(os.path.join(base, source))]
         for key, value in chosen.items():
             action = actions[key]
+            if key in PATH_FLAGS:
+                value = os.path.normpath(os.path.join(base, str(value)))
             if action.nargs == 0:   # a switch: true sets it
                 if not isinstance(value, bool):
                     raise InputError(f"{where}: {key} is a switch: true or false, got {value!r}")

@@ -152,3 +152,64 @@ def test_the_pytest_plugin_approves_passes_and_fails(pytester):
                                                           marked_shift=2))
     pytester.runpytest_subprocess("-p", "no:cacheprovider").assert_outcomes(passed=3,
                                                                             failed=1)
+
+
+def png_16_bit(levels: np.ndarray) -> bytes:
+    """A 16-bit PNG, written by hand (Pillow writes 16-bit grey only): grey (H, W) or RGB
+    (H, W, 3)."""
+    import struct
+    import zlib
+
+    height, width = levels.shape[:2]
+    rows = b"".join(b"\0" + levels[y].astype(">u2").tobytes() for y in range(height))
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(
+            ">I", zlib.crc32(kind + data))
+
+    header = struct.pack(">IIBBBBB", width, height, 16, 0 if levels.ndim == 2 else 2, 0, 0, 0)
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(rows))
+            + chunk(b"IEND", b""))
+
+
+def test_check_compares_16_bit_pictures_at_16_bits(tmp_path, capsys):
+    """Approved 1000 against new 1256 is 256 levels off, not 0 (1256 mod 256 is 232, as is
+    1000): wgshade's depth and id PNGs are 16-bit (issue 36, item 12)."""
+    golden, new = tmp_path / "golden", tmp_path / "new"
+    for folder in (golden, new):
+        folder.mkdir()
+    approved = np.full((8, 9), 1000, np.uint16)
+    (golden / "depth.png").write_bytes(png_16_bit(approved))
+    changed = approved.copy()
+    changed[2, 3] = 1256
+    (new / "depth.png").write_bytes(png_16_bit(changed))
+    assert main(["check", str(golden), str(new)]) == 1
+    assert "largest 256" in capsys.readouterr().out
+    assert main(["check", str(golden), str(new), "--max-diff", "255"]) == 1
+    assert main(["check", str(golden), str(new), "--max-diff", "256"]) == 0
+    report = (new / "report.html").read_text()
+    assert report.count("data:image/png;base64,") == 0   # it passed
+    # wgshade's own depth PNG: passes against itself, fails a quarter millimetre off
+    scene = os.path.join(SCENES, "four_modes.ray")
+    assert main(["render", scene, "--size", "48x32", "--depth", str(golden / "depth.png"),
+                 "-o", str(tmp_path / "picture.png")]) == 0
+    shutil.copy(golden / "depth.png", new / "depth.png")
+    assert main(["check", str(golden), str(new), "--min-ssim", "0.9999"]) == 0
+    depth = iio.imread(golden / "depth.png")
+    assert depth.dtype == np.uint16 and depth.max() > 255
+    drawn = np.argwhere(depth > 0)[0]
+    depth[tuple(drawn)] += 256
+    iio.imwrite(new / "depth.png", depth)
+    capsys.readouterr()
+    assert main(["check", str(golden), str(new)]) == 1
+    assert "largest 256" in capsys.readouterr().out
+    assert (new / "report.html").read_text().count("data:image/png;base64,") == 3
+    # an 8-bit picture against a 16-bit one differs in kind; a 16-bit colour PNG, which
+    # Pillow reads at 8 bits, is refused
+    iio.imwrite(new / "depth.png", (depth >> 8).astype(np.uint8))
+    assert main(["check", str(golden), str(new)]) == 1
+    assert "8-bit, approved 16-bit" in capsys.readouterr().out
+    (new / "depth.png").write_bytes(png_16_bit(np.zeros((32, 48, 3), np.uint16)))
+    assert main(["check", str(golden), str(new)]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and str(new / "depth.png") in error[0] and "16-bit colour" in error[0]

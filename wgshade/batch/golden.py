@@ -3,7 +3,8 @@
 A pixel differs when any of its channels differs by more than `max_diff` levels; a picture
 passes when at most `max_fraction` of its pixels differ and, where `min_ssim` is set, its
 structural similarity (SSIM, Wang et al. 2004, on the mean of r, g and b, 7x7 uniform
-windows, as scikit-image computes it by default) is at least that.
+windows, as scikit-image computes it by default) is at least that. Levels are the pictures'
+own: 0..255 for 8-bit pictures, 0..65535 for 16-bit ones (wgshade's depth and id PNGs).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from wgshade.scene.errors import InputError
 
 SSIM_WINDOW = 7
 DIFFERENCE_SCALE = 8   # the difference picture shows |new - approved| this many times over
+MAX_LEVEL = 65535      # of a 16-bit picture
 
 
 @dataclass(frozen=True)
@@ -29,8 +31,8 @@ class Tolerance:
     min_ssim: float | None = None
 
     def __post_init__(self) -> None:
-        if not 0 <= self.max_diff <= 255:
-            raise InputError(f"max-diff must be 0 to 255 levels, got {self.max_diff}")
+        if not 0 <= self.max_diff <= MAX_LEVEL:
+            raise InputError(f"max-diff must be 0 to {MAX_LEVEL} levels, got {self.max_diff}")
         if not 0.0 <= self.max_fraction <= 1.0:
             raise InputError(f"max-fraction must be 0 to 1, got {self.max_fraction}")
         if self.min_ssim is not None and not -1.0 <= self.min_ssim <= 1.0:
@@ -48,8 +50,10 @@ class Comparison:
 
 
 def structural_similarity(first: np.ndarray, second: np.ndarray) -> float:
-    """Mean SSIM of two pictures' intensities (the mean of their colour channels, 0..255)."""
+    """Mean SSIM of two pictures' intensities (the mean of their colour channels, 0..255, or
+    0..65535 for 16-bit pictures)."""
     a, b = (_intensity(picture) for picture in (first, second))
+    peak = float(_peak(first.dtype))
     if min(a.shape) < SSIM_WINDOW:
         return 1.0 if np.array_equal(a, b) else 0.0
     count = SSIM_WINDOW * SSIM_WINDOW
@@ -59,7 +63,7 @@ def structural_similarity(first: np.ndarray, second: np.ndarray) -> float:
     var_a = unbiased * (squares[0] - means[0] ** 2)
     var_b = unbiased * (squares[1] - means[1] ** 2)
     covariance = unbiased * (squares[2] - means[0] * means[1])
-    c1, c2 = (0.01 * 255) ** 2, (0.03 * 255) ** 2
+    c1, c2 = (0.01 * peak) ** 2, (0.03 * peak) ** 2
     index = ((2 * means[0] * means[1] + c1) * (2 * covariance + c2)) / \
         ((means[0] ** 2 + means[1] ** 2 + c1) * (var_a + var_b + c2))
     return float(index.mean())
@@ -84,7 +88,10 @@ def compare_pictures(approved: np.ndarray, new: np.ndarray, tolerance: Tolerance
         return Comparison(name, False, f"size {new.shape[1]}x{new.shape[0]}, approved "
                                        f"{approved.shape[1]}x{approved.shape[0]}")
     approved, new = _rgba(approved), _rgba(new)
-    difference = np.abs(approved.astype(np.int16) - new.astype(np.int16)).max(axis=2)
+    if approved.dtype != new.dtype:
+        return Comparison(name, False, f"{_bits(new.dtype)}-bit, approved "
+                                       f"{_bits(approved.dtype)}-bit")
+    difference = np.abs(approved.astype(np.int32) - new.astype(np.int32)).max(axis=2)
     largest = int(difference.max(initial=0))
     fraction = float((difference > tolerance.max_diff).mean())
     ssim = structural_similarity(approved, new) if tolerance.min_ssim is not None else None
@@ -101,33 +108,74 @@ def compare_pictures(approved: np.ndarray, new: np.ndarray, tolerance: Tolerance
                       ssim)
 
 
+def _peak(dtype: np.dtype) -> int:
+    return MAX_LEVEL if dtype == np.uint16 else 255
+
+
+def _bits(dtype: np.dtype) -> int:
+    return 16 if dtype == np.uint16 else 8
+
+
 def _rgba(picture: np.ndarray) -> np.ndarray:
+    """(H, W, 4), 16-bit pictures kept at 16 bits and the others made 8-bit; grey spread to
+    r, g and b, and opaque where there is no alpha."""
     picture = np.asarray(picture)
+    dtype = np.uint16 if picture.dtype == np.uint16 else np.uint8
     if picture.ndim == 2:
-        picture = np.repeat(picture[..., None], 3, axis=2)
-    if picture.shape[2] == 3:
-        picture = np.concatenate([picture, np.full(picture.shape[:2] + (1,), 255, picture.dtype)],
+        picture = picture[..., None]
+    if picture.shape[2] in (1, 2):   # grey, grey and alpha
+        picture = np.concatenate([np.repeat(picture[..., :1], 3, axis=2), picture[..., 1:]],
                                  axis=2)
-    return picture.astype(np.uint8)
+    if picture.shape[2] == 3:
+        opaque = np.full(picture.shape[:2] + (1,), _peak(np.dtype(dtype)), picture.dtype)
+        picture = np.concatenate([picture, opaque], axis=2)
+    return picture.astype(dtype)
+
+
+def _shown(picture: np.ndarray) -> np.ndarray:
+    """The picture as 8-bit RGBA, to look at."""
+    picture = _rgba(picture)
+    if picture.dtype == np.uint16:
+        return np.round(picture / (MAX_LEVEL / 255)).astype(np.uint8)
+    return picture
 
 
 def difference_picture(approved: np.ndarray, new: np.ndarray) -> np.ndarray:
-    """|new - approved| per channel, DIFFERENCE_SCALE times over, on black (opaque)."""
-    if approved.shape[:2] != new.shape[:2]:
+    """|new - approved| per channel, DIFFERENCE_SCALE times over, on black (opaque), as 8-bit
+    levels (a 16-bit picture's difference divided by 257)."""
+    approved, new = _rgba(approved), _rgba(new)
+    if approved.shape[:2] != new.shape[:2] or approved.dtype != new.dtype:
         return np.zeros(new.shape[:2] + (4,), np.uint8) + np.uint8(255)
-    difference = np.abs(_rgba(approved).astype(np.int16) - _rgba(new).astype(np.int16))
-    picture = np.clip(difference * DIFFERENCE_SCALE, 0, 255).astype(np.uint8)
+    difference = np.abs(approved.astype(np.int32) - new.astype(np.int32)) * DIFFERENCE_SCALE
+    if approved.dtype == np.uint16:
+        difference = difference / (MAX_LEVEL / 255)
+    picture = np.clip(difference, 0, 255).astype(np.uint8)
     picture[..., 3] = 255
     return picture
 
 
 def read_picture(path: str) -> np.ndarray:
+    """A picture's levels: a 16-bit grey PNG as uint16. A 16-bit colour PNG is refused, as
+    Pillow reads only the top 8 bits of its channels."""
     import imageio.v3 as iio
 
     try:
-        return np.asarray(iio.imread(path))
+        with open(path, "rb") as stream:
+            head = stream.read(26)
+        picture = None if _is_16_bit_colour_png(head) else np.asarray(iio.imread(path))
     except (OSError, ValueError) as error:
         raise InputError(f"{path}: cannot read the picture ({error})") from None
+    if picture is None:
+        raise InputError(f"{path}: a 16-bit colour PNG, which check cannot read at 16 bits "
+                         "(it reads 8-bit pictures and 16-bit grey ones)")
+    return picture
+
+
+def _is_16_bit_colour_png(head: bytes) -> bool:
+    """From a file's first 26 bytes: the PNG signature, then IHDR's bit depth and colour
+    type (0 grey)."""
+    return head[:8] == b"\x89PNG\r\n\x1a\n" and head[12:16] == b"IHDR" and len(head) == 26 \
+        and head[24] == 16 and head[25] != 0
 
 
 # ----- a folder of pictures against a folder of approved ones
@@ -193,7 +241,7 @@ def _data_uri(picture: np.ndarray | None) -> str:
     if picture is None:
         return ""
     return "data:image/png;base64," + base64.b64encode(
-        encode_image(_rgba(picture), ".png")).decode()
+        encode_image(_shown(picture), ".png")).decode()
 
 
 def report_html(failures: Sequence[Failure], checked: int | None = None,

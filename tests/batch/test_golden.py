@@ -213,3 +213,32 @@ def test_check_compares_16_bit_pictures_at_16_bits(tmp_path, capsys):
     assert main(["check", str(golden), str(new)]) == 2
     error = capsys.readouterr().err.strip().splitlines()
     assert len(error) == 1 and str(new / "depth.png") in error[0] and "16-bit colour" in error[0]
+
+
+def test_update_with_an_approved_picture_and_no_new_one(tmp_path, capsys):
+    """`check --update` does not keep an approved picture that has no new one (the next
+    check would fail again): it says what to do and writes nothing; `--update --prune`
+    removes it (issue 36, item 13)."""
+    golden, new = tmp_path / "golden", tmp_path / "new"
+    for folder in (golden, new):
+        folder.mkdir()
+    gone = np.zeros((4, 5, 4), np.uint8)
+    iio.imwrite(golden / "gone.png", gone)
+    iio.imwrite(golden / "kept.png", gone)
+    changed = np.full((4, 5, 4), 200, np.uint8)
+    iio.imwrite(new / "kept.png", changed)
+    assert main(["check", str(golden), str(new)]) == 1
+    assert "remove it with --update --prune" in capsys.readouterr().out
+    assert main(["check", str(golden), str(new), "--update"]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 1 and str(golden / "gone.png") in error[0] and "--prune" in error[0]
+    assert np.array_equal(iio.imread(golden / "kept.png"), gone)   # nothing approved
+    assert main(["check", str(golden), str(new), "--prune"]) == 2   # --prune alone
+    assert "give both" in capsys.readouterr().err
+    assert (golden / "gone.png").exists()
+    assert main(["check", str(golden), str(new), "--prune", "--update"]) == 0
+    printed = capsys.readouterr()
+    assert f"{golden / 'gone.png'}: removed" in printed.err
+    assert sorted(os.listdir(golden)) == ["kept.png"]
+    assert np.array_equal(iio.imread(golden / "kept.png"), changed)
+    assert main(["check", str(golden), str(new)]) == 0

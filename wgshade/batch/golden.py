@@ -9,11 +9,14 @@ own: 0..255 for 8-bit pictures, 0..65535 for 16-bit ones (wgshade's depth and id
 
 from __future__ import annotations
 
+import argparse
 import base64
 import html
 import os
+import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 
@@ -198,25 +201,65 @@ def pictures_in(folder: str) -> list[str]:
     return sorted(found)
 
 
-def check_folder(golden: str, pictures: str, tolerance: Tolerance, update: bool = False,
-                 report: str | None = None) -> tuple[list[Comparison], list[Failure]]:
+@dataclass(frozen=True)
+class Update:
+    """`check --update` (approve: the new pictures that fail become the approved ones) and
+    `--prune` (remove the approved pictures that have no new one); true when approving."""
+
+    approve: bool = False
+    prune: bool = False
+
+    def __bool__(self) -> bool:
+        return self.approve
+
+
+class UpdateFlag(argparse.Action):
+    """--update and --prune, in either order, as one Update in `update` (the value
+    check_folder takes)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=Update(), **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
+        flag = "prune" if option_string == "--prune" else "approve"
+        setattr(namespace, self.dest, replace(getattr(namespace, self.dest), **{flag: True}))
+
+
+def check_folder(golden: str, pictures: str, tolerance: Tolerance,
+                 update: bool | Update = False, report: str | None = None
+                 ) -> tuple[list[Comparison], list[Failure]]:
     """Every picture of `pictures` against its namesake in `golden`: the comparisons and
     failures (a picture with no approved one, an approved one with no picture, or beyond
-    the tolerance). `update` approves the new ones that fail (copies them into golden)."""
+    the tolerance). `update` approves the new ones that fail (copies them into golden); an
+    approved picture with no new one is then refused unless `update` prunes it (removes it
+    from golden). Nothing is written unless every picture can be read and updated."""
+    chosen = update if isinstance(update, Update) else Update(approve=bool(update))
+    if chosen.prune and not chosen.approve:
+        raise InputError("--prune removes approved pictures with no new one as --update "
+                         "approves the others: give both")
     for folder in (golden, pictures):
-        if not os.path.isdir(folder) and not (update and folder == golden):
+        if not os.path.isdir(folder) and not (chosen.approve and folder == golden):
             raise InputError(f"{folder}: no such folder")
     new_names = pictures_in(pictures)
     approved_names = pictures_in(golden) if os.path.isdir(golden) else []
     if not new_names:
         raise InputError(f"{pictures}: no PNG pictures to check")
+    orphans = [os.path.join(golden, name) for name in approved_names if name not in new_names]
+    if chosen.approve and orphans and not chosen.prune:
+        more = f" (and {len(orphans) - 1} more)" if len(orphans) > 1 else ""
+        raise InputError(f"{orphans[0]}{more}: approved, but no new picture: give it one, or "
+                         "remove it with --update --prune")
     comparisons, failures = [], []
     for name in sorted(set(new_names) | set(approved_names)):
+        if chosen.prune and name not in new_names:
+            continue
         new_path, approved_path = os.path.join(pictures, name), os.path.join(golden, name)
         new = read_picture(new_path) if name in new_names else None
         approved = read_picture(approved_path) if name in approved_names else None
         if new is None:
-            comparison = Comparison(name, False, "approved, but no new picture")
+            comparison = Comparison(name, False, "approved, but no new picture (remove it "
+                                                 "with --update --prune)")
         elif approved is None:
             comparison = Comparison(name, False, "new, with no approved picture")
         else:
@@ -224,15 +267,26 @@ def check_folder(golden: str, pictures: str, tolerance: Tolerance, update: bool 
         comparisons.append(comparison)
         if not comparison.passed:
             failures.append(Failure(comparison, approved, new))
-            if update and new is not None:
-                from wgshade.formats.images import write_bytes_atomically
-
-                os.makedirs(os.path.dirname(os.path.abspath(approved_path)), exist_ok=True)
-                with open(new_path, "rb") as stream:
-                    write_bytes_atomically(approved_path, stream.read())
+    if chosen.approve:
+        _approve(golden, pictures, [failure.comparison.name for failure in failures],
+                 orphans if chosen.prune else [])
     if report is not None:
-        write_report(report, failures, len(comparisons), tolerance, approved=update)
+        write_report(report, failures, len(comparisons), tolerance, approved=chosen.approve)
     return comparisons, failures
+
+
+def _approve(golden: str, pictures: str, names: Sequence[str], pruned: Sequence[str]) -> None:
+    from wgshade.formats.images import write_bytes_atomically
+
+    for name in names:
+        approved_path = os.path.join(golden, name)
+        os.makedirs(os.path.dirname(os.path.abspath(approved_path)), exist_ok=True)
+        with open(os.path.join(pictures, name), "rb") as stream:
+            write_bytes_atomically(approved_path, stream.read())
+    for path in pruned:
+        os.remove(path)
+        warnings.warn(f"{path}: removed, as it has no new picture (--prune)", UserWarning,
+                      stacklevel=3)
 
 
 def _data_uri(picture: np.ndarray | None) -> str:

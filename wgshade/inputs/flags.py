@@ -313,8 +313,12 @@ def build_parser() -> argparse.ArgumentParser:
                        help="and when its structural similarity is below S (0..1)")
     check.add_argument("--report", metavar="FILE.html",
                        help="where to write the report (default PICTURES_DIR/report.html)")
-    check.add_argument("--update", action="store_true",
+    from wgshade.batch.golden import UpdateFlag
+
+    check.add_argument("--update", action=UpdateFlag,
                        help="approve the new pictures that fail: copy them into GOLDEN_DIR")
+    check.add_argument("--prune", action=UpdateFlag, dest="update",
+                       help="with --update: remove the approved pictures that have no new one")
 
     serve = commands.add_parser("serve", help="a live explorer of a scene or mesh in the "
                                               "browser (a local web page)")

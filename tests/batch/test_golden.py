@@ -242,3 +242,35 @@ def test_update_with_an_approved_picture_and_no_new_one(tmp_path, capsys):
     assert sorted(os.listdir(golden)) == ["kept.png"]
     assert np.array_equal(iio.imread(golden / "kept.png"), changed)
     assert main(["check", str(golden), str(new)]) == 0
+
+
+SUBFOLDER_TESTS = '''
+def test_two(golden_picture):
+    golden_picture.check("first", "scene.ray", size=(40, 30))
+    golden_picture.check("second", "scene.ray", mode="flat", size=(40, 30))
+'''
+
+
+def test_the_plugin_reads_scenes_beside_the_test_and_names_every_missing_approval(pytester):
+    """A scene path is read beside the test file, as golden/ is, whatever folder pytest
+    runs in; a first run runs both checks and names both missing approvals (issue 36,
+    item 14)."""
+    folder = pytester.path / "sub"
+    folder.mkdir()
+    shutil.copy(os.path.join(SCENES, "four_modes.ray"), folder / "scene.ray")
+    (folder / "test_sub.py").write_text(SUBFOLDER_TESTS)
+    result = pytester.runpytest_subprocess("-p", "no:cacheprovider", "sub")
+    result.assert_outcomes(failed=1)
+    both = "*no approved picture *sub/golden/first.png, *sub/golden/second.png*"
+    result.stdout.fnmatch_lines([both + "--wgshade-update*"])
+    report = pytester.path / "wgshade-report"
+    assert {"test_two-first.new.png", "test_two-second.new.png"} <= set(os.listdir(report))
+    pytester.runpytest_subprocess("-p", "no:cacheprovider", "sub", "--wgshade-update"
+                                  ).assert_outcomes(passed=1)
+    for name, flags in (("first", []), ("second", ["--mode", "flat"])):
+        expected = str(pytester.path / f"{name}.png")
+        assert main(["render", str(folder / "scene.ray"), "--size", "40x30", *flags,
+                     "-o", expected]) == 0
+        assert np.array_equal(iio.imread(folder / "golden" / f"{name}.png"),
+                              iio.imread(expected))
+    pytester.runpytest_subprocess("-p", "no:cacheprovider", "sub").assert_outcomes(passed=1)

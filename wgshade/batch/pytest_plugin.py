@@ -9,7 +9,8 @@
         golden_picture.check("array", picture)          # or a rendered (H, W, 3|4) array
 
 The approved picture is `golden/NAME.png` beside the test file (the marker's `folder`
-changes that). `pytest --wgshade-update` approves what is rendered; a failure writes the
+changes that), and a scene or mesh path is read beside the test file too. A test runs all
+its checks when approved pictures are missing, and fails at its end naming them all. `pytest --wgshade-update` approves what is rendered; a failure writes the
 approved, new and difference pictures to the report folder (`--wgshade-report`, default
 `wgshade-report` under the root directory) with a `report.html` of every failure.
 """
@@ -42,6 +43,7 @@ def pytest_configure(config: pytest.Config) -> None:
 
 
 _FAILURES = pytest.StashKey[list]()
+_PICTURES = pytest.StashKey["GoldenPictures"]()   # the test's fixture, for its missing ones
 
 
 class GoldenPictures:
@@ -50,13 +52,16 @@ class GoldenPictures:
     def __init__(self, request: pytest.FixtureRequest) -> None:
         marker = request.node.get_closest_marker("wgshade_golden")
         self._settings: dict[str, Any] = dict(marker.kwargs) if marker is not None else {}
-        self._folder = os.path.join(os.path.dirname(str(request.path)),
-                                    self._settings.pop("folder", "golden"))
+        self._here = os.path.dirname(str(request.path))
+        self._folder = os.path.join(self._here, self._settings.pop("folder", "golden"))
         self._config = request.config
         self._test = re.sub(r"[^A-Za-z0-9._-]+", "_", request.node.name)
+        self.missing: list[str] = []   # the approved pictures the checks found missing
+        request.node.stash[_PICTURES] = self
 
     def render(self, subject: Any, **options: Any) -> Any:
-        """A picture from an array (as it is), a Scene, or a scene or mesh file's path."""
+        """A picture from an array (as it is), a Scene, or a scene or mesh file's path
+        (relative to the test file's folder)."""
         import numpy as np
 
         if isinstance(subject, np.ndarray):
@@ -70,7 +75,8 @@ class GoldenPictures:
             from wgshade.inputs.flags import parse_render
             from wgshade.inputs.load import load_input
 
-            subject = load_input(parse_render([os.fspath(subject)], os.fspath(subject)))
+            path = os.path.join(self._here, os.fspath(subject))
+            subject = load_input(parse_render([path], path))
         size = options.pop("size", None)
         return _renderer.render(subject, size=size, **options)
 
@@ -78,7 +84,8 @@ class GoldenPictures:
               max_fraction: float | None = None, min_ssim: float | None = None,
               **options: Any) -> Any:
         """Render `subject` (render's options as keywords) and compare it with golden
-        NAME.png; fails the test beyond the tolerance. Returns the comparison."""
+        NAME.png; fails the test beyond the tolerance. Returns the comparison, or None where
+        there is no approved picture (the test fails at its end, naming every one missing)."""
         from wgshade.batch.golden import Failure, Tolerance, compare_pictures, read_picture
         from wgshade.formats.images import encode_image, write_bytes_atomically
 
@@ -95,9 +102,8 @@ class GoldenPictures:
             return None
         if not os.path.isfile(path):
             self._report(Failure(_missing(name), None, picture))
-            pytest.fail(f"no approved picture {path}: look at the new one in "
-                        f"{self._report_folder()} and approve it with pytest --wgshade-update",
-                        pytrace=False)
+            self.missing.append(path)
+            return None
         comparison = compare_pictures(read_picture(path), picture, tolerance, name)
         if not comparison.passed:
             self._report(Failure(comparison, read_picture(path), picture))
@@ -105,6 +111,12 @@ class GoldenPictures:
                         f"{os.path.join(self._report_folder(), 'report.html')})",
                         pytrace=False)
         return comparison
+
+    def missing_message(self) -> str:
+        some = len(self.missing) > 1
+        return (f"no approved picture {', '.join(self.missing)}: look at the new "
+                f"{'ones' if some else 'one'} in {self._report_folder()} and approve "
+                f"{'them' if some else 'it'} with pytest --wgshade-update")
 
     def _report_folder(self) -> str:
         chosen = self._config.getoption("wgshade_report")
@@ -139,6 +151,16 @@ def _missing(name: str) -> Any:
 @pytest.fixture
 def golden_picture(request: pytest.FixtureRequest) -> GoldenPictures:
     return GoldenPictures(request)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item: pytest.Item) -> Any:
+    """A test whose checks found approved pictures missing fails once they have all run."""
+    result = yield
+    pictures = item.stash.get(_PICTURES, None)
+    if pictures is not None and pictures.missing:
+        pytest.fail(pictures.missing_message(), pytrace=False)
+    return result
 
 
 def pytest_sessionfinish(session: pytest.Session) -> None:

@@ -19,6 +19,7 @@ from wgshade.scene.camera import Camera
 from wgshade.scene.errors import InputError
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import RenderOptions
+from wgshade.trace.offsets import ray_offset
 
 if TYPE_CHECKING:
     from wgshade.gpu.context import GpuContext
@@ -27,11 +28,6 @@ if TYPE_CHECKING:
 # Depth is reversed floating point (near / distance): its precision is relative at every
 # distance, so a near plane this close costs no precision further off.
 NEAREST_FRACTION = 1e-9
-# The trace mode's rays start this far off a surface, as a fraction of the scene's size: far
-# enough past the 32-bit rounding of a point rebuilt from depth (about 1e-7 of its distance)
-# that a surface does not shadow itself, near enough that a shadow cast by a touching object
-# starts where it touches.
-RAY_OFFSET = 1e-4
 
 
 def light_kinds(scene: Scene) -> tuple[int, ...]:
@@ -50,12 +46,12 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
                  any(obj.material.translucency > 0.0 for obj in scene.objects))
 
 
-def ray_offset(geometry: SceneGeometry) -> float:
+def scene_ray_offset(geometry: SceneGeometry) -> float:
+    """How far off a surface the trace mode's rays start, for this geometry."""
     if not geometry.draws:
         return 0.0
-    low = np.min([draw.low for draw in geometry.draws], axis=0)
-    high = np.max([draw.high for draw in geometry.draws], axis=0)
-    return RAY_OFFSET * float(np.linalg.norm(high - low))
+    return ray_offset(np.min([draw.low for draw in geometry.draws], axis=0),
+                      np.max([draw.high for draw in geometry.draws], axis=0))
 
 
 def depth_range(camera: Camera, draws: list[Draw]) -> tuple[float, float]:
@@ -239,7 +235,7 @@ def frame_uniform(scene: Scene, options: RenderOptions, geometry: SceneGeometry,
     frame["wire"] = (*options.wire_colour, options.line_width)
     frame["viewport"] = (window[2], window[3], window[0], window[1])
     frame["light_limit"] = 1.0 / max(len(scene.lights), 1)
-    frame["ray_offset"] = ray_offset(geometry)
+    frame["ray_offset"] = scene_ray_offset(geometry)
     frame["orthographic"] = float(camera.orthographic)
     frame["ray_tree"] = (*options.cutoff, options.maxdepth)
     frame["background"] = (*scene.background, 1.0)

@@ -49,6 +49,7 @@ from wgshade.scene.errors import InputError
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import check_radiosity
 from wgshade.trace import bvh
+from wgshade.trace.offsets import ray_offset
 
 # A far shooter's factors to a patch cut 4 x 4 are decided by 4 of its elements' rays (the
 # probes) where they agree and the shooter brings an element at most this much light (pixel
@@ -63,7 +64,6 @@ SAMPLE_LEVEL = 4                  # the shooter sampled at 4^2 = 16 points
 SHOOT_SHARE = 0.5
 MAX_SHOOTERS = 1024
 PASSES_PER_SUBMIT = 8
-RAY_OFFSET = 1e-4                 # of the scene's size, as the trace mode's
 # Each patch's form factors to every element are kept (a patch shoots several times) where they
 # take at most this much memory.
 FACTOR_BYTES = 256 << 20
@@ -108,8 +108,8 @@ class Solver:
         patches = len(elements.patch_areas)
         count = patches * ELEMENTS_PER_PATCH
         # how far off a surface its visibility rays start, direct light's and the shots'
-        self.ray_offset = RAY_OFFSET * float(np.ptp(elements.corners.reshape(-1, 3),
-                                                    axis=0).max())
+        corners = elements.corners.reshape(-1, 3)
+        self.ray_offset = ray_offset(corners.min(axis=0), corners.max(axis=0))
         self.samples = _sample_weights(SAMPLE_LEVEL)
         solve = np.array([count, len(self.samples), 0, patches], np.uint32)
         solve[2] = np.float32(self.ray_offset).view(np.uint32)

@@ -16,6 +16,7 @@ from __future__ import annotations
 import base64
 import json
 import os
+import socket
 import tempfile
 import threading
 from http import HTTPStatus
@@ -36,15 +37,27 @@ PAGES = {"/": ("index.html", "text/html; charset=utf-8"),
          "/explorer.css": ("explorer.css", "text/css; charset=utf-8")}
 
 
+def address_family(host: str, port: int) -> socket.AddressFamily:
+    """The family of the address `host` names (IPv6 for ::1 or ::); OSError if none."""
+    found = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM, flags=socket.AI_PASSIVE)
+    return found[0][0]
+
+
+def host_and_port(host: str, port: int) -> str:
+    return f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
+
+
 class ExplorerServer(ThreadingHTTPServer):
     daemon_threads = True
 
     def __init__(self, address: tuple[str, int], explorer: Any) -> None:
-        super().__init__(address, ExplorerHandler)
         self.explorer = explorer
         self.newest: dict[str, int] = {}     # each page's newest request number
         self.newest_lock = threading.Lock()
+        # before binding: a bind that fails calls server_close, which removes it
         self.uploads = tempfile.TemporaryDirectory(prefix="wgshade-uploads-")
+        self.address_family = address_family(*address)
+        super().__init__(address, ExplorerHandler)
 
     def server_close(self) -> None:
         super().server_close()
@@ -203,7 +216,8 @@ def serve(source: str, host: str = "127.0.0.1", port: int = 8000,
     try:
         server = ExplorerServer((host, port), explorer)
     except OSError as error:
-        raise InputError(f"cannot listen on {host}:{port} ({error.strerror})") from None
+        raise InputError(f"cannot listen on {host_and_port(host, port)} "
+                         f"({error.strerror or error})") from None
     with server:
         if ready is not None:
             ready(server)

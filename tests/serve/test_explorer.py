@@ -123,8 +123,8 @@ def test_bad_requests_say_why_and_change_nothing(server, tmp_path):
     assert call(server, "/api/nothing")[0] == 404
     host, port = server.server_address[:2]
     with socket.create_connection((host, port), timeout=10) as raw:   # a body said to be 1 GB
-        raw.sendall(b"POST /api/render HTTP/1.1\r\nHost: x\r\nContent-Length: 1000000000"
-                    b"\r\n\r\n{}")
+        raw.sendall(f"POST /api/render HTTP/1.1\r\nHost: {host}:{port}\r\n"
+                    "Content-Length: 1000000000\r\n\r\n{}".encode())
         answer = b""
         while chunk := raw.recv(4096):   # the server answers, then closes the connection
             answer += chunk
@@ -230,3 +230,45 @@ def test_pick_names_the_object_under_a_pixel(server):
         assert status == 200
         found.append(json.loads(answer)["object"])
     assert found[0] is None and sorted({f for f in found if f is not None}) == [0, 1, 2, 3, 4]
+
+
+def test_requests_for_another_host_or_from_another_site_are_refused(server, tmp_path):
+    port = server.server_address[1]
+    before = call(server, "/api/state")[1]
+    for host in ("evil.example", f"evil.example:{port}", "127.0.0.1", f"127.0.0.1:{port + 1}",
+                 f"localhost.evil.example:{port}", f"127.0.0.2:{port}", f"[::1]x:{port}", ""):
+        status, answer = call(server, "/api/scene.ray", headers={"Host": host})
+        assert status == 403 and "host" in json.loads(answer)["error"], host
+    for host in (f"127.0.0.1:{port}", f"localhost:{port}", f"LocalHost:{port}"):
+        assert call(server, "/api/scene.ray", headers={"Host": host})[0] == 200, host
+    upload = f'sphere 1 0 0 0\nlight 1 point 0 -5 5\n'.encode()
+    foreign = [{"Origin": "http://evil.example"}, {"Origin": "null"},
+               {"Origin": f"https://127.0.0.1:{port}"},
+               {"Origin": f"http://127.0.0.1:{port}", "Sec-Fetch-Site": "cross-site"}]
+    for headers in foreign:
+        for path, body in (("/api/upload?name=mine.ray", upload),
+                           ("/api/render", json.dumps({"settings": {"gamma": 2.0}}).encode()),
+                           ("/api/pick", json.dumps({"x": 1, "y": 1}).encode())):
+            status, answer = call(server, path, body, headers)
+            assert status == 403 and "another site" in json.loads(answer)["error"], headers
+    assert call(server, "/api/state")[1] == before   # nothing changed
+    same_site = {"Origin": f"http://127.0.0.1:{port}", "Sec-Fetch-Site": "same-origin"}
+    assert call(server, "/api/render", json.dumps({"settings": {"gamma": 2.0}}).encode(),
+                same_site)[0] == 200
+    assert call(server, "/api/upload?name=mine.ray", upload, same_site)[0] == 200
+
+
+@pytest.mark.parametrize("bound, allowed, refused", [
+    ("127.0.0.1", ["127.0.0.1:8000", "localhost:8000"],
+     ["evil.example:8000", "192.0.2.7:8000", "127.0.0.1:8001", "127.0.0.1"]),
+    ("::1", ["[::1]:8000", "[0:0:0:0:0:0:0:1]:8000", "localhost:8000"],
+     ["::1:8000", "[::1]", "evil.example:8000", "127.0.0.1:8000"]),
+    ("0.0.0.0", ["192.0.2.7:8000", "[fd00::2]:8000", "localhost:8000"],
+     ["evil.example:8000", "192.0.2.7:8001"]),
+])
+def test_the_host_names_a_served_address_answers_to(bound, allowed, refused):
+    from wgshade.serve.server import HostNames
+
+    names = HostNames(bound, bound, 8000)
+    assert all(names.allows(header) for header in allowed), allowed
+    assert not any(names.allows(header) for header in refused), refused

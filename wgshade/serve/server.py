@@ -14,6 +14,7 @@ request is answered with a one-line error and changes nothing.
 from __future__ import annotations
 
 import base64
+import ipaddress
 import json
 import os
 import socket
@@ -47,6 +48,61 @@ def host_and_port(host: str, port: int) -> str:
     return f"[{host}]:{port}" if ":" in host else f"{host}:{port}"
 
 
+def canonical_host(name: str) -> str:
+    """A host name lower-cased, an IP address in its one written form."""
+    try:
+        return str(ipaddress.ip_address(name))
+    except ValueError:
+        return name.lower().rstrip(".")
+
+
+def split_host(header: str) -> tuple[str, int | None]:
+    """A Host header's name (an IPv6 address without its brackets) and port: 80 where it
+    gives none, None where it is not a number."""
+    header = header.strip()
+    if header.startswith("["):
+        name, _, rest = header[1:].partition("]")
+    else:
+        name, colon, port = header.partition(":")
+        rest = colon + port
+    if not rest:
+        return name, 80
+    return name, int(rest[1:]) if rest[0] == ":" and rest[1:].isdigit() else None
+
+
+class HostNames:
+    """The names a request's Host may give for the address served: the address, the name it
+    was given as, localhost where a loopback or every address is served, and this machine's
+    names and any of its addresses where every address is. A page of another site whose
+    name resolves to this machine (DNS rebinding) sends its own name, and is refused."""
+
+    def __init__(self, given: str, bound: str, port: int) -> None:
+        self.port = port
+        served = ipaddress.ip_address(bound)
+        self.any_address = served.is_unspecified
+        self.names = {canonical_host(given), canonical_host(bound)}
+        if served.is_loopback or served.is_unspecified:
+            self.names.add("localhost")
+        if not served.is_loopback:
+            self.names |= {canonical_host(socket.gethostname()),
+                           canonical_host(socket.getfqdn())}
+
+    def allows(self, header: str | None) -> bool:
+        name, port = split_host(header or "")
+        if port != self.port:
+            return False
+        name = canonical_host(name)
+        return name in self.names or (self.any_address and _is_address(name))
+
+
+def _is_address(name: str) -> bool:
+    try:
+        ipaddress.ip_address(name)
+        return True
+    except ValueError:
+        return False
+
+
 class ExplorerServer(ThreadingHTTPServer):
     daemon_threads = True
 
@@ -58,6 +114,7 @@ class ExplorerServer(ThreadingHTTPServer):
         self.uploads = tempfile.TemporaryDirectory(prefix="wgshade-uploads-")
         self.address_family = address_family(*address)
         super().__init__(address, ExplorerHandler)
+        self.host_names = HostNames(address[0], *self.server_address[:2])
 
     def server_close(self) -> None:
         super().server_close()
@@ -110,6 +167,29 @@ class ExplorerHandler(BaseHTTPRequestHandler):
             raise InputError(f"request body over {limit} bytes")
         return self.rfile.read(int(length))
 
+    def _refused_host(self) -> bool:
+        """Whether the request's Host is not the address served (answered 403 if so)."""
+        if self.server.host_names.allows(self.headers.get("Host")):
+            return False
+        self._error(f"this server does not serve the host {self.headers.get('Host')!r}",
+                    HTTPStatus.FORBIDDEN)
+        return True
+
+    def _refused_origin(self) -> bool:
+        """Whether a state-changing request comes from a page of another site (403 if so):
+        a browser names the page's origin in every POST, and fetch metadata where it can."""
+        origin, site = self.headers.get("Origin"), self.headers.get("Sec-Fetch-Site")
+        foreign = site is not None and site not in ("same-origin", "none")
+        if origin is not None:
+            parts = urlparse(origin)
+            foreign |= parts.scheme != "http" or parts.netloc.lower() != \
+                self.headers.get("Host", "").strip().lower() or bool(parts.path)
+        if not foreign:
+            return False
+        self._error(f"requests from another site ({origin or site}) are refused",
+                    HTTPStatus.FORBIDDEN)
+        return True
+
     def _settings(self) -> dict[str, Any]:
         body = self._body(MAX_SETTINGS_BYTES)
         try:
@@ -123,6 +203,8 @@ class ExplorerHandler(BaseHTTPRequestHandler):
     # ----- routes
 
     def do_GET(self) -> None:
+        if self._refused_host():
+            return
         path = urlparse(self.path).path
         try:
             if path in PAGES:
@@ -145,6 +227,9 @@ class ExplorerHandler(BaseHTTPRequestHandler):
     do_HEAD = do_GET
 
     def do_POST(self) -> None:
+        if self._refused_host() or self._refused_origin():
+            self.close_connection = True   # its body, unread, is not taken for a request
+            return
         path = urlparse(self.path).path
         try:
             if path == "/api/render":

@@ -272,3 +272,21 @@ def test_the_host_names_a_served_address_answers_to(bound, allowed, refused):
     names = HostNames(bound, bound, 8000)
     assert all(names.allows(header) for header in allowed), allowed
     assert not any(names.allows(header) for header in refused), refused
+
+
+def test_a_refused_request_changes_nothing_it_named(server):
+    render(server, {"diffuse": [0.2, 0.5, 0.3]})
+    shown = render(server, {}, seq=2)
+    refused = {"polygons": "ico 1 (80)", "width": 16, "height": 2048}   # no picture: fov
+    status, answer = call(server, "/api/render", json.dumps(
+        {"client": "test", "seq": 3, "settings": refused}).encode())
+    assert status == 400 and "field of view" in json.loads(answer)["error"]
+    status, state = call(server, "/api/state")
+    assert status == 200 and json.loads(state)["state"] == shown["state"]
+    again = render(server, {}, seq=4)
+    assert np.array_equal(pictures(again)[0], pictures(shown)[0])
+    # the same tessellation asked for alone is taken, and the diffuse edit stays
+    cut = render(server, {"polygons": "ico 1 (80)"}, seq=5)
+    assert cut["state"]["polygons"] == "ico 1 (80)"
+    assert cut["state"]["diffuse"] == [0.2, 0.5, 0.3]
+    assert not np.array_equal(pictures(cut)[0], pictures(shown)[0])

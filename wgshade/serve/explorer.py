@@ -128,6 +128,11 @@ def _loaded(path: str, polygons: str = "file") -> Scene:
                           else Tessellation(sphere_grid=grid))
 
 
+def _material_settings(material: Material) -> dict[str, Any]:
+    return {"ambient": list(material.ambient), "diffuse": list(material.diffuse),
+            "specular_colour": list(material.specular), "specpow": material.specpow}
+
+
 class Explorer:
     """A scene and the settings applied to it; safe to share between threads."""
 
@@ -162,13 +167,7 @@ class Explorer:
             "attenuation": list(light.attenuation) if light is not None else [1.0, 0.0, 0.0],
         }
         self.materials = {index: obj.material for index, obj in enumerate(self.base.objects)}
-        self._material_state()
-
-    def _material_state(self) -> None:
-        material = self.materials.get(self.state["object"], Material())
-        self.state.update({"ambient": list(material.ambient), "diffuse": list(material.diffuse),
-                           "specular_colour": list(material.specular),
-                           "specpow": material.specpow})
+        self.state.update(_material_settings(self.materials.get(0, Material())))
 
     def load(self, path: str) -> None:
         """Another scene or mesh file (a user's upload): the settings start afresh."""
@@ -177,7 +176,8 @@ class Explorer:
             self.path = path
 
     def update(self, changes: Mapping[str, Any]) -> None:
-        """Take the changed settings, all checked first: a bad one changes nothing."""
+        """Take the changed settings, all checked first and then taken together: a request
+        refused for any of them changes nothing (not the tessellation, nor a material)."""
         if not isinstance(changes, Mapping):
             raise InputError("settings must be an object of name: value")
         checked = {}
@@ -186,34 +186,35 @@ class Explorer:
                 raise InputError(f"unknown setting {name!r}")
             checked[name] = SETTINGS[name].check(name, value)
         with self.lock:
-            candidate = {**self.state, **checked}
-            if candidate["object"] >= max(len(self.base.objects), 1):
-                raise InputError(f"object: the scene has {len(self.base.objects)} objects")
-            if candidate["polygons"] != self.state["polygons"] and self.path is not None:
-                kept = {key: candidate[key] for key in candidate if key not in (
-                    "polygons", "object", *MATERIAL_SETTINGS)}
-                self._load(self.path, candidate["polygons"])
-                self.state.update(kept)
+            state = {**self.state, **checked}
+            base, materials = self.base, dict(self.materials)
+            if state["polygons"] != self.state["polygons"] and self.path is not None:
+                base = _loaded(self.path, state["polygons"])   # the same objects, cut anew
+                if len(base.objects) != len(self.base.objects):
+                    materials = {index: obj.material for index, obj in enumerate(base.objects)}
+            if state["object"] >= max(len(base.objects), 1):
+                raise InputError(f"object: the scene has {len(base.objects)} objects")
+            if state["object"] != self.state["object"]:   # show the picked one's material
+                state.update(_material_settings(materials.get(state["object"], Material())))
+            elif state["preset"] != "none":
+                materials[state["object"]] = BRASS[state["preset"]]
+                state.update(_material_settings(BRASS[state["preset"]]))
+            else:
+                material = materials.get(state["object"], Material())
+                materials[state["object"]] = replace(material, **{
+                    field: tuple(state[name]) if isinstance(state[name], list) else state[name]
+                    for name, field in MATERIAL_SETTINGS.items()})
+            state["preset"] = "none"
             try:
-                self._scene_from(candidate)   # the camera and lights it makes must be valid
+                self._scene_from(state, base, materials)   # its camera and lights must be valid
             except InputError as error:
                 raise InputError(f"these settings make no picture: {error}") from None
-            object_changed = candidate["object"] != self.state["object"]
-            self.state = candidate
-            if object_changed:
-                self._material_state()
-            elif candidate["preset"] != "none":
-                self.materials[candidate["object"]] = BRASS[candidate["preset"]]
-                self._material_state()
-            else:
-                material = self.materials.get(candidate["object"], Material())
-                self.materials[candidate["object"]] = replace(material, **{
-                    field: tuple(candidate[name]) if isinstance(candidate[name], list)
-                    else candidate[name] for name, field in MATERIAL_SETTINGS.items()})
-            self.state["preset"] = "none"
+            self.base, self.materials, self.state = base, materials, state
 
-    def _scene_from(self, state: dict[str, Any]) -> Scene:
-        base = self.base
+    def _scene_from(self, state: dict[str, Any], base: Scene | None = None,
+                    materials: dict[int, Material] | None = None) -> Scene:
+        base = base if base is not None else self.base
+        materials = materials if materials is not None else self.materials
         camera = replace(base.camera.with_size(state["width"], state["height"]),
                          eye=tuple(state["eye"]), look=tuple(state["look"]), fov=state["fov"],
                          vfov=None, principal=None)
@@ -229,7 +230,7 @@ class Explorer:
                 lights[0] = replace(first, position=tuple(state["light"]),
                                     colour=tuple(state["light_colour"]),
                                     attenuation=tuple(state["attenuation"]))
-        objects = [replace(obj, material=self.materials.get(index, obj.material))
+        objects = [replace(obj, material=materials.get(index, obj.material))
                    for index, obj in enumerate(base.objects)]
         options = replace(base.options, specular=state["specular"], power=state["power"],
                           model=state["model"], fresnel=state["fresnel"],

@@ -290,3 +290,36 @@ def test_a_refused_request_changes_nothing_it_named(server):
     assert cut["state"]["polygons"] == "ico 1 (80)"
     assert cut["state"]["diffuse"] == [0.2, 0.5, 0.3]
     assert not np.array_equal(pictures(cut)[0], pictures(shown)[0])
+
+
+def test_an_upload_includes_no_python_file_nor_one_of_pythons_folders(server, tmp_path):
+    import sys
+
+    secret = tmp_path / "secret.py"
+    secret.write_text("light 1 point 0 -5 5\nTOKEN = 'do not show'\n")
+    venv_file = os.path.join(sys.prefix, "pyvenv.cfg")
+    for outside in (str(secret), os.__file__, venv_file):
+        if not os.path.isfile(outside):
+            continue
+        scene = f'#include "{outside}"\nsphere 1 0 0 0\n'.encode()
+        status, answer = call(server, "/api/upload?name=sneaky.ray", scene)
+        error = json.loads(answer)["error"]
+        assert status == 400 and "outside the files it may read" in error, (outside, error)
+        assert "TOKEN" not in error
+    assert json.loads(call(server, "/api/state")[1])["name"] == "brass.ray"
+
+
+@pytest.mark.parametrize("extension", ["ply", "stl", "off", "glb", "gltf"])
+def test_an_upload_of_each_mesh_format_loads_confined(server, extension, tmp_path):
+    import trimesh
+
+    mesh = trimesh.creation.icosphere(subdivisions=1)
+    path = tmp_path / f"ball.{extension}"
+    if extension == "gltf":   # one file: its buffers inside it
+        path.write_bytes(trimesh.exchange.gltf.export_gltf(
+            trimesh.Scene(mesh), embed_buffers=True)["model.gltf"])
+    else:
+        mesh.export(str(path))
+    status, answer = call(server, f"/api/upload?name=ball.{extension}", path.read_bytes())
+    assert status == 200, answer
+    assert json.loads(answer)["objects"] and json.loads(answer)["name"] == f"ball.{extension}"

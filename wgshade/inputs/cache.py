@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import contextvars
 import gc
+import errno
 import hashlib
 import os
 import sys
@@ -20,6 +21,7 @@ from collections import OrderedDict
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
+from types import FrameType
 from typing import Any
 
 Digests = dict[str, "str | None"]   # files by real path: the SHA-256 of their bytes
@@ -40,6 +42,9 @@ _hook_installed = False
 _PYTHON_FILES = (".py", ".pyc", ".so", ".pyd")
 # Nor is the state of the process or the machine: its bytes change from one read to the next.
 _PSEUDO_FOLDERS = ("/proc/", "/sys/", "/dev/")
+# The import system's own frames: frozen in CPython, its source files where it is not.
+_IMPORT_SYSTEM = ("<frozen importlib.", "<frozen zipimport>",
+                  os.path.join(os.path.dirname(os.__file__), "importlib", "_bootstrap"))
 _WRITING = os.O_WRONLY | os.O_RDWR | os.O_APPEND | os.O_CREAT
 # A garbage collection runs gc.callbacks and finalizers in whichever thread it interrupts
 # (Dask's memory monitor reads /proc/<pid>/statm so, in the middle of a scene's loading):
@@ -66,10 +71,10 @@ def _on_audit(event: str, arguments: tuple[Any, ...]) -> None:
     if mode is None and isinstance(flags, int) and flags & _WRITING:
         return
     real = os.path.realpath(os.fsdecode(path))
+    if folder is not None and not real.startswith(folder) and not _importing():
+        raise PermissionError(errno.EACCES, "outside the files it may read", os.fsdecode(path))
     if real.endswith(_PYTHON_FILES) or real.startswith(_python_folders()):
         return
-    if folder is not None and not real.startswith(folder):
-        raise PermissionError(f"{os.fsdecode(path)}: outside the files it may read")
     if record is not None and not getattr(_collecting, "active", False) \
             and not real.startswith(_PSEUDO_FOLDERS):
         record.opened.add(real)
@@ -92,6 +97,18 @@ def _bracket_collections() -> None:
             gc.callbacks.remove(callback)
     gc.callbacks.append(_collection_ends)   # the end first: no collection left marked
     gc.callbacks.insert(0, _collection_starts)
+
+
+def _importing() -> bool:
+    """Whether the open being audited is made while a module is imported (lazily, by the
+    import system or a loader of its own such as pytest's): an import system frame among
+    open's callers. An input's open is never made by an import."""
+    caller: FrameType | None = sys._getframe(2)   # past this function's and the hook's
+    while caller is not None:
+        if caller.f_code.co_filename.startswith(_IMPORT_SYSTEM):
+            return True
+        caller = caller.f_back
+    return False
 
 
 def _install_hook() -> None:

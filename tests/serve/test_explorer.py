@@ -56,10 +56,10 @@ def call(server: ExplorerServer, path: str, body: bytes | None = None,
         return error.code, error.read()
 
 
-def render(server: ExplorerServer, settings: dict, seq: int = 1, client: str = "test"
+def render(server: ExplorerServer, settings: dict, seq: int = 1, session: str = ""
            ) -> dict:
-    status, body = call(server, "/api/render",
-                        json.dumps({"client": client, "seq": seq, "settings": settings}).encode())
+    status, body = call(server, f"/api/render?session={session}",
+                        json.dumps({"seq": seq, "settings": settings}).encode())
     document = json.loads(body)
     assert status == 200, document
     return document
@@ -174,7 +174,7 @@ def test_a_burst_of_hostile_requests_leaves_it_serving(server):
                     pass
         elif kind == 1:
             settings = {generator.choice(names): generator.choice(values)}
-            body = json.dumps({"client": "hostile", "seq": index, "settings": settings},
+            body = json.dumps({"seq": index, "settings": settings},
                               default=str).replace("NaN", "1e999").encode()
             call(server, "/api/render", body)
         elif kind == 2:
@@ -206,7 +206,7 @@ def test_requests_overtaken_while_waiting_are_dropped(server):
     answers: dict[int, dict] = {}
 
     def send(seq: int) -> None:
-        answers[seq] = render(server, {"specpow": 10.0 + seq}, seq=seq, client="racer")
+        answers[seq] = render(server, {"specpow": 10.0 + seq}, seq=seq, session="racer")
 
     with server.explorer.lock:   # the renderer is busy: both requests wait
         first = threading.Thread(target=send, args=(1,))
@@ -279,7 +279,7 @@ def test_a_refused_request_changes_nothing_it_named(server):
     shown = render(server, {}, seq=2)
     refused = {"polygons": "ico 1 (80)", "width": 16, "height": 2048}   # no picture: fov
     status, answer = call(server, "/api/render", json.dumps(
-        {"client": "test", "seq": 3, "settings": refused}).encode())
+        {"seq": 3, "settings": refused}).encode())
     assert status == 400 and "field of view" in json.loads(answer)["error"]
     status, state = call(server, "/api/state")
     assert status == 200 and json.loads(state)["state"] == shown["state"]
@@ -323,3 +323,75 @@ def test_an_upload_of_each_mesh_format_loads_confined(server, extension, tmp_pat
     status, answer = call(server, f"/api/upload?name=ball.{extension}", path.read_bytes())
     assert status == 200, answer
     assert json.loads(answer)["objects"] and json.loads(answer)["name"] == f"ball.{extension}"
+
+
+def state_of(server: ExplorerServer, session: str) -> dict:
+    status, body = call(server, f"/api/state?session={session}")
+    assert status == 200, body
+    return json.loads(body)
+
+
+def test_each_page_has_its_own_scene_and_settings(server, tmp_path):
+    starting = state_of(server, "b")["state"]
+    first_b = render(server, {"light": [1.0, -5.0, 5.0]}, session="b")
+    render(server, {"mode": "flat", "gamma": 2.2, "compare": "gouraud"}, session="a")
+    again_b = render(server, {}, seq=2, session="b")
+    assert again_b["state"] == first_b["state"] and len(again_b["panes"]) == 1
+    assert np.array_equal(pictures(again_b)[0], pictures(first_b)[0])
+    assert state_of(server, "c")["state"] == starting   # a new page: the scene as started
+    assert state_of(server, "a")["state"]["gamma"] == 2.2
+    import trimesh
+
+    mesh = tmp_path / "ball.obj"
+    trimesh.creation.icosphere(subdivisions=2).export(str(mesh))
+    assert call(server, "/api/upload?name=ball.obj&session=a", mesh.read_bytes())[0] == 200
+    assert state_of(server, "a")["name"] == "ball.obj"
+    assert state_of(server, "b")["name"] == "brass.ray"
+    assert b"ball" not in call(server, "/api/scene.ray?session=b")[1]
+    # one device: every page's explorer renders with the server's one renderer
+    assert server.sessions.get("a").renderer is server.sessions.get("b").renderer \
+        is server.explorer.renderer
+
+
+def test_two_pages_dragging_at_once_each_see_their_own_light(server):
+    seen: dict[str, list[float]] = {"a": [], "b": []}
+
+    def drag(session: str, start: float) -> None:
+        for step in range(12):   # a move, then a picture of no change (a slider elsewhere)
+            render(server, {"light": [start + 0.2 * step, -6.0, 5.0]}, seq=2 * step + 1,
+                   session=session)
+            answer = render(server, {}, seq=2 * step + 2, session=session)
+            seen[session].append(answer["state"]["light"][0])
+
+    threads = [threading.Thread(target=drag, args=(name, start))
+               for name, start in (("a", -3.0), ("b", 3.0))]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(120)
+    assert seen["a"] == pytest.approx([-3.0 + 0.2 * step for step in range(12)])
+    assert seen["b"] == pytest.approx([3.0 + 0.2 * step for step in range(12)])
+
+
+def test_the_least_recently_used_sessions_are_dropped(server, tmp_path):
+    sessions = server.sessions
+    sessions.limit, sessions.uploaded_limit = 3, 1
+    starting = state_of(server, "fresh")["state"]["gamma"]
+    for index, name in enumerate(["s0", "s1", "s2", "s3"]):
+        render(server, {"gamma": 1.5 + 0.1 * index}, session=name)
+    assert len(sessions) == 3
+    assert state_of(server, "s0")["state"]["gamma"] == starting   # dropped: afresh
+    assert [state_of(server, name)["state"]["gamma"] for name in ("s1", "s2", "s3")] == \
+        pytest.approx([1.6, 1.7, 1.8])
+    scene = b"light 1 point 0 -5 5\nsphere 1 0 0 0\n"
+    assert call(server, "/api/upload?name=one.ray&session=s1", scene)[0] == 200
+    folder = sessions._kept["s1"].folder
+    assert folder is not None and os.path.isdir(folder)
+    assert call(server, "/api/upload?name=two.ray&session=s2", scene)[0] == 200
+    assert state_of(server, "s1")["name"] == "brass.ray"   # one page with an upload kept
+    assert state_of(server, "s2")["name"] == "two.ray" and not os.path.exists(folder)
+    # a refused request keeps no session
+    status, _ = call(server, "/api/render?session=new", json.dumps(
+        {"seq": 1, "settings": {"gamma": "x"}}).encode())
+    assert status == 400 and "new" not in sessions._kept
+    assert call(server, "/api/state?session=../x")[0] == 400

@@ -49,12 +49,17 @@ def settled(driver, server=None, timeout: float = 60.0) -> None:
                 " && image.naturalWidth > 0;"):
             if server is None:
                 return
-            now = call(server, "/api/state")[1]
+            now = call(server, page_api(driver, "state"))[1]
             if now == last:
                 return
             last = now
         time.sleep(0.2)
     raise AssertionError("the page never showed a settled picture")
+
+
+def page_api(driver, action: str) -> str:
+    """The path of an action of the page's own session."""
+    return f"/api/{action}?session={driver.execute_script('return session;')}"
 
 
 SHOWN = """
@@ -79,7 +84,7 @@ def test_the_page_in_chromium_shows_what_its_scene_file_renders(browser, rendere
     try:
         browser.get(address(server, "/"))
         settled(browser)
-        before = json.loads(call(server, "/api/state")[1])["state"]
+        before = json.loads(call(server, page_api(browser, "state"))[1])["state"]
         gamma = browser.find_element(By.CSS_SELECTOR, "input[data-setting=gamma]")
         for _ in range(30):   # key by key until the slider has moved well down
             gamma.send_keys(Keys.ARROW_LEFT)
@@ -90,14 +95,14 @@ def test_the_page_in_chromium_shows_what_its_scene_file_renders(browser, rendere
         ActionChains(browser).move_to_element(picture).click_and_hold().move_by_offset(
             25, -15).move_by_offset(15, -10).release().perform()
         settled(browser, server)
-        after = json.loads(call(server, "/api/state")[1])["state"]
+        after = json.loads(call(server, page_api(browser, "state"))[1])["state"]
         assert after["gamma"] == pytest.approx(float(gamma.get_attribute("value")))
         assert after["gamma"] < before["gamma"] - 0.1
         assert after["light"] != before["light"]
         width, height, data = browser.execute_script(SHOWN)
         shown = np.array(data, np.int64).reshape(height, width, 4)
         scene_file = tmp_path / "explored.ray"
-        scene_file.write_bytes(call(server, "/api/scene.ray")[1])
+        scene_file.write_bytes(call(server, page_api(browser, "scene.ray"))[1])
         assert main(["render", str(scene_file), "-o", str(tmp_path / "again.png")]) == 0
         again = np.asarray(Image.open(tmp_path / "again.png")).astype(np.int64)
         assert shown.shape == again.shape == (120, 160, 4)

@@ -9,10 +9,12 @@ now in the scene language, so that `wgshade render` draws the same picture again
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import threading
 import warnings
+from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Any
@@ -137,18 +139,55 @@ class Explorer:
     """A scene and the settings applied to it; safe to share between threads."""
 
     def __init__(self, source: str | Scene, renderer: Any = None,
-                 size: tuple[int, int] | None = None) -> None:
+                 size: tuple[int, int] | None = None, lock: Any = None,
+                 confine: str | None = None) -> None:
+        """`confine`: a folder beyond which loading `source` (and its tessellations) may
+        read nothing (an upload's)."""
         from wgshade.renderer import Renderer
 
         self.renderer = renderer if renderer is not None else Renderer()
-        self.lock = threading.RLock()   # the server holds it across update and render
+        # the server holds it across update and render; Explorers of one renderer share it
+        self.lock = lock if lock is not None else threading.RLock()
         self.path = source if isinstance(source, str) else None
+        self.confine = confine
+        self._cut: OrderedDict[str, Scene] = OrderedDict()   # the file's scene by polygons
         self._load(source)
         if size is not None:
             self.update({"width": size[0], "height": size[1]})
+        self._first = (self.base, copy.deepcopy(self.state), dict(self.materials))
 
-    def _load(self, source: str | Scene, polygons: str = "file") -> None:
-        self.base = _loaded(source, polygons) if isinstance(source, str) else source
+    def fresh(self) -> Explorer:
+        """An Explorer of this one's scene with the settings it started with (a new page's),
+        sharing its renderer, lock and loaded scenes: their meshes are uploaded once."""
+        other = copy.copy(self)
+        other.base, state, materials = self._first
+        other.state, other.materials = copy.deepcopy(state), dict(materials)
+        return other
+
+    def _tessellated(self, polygons: str) -> Scene:
+        """The file's scene with its spheres cut as `polygons` says, kept for the Explorers
+        that share this one's (the same meshes, uploaded once)."""
+        assert self.path is not None
+        with self.lock:
+            if polygons not in self._cut:
+                self._cut[polygons] = self._read(self.path, polygons)
+                while len(self._cut) > 3:
+                    self._cut.popitem(last=False)
+            self._cut.move_to_end(polygons)
+            return self._cut[polygons]
+
+    def _read(self, path: str, polygons: str = "file") -> Scene:
+        from wgshade.inputs.cache import confined_reads
+
+        if self.confine is None:
+            return _loaded(path, polygons)
+        with confined_reads(self.confine):   # its includes and meshes: none from elsewhere
+            return _loaded(path, polygons)
+
+    def _load(self, source: str | Scene) -> None:
+        self.base = source if isinstance(source, Scene) else self._read(source)
+        if isinstance(source, str):
+            self._cut = OrderedDict(file=self.base)
         self.name = os.path.basename(source) if isinstance(source, str) else "scene"
         camera, options = self.base.camera, self.base.options
         light = self.base.lights[0] if self.base.lights else None
@@ -160,7 +199,7 @@ class Explorer:
             "normalise": options.normalise if options.normalise in NORMALISE else "frame",
             "gamma": options.gamma, "width": camera.width, "height": camera.height,
             "eye": list(camera.eye), "look": list(camera.look), "fov": camera.fov,
-            "object": 0, "preset": "none", "polygons": polygons,
+            "object": 0, "preset": "none", "polygons": "file",
             "light": list((light.position if light.position is not None else light.direction)
                           if light is not None else (0.0, 0.0, 0.0)),
             "light_colour": list(light.colour) if light is not None else [1.0, 1.0, 1.0],
@@ -168,12 +207,6 @@ class Explorer:
         }
         self.materials = {index: obj.material for index, obj in enumerate(self.base.objects)}
         self.state.update(_material_settings(self.materials.get(0, Material())))
-
-    def load(self, path: str) -> None:
-        """Another scene or mesh file (a user's upload): the settings start afresh."""
-        with self.lock:
-            self._load(path)
-            self.path = path
 
     def update(self, changes: Mapping[str, Any]) -> None:
         """Take the changed settings, all checked first and then taken together: a request
@@ -189,7 +222,7 @@ class Explorer:
             state = {**self.state, **checked}
             base, materials = self.base, dict(self.materials)
             if state["polygons"] != self.state["polygons"] and self.path is not None:
-                base = _loaded(self.path, state["polygons"])   # the same objects, cut anew
+                base = self._tessellated(state["polygons"])   # the same objects, cut anew
                 if len(base.objects) != len(self.base.objects):
                     materials = {index: obj.material for index, obj in enumerate(base.objects)}
             if state["object"] >= max(len(base.objects), 1):

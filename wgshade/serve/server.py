@@ -17,9 +17,13 @@ import base64
 import ipaddress
 import json
 import os
+import re
+import shutil
 import socket
 import tempfile
 import threading
+from collections import OrderedDict
+from dataclasses import dataclass
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
@@ -33,6 +37,9 @@ WEB_FOLDER = Path(__file__).with_name("web")   # the page: package data in the w
 MAX_SETTINGS_BYTES = 64 * 1024
 MAX_UPLOAD_BYTES = 64 * 1024 * 1024
 UPLOAD_EXTENSIONS = (".ray", ".obj", ".ply", ".stl", ".off", ".glb", ".gltf")
+MAX_SESSIONS = 64            # pages whose settings are kept (a class), the least recent dropped
+MAX_UPLOADED_SESSIONS = 8    # of them, pages with a scene of their own uploaded
+SESSION_NAME = re.compile(r"[A-Za-z0-9_-]{0,64}")
 PAGES = {"/": ("index.html", "text/html; charset=utf-8"),
          "/explorer.js": ("explorer.js", "text/javascript; charset=utf-8"),
          "/explorer.css": ("explorer.css", "text/css; charset=utf-8")}
@@ -103,11 +110,61 @@ def _is_address(name: str) -> bool:
         return False
 
 
+@dataclass
+class Session:
+    explorer: Any
+    folder: str | None = None   # its uploaded file's, removed when the session goes
+
+
+class Sessions:
+    """Each page's own Explorer, by the session name the page sends: a page's scene and
+    settings are its own, every one made from the scene the server was started with and
+    sharing its Renderer (one device) and lock. The least recently used are dropped."""
+
+    def __init__(self, template: Any, limit: int = MAX_SESSIONS,
+                 uploaded_limit: int = MAX_UPLOADED_SESSIONS) -> None:
+        self.template, self.limit, self.uploaded_limit = template, limit, uploaded_limit
+        self._kept: OrderedDict[str, Session] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, name: str) -> Any:
+        """The session's Explorer, or a fresh one for a new session, which is kept only
+        once `keep` is called (a refused request leaves no session behind)."""
+        with self._lock:
+            session = self._kept.get(name)
+            if session is not None:
+                self._kept.move_to_end(name)
+                return session.explorer
+        return self.template.fresh()
+
+    def keep(self, name: str, explorer: Any, folder: str | None = None) -> None:
+        """Keep the session's Explorer (with its upload's folder, if it has a new one)."""
+        with self._lock:
+            old = self._kept.pop(name, None)
+            if old is not None and folder is None:
+                folder = old.folder if old.explorer is explorer else None
+            if old is not None and old.folder not in (None, folder):
+                shutil.rmtree(old.folder, ignore_errors=True)
+            self._kept[name] = Session(explorer, folder)
+            uploaded = [key for key, kept in self._kept.items() if kept.folder is not None]
+            dropped = uploaded[:max(len(uploaded) - self.uploaded_limit, 0)]
+            dropped += [key for key in self._kept if key not in dropped][
+                :max(len(self._kept) - len(dropped) - self.limit, 0)]
+            for key in dropped:
+                gone = self._kept.pop(key)
+                if gone.folder is not None:
+                    shutil.rmtree(gone.folder, ignore_errors=True)
+
+    def __len__(self) -> int:
+        return len(self._kept)
+
+
 class ExplorerServer(ThreadingHTTPServer):
     daemon_threads = True
 
     def __init__(self, address: tuple[str, int], explorer: Any) -> None:
-        self.explorer = explorer
+        self.explorer = explorer   # the scene as started: each new page's is made from it
+        self.sessions = Sessions(explorer)
         self.newest: dict[str, int] = {}     # each page's newest request number
         self.newest_lock = threading.Lock()
         # before binding: a bind that fails calls server_close, which removes it
@@ -190,6 +247,14 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                     HTTPStatus.FORBIDDEN)
         return True
 
+    def _session(self) -> str:
+        """The page's session name (?session=, letters, digits, - and _; none: a session
+        of its own for scripts)."""
+        name = (parse_qs(urlparse(self.path).query).get("session") or [""])[0]
+        if not SESSION_NAME.fullmatch(name):
+            raise InputError("session must be up to 64 letters, digits, - or _")
+        return name
+
     def _settings(self) -> dict[str, Any]:
         body = self._body(MAX_SETTINGS_BYTES)
         try:
@@ -212,9 +277,9 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                 body = (WEB_FOLDER / name).read_bytes()
                 self._send(HTTPStatus.OK, body, kind)
             elif path == "/api/state":
-                self._json(self.server.explorer.description())
+                self._json(self.server.sessions.get(self._session()).description())
             elif path == "/api/scene.ray":
-                explorer = self.server.explorer
+                explorer = self.server.sessions.get(self._session())
                 stem = os.path.splitext(explorer.name)[0]
                 self._send(HTTPStatus.OK, explorer.scene_file().encode(), "text/plain; "
                            "charset=utf-8", {"Content-Disposition":
@@ -239,7 +304,7 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                 x, y = document.get("x"), document.get("y")
                 if not all(isinstance(v, int) and not isinstance(v, bool) for v in (x, y)):
                     raise InputError("pick needs whole numbers x and y")
-                self._json({"object": self.server.explorer.pick(x, y)})
+                self._json({"object": self.server.sessions.get(self._session()).pick(x, y)})
             elif path == "/api/upload":
                 self._upload()
             else:
@@ -251,19 +316,20 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                         HTTPStatus.INTERNAL_SERVER_ERROR)
 
     def _render(self) -> None:
+        session = self._session()
         document = self._settings()
-        client, number = document.get("client", ""), document.get("seq", 0)
-        if not isinstance(client, str) or len(client) > 64 or not isinstance(number, int) \
-                or isinstance(number, bool):
-            raise InputError("client must be a short string and seq a whole number")
-        explorer = self.server.explorer
-        self.server.overtaken(client, number, arriving=True)
+        number = document.get("seq", 0)
+        if not isinstance(number, int) or isinstance(number, bool):
+            raise InputError("seq must be a whole number")
+        explorer = self.server.sessions.get(session)
+        self.server.overtaken(session, number, arriving=True)
         # Its settings and its picture in one hold of the lock: the picture is of the state
         # its own settings made, not of another request's that came in between; while
         # waiting for the renderer a newer request may come, and this one's picture is skipped.
         with explorer.lock:
             explorer.update(document.get("settings", {}))
-            if self.server.overtaken(client, number, arriving=False):
+            self.server.sessions.keep(session, explorer)
+            if self.server.overtaken(session, number, arriving=False):
                 self._json({"seq": number, "stale": True})
                 return
             panes = explorer.render()
@@ -273,6 +339,7 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                               for mode, image in panes]})
 
     def _upload(self) -> None:
+        session = self._session()
         query = parse_qs(urlparse(self.path).query)
         name = os.path.basename((query.get("name") or [""])[0])
         extension = os.path.splitext(name)[1].lower()
@@ -280,15 +347,20 @@ class ExplorerHandler(BaseHTTPRequestHandler):
             raise InputError(f"upload a scene or mesh file ({', '.join(UPLOAD_EXTENSIONS)}), "
                              f"not {name or 'a file with no name'!r}")
         body = self._body(MAX_UPLOAD_BYTES)
-        folder = tempfile.mkdtemp(dir=self.server.uploads.name)
-        path = os.path.join(folder, name)
-        with open(path, "wb") as stream:
-            stream.write(body)
-        from wgshade.inputs.cache import confined_reads
+        from wgshade.serve.explorer import Explorer
 
-        with confined_reads(folder):   # its includes and meshes: none from elsewhere
-            self.server.explorer.load(path)   # a broken file raises; the old scene stays
-        self._json(self.server.explorer.description())
+        folder = tempfile.mkdtemp(dir=self.server.uploads.name)
+        try:
+            path = os.path.join(folder, name)
+            with open(path, "wb") as stream:
+                stream.write(body)
+            template = self.server.explorer
+            explorer = Explorer(path, template.renderer, lock=template.lock, confine=folder)
+        except BaseException:   # a broken file: the session keeps its scene
+            shutil.rmtree(folder, ignore_errors=True)
+            raise
+        self.server.sessions.keep(session, explorer, folder)
+        self._json(explorer.description())
 
 
 def serve(source: str, host: str = "127.0.0.1", port: int = 8000,

@@ -3,7 +3,10 @@
 // sent together, as the newest settings, when the answer comes (they are coalesced).
 "use strict";
 
-const client = Math.random().toString(36).slice(2);
+// This page's session: its own scene and settings on the server, apart from other pages'.
+const session = Array.from(crypto.getRandomValues(new Uint8Array(12)),
+  (byte) => byte.toString(16).padStart(2, "0")).join("");
+const api = (action) => `api/${action}${action.includes("?") ? "&" : "?"}session=${session}`;
 let sequence = 0;
 let inFlight = false;
 let pending = false;
@@ -37,10 +40,10 @@ function request() {
 async function send() {
   pending = false;
   inFlight = true;
-  const body = JSON.stringify({ client, seq: ++sequence, settings: changes });
+  const body = JSON.stringify({ seq: ++sequence, settings: changes });
   changes = {};
   try {
-    const answer = await fetch("api/render", { method: "POST", body,
+    const answer = await fetch(api("render"), { method: "POST", body,
       headers: { "Content-Type": "application/json" } });
     const document_ = await answer.json();
     if (document_.error) {
@@ -58,7 +61,7 @@ async function send() {
 }
 
 async function refresh() {
-  const answer = await fetch("api/state");
+  const answer = await fetch(api("state"));
   const document_ = await answer.json();
   description = document_;
   state = document_.state;
@@ -185,7 +188,7 @@ function attachPointer(element) {
   element.addEventListener("pointerup", async (event) => {
     if (last && !moved) {
       const box = element.querySelector("img").getBoundingClientRect();
-      const answer = await fetch("api/pick", { method: "POST", body: JSON.stringify({
+      const answer = await fetch(api("pick"), { method: "POST", body: JSON.stringify({
         x: Math.floor(event.clientX - box.left), y: Math.floor(event.clientY - box.top) }) });
       const picked = await answer.json();
       if (picked.object !== null && picked.object !== undefined) change("object", picked.object);
@@ -256,7 +259,7 @@ function wire() {
   $("#upload").onchange = async () => {
     const file = $("#upload").files[0];
     if (!file) return;
-    const answer = await fetch("api/upload?name=" + encodeURIComponent(file.name),
+    const answer = await fetch(api("upload?name=" + encodeURIComponent(file.name)),
       { method: "POST", body: file });
     const document_ = await answer.json();
     if (document_.error) { $("#error").textContent = document_.error; return; }
@@ -268,4 +271,5 @@ function wire() {
 }
 
 wire();
+$("#download").href = api("scene.ray");
 refresh().then(() => { $("#row").value = Math.floor(state.height / 2); request(); });

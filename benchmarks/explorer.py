@@ -1,5 +1,6 @@
 """The explorer end to end: requests to `wgshade serve`'s render action, each with the light
-moved, timed from the request sent to its picture decoded, as a page would see them.
+moved, timed from the request sent to its picture's pixels read, as a page would see them
+(gzip asked for, as a browser does; the answer's RGBA rows, nothing else to decode).
 
     .venv/bin/python benchmarks/explorer.py [--frames N] [--size 512] [--mode phong]
 
@@ -10,8 +11,7 @@ Prints the median and 90th percentile of the round trip and the frames a second 
 from __future__ import annotations
 
 import argparse
-import base64
-import io
+import gzip
 import json
 import os
 import statistics
@@ -19,7 +19,7 @@ import threading
 import time
 import urllib.request
 
-from PIL import Image
+import numpy as np
 
 from wgshade.serve.explorer import Explorer
 from wgshade.serve.server import ExplorerServer
@@ -33,23 +33,27 @@ def main() -> None:
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--mode", default="phong")
     args = parser.parse_args()
-    explorer = Explorer(SCENE, size=(args.size, args.size))
-    server = ExplorerServer(("127.0.0.1", 0), explorer)
+    server = ExplorerServer(("127.0.0.1", 0), Explorer(SCENE, size=(args.size, args.size)))
     threading.Thread(target=server.serve_forever, daemon=True).start()
     host, port = server.server_address[:2]
-    url = f"http://{host}:{port}/api/render"
+    url = f"http://{host}:{port}/api/render?session=bench"
     round_trips, renders = [], []
     for frame in range(args.frames + 5):
-        settings = {"mode": args.mode, "light": [4.0 - 0.05 * frame, -6.0, 5.0]}
-        body = json.dumps({"client": "bench", "seq": frame, "settings": settings}).encode()
+        settings = {"mode": args.mode, "compare": "none",
+                    "light": [4.0 - 0.05 * frame, -6.0, 5.0]}
+        body = json.dumps({"seq": frame, "settings": settings}).encode()
         started = time.perf_counter()
-        with urllib.request.urlopen(urllib.request.Request(url, data=body)) as answer:
-            document = json.loads(answer.read())
-        picture = Image.open(io.BytesIO(base64.b64decode(document["panes"][0]["png"])))
-        picture.load()
+        request = urllib.request.Request(url, data=body, headers={"Accept-Encoding": "gzip"})
+        with urllib.request.urlopen(request) as answer:
+            frame_body = gzip.decompress(answer.read())
+        length = int.from_bytes(frame_body[:4], "little")
+        pane = json.loads(frame_body[4:4 + length])["panes"][0]
+        picture = np.frombuffer(frame_body, np.uint8, pane["width"] * pane["height"] * 4,
+                                4 + length).reshape(pane["height"], pane["width"], 4)
+        assert picture[..., 3].min() == 255
         elapsed = time.perf_counter() - started
         began = time.perf_counter()
-        explorer.render()
+        server.sessions.get("bench").render()   # the page's own settings, rendered again
         if frame >= 5:   # after the pipelines are built
             round_trips.append(elapsed)
             renders.append(time.perf_counter() - began)

@@ -3,8 +3,7 @@ and hostile requests change nothing; stale requests are dropped; uploads stay co
 
 from __future__ import annotations
 
-import base64
-import io
+import gzip
 import json
 import os
 import random
@@ -56,18 +55,32 @@ def call(server: ExplorerServer, path: str, body: bytes | None = None,
         return error.code, error.read()
 
 
+def frame(body: bytes) -> dict:
+    """A render's answer read as its format is written down: a 4-byte little-endian length,
+    that many bytes of JSON, then each pane's width x height x 4 bytes of RGBA, top row
+    first."""
+    length = int.from_bytes(body[:4], "little")
+    document = json.loads(body[4:4 + length])
+    offset = 4 + length
+    for pane in document["panes"]:
+        size = pane["height"] * pane["width"] * 4
+        pane["pixels"] = np.frombuffer(body[offset:offset + size], np.uint8).reshape(
+            pane["height"], pane["width"], 4)
+        offset += size
+    assert offset == len(body)
+    return document
+
+
 def render(server: ExplorerServer, settings: dict, seq: int = 1, session: str = ""
            ) -> dict:
     status, body = call(server, f"/api/render?session={session}",
                         json.dumps({"seq": seq, "settings": settings}).encode())
-    document = json.loads(body)
-    assert status == 200, document
-    return document
+    assert status == 200, body[:200]
+    return json.loads(body) if body.startswith(b"{") else frame(body)
 
 
 def pictures(document: dict) -> list[np.ndarray]:
-    return [np.asarray(Image.open(io.BytesIO(base64.b64decode(pane["png"]))))
-            for pane in document["panes"]]
+    return [pane["pixels"] for pane in document["panes"]]
 
 
 MOVED = {"mode": "gouraud", "compare": "phong", "light": [2.5, -7.0, 6.0],
@@ -336,8 +349,9 @@ def test_each_page_has_its_own_scene_and_settings(server, tmp_path):
     first_b = render(server, {"light": [1.0, -5.0, 5.0]}, session="b")
     render(server, {"mode": "flat", "gamma": 2.2, "compare": "gouraud"}, session="a")
     again_b = render(server, {}, seq=2, session="b")
-    assert again_b["state"] == first_b["state"] and len(again_b["panes"]) == 1
-    assert np.array_equal(pictures(again_b)[0], pictures(first_b)[0])
+    assert again_b["state"] == first_b["state"]
+    assert all(np.array_equal(again, first) for again, first in
+               zip(pictures(again_b), pictures(first_b), strict=True))
     assert state_of(server, "c")["state"] == starting   # a new page: the scene as started
     assert state_of(server, "a")["state"]["gamma"] == 2.2
     import trimesh
@@ -395,3 +409,24 @@ def test_the_least_recently_used_sessions_are_dropped(server, tmp_path):
         {"seq": 1, "settings": {"gamma": "x"}}).encode())
     assert status == 400 and "new" not in sessions._kept
     assert call(server, "/api/state?session=../x")[0] == 400
+
+
+def test_pictures_come_as_rgba_rows_gzipped_where_asked_for(server, renderer):
+    from wgshade.formats.rayfile import load_scene
+    from wgshade.renderer import Renderer
+
+    body = json.dumps({"seq": 1, "settings": {"compare": "flat"}}).encode()
+    request = urllib.request.Request(address(server, "/api/render?session=z"), data=body,
+                                     headers={"Accept-Encoding": "gzip"})
+    with urllib.request.urlopen(request, timeout=60) as answer:
+        assert answer.headers["Content-Type"] == "application/x-wgshade-frame"
+        assert answer.headers["Content-Encoding"] == "gzip"
+        document = frame(gzip.decompress(answer.read()))
+    plain = render(server, {}, seq=2, session="z")
+    assert [pane["mode"] for pane in document["panes"]] == ["phong", "flat"]
+    scene = load_scene(os.path.join(SCENES, "brass.ray"))
+    own = Renderer(device=renderer.device)
+    for pane, again in zip(document["panes"], plain["panes"]):
+        expected = own.render(scene, size=(96, 72), mode=pane["mode"])
+        assert np.array_equal(pane["pixels"], expected) and np.array_equal(again["pixels"],
+                                                                            expected)

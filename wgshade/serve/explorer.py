@@ -191,8 +191,9 @@ class Explorer:
         self.name = os.path.basename(source) if isinstance(source, str) else "scene"
         camera, options = self.base.camera, self.base.options
         light = self.base.lights[0] if self.base.lights else None
-        self.state: dict[str, Any] = {
-            "mode": options.mode if options.mode in MODES else "phong", "compare": "none",
+        mode = options.mode if options.mode in MODES else "phong"
+        self.state: dict[str, Any] = {   # the notes' comparison to start: Gouraud beside Phong
+            "mode": mode, "compare": "gouraud" if mode == "phong" else "phong",
             "specular": options.specular, "power": options.power, "viewer": options.viewer,
             "model": options.model, "fresnel": options.fresnel,
             "interpolation": options.interpolation,

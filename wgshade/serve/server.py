@@ -13,7 +13,6 @@ request is answered with a one-line error and changes nothing.
 
 from __future__ import annotations
 
-import base64
 import ipaddress
 import json
 import os
@@ -22,6 +21,7 @@ import shutil
 import socket
 import tempfile
 import threading
+import zlib
 from collections import OrderedDict
 from dataclasses import dataclass
 from http import HTTPStatus
@@ -30,7 +30,8 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import parse_qs, urlparse
 
-from wgshade.formats.images import encode_fast_png
+import numpy as np
+
 from wgshade.scene.errors import InputError
 
 WEB_FOLDER = Path(__file__).with_name("web")   # the page: package data in the wheel
@@ -43,6 +44,11 @@ SESSION_NAME = re.compile(r"[A-Za-z0-9_-]{0,64}")
 PAGES = {"/": ("index.html", "text/html; charset=utf-8"),
          "/explorer.js": ("explorer.js", "text/javascript; charset=utf-8"),
          "/explorer.css": ("explorer.css", "text/css; charset=utf-8")}
+# The page's icon, a shaded sphere (here, not a file: the wheel ships web/'s html, js, css)
+FAVICON = (b'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 32 32"><defs><radialGradient '
+           b'id="s" cx="0.35" cy="0.3" r="0.75"><stop offset="0" stop-color="#fff6c8"/><stop '
+           b'offset="0.35" stop-color="#c89b3c"/><stop offset="1" stop-color="#2b1d05"/>'
+           b'</radialGradient></defs><circle cx="16" cy="16" r="15" fill="url(#s)"/></svg>')
 
 
 def address_family(host: str, port: int) -> socket.AddressFamily:
@@ -75,6 +81,25 @@ def split_host(header: str) -> tuple[str, int | None]:
     if not rest:
         return name, 80
     return name, int(rest[1:]) if rest[0] == ":" and rest[1:].isdigit() else None
+
+
+FRAME_TYPE = "application/x-wgshade-frame"
+
+
+def frame_body(header: dict[str, Any], images: list[np.ndarray]) -> bytes:
+    """A render's answer: the JSON header's length (4 bytes, little-endian), the header (the
+    settings and each pane's mode, width and height), then each pane's RGBA rows, top first:
+    a page puts them on its canvas as they are, nothing to decode."""
+    text = json.dumps(header).encode()
+    return b"".join([len(text).to_bytes(4, "little"), text,
+                     *(np.ascontiguousarray(image, np.uint8).tobytes() for image in images)])
+
+
+def gzipped(body: bytes) -> bytes:
+    """gzip at zlib's fastest level: a 512x512 picture in about 2.5 ms to a tenth of its
+    size (a PNG took 6.5 ms), which the browser's network stack undoes."""
+    packer = zlib.compressobj(1, zlib.DEFLATED, 16 + zlib.MAX_WBITS)
+    return packer.compress(body) + packer.flush()
 
 
 class HostNames:
@@ -276,6 +301,8 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                 name, kind = PAGES[path]
                 body = (WEB_FOLDER / name).read_bytes()
                 self._send(HTTPStatus.OK, body, kind)
+            elif path in ("/favicon.svg", "/favicon.ico"):
+                self._send(HTTPStatus.OK, FAVICON, "image/svg+xml")
             elif path == "/api/state":
                 self._json(self.server.sessions.get(self._session()).description())
             elif path == "/api/scene.ray":
@@ -334,9 +361,14 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                 return
             panes = explorer.render()
             description = explorer.description()
-        self._json({"seq": number, **description,
-                    "panes": [{"mode": mode, "png": base64.b64encode(encode_fast_png(image)).decode()}
-                              for mode, image in panes]})
+        header = {"seq": number, **description,
+                  "panes": [{"mode": mode, "width": image.shape[1], "height": image.shape[0]}
+                            for mode, image in panes]}
+        body = frame_body(header, [image for _, image in panes])
+        if "gzip" in self.headers.get("Accept-Encoding", ""):
+            self._send(HTTPStatus.OK, gzipped(body), FRAME_TYPE, {"Content-Encoding": "gzip"})
+        else:
+            self._send(HTTPStatus.OK, body, FRAME_TYPE)
 
     def _upload(self) -> None:
         session = self._session()

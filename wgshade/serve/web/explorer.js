@@ -7,12 +7,14 @@
 const session = Array.from(crypto.getRandomValues(new Uint8Array(12)),
   (byte) => byte.toString(16).padStart(2, "0")).join("");
 const api = (action) => `api/${action}${action.includes("?") ? "&" : "?"}session=${session}`;
+const FRAME = "application/x-wgshade-frame";
 let sequence = 0;
 let inFlight = false;
 let pending = false;
 let state = {};
 let description = null;
-let changes = {};
+let changes = {};   // made here and not yet sent
+let framesShown = 0;
 
 const $ = (selector) => document.querySelector(selector);
 const $$ = (selector) => Array.from(document.querySelectorAll(selector));
@@ -37,6 +39,27 @@ function request() {
   if (!inFlight) send();
 }
 
+// The server's settings, with this page's changes not yet sent kept over them.
+function take(document_) {
+  description = document_;
+  state = { ...document_.state, ...changes };
+  showSettings();
+}
+
+// A render's answer: a 4-byte little-endian length, that much JSON (the settings and each
+// pane's mode, width and height), then each pane's RGBA rows, top first.
+function readFrame(buffer) {
+  const length = new DataView(buffer).getUint32(0, true);
+  const document_ = JSON.parse(new TextDecoder().decode(new Uint8Array(buffer, 4, length)));
+  let offset = 4 + length;
+  for (const pane of document_.panes) {
+    const size = pane.width * pane.height * 4;
+    pane.pixels = new Uint8ClampedArray(buffer, offset, size);
+    offset += size;
+  }
+  return document_;
+}
+
 async function send() {
   pending = false;
   inFlight = true;
@@ -45,13 +68,15 @@ async function send() {
   try {
     const answer = await fetch(api("render"), { method: "POST", body,
       headers: { "Content-Type": "application/json" } });
-    const document_ = await answer.json();
-    if (document_.error) {
-      $("#error").textContent = document_.error;
-      await refresh();   // the server changed nothing: show its settings again
-    } else if (!document_.stale) {
+    if (answer.headers.get("Content-Type") === FRAME) {
       $("#error").textContent = "";
-      show(document_);
+      show(readFrame(await answer.arrayBuffer()));
+    } else {
+      const document_ = await answer.json();
+      if (document_.error) {
+        $("#error").textContent = document_.error;
+        await refresh();   // the server changed nothing: show its settings again
+      }   // else a stale request's: a newer one is on its way
     }
   } catch (error) {
     $("#error").textContent = "the server does not answer: " + error;
@@ -62,16 +87,11 @@ async function send() {
 
 async function refresh() {
   const answer = await fetch(api("state"));
-  const document_ = await answer.json();
-  description = document_;
-  state = document_.state;
-  showSettings();
+  take(await answer.json());
 }
 
 function show(document_) {
-  description = document_;
-  state = document_.state;
-  showSettings();
+  take(document_);
   const panes = $("#panes");
   while (panes.children.length > document_.panes.length) panes.lastChild.remove();
   document_.panes.forEach((pane, index) => {
@@ -79,15 +99,21 @@ function show(document_) {
     if (!element) {
       element = document.createElement("div");
       element.className = "pane";
-      element.innerHTML = '<img alt=""><span class="caption"></span><div class="row-marker"></div>';
+      element.innerHTML = '<canvas draggable="false"></canvas><span class="caption"></span>' +
+        '<div class="row-marker"></div>';
       attachPointer(element);
       panes.appendChild(element);
     }
     element.querySelector(".caption").textContent = pane.mode;
-    const image = element.querySelector("img");
-    image.onload = drawProfile;
-    image.src = "data:image/png;base64," + pane.png;
+    const canvas = element.querySelector("canvas");
+    if (canvas.width !== pane.width || canvas.height !== pane.height) {
+      canvas.width = pane.width; canvas.height = pane.height;
+    }
+    canvas.getContext("2d").putImageData(new ImageData(pane.pixels, pane.width, pane.height), 0, 0);
+    element.pixels = pane;
   });
+  framesShown += 1;
+  drawProfile();
   $("#status").textContent = `${state.width}x${state.height}, request ${document_.seq}`;
 }
 
@@ -147,19 +173,15 @@ function drawProfile() {
   $("#row").parentElement.querySelector("output").textContent = row;
   const colours = ["#ffd54f", "#80deea"];
   $$("#panes .pane").forEach((pane, index) => {
-    const image = pane.querySelector("img");
-    pane.querySelector(".row-marker").style.top = `${row + 0.5}px`;
-    if (!image.complete || image.naturalWidth === 0) return;
-    const scratch = document.createElement("canvas");
-    scratch.width = image.naturalWidth; scratch.height = image.naturalHeight;
-    const pixels = scratch.getContext("2d");
-    pixels.drawImage(image, 0, 0);
-    const line = pixels.getImageData(0, row, scratch.width, 1).data;
+    const picture = pane.pixels;
+    if (!picture || row >= picture.height) return;
+    pane.querySelector(".row-marker").style.top = `${(row + 0.5) / picture.height * 100}%`;
+    const line = picture.pixels.subarray(4 * row * picture.width, 4 * (row + 1) * picture.width);
     context.strokeStyle = colours[index % colours.length];
     context.beginPath();
-    for (let x = 0; x < scratch.width; x++) {
+    for (let x = 0; x < picture.width; x++) {
       const intensity = (line[4 * x] + line[4 * x + 1] + line[4 * x + 2]) / 3;
-      const px = (x + 0.5) * canvas.width / scratch.width;
+      const px = (x + 0.5) * canvas.width / picture.width;
       const py = canvas.height - 4 - intensity / 255 * (canvas.height - 8);
       if (x === 0) context.moveTo(px, py); else context.lineTo(px, py);
     }
@@ -171,35 +193,57 @@ function drawProfile() {
 
 // Dragging on a picture moves the first light across the view (or turns a light at infinity);
 // with shift it orbits the eye round the look point; the wheel zooms; a click picks an object.
+// The pane holds the pointer from press to release: no native drag of the picture starts
+// (which would cancel the pointer), and a release, a cancel or a lost capture ends the drag.
 function attachPointer(element) {
-  let last = null;
-  let moved = false;
+  const canvas = element.querySelector("canvas");
+  let drag = null;   // the pointer held: its id, where it last was, whether it moved
+  const end = () => {
+    if (drag && element.hasPointerCapture(drag.id)) element.releasePointerCapture(drag.id);
+    drag = null;
+  };
+  // CSS pixels to the picture's pixels (the pane may be shown smaller than the picture)
+  const scale = () => canvas.width / canvas.getBoundingClientRect().width;
+  element.addEventListener("dragstart", (event) => event.preventDefault());
   element.addEventListener("pointerdown", (event) => {
-    last = [event.clientX, event.clientY]; moved = false;
+    if (event.button !== 0) return;
+    event.preventDefault();
+    drag = { id: event.pointerId, x: event.clientX, y: event.clientY, moved: false };
     element.setPointerCapture(event.pointerId);
   });
   element.addEventListener("pointermove", (event) => {
-    if (!last) return;
-    const dx = event.clientX - last[0], dy = event.clientY - last[1];
+    if (!drag || event.pointerId !== drag.id) return;
+    if ((event.buttons & 1) === 0) { end(); return; }   // released where we were not told
+    const dx = event.clientX - drag.x, dy = event.clientY - drag.y;
     if (dx === 0 && dy === 0) return;
-    last = [event.clientX, event.clientY]; moved = true;
-    if (event.shiftKey) orbit(dx, dy); else moveLight(dx, dy);
+    drag.x = event.clientX; drag.y = event.clientY; drag.moved = true;
+    const s = scale();
+    if (event.shiftKey) orbit(dx * s, dy * s); else moveLight(dx * s, dy * s);
   });
-  element.addEventListener("pointerup", async (event) => {
-    if (last && !moved) {
-      const box = element.querySelector("img").getBoundingClientRect();
-      const answer = await fetch(api("pick"), { method: "POST", body: JSON.stringify({
-        x: Math.floor(event.clientX - box.left), y: Math.floor(event.clientY - box.top) }) });
-      const picked = await answer.json();
-      if (picked.object !== null && picked.object !== undefined) change("object", picked.object);
-    }
-    last = null;
+  element.addEventListener("pointerup", (event) => {
+    if (!drag || event.pointerId !== drag.id) return;
+    const click = !drag.moved;
+    end();
+    if (click) pick(canvas, event);
   });
+  element.addEventListener("pointercancel", end);
+  element.addEventListener("lostpointercapture", () => { drag = null; });
   element.addEventListener("wheel", (event) => {
     event.preventDefault();
     const factor = Math.exp(event.deltaY * 0.001);
     change("eye", state.eye.map((v, i) => state.look[i] + (v - state.look[i]) * factor));
   }, { passive: false });
+}
+
+async function pick(canvas, event) {
+  const box = canvas.getBoundingClientRect();
+  const x = Math.floor((event.clientX - box.left) * canvas.width / box.width);
+  const y = Math.floor((event.clientY - box.top) * canvas.height / box.height);
+  if (x < 0 || y < 0 || x >= canvas.width || y >= canvas.height) return;
+  const answer = await fetch(api("pick"), { method: "POST", body: JSON.stringify({ x, y }),
+    headers: { "Content-Type": "application/json" } });
+  const picked = await answer.json();
+  if (picked.object !== null && picked.object !== undefined) change("object", picked.object);
 }
 
 function add(a, b, s) { return a.map((v, i) => v + s * b[i]); }
@@ -212,8 +256,11 @@ function moveLight(dx, dy) {
     change("light", turned);
     return;
   }
-  const distance = Math.hypot(...state.light.map((v, i) => v - state.eye[i]));
-  const perPixel = 2 * distance * Math.tan(state.fov * Math.PI / 360) / state.width;
+  // across the view at the light's depth, so that it is drawn where the pointer goes
+  const offset = state.light.map((v, i) => v - state.eye[i]);
+  const depth = offset.reduce((sum, v, i) => sum + v * axes.forward[i], 0);
+  const reach = depth > 0 ? depth : Math.hypot(...offset);   // behind the eye: its distance
+  const perPixel = 2 * reach * Math.tan(state.fov * Math.PI / 360) / state.width;
   change("light", add(add(state.light, axes.right, dx * perPixel), axes.up, -dy * perPixel));
 }
 
@@ -265,11 +312,12 @@ function wire() {
     if (document_.error) { $("#error").textContent = document_.error; return; }
     for (const select of $$("select[data-setting]")) select.innerHTML = "";
     $("#presets").innerHTML = "";
-    description = document_; state = document_.state;
+    changes = {};   // made for the scene it replaces
+    take(document_);
     request();
   };
+  $("#download").href = api("scene.ray");
 }
 
 wire();
-$("#download").href = api("scene.ray");
 refresh().then(() => { $("#row").value = Math.floor(state.height / 2); request(); });

@@ -57,3 +57,45 @@ def test_the_ipv6_loopback_is_served(renderer):
     finally:
         server.shutdown()
         server.server_close()
+
+
+def test_every_address_served_is_printed_as_this_machines_addresses():
+    from wgshade.serve.server import served_urls
+
+    assert served_urls("127.0.0.1", 8000) == ["http://127.0.0.1:8000/"]
+    assert served_urls("::1", 8000) == ["http://[::1]:8000/"]
+    for wildcard in ("0.0.0.0", "::"):
+        urls = served_urls(wildcard, 8000)
+        assert urls and not any("0.0.0.0" in url or "[::]" in url for url in urls)
+        for url in urls:   # each an address of this machine: a socket can be bound to it
+            host = url.removeprefix("http://").rsplit(":", 1)[0].strip("[]")
+            family = socket.AF_INET6 if ":" in host else socket.AF_INET
+            with socket.socket(family) as probe:
+                probe.bind((host, 0))
+
+
+def test_the_page_has_an_icon(renderer):
+    server = ExplorerServer(("127.0.0.1", 0), Explorer(BRASS, renderer, size=(32, 24)))
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    try:
+        port = server.server_address[1]
+        for path in ("/favicon.ico", "/favicon.svg"):
+            with urllib.request.urlopen(f"http://127.0.0.1:{port}{path}", timeout=60) as answer:
+                assert answer.status == 200
+                assert answer.headers["Content-Type"] == "image/svg+xml"
+                assert answer.read().startswith(b"<svg")
+    finally:
+        server.shutdown()
+        server.server_close()
+
+
+def test_the_notebooks_gamma_refusal_names_the_sliders_range():
+    import re
+
+    from wgshade.serve.notebook import explore
+
+    widget = explore(BRASS, size=(32, 24))
+    slider = widget.controls["gamma"]
+    widget.set(gamma=slider.max + 1.0)
+    low, high = map(float, re.search(r"from ([\d.]+) to ([\d.]+)", widget.error.value).groups())
+    assert (low, high) == (slider.min, slider.max)

@@ -1,8 +1,9 @@
 """The explorer's controller: one scene, one Renderer, and the settings a teacher moves.
 
-`wgshade serve` (wgshade.serve.server) and the notebook's `wgshade.explore` drive the same Explorer:
-they send it changed settings (`update`, every value checked before any is taken) and show
-what `render` returns. The scene is loaded once and its meshes stay uploaded; a change of
+`wgshade serve` (wgshade.serve.server, an Explorer a page, made by `fresh`) and the notebook's
+`wgshade.explore` drive the same Explorer: they send it changed settings (`update`, every
+value checked and the picture they make tried before any is taken) and show what `render`
+returns. The scene is loaded once and its meshes stay uploaded; a change of
 light, eye, material or option changes only uniforms. `scene_file` writes the scene as it is
 now in the scene language, so that `wgshade render` draws the same picture again.
 """
@@ -92,7 +93,7 @@ SETTINGS: dict[str, Choice | Number] = {
     "viewer": Choice(("local", "infinite")),
     "interpolation": Choice(tuple(INTERPOLATIONS)),
     "normalise": Choice(NORMALISE),
-    "gamma": Number(0.1, 5.0),
+    "gamma": Number(0.2, 3.0),   # the page's and the notebook's slider
     "width": Number(16, MAX_SIDE, whole=True),
     "height": Number(16, MAX_SIDE, whole=True),
     "eye": POINT,

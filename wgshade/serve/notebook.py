@@ -14,11 +14,16 @@ import numpy as np
 
 from wgshade.scene.errors import InputError
 from wgshade.scene.objects import Scene
+from wgshade.serve.explorer import SETTINGS
+
+GAMMA = SETTINGS["gamma"]
 
 PANE_SETTINGS = ("mode", "compare", "specular", "power", "model", "fresnel", "viewer",
                  "interpolation",
                  "normalise", "polygons", "preset")
-SLIDERS = {"gamma": (0.2, 3.0, 0.05), "fov": (5.0, 120.0, 0.5), "specpow": (0.0, 200.0, 1.0)}
+# (low, high, step): gamma's the range its refusal names
+SLIDERS = {"gamma": (GAMMA.low, GAMMA.high, 0.05), "fov": (5.0, 120.0, 0.5),
+           "specpow": (0.0, 200.0, 1.0)}
 COLOURS = ("light_colour", "ambient", "diffuse", "specular_colour")
 
 
@@ -74,8 +79,6 @@ class ExplorerWidget:
         except ImportError:
             raise InputError("explore() needs ipywidgets: pip install 'wgshade[notebook]'"
                              ) from None
-        from wgshade.serve.explorer import SETTINGS
-
         self.explorer = explorer
         self.error = widgets.HTML()
         self.images = widgets.HBox()

@@ -1,14 +1,17 @@
 """`wgshade serve`: the explorer as a local web page, on the standard library's HTTP server.
 
-The page (wgshade/serve/web/, shipped in the wheel; no build step) sends the settings it shows, and
-the server renders them with the one Explorer and answers with each pane's PNG. A page keeps
-one request in flight and sends only its newest settings when the answer comes, and the
-server drops a request that a newer one from the same page has overtaken while it waited for
-the renderer: settings that change faster than frames are drawn are coalesced, never queued.
+The page (wgshade/serve/web/, shipped in the wheel; no build step) sends the settings it shows
+under its own session name, and the server renders them with that page's Explorer (its own
+scene and settings; every page's share one Renderer) and answers with each pane's RGBA rows
+(frame_body). A page keeps one request in flight and sends only its newest settings when the
+answer comes, and the server drops a request that a newer one from the same page has
+overtaken while it waited for the renderer: settings that change faster than frames are
+drawn are coalesced, never queued.
 
 Only the file the server was started with and the files uploaded through the page are read;
-every setting is checked (wgshade.serve.explorer), request bodies are limited in size, and a bad
-request is answered with a one-line error and changes nothing.
+a request whose Host is not the address served, or a POST from a page of another site, is
+refused; every setting is checked (wgshade.serve.explorer), request bodies are limited in
+size, and a bad request is answered with a one-line error and changes nothing.
 """
 
 from __future__ import annotations
@@ -395,10 +398,44 @@ class ExplorerHandler(BaseHTTPRequestHandler):
         self._json(explorer.description())
 
 
+def machine_addresses() -> list[str]:
+    """This machine's addresses that other machines may reach it at (not loopback nor
+    link-local): the ones its routes go out from and its name's, as far as the standard
+    library can tell."""
+    found = set()
+    for family, probe in ((socket.AF_INET, "192.0.2.1"), (socket.AF_INET6, "2001:db8::1")):
+        try:   # a UDP "connection" sends nothing: it only picks the outgoing address
+            with socket.socket(family, socket.SOCK_DGRAM) as udp:
+                udp.connect((probe, 9))
+                found.add(udp.getsockname()[0])
+        except OSError:
+            pass
+    try:
+        found |= {info[4][0] for info in socket.getaddrinfo(socket.gethostname(), None)}
+    except OSError:
+        pass
+    addresses = [ipaddress.ip_address(text.split("%")[0]) for text in found]
+    return [str(address) for address in sorted(addresses, key=lambda a: (a.version, a))
+            if not (address.is_loopback or address.is_link_local or address.is_unspecified)]
+
+
+def served_urls(host: str, port: int) -> list[str]:
+    """The addresses to open the explorer at: where every address is served, this
+    machine's own (a browser cannot open 0.0.0.0), else the one served."""
+    if ipaddress.ip_address(host).is_unspecified:
+        hosts = [address for address in machine_addresses()
+                 if ":" not in address or ipaddress.ip_address(host).version == 6]
+        hosts = hosts or ["127.0.0.1" if ":" not in host else "::1"]
+    else:
+        hosts = [host]
+    return [f"http://{host_and_port(name, port)}/" for name in hosts]
+
+
 def serve(source: str, host: str = "127.0.0.1", port: int = 8000,
           size: tuple[int, int] | None = None, ready: Any = None) -> None:
     """Serve the explorer of `source` until interrupted; `ready(server)` is called once it
-    listens (tests and the command line print its address)."""
+    listens (tests and the command line print its address). Where every address is served,
+    the addresses of this machine to open it at are printed too."""
     from wgshade.serve.explorer import Explorer
 
     explorer = Explorer(source, size=size)
@@ -410,4 +447,7 @@ def serve(source: str, host: str = "127.0.0.1", port: int = 8000,
     with server:
         if ready is not None:
             ready(server)
+        bound, bound_port = server.server_address[:2]
+        if ipaddress.ip_address(bound).is_unspecified:
+            print("open it at " + " or ".join(served_urls(bound, bound_port)), flush=True)
         server.serve_forever()

@@ -254,7 +254,7 @@ def test_requests_for_another_host_or_from_another_site_are_refused(server, tmp_
         assert status == 403 and "host" in json.loads(answer)["error"], host
     for host in (f"127.0.0.1:{port}", f"localhost:{port}", f"LocalHost:{port}"):
         assert call(server, "/api/scene.ray", headers={"Host": host})[0] == 200, host
-    upload = f'sphere 1 0 0 0\nlight 1 point 0 -5 5\n'.encode()
+    upload = b'sphere 1 0 0 0\nlight 1 point 0 -5 5\n'
     foreign = [{"Origin": "http://evil.example"}, {"Origin": "null"},
                {"Origin": f"https://127.0.0.1:{port}"},
                {"Origin": f"http://127.0.0.1:{port}", "Sec-Fetch-Site": "cross-site"}]

@@ -24,6 +24,13 @@ fn whole_tree() -> Tree {
 
 // Where the ray enters the node's box (0 from inside it), or MISSED where it does not meet
 // it before `reach` (the slab test).
+// The reciprocal of a ray's direction for the slab test, MISSED where a component is 0 (or
+// too small to invert): a ray along a box's plane then meets the box where 0 x inf would give
+// NaN, and the ray would miss everything beside it (an origin on a mesh's edge, say).
+fn slab_inverse(direction: vec3f) -> vec3f {
+    return select(1.0 / direction, vec3f(MISSED), abs(direction) < vec3f(1e-30));
+}
+
 fn box_entry(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> f32 {
     let t0 = (bvh_nodes[2u * node].xyz - origin) * inverse;
     let t1 = (bvh_nodes[2u * node + 1u].xyz - origin) * inverse;
@@ -106,7 +113,7 @@ fn next_pending(node: ptr<function, u32>, trail: ptr<function, u32>) -> bool {
 // hit so far, on the way back; with nothing pending the walk is over.
 fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
                 reach: f32) -> Hit {
-    let inverse = 1.0 / direction;
+    let inverse = slab_inverse(direction);
     let first_leaf = tree.leaf_count - 1u;
     var best = Hit(reach, 0u, 0.0, 0.0, 1.0);
     var node = 0u;
@@ -143,7 +150,7 @@ fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
 // Whether anything lies on the ray before `reach`: the same walk as tree_nearest(), over at
 // the first hit.
 fn tree_occluded(tree: Tree, origin: vec3f, direction: vec3f, reach: f32) -> bool {
-    let inverse = 1.0 / direction;
+    let inverse = slab_inverse(direction);
     let first_leaf = tree.leaf_count - 1u;
     var node = 0u;
     var trail = 0u;

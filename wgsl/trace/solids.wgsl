@@ -75,7 +75,7 @@ fn in_solid(table: u32, state: u32) -> bool {
 // tells whether the ray starts inside it (it leaves it there); each hit after, whether the
 // ray is inside it from there on.
 fn solid_hit(solid: vec4u, origin: vec3f, direction: vec3f, reach: f32) -> Hit {
-    let inverse = 1.0 / direction;
+    let inverse = slab_inverse(direction);
     let count = min(solid.y, MAX_SOLID_OBJECTS);
     var near = false;
     for (var object = 0u; object < count; object++) {

@@ -96,6 +96,7 @@ struct PendingRay {
 const TREE_ROOM: u32 = 32u;
 const AIR: vec2f = vec2f(1.0, 1.0);
 const EPSILON: f32 = 1e-5;
+const MAX_SHADOW_CROSSINGS: u32 = 1024u;
 
 // The rays a hit spawns, Rayshade's shade.c and TransmitRay(): the transmitted one with
 // transp x body where transp > 1e-5 (refracted by Snell's law, or on total internal
@@ -303,14 +304,20 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
     var seen = vec3f(1.0);
     var inside = 1.0;   // the extinct of the solid the ray is in
     let shading = material;
-    for (var crossing = 0u; crossing < 16u; crossing++) {
+    // Through every transparent surface the ray meets. A ray that meets more than
+    // MAX_SHADOW_CROSSINGS, or whose loop llvmpipe cuts short, is blocked (never lit), and its
+    // pixel is counted with those cut short (the frame warns of them).
+    var done = false;
+    for (var crossing = 0u; crossing < MAX_SHADOW_CROSSINGS; crossing++) {
         let hit = nearest_hit(origin, to_light);
         if (hit.t >= reach) {
+            done = true;
             break;
         }
         let surface = hit_surface(origin, to_light, hit);
         if (material.surface.z < EPSILON) {
             seen = vec3f(0.0);
+            done = true;
             break;
         }
         seen *= pow(inside, hit.t) * material.surface.z * material.body.rgb;
@@ -319,8 +326,13 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
         reach -= hit.t + frame.ray_offset;
         if (all(seen < vec3f(EPSILON))) {
             seen = vec3f(0.0);
+            done = true;
             break;
         }
+    }
+    if (!done) {
+        seen = vec3f(0.0);
+        atomicAdd(&loop_limit_hits, 1u);
     }
     material = shading;
     return seen;

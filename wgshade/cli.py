@@ -174,7 +174,7 @@ def command_check(args: argparse.Namespace) -> int:
 
 def command_serve(args: argparse.Namespace) -> int:
     from wgshade.resources import packaged_file
-    from wgshade.serve.server import serve
+    from wgshade.serve.server import host_and_port, serve
 
     if args.host not in ("127.0.0.1", "localhost", "::1"):
         warnings.warn(f"serving on {args.host}: anyone who can reach this machine can use the "
@@ -187,8 +187,8 @@ def command_serve(args: argparse.Namespace) -> int:
 
     def ready(server: Any) -> None:
         host, port = server.server_address[:2]
-        print(f"wgshade explorer of {os.path.basename(source)} at http://{host}:{port}/ "
-              "(Ctrl-C to stop)", flush=True)
+        print(f"wgshade explorer of {os.path.basename(source)} at "
+              f"http://{host_and_port(host, port)}/ (Ctrl-C to stop)", flush=True)
 
     serve(source, args.host, args.port, args.size, ready)
     return EXIT_OK

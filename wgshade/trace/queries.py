@@ -37,12 +37,8 @@ class RayHits:
 def cast_rays(context: GpuContext, geometry_of: Callable[[Scene], SceneGeometry],
               scene: Scene, origins: np.ndarray, directions: np.ndarray,
               reach: float | np.ndarray = math.inf, any_hit: bool = False) -> RayHits:
-    """Rays cast into the scene on the device, through the trace mode's hierarchies (CSG
-    solids as the trace mode sees them): for each ray (origins and directions (N, 3),
-    world coordinates; directions need not be unit) its nearest hit before `reach` (a
-    distance, one or per ray): distance (inf where none), object and face (-1 where
-    none). With `any_hit`, only whether anything lies on it before its reach (`hit`),
-    which is cheaper."""
+    """Renderer.cast_rays (which says what it answers): the rays checked, then cast in one
+    dispatch on the scene's geometry from `geometry_of`, under the device's lock."""
     origins = np.asarray(origins, np.float64).reshape(-1, 3)
     directions = np.asarray(directions, np.float64).reshape(-1, 3)
     if origins.shape != directions.shape:

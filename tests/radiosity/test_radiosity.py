@@ -453,3 +453,76 @@ def test_pictures_of_coarse_and_fine_elements_have_no_t_junctions(renderer):
     areas = np.linalg.norm(np.cross(*(mesh.vertices[mesh.faces[:, k]] - mesh.vertices[
         mesh.faces[:, 0]] for k in (1, 2))), axis=1) / 2
     assert abs(areas.sum() - 4.0) < 1e-6
+
+
+def open_quad_scene(towards_light: bool, eye: tuple[float, float, float]) -> Scene:
+    """A 2 x 2 open quad at z = 0 (wound to face the point light above it, or away from it)
+    lit by a point light at z = 1.5, seen from `eye`."""
+    right, up = ((1, 0, 0), (0, 1, 0)) if towards_light else ((0, 1, 0), (1, 0, 0))
+    quad = square((-1.0, -1.0, 0.0), right, up, 2.0)
+    grey = Material(ambient=(0, 0, 0), diffuse=(0.8, 0.7, 0.6), specular=(0, 0, 0))
+    return Scene(objects=[Object(quad, grey)], lights=[Light.point((0.3, 0.2, 1.5))],
+                 camera=Camera(eye=eye, look=(0, 0, 0), up=(0, 0, 1), fov=60.0, width=48,
+                               height=48),
+                 options=RenderOptions(radiosity=True, patch_size=0.5))
+
+
+def test_an_open_quad_is_lit_on_the_side_facing_the_light_whichever_way_it_is_wound(renderer):
+    """Surfaces are two-sided, as in Rayshade: an open quad receives and reflects on both
+    sides. Wound towards the light or away from it, the side facing the light has the point
+    light's direct light, rho I cos(theta) (the closed form, numpy: the lone quad reflects
+    nothing onto itself), the other side none; the pictures of both windings are the same,
+    from the light's side (lit) and from the other side (dark), in every shaded mode."""
+    light = np.array([0.3, 0.2, 1.5])
+    for towards in (True, False):
+        scene = open_quad_scene(towards, (0.5, -2.5, 2.0))
+        solution = solve(scene, 0.5, residual=1e-6, device=renderer.device)
+        e = solution.elements
+        to_light = light - e.centres
+        cosine = np.sum(e.normals * to_light, axis=1) / np.linalg.norm(to_light, axis=1)
+        facing = cosine > 0.0
+        assert e.areas[facing].sum() == pytest.approx(4.0)      # the whole quad, lit side
+        closed = np.array([0.8, 0.7, 0.6]) * cosine[facing, None]
+        np.testing.assert_allclose(solution.radiosity[facing], closed, rtol=1e-5, atol=1e-7)
+        assert np.abs(solution.radiosity[~facing]).max(initial=0.0) < 1e-7
+    for eye, lit in (((0.5, -2.5, 2.0), True), ((0.5, -2.5, -2.0), False)):
+        for mode in ("flat", "gouraud", "phong", "trace"):
+            towards, away = (renderer.render(open_quad_scene(wound, eye), mode=mode)
+                             [..., :3].astype(int) for wound in (True, False))
+            assert np.abs(towards - away).max() <= 1, (mode, eye)
+            assert (towards.max() > 100) == lit, (mode, eye)
+
+
+def under(points: np.ndarray, top: np.ndarray) -> np.ndarray:
+    """Whether each point (x, z) lies in the convex polygon `top` (its corners' x, z)."""
+    turns = np.stack([(b[0] - a[0]) * (points[:, 1] - a[1]) - (b[1] - a[1]) * (points[:, 0] - a[0])
+                      for a, b in zip(top, np.roll(top, -1, axis=0))])
+    return np.all(turns >= 0.0, axis=0) | np.all(turns <= 0.0, axis=0)
+
+
+def test_two_sided_surfaces_keep_the_cornell_box_within_a_level_of_its_one_sided_solve(
+        renderer):
+    """The Cornell box's polygons are open, so two-sided: the blocks' faces receive inside the
+    blocks too and the lamp on its back. What the room shows stays as the one-sided solve
+    (every polygon receiving on its front alone: `cull`) has it, within a level, but for
+    the floor's elements that reach under a block: patches that cross a block's foot shoot
+    from their whole area, into the block as out of it (radiosity's light leak)."""
+    from dataclasses import replace
+
+    scene = cornell(120.0)
+    one_sided = replace(scene, objects=[replace(obj, cull=True) for obj in scene.objects])
+    both = solve(scene, 120.0, residual=1e-3, device=renderer.device)
+    front = solve(one_sided, 120.0, residual=1e-3, device=renderer.device)
+    elements, count = both.elements, front.elements.starts[-1]
+    assert len(elements.twins) > 0 and len(front.elements.twins) == 0
+    assert np.array_equal(elements.levels[:len(front.elements.levels)], front.elements.levels)
+    # the blocks' tops, objects 6 and 11 of the file
+    tops = [scene.objects[k].mesh.vertices[:, [0, 2]] for k in (6, 11)]
+    corners = np.concatenate([elements.corners[:count], elements.centres[:count, None]], axis=1)
+    reaching = np.zeros(count, bool)
+    reaching[:elements.starts[1]] = np.any([under(corners[:elements.starts[1]].reshape(-1, 3)[
+        :, [0, 2]], top).reshape(-1, 4).any(axis=1) for top in tops], axis=0)
+    levels = 255 * np.abs(np.clip(both.radiosity[:count], 0, 1)
+                          - np.clip(front.radiosity, 0, 1)).max(axis=1)
+    assert reaching.sum() < 0.25 * elements.starts[1]    # (the blocks' feet: 17% of the floor)
+    assert levels[~reaching].max() < 1.0

@@ -1,5 +1,6 @@
 """Radiosity solutions kept across frames, and the scenes as drawn from them: frames that move
-only the eye (or change the mode) reuse the solution and its drawn objects."""
+only the eye (or change the mode) reuse the solution, and its drawn objects while the eye
+sees the same side of each two-sided surface."""
 
 from __future__ import annotations
 
@@ -7,10 +8,12 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import replace
 
+import numpy as np
+
 from wgshade.gpu.device import Device
 from wgshade.gpu.kept import KeptByIdentity
 from wgshade.radiosity.elements import Solution
-from wgshade.radiosity.shown import radiosity_scene
+from wgshade.radiosity.shown import radiosity_scene, seen_from_behind
 from wgshade.radiosity.solver import solve
 from wgshade.scene.errors import SceneWarning
 from wgshade.scene.objects import Object, Scene
@@ -42,7 +45,8 @@ class RadiositySolutions:
 
     def solution(self, device: Device, scene: Scene, options: RenderOptions,
                  progress: Callable[[float, int], None] | None = None) -> Solution:
-        key = (repr([(obj.material.diffuse, obj.material.emit) for obj in scene.objects]),
+        key = (repr([(obj.material.diffuse, obj.material.emit, obj.cull)
+                     for obj in scene.objects]),
                repr(scene.lights), options.patch_size, options.residual, options.elements)
 
         def solved() -> Solution:
@@ -60,8 +64,11 @@ class RadiositySolutions:
         drawn = []
         for scene in scenes:
             solution = self.solution(device, scene, options)
+            # (the sides seen change only where the eye crosses a two-sided patch's plane)
+            sides = np.packbits(seen_from_behind(solution, scene.camera)).tobytes()
             objects = self._drawn.get(
-                [solution, *(obj.material for obj in scene.objects)], options.mode == "trace",
+                [solution, *(obj.material for obj in scene.objects)],
+                (options.mode == "trace", sides),
                 lambda: radiosity_scene(scene, solution, options.mode).objects)
             drawn.append(replace(scene, objects=objects))
         return drawn

@@ -1,4 +1,11 @@
-"""Radiosity's elements: each surface cut into patches and elements, refined where the solution varies, and the occluders rays may meet."""
+"""Radiosity's elements: each surface cut into patches and elements, refined where the solution varies, and the occluders rays may meet.
+
+Surfaces are two-sided, as in Rayshade and as the raster draws them: an open surface
+receives and reflects on both sides, a closed one (wound out, or `cull`) outside only. Each
+side is a surface of its own: the back of an open patch is a patch of its own (its twin's
+corners wound the other way, its normal turned round, no emission) with elements of its own,
+after all the front ones. A back that no point of the scene and no light lies behind sees
+nothing: its radiosity is 0 and it is left out of the solve (a room's walls' outsides)."""
 
 from __future__ import annotations
 
@@ -7,10 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from wgshade.geometry.mesh import face_cross_products, vertex_normals
+from wgshade.geometry.mesh import closed_winding, face_cross_products, vertex_normals
 from wgshade.geometry.refine import barycentric_grid, split_at_midpoints, subdivided, welded
 from wgshade.scene.errors import InputError
-from wgshade.scene.objects import Mesh, Scene
+from wgshade.scene.objects import Mesh, Object, Scene
 
 # The default patch size: this share of the scene's diagonal.
 DEFAULT_PATCH_SHARE = 1.0 / 12.0
@@ -37,7 +44,9 @@ ELEMENT_DTYPE = np.dtype([(name, "<f4", (4,)) for name in
 @dataclass
 class Elements:
     """The scene's elements (E triangles), object by object in the scene's order, each
-    patch's (level^2 of them) consecutive, and the picture's meshes of them."""
+    patch's (level^2 of them) consecutive, then the backs of open surfaces' patches (those
+    that can see something) and their elements in the same order, and the picture's meshes
+    of the fronts."""
 
     patch_corners: np.ndarray  # (P, 3, 3)
     patch_normals: np.ndarray  # (P, 3) unit
@@ -58,6 +67,17 @@ class Elements:
     # (T, 3, 3) those of the scene's own triangles, uncut, that can block a visibility ray:
     # the elements lie on them, so they block the same rays as the elements would
     occluders: np.ndarray
+    two_sided: np.ndarray      # (objects,) whether each object receives on both sides
+    # (B,) each back patch's twin, the front patch it is the back of (the same elements, the
+    # same level)
+    twins: np.ndarray
+    back_of: np.ndarray        # (starts[-1],) each front element's back element, or -1
+
+    def back_values(self, values: np.ndarray, front: np.ndarray) -> np.ndarray:
+        """The values (of every element) of the backs of the front elements `front`: 0 where
+        a back sees nothing (and was left out)."""
+        backs = self.back_of[front]
+        return np.where((backs >= 0)[:, None], values[np.maximum(backs, 0)], 0.0)
 
     @property
     def centres(self) -> np.ndarray:
@@ -90,11 +110,51 @@ def _frames(meshes: list[Mesh]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return corners, cross / np.maximum(length, 1e-300)[:, None], length / 2.0
 
 
+def two_sided(obj: Object) -> bool:
+    """Whether the object receives and reflects on both sides: where the raster draws it
+    without culling (open, or closed but wound inside out), not a closed one's outside."""
+    if obj.cull is not None:
+        return not obj.cull
+    return closed_winding(obj.mesh.faces, obj.mesh.vertices, obj.mesh.point_ids) <= 0
+
+
+def _scene_points(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """The scene's vertices and lights' positions (N, 3), and its lights' directions
+    towards them at infinity (D, 3)."""
+    points = [obj.mesh.vertices for obj in scene.objects]
+    points += [np.asarray(light.position, np.float64)[None] for light in scene.lights
+               if light.position is not None]
+    directions = [np.asarray(light.direction, np.float64) for light in scene.lights
+                  if light.position is None and light.direction is not None]
+    return (np.concatenate(points).astype(np.float64) if points else np.zeros((0, 3)),
+            np.array(directions, np.float64).reshape(-1, 3))
+
+
+def _see_behind(scene: Scene, corners: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """(P,) whether anything (a point of the scene, a light) lies behind each patch's plane:
+    a patch's back sees nothing where not (every surface lies on or before the plane).
+    Points within rounding (PLANE_TOLERANCE of the scene's size) of the plane count as on it;
+    past OCCLUDER_TEST_LIMIT every patch is taken to see something."""
+    points, directions = _scene_points(scene)
+    behind = np.any(directions @ normals.T < 0.0, axis=0) if len(directions) else \
+        np.zeros(len(corners), bool)
+    if len(corners) * len(points) > OCCLUDER_TEST_LIMIT:
+        return np.ones(len(corners), bool)
+    low, high = scene.bounds()
+    tolerance = PLANE_TOLERANCE * max(float(np.max(high - low)), 1e-12)
+    for start in range(0, len(corners), 256):
+        chunk = slice(start, start + 256)
+        heights = np.einsum("tpc,tc->tp", points[None] - corners[chunk, None, 0], normals[chunk])
+        behind[chunk] |= heights.min(axis=1, initial=0.0) < -tolerance
+    return behind
+
+
 def mesh_elements(scene: Scene, size: float, levels: np.ndarray | int | None = None
                   ) -> Elements:
     """Each object cut into patches no longer a side than `size` (within MAX_LEVEL), each
     patch p into levels[p]^2 elements (one level for all where a number,
-    ELEMENT_LEVELS[0]^2 where not given)."""
+    ELEMENT_LEVELS[0]^2 where not given; an array as long as the front patches, or as an
+    Elements' `levels`: a back patch is cut as its twin)."""
     patch_meshes = []
     for obj in scene.objects:
         edges = np.diff(obj.mesh.vertices[obj.mesh.faces][:, [0, 1, 2, 0]], axis=1)
@@ -105,7 +165,11 @@ def mesh_elements(scene: Scene, size: float, levels: np.ndarray | int | None = N
     count = len(patch_corners)
     if levels is None:
         levels = ELEMENT_LEVELS[0]
-    levels = np.full(count, levels) if np.isscalar(levels) else np.asarray(levels)
+    levels = np.full(count, levels) if np.isscalar(levels) else np.asarray(levels)[:count]
+    sided = np.array([two_sided(obj) for obj in scene.objects], bool)
+    patch_object = np.repeat(np.arange(len(patch_meshes)), [len(m.faces) for m in patch_meshes])
+    twins = np.nonzero(sided[patch_object] & _see_behind(scene, patch_corners, patch_normals)
+                       )[0] if count else np.zeros(0, np.int64)
     corner_normals = (np.concatenate([vertex_normals(mesh)[mesh.faces] for mesh in patch_meshes])
                       if count else np.zeros((0, 3, 3)))
     firsts = np.concatenate([[0], np.cumsum(levels ** 2)]).astype(np.int64)
@@ -133,13 +197,28 @@ def mesh_elements(scene: Scene, size: float, levels: np.ndarray | int | None = N
         shown_from.append(starts[index] + origins)
     per_object = np.array([(obj.material.diffuse, obj.material.emit) for obj in scene.objects],
                           np.float64).reshape(-1, 2, 3)
-    return Elements(patch_corners=patch_corners, patch_normals=patch_normals,
-                    patch_areas=patch_areas, levels=levels, patch_of=patch_of,
-                    patch_starts=patch_starts, corners=corners,
+    reflectance, emission = per_object[object_of, 0], per_object[object_of, 1]
+    # the backs: each twin's elements again, wound the other way, emitting nothing
+    twin_elements = np.concatenate([np.zeros(0, np.int64)] + [
+        np.arange(firsts[twin], firsts[twin + 1]) for twin in twins])
+    back_of = np.full(len(patch_of), -1, np.int64)
+    back_of[twin_elements] = len(patch_of) + np.arange(len(twin_elements))
+    turned = [0, 2, 1]
+    patch_normals = np.concatenate([patch_normals, -patch_normals[twins]])
+    patch_of = np.concatenate([patch_of, count + np.repeat(np.arange(len(twins)),
+                                                           levels[twins] ** 2)])
+    cross = np.concatenate([cross, -cross[twin_elements]])
+    return Elements(patch_corners=np.concatenate([patch_corners, patch_corners[twins][:, turned]]),
+                    patch_normals=patch_normals,
+                    patch_areas=np.concatenate([patch_areas, patch_areas[twins]]),
+                    levels=np.concatenate([levels, levels[twins]]), patch_of=patch_of,
+                    patch_starts=patch_starts,
+                    corners=np.concatenate([corners, corners[twin_elements][:, turned]]),
                     normals=patch_normals[patch_of], areas=np.linalg.norm(cross, axis=1) / 2,
-                    reflectance=per_object[object_of, 0], emission=per_object[object_of, 1],
+                    reflectance=np.concatenate([reflectance, reflectance[twin_elements]]),
+                    emission=np.concatenate([emission, np.zeros_like(emission[twin_elements])]),
                     meshes=meshes, shown_from=shown_from, starts=starts,
-                    occluders=occluders(scene))
+                    occluders=occluders(scene), two_sided=sided, twins=twins, back_of=back_of)
 
 
 def _element_mesh(corners: np.ndarray, normals: np.ndarray, name: str | None,
@@ -166,11 +245,19 @@ def refined(elements: Elements, radiosity: np.ndarray) -> np.ndarray:
     values = np.clip(radiosity, 0.0, 1.0)
     error = np.zeros(len(values))
     for mesh, faces_elements in zip(elements.meshes, elements.shown_from):
-        at_vertices = vertex_radiosity(mesh, values[faces_elements])
-        off = np.abs(values[faces_elements] - at_vertices[mesh.faces].mean(axis=1)).max(axis=1)
-        np.maximum.at(error, faces_elements, off)
+        backs = elements.back_of[faces_elements]
+        for side, shown in ((faces_elements, values[faces_elements]),
+                            (backs, elements.back_values(values, faces_elements))):
+            at_vertices = vertex_radiosity(mesh, shown)
+            off = np.abs(shown - at_vertices[mesh.faces].mean(axis=1)).max(axis=1)
+            kept = side >= 0
+            np.maximum.at(error, side[kept], off[kept])
     worst = np.zeros(len(elements.patch_areas))
     np.maximum.at(worst, elements.patch_of, error)
+    # a patch and its back are cut alike (the same elements, wound the other way)
+    fronts = len(elements.patch_areas) - len(elements.twins)
+    worst[elements.twins] = np.maximum(worst[elements.twins], worst[fronts:])
+    worst[fronts:] = worst[elements.twins]
     return np.nonzero((worst > REFINE_ERROR) & (elements.levels < FINEST_LEVEL))[0]
 
 

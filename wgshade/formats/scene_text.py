@@ -2,23 +2,29 @@
 
 Objects are written as `triangles` blocks of their vertices, the normals they are shaded with,
 and their faces, so that any scene (a tessellated sphere, a mesh file, one built in Python)
-comes back as drawn. What the language cannot hold is left out and said so in a comment: a
-mesh's vertex colours and textures, polygons wider than a triangle (flat mode lights each
-triangle of them on its own), a calibrated camera's principal point.
+comes back as drawn; a single planar polygon that `poly` builds again exactly is written as
+`poly`; CSG solids as their `union`, `intersect` and `difference` blocks. What the language
+cannot hold is left out and said so in a comment: a mesh's vertex colours, face colours and
+textures, the polygons of a mesh of several (written as their triangles: flat mode lights
+each triangle on its own, and the wire frame draws their diagonals), an object's `cull`, a
+spot light's attenuation, a calibrated camera's principal point, and the options that have
+no statement (the wire frame's, radiosity's residual and element cut).
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 import numpy as np
 
-from wgshade.formats.rayshade.language import STATEMENT_WORDS
+from wgshade.formats.rayshade.language import NEW_SURFACE, RAYSHADE_EPSILON, STATEMENT_WORDS
+from wgshade.geometry import primitives
 from wgshade.geometry.mesh import vertex_normals
+from wgshade.scene.errors import InputError
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
-from wgshade.scene.objects import Scene
+from wgshade.scene.objects import Csg, Mesh, Object, Scene
 from wgshade.scene.options import RenderOptions
 
 
@@ -37,6 +43,8 @@ def _light(light: Light) -> str:
                 f"{light.spot_power!r}")
         if light.spot_cone is not None:
             text += f" {_numbers(light.spot_cone)}"
+        if tuple(light.attenuation) != (1.0, 0.0, 0.0):
+            text += f" /* not written: its attenuation {_numbers(light.attenuation)} */"
     else:
         assert light.position is not None
         text = f"light {colour} point {_numbers(light.position)}"
@@ -46,23 +54,31 @@ def _light(light: Light) -> str:
 
 
 def _surface(name: str, material: Material) -> str:
+    """The surface statement: every property that differs from a new `surface`'s (black,
+    specpow 15), colours and specpow always."""
+    specpow = material.specpow
     lines = [f"surface {name}",
              f"    ambient {_numbers(material.ambient)}",
              f"    diffuse {_numbers(material.diffuse)}",
-             f"    specular {_numbers(material.specular)}",
-             f"    specpow {material.specpow!r}"]
-    if material.reflect:
-        lines.append(f"    reflect {material.reflect!r}")
-    if material.transp:
-        lines.append(f"    transp {material.transp!r}")
+             f"    specular {_numbers(material.specular)}"]
+    if specpow < RAYSHADE_EPSILON and max(material.specular) > 0.0:
+        # A file's specpow below Rayshade's epsilon has no highlight; the API's is cos^n.
+        lines.append(f"    specpow {RAYSHADE_EPSILON!r}  /* the API's specpow {specpow!r}: cos^n, "
+                     "n as near 0 as a file's highlight goes */")
+    else:
+        lines.append(f"    specpow {specpow!r}")
+    new = NEW_SURFACE
+    for field in ("reflect", "transp", "index", "extinct", "roughness"):
+        if getattr(material, field) != getattr(new, field):
+            lines.append(f"    {field} {getattr(material, field)!r}")
+    if tuple(material.body) != tuple(new.body):
         lines.append(f"    body {_numbers(material.body)}")
-        lines.append(f"    extinct {material.extinct!r}")
-    if material.index != 1.0:
-        lines.append(f"    index {material.index!r}")
+    if (material.translucency, tuple(material.translucent), material.stexp) != (
+            new.translucency, tuple(new.translucent), new.stexp):
+        lines.append(f"    translu {material.translucency!r} {_numbers(material.translucent)} "
+                     f"{material.stexp!r}")
     if not material.shadowed:
         lines.append("    noshadow")
-    if material.roughness != Material().roughness:
-        lines.append(f"    roughness {material.roughness!r}")
     if material.conductor is not None:
         lines.append(f"    conductor {_numbers(material.conductor[0])} "
                      f"{_numbers(material.conductor[1])}")
@@ -87,7 +103,67 @@ def _options(options: RenderOptions) -> list[str]:
         lines.append(f"cutoff {_numbers(options.cutoff)}")
     if options.radiosity:
         lines.append("radiosity" + (f" {options.patch_size!r}" if options.patch_size else ""))
+    left_out = [f"{name} {getattr(options, name)!r}" for name in (
+        "all_edges", "wire_colour", "line_width", "residual", "elements")
+        if getattr(options, name) != getattr(default, name)]
+    if not options.radiosity and options.patch_size is not None:
+        left_out.append(f"patch_size {options.patch_size!r}")
+    if left_out:
+        lines.append(f"/* not written (no statement holds them): {', '.join(left_out)} */")
     return lines
+
+
+def _as_polygon(mesh: Mesh) -> np.ndarray | None:
+    """The corners of the single planar polygon that the mesh is, where `poly` over them
+    builds this very mesh again (its vertices, fan, normals), else None."""
+    if mesh.face_polygon is None or np.any(mesh.face_polygon != 0):
+        return None
+    faces = mesh.faces
+    corners = np.concatenate([faces[:1, 0], faces[:, 1], faces[-1:, 2]])
+    if len(np.unique(corners)) != len(mesh.vertices):
+        return None
+    points = mesh.vertices[corners]
+    try:
+        again = primitives.polygon(points)
+    except InputError:
+        return None
+    same = (np.array_equal(again.vertices, mesh.vertices[corners])
+            and np.array_equal(corners[again.faces], faces)
+            and np.array_equal(again.normals, vertex_normals(mesh)[corners]))
+    return points if same else None
+
+
+def _object(index: int, obj: Object, name: str) -> list[str]:
+    mesh = obj.mesh
+    polygon = _as_polygon(mesh)
+    left_out = [what for what, present in (
+        ("vertex colours", mesh.colours is not None),
+        ("face colours", mesh.face_colours is not None),
+        ("texture", obj.material.texture is not None),
+        ("polygons (written as their triangles)", mesh.face_polygon is not None
+         and polygon is None and len(np.unique(mesh.face_polygon)) < len(mesh.faces)),
+        (f"cull {obj.cull}", obj.cull is not None))
+        if present]
+    lines = [f"/* object {index} ({mesh.name or 'mesh'}): not written: {', '.join(left_out)} */"
+             ] if left_out else []
+    if polygon is not None:
+        return lines + [f"poly {name} " + "  ".join(_numbers(point) for point in polygon)]
+    lines.append(f"triangles {name}")
+    normals = vertex_normals(mesh)
+    for vertex, normal in zip(mesh.vertices, normals):
+        lines.append(f"    v {_numbers(vertex)} n {_numbers(normal)}")
+    for face in mesh.faces:
+        lines.append(f"    t {face[0]} {face[1]} {face[2]}")
+    lines.append("end")
+    return lines
+
+
+def _solid(solid: Csg, written: Callable[[int], list[str]]) -> list[str]:
+    """A CSG block: each operand one statement (an object, or a block of its own)."""
+    lines = [solid.operation]
+    for operand in solid.operands:
+        lines += _solid(operand, written) if isinstance(operand, Csg) else written(operand)
+    return lines + ["end"]
 
 
 def scene_text(scene: Scene, title: str = "") -> str:
@@ -107,8 +183,8 @@ def scene_text(scene: Scene, title: str = "") -> str:
               f"light {_numbers(scene.ambient)} ambient"]
     lines += [_light(light) for light in scene.lights]
     surfaces: dict[str, Material] = {}
+    names = []
     for index, obj in enumerate(scene.objects):
-        mesh = obj.mesh
         name = obj.material.name
         if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name) or name in STATEMENT_WORDS or (
                 name in surfaces and surfaces[name] != obj.material):
@@ -116,18 +192,21 @@ def scene_text(scene: Scene, title: str = "") -> str:
         if name not in surfaces:
             surfaces[name] = obj.material
             lines += ["", _surface(name, obj.material)]
-        left_out = [what for what, present in (
-            ("vertex colours", mesh.colours is not None),
-            ("texture", obj.material.texture is not None),
-            ("polygons (written as their triangles)", mesh.face_polygon is not None))
-            if present]
-        if left_out:
-            lines.append(f"/* {mesh.name or 'object'}: not written: {', '.join(left_out)} */")
-        lines.append(f"triangles {name}")
-        normals = vertex_normals(mesh)
-        for vertex, normal in zip(mesh.vertices, normals):
-            lines.append(f"    v {_numbers(vertex)} n {_numbers(normal)}")
-        for face in mesh.faces:
-            lines.append(f"    t {face[0]} {face[1]} {face[2]}")
-        lines.append("end")
+        names.append(name)
+    lines.append("")
+
+    def written(index: int) -> list[str]:
+        return _object(index, scene.objects[index], names[index])
+
+    # each solid where its first object stands (the order kept where its objects follow on)
+    solid_of = {index: solid for solid in scene.solids for index in solid.objects()}
+    done: set[int] = set()
+    for index in range(len(scene.objects)):
+        if index in done:
+            continue
+        if index in solid_of:
+            lines += _solid(solid_of[index], written)
+            done.update(solid_of[index].objects())
+        else:
+            lines += written(index)
     return "\n".join(lines) + "\n"

@@ -138,7 +138,6 @@ def test_the_apis_materials_read_back_with_translucency_body_and_a_zero_specpow(
     cos^1e-5 for cos^0, within a level where the highlight rounds the other way), the
     highlight there."""
     from scenes import sphere_scene
-
     from wgshade.formats.rayshade.language import RAYSHADE_EPSILON
     from wgshade.scene.materials import Material
 

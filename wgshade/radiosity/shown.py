@@ -8,8 +8,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from wgshade.radiosity.elements import Solution, vertex_radiosity
-from wgshade.scene.errors import InputError, SceneWarning
 from wgshade.scene.camera import Camera
+from wgshade.scene.errors import InputError, SceneWarning
 from wgshade.scene.objects import Mesh, Object, Scene
 
 

@@ -189,3 +189,24 @@ def test_splitting_at_midpoints_closes_the_t_junction_and_keeps_each_faces_origi
     mesh, origins = split_at_midpoints(Mesh(np.concatenate([vertices, vertices[4:5]]), faces,
                                             normals))
     assert 4 in mesh.faces[origins == 0] and 8 not in mesh.faces
+
+
+def test_a_pointed_cone_is_a_fan_of_whole_triangles_with_no_warning():
+    """A cone with a radius of 0 at one end: each segment a triangle to the tip, where quads
+    to a ring of one point left a zero-area triangle each to be dropped with a warning."""
+    import math
+    import warnings
+
+    from wgshade.formats.rayfile import parse_scene
+
+    for statement, (radius, height) in (("cone 1 0 0 0  0 0 0 2", (1.0, 2.0)),
+                                        ("cone 0 0 0 0  1.5 0 0 3", (1.5, 3.0))):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            mesh = parse_scene(statement).objects[0].mesh
+        corners = mesh.vertices[mesh.faces]
+        areas = 0.5 * np.linalg.norm(np.cross(corners[:, 1] - corners[:, 0],
+                                              corners[:, 2] - corners[:, 0]), axis=1)
+        assert areas.min() > 0.0
+        lateral = math.pi * radius * math.hypot(radius, height)
+        assert 0.99 * lateral < areas.sum() <= lateral, (areas.sum(), lateral)

@@ -84,15 +84,19 @@ def box(low: np.ndarray, high: np.ndarray) -> Mesh:
 
 def _ring_mesh(points: np.ndarray, normals: np.ndarray, rows: int, columns: int,
                name: str) -> Mesh:
-    """A grid of rows x columns points, closed around the columns, into (planar) quads."""
-    quads = []
+    """A grid of rows x columns points, closed around the columns, into (planar) quads; a
+    triangle where one of its rows is a single point (a pointed cone's tip)."""
+    grid = points.reshape(rows, columns, 3)
+    pointed = [bool(np.all(grid[row] == grid[row, 0])) for row in range(rows)]
+    polygons = []
     for row in range(rows - 1):
         for column in range(columns):
             a = row * columns + column
             b = row * columns + (column + 1) % columns
             c, d = a + columns, b + columns
-            quads.append([a, b, d, c])
-    return Mesh.from_polygons(points.reshape(-1, 3), quads, normals.reshape(-1, 3), name)
+            polygons.append([a, d, c] if pointed[row] else [a, b, d] if pointed[row + 1]
+                            else [a, b, d, c])
+    return Mesh.from_polygons(points.reshape(-1, 3), polygons, normals.reshape(-1, 3), name)
 
 
 def cone(base_radius: float, base: np.ndarray, apex_radius: float, apex: np.ndarray,

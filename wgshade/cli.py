@@ -53,6 +53,9 @@ def command_render(args: argparse.Namespace) -> int:
     if args.output is not None:
         check_output_path(args.output)
     for flag, path in arrays.items():
+        if path == "-":
+            raise InputError(f"--{flag} -: standard output takes the picture alone (-o -); "
+                             f"give --{flag} a file")
         check_array_path(path, ARRAY_FLAGS[flag][1])
     check_distinct_paths(({"-o": args.output} if args.output is not None else {})
                          | {f"--{flag}": path for flag, path in arrays.items()})

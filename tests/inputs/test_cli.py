@@ -411,3 +411,12 @@ def test_radiosity_from_the_command_line_and_its_bad_values(tmp_path):
         bad = tmp_path / "bad.png"
         assert_one_line_error(run("render", str(scene), "-o", str(bad), *flags), 2, words)
         assert not bad.exists()
+
+
+def test_an_array_output_to_standard_output_is_refused(sphere_obj, tmp_path):
+    """`--depth -` wrote a PNG into a file named '-'; standard output is the picture's."""
+    for flags in (["--depth", "-"], ["-o", "-", "--ids", "-"]):
+        outputs = flags if "-o" in flags else ["-o", str(tmp_path / "p.png"), *flags]
+        result = run("render", sphere_obj, *outputs, "--size", "32x32")
+        assert_one_line_error(result, 2, "standard output", flags[-2])
+        assert not os.path.exists("-") and not (tmp_path / "p.png").exists()

@@ -23,7 +23,7 @@ from wgshade.output.targets import FrameTargets
 from wgshade.plan import DeviceLimits, frame_windows, plan_frame, plan_tile, tile_windows
 from wgshade.radiosity.drawn import RadiositySolutions, warn_of_radiosity
 from wgshade.radiosity.elements import Solution
-from wgshade.scene.errors import SceneWarning, check_size
+from wgshade.scene.errors import InputError, SceneWarning, check_size
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import RenderOptions
 from wgshade.trace.light_groups import within_loop_limit
@@ -116,7 +116,8 @@ class Renderer:
         normalise="sequence" gives them. The largest of the peaks of parts of a sequence is
         the peak of the whole, so parts may be reduced apart (on several workers)."""
         options = options if options is not None else scenes[0].options
-        options = replace(options, **overrides) if overrides else options
+        # (reduced as normalise="sequence" reduces, whatever the options' own normalisation)
+        options = replace(options, **{**overrides, "normalise": "sequence"})
         scenes = self._radiosity.drawn(self.device, scenes, options)
         with self.device.lock:
             within_loop_limit(self.context, self.geometry, scenes, options,
@@ -168,6 +169,9 @@ class Renderer:
                           "frame it with wgshade.frame(), which adds the default ones)",
                           SceneWarning, stacklevel=3)
         warn_of_radiosity(scenes[0], options)
+        if peak is not None and not (math.isfinite(peak) and peak >= 0.0):
+            raise InputError(f"peak must be a finite number of at least 0 (a sequence_peak), "
+                             f"got {peak!r}")
         if size is not None:
             check_size(*size)
             scenes = [replace(scene, camera=scene.camera.with_size(*size)) for scene in scenes]

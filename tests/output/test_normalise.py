@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -153,3 +155,24 @@ def test_sequence_holds_still_what_frame_normalisation_makes_pulse(renderer):
     # And the sequence is divided by the largest value over all its frames.
     assert sequence[..., :3].max() == 255
     assert (per_frame[..., :3].reshape(24, -1).max(axis=1) == 255).all()
+
+
+@pytest.mark.parametrize("normalise", ["saturate", "clamp", "max", "sequence"])
+def test_sequence_peak_is_the_largest_linear_channel_whatever_the_scenes_normalisation(
+        renderer, normalise):
+    """sequence_peak gave 0.0 for scenes saturated (their own normalisation): it is the divisor
+    that normalise="sequence" gives them, the reference's largest linear channel."""
+    scene = overexposed(3, mode="phong", normalise=normalise)
+    hits = hits_for(scene)
+    as_sequence = replace(scene, options=replace(scene.options, normalise="sequence"))
+    expected = expected_intensity(as_sequence, hits, "phong")[hits.face >= 0].max()
+    assert renderer.sequence_peak([scene]) == pytest.approx(expected, rel=2e-3)
+
+
+def test_a_peak_given_must_be_a_finite_number_of_at_least_0(renderer):
+    from wgshade.scene.errors import InputError
+
+    scene = overexposed(2, mode="phong")
+    for peak in (-1.0, float("nan"), float("inf")):
+        with pytest.raises(InputError, match="peak"):
+            renderer.render(scene, normalise="sequence", peak=peak)

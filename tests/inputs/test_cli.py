@@ -266,7 +266,11 @@ def test_flags_that_do_nothing_here_say_so(sphere_obj, tmp_path):
     cases = [(["--all-edges"], "--all-edges is for the wire frame"),
              (["--line-width", "3"], "--line-width is for the wire frame"),
              (["--tessellation", "2,8"], "--tessellation is for scene files"),
-             (["--mode", "flat", "--interpolation", "screen"], "does nothing in flat mode")]
+             (["--mode", "flat", "--interpolation", "screen"], "does nothing in flat mode"),
+             (["--maxdepth", "3"], "--maxdepth is for the trace mode"),
+             (["--fresnel", "schlick"], "--fresnel is for the physical model"),
+             (["--elements", "2"], "--elements is for radiosity"),
+             (["--mode", "wireframe", "--specpow", "20"], "--specpow does nothing in the wire")]
     for flags, words in cases:
         result = run("render", sphere_obj, "-o", out, "--size", "32x32", *flags)
         assert result.returncode == 0 and words in result.stderr, (flags, result.stderr)
@@ -275,6 +279,9 @@ def test_flags_that_do_nothing_here_say_so(sphere_obj, tmp_path):
     quiet = run("render", sphere_obj, "-o", out, "--size", "32x32", "--mode", "wireframe",
                 "--all-edges", "--line-width", "2")
     assert quiet.returncode == 0 and quiet.stderr == ""
+    quiet = run("render", sphere_obj, "-o", out, "--size", "32x32", "--mode", "trace",
+                "--maxdepth", "2", "--model", "physical", "--fresnel", "schlick")
+    assert quiet.returncode == 0 and quiet.stderr == "", quiet.stderr
 
 
 def test_line_width_and_wire_colour_draw_the_wire_frame(sphere_obj, tmp_path):

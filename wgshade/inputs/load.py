@@ -43,6 +43,21 @@ def _warn_of_idle_flags(args: argparse.Namespace, options: RenderOptions,
             and getattr(args, "modes", None) is None and getattr(args, "vary", None) is None):
         idle.append(f"--interpolation does nothing in {options.mode} mode (it interpolates "
                     "nothing)")
+    varied = getattr(args, "modes", None) is not None or getattr(args, "vary", None) is not None
+    if not varied:
+        given = [(flag, name) for flag, name in (
+            ("--maxdepth", "maxdepth"), ("--fresnel", "fresnel"), ("--patch-size", "patch_size"),
+            ("--elements", "elements"), ("--residual", "residual"), ("--specular", "specular"),
+            ("--power", "power"), ("--specpow", "specpow")) if getattr(args, name, None) is not None]
+        for flag, name in given:
+            if name == "maxdepth" and options.mode != "trace":
+                idle.append("--maxdepth is for the trace mode's rays (--mode trace)")
+            elif name == "fresnel" and options.model != "physical":
+                idle.append("--fresnel is for the physical model (--model physical)")
+            elif name in ("patch_size", "elements", "residual") and not options.radiosity:
+                idle.append(f"{flag} is for radiosity (--radiosity)")
+            elif name in ("specular", "power", "specpow") and options.mode == "wireframe":
+                idle.append(f"{flag} does nothing in the wire frame (it lights nothing)")
     if not scene_file and args.tessellation is not None:
         idle.append("--tessellation is for scene files' curved objects, not a mesh file")
     if scene_file:

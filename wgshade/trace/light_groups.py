@@ -114,9 +114,11 @@ def within_loop_limit(context: GpuContext, geometry_of: Callable[[Scene], SceneG
     if hits and not geometry.loop_limit_warned:
         geometry.loop_limit_warned = True
         warnings.warn(f"trace mode: {hits} pixels ran past llvmpipe's limit of 65,535 "
-                      "loop steps a pixel, even with their lights lit in groups: their "
-                      "shadows or reflections are cut short (a lower maxdepth, a higher "
-                      "cutoff or fewer lights keep within it)", SceneWarning, stacklevel=5)
+                      "loop steps a pixel, even with their lights lit in groups, or sent a "
+                      "shadow ray through more than 1,024 transparent surfaces: their "
+                      "shadows or reflections are cut short, those shadows blocked (a lower "
+                      "maxdepth, a higher cutoff or fewer lights keep within it)", SceneWarning,
+                      stacklevel=5)
     return result
 
 

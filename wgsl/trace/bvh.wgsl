@@ -22,8 +22,6 @@ fn whole_tree() -> Tree {
     return Tree(0u, arrayLength(&bvh_nodes) / 4u + 1u, 0u);   // 2 (2 L - 1) vec4s
 }
 
-// Where the ray enters the node's box (0 from inside it), or MISSED where it does not meet
-// it before `reach` (the slab test).
 // The reciprocal of a ray's direction for the slab test, MISSED where a component is 0 (or
 // too small to invert): a ray along a box's plane then meets the box where 0 x inf would give
 // NaN, and the ray would miss everything beside it (an origin on a mesh's edge, say).
@@ -31,6 +29,8 @@ fn slab_inverse(direction: vec3f) -> vec3f {
     return select(1.0 / direction, vec3f(MISSED), abs(direction) < vec3f(1e-30));
 }
 
+// Where the ray enters the node's box (0 from inside it), or MISSED where it does not meet
+// it before `reach` (the slab test).
 fn box_entry(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> f32 {
     let t0 = (bvh_nodes[2u * node].xyz - origin) * inverse;
     let t1 = (bvh_nodes[2u * node + 1u].xyz - origin) * inverse;

@@ -3,6 +3,8 @@ by brute force over every triangle, and the model lit by those alone."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
 from reference import raycast, same_within
 
@@ -13,6 +15,7 @@ from wgshade.scene.camera import Camera
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Object, Scene
+from wgshade.trace.offsets import RAY_OFFSET_SHARE
 
 BALL = Material(ambient=(0.1, 0.05, 0.05), diffuse=(0.8, 0.3, 0.2), specular=(0.5, 0.5, 0.5),
                 specpow=20.0)
@@ -28,21 +31,45 @@ def ball_on_floor(lights: list[Light], floor: Material = FLOOR, size: int = 96) 
                                width=size, height=size * 3 // 4))
 
 
+OffsetRule = Callable[[np.ndarray], np.ndarray]
+
+
+def offset_rule(vertices: np.ndarray, eye: Sequence[float]) -> OffsetRule:
+    """How far off its surface the renderer starts a ray from each of (N, 3) points: a share
+    of the point's largest coordinate as the device keeps it (relative to the bounds' point
+    nearest the world's origin) and of its distance from the eye (trace.wgsl's offset_at)."""
+    origin = np.clip(0.0, vertices.min(axis=0), vertices.max(axis=0))
+
+    def offsets(points: np.ndarray) -> np.ndarray:
+        points = np.asarray(points, np.float64).reshape(-1, 3)
+        return RAY_OFFSET_SHARE * (np.abs(points - origin).max(axis=-1)
+                                   + np.linalg.norm(points - np.asarray(eye), axis=-1))
+
+    return offsets
+
+
+def light_path(points: np.ndarray, light: Light, offset_at: OffsetRule
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Each point's unit direction to the light, and how far a shadow ray from it may go:
+    to the light, less the point's offset and a point light's own."""
+    if light.position is None:
+        return (np.broadcast_to(np.asarray(light.direction), points.shape).copy(),
+                np.full(len(points), 1e20) - offset_at(points))
+    towards = np.asarray(light.position) - points
+    distance = np.linalg.norm(towards, axis=-1)
+    return towards / distance[:, None], distance - offset_at(points) - offset_at(
+        np.asarray(light.position))[0]
+
+
 def sees_light(points: np.ndarray, normals: np.ndarray, light: Light, vertices: np.ndarray,
-               faces: np.ndarray, offset: float) -> np.ndarray:
+               faces: np.ndarray, offset_at: OffsetRule) -> np.ndarray:
     """1 where the segment from each point (moved off its surface) to the light crosses no
     triangle, by testing every triangle."""
-    if light.position is None:
-        direction = np.broadcast_to(np.asarray(light.direction), points.shape)
-        reach = np.full(len(points), 1e20)
-    else:
-        towards = np.asarray(light.position) - points
-        reach = np.linalg.norm(towards, axis=-1)
-        direction = towards / reach[:, None]
+    direction, reach = light_path(points, light, offset_at)
     side = np.where(np.sum(normals * direction, axis=-1, keepdims=True) >= 0, normals, -normals)
-    distance, _, _ = nearest(points + side * offset, direction, vertices, faces)
-    blocked = distance < reach - 2 * offset
-    return (~blocked).astype(float)
+    distance, _, _ = nearest(points + side * offset_at(points)[:, None], direction, vertices,
+                             faces)
+    return (~(distance < reach)).astype(float)
 
 
 def traced_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -59,9 +86,9 @@ def traced_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     smooth = np.concatenate([vertex_normals(m) for m in meshes]).astype(np.float64)
     normal = normalise(np.sum(hits.weights[..., None] * smooth[faces[np.maximum(hits.face, 0)]],
                               axis=-2))
-    diagonal = np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
     points, normals = hits.points[hit], normal[hit]
-    visible = [sees_light(points, normals, light, vertices, faces, 1e-4 * diagonal)
+    offset_at = offset_rule(vertices, scene.camera.eye)
+    visible = [sees_light(points, normals, light, vertices, faces, offset_at)
                for light in scene.lights]
     expected = np.zeros(hits.face.shape + (3,))
     views = view_vectors(points, scene.camera, scene.options.viewer)

@@ -5,6 +5,7 @@ surfaces than a fixed count."""
 from __future__ import annotations
 
 import numpy as np
+from paths import RAYSHADE
 from traced import nearest
 
 from wgshade.geometry.primitives import box, icosphere
@@ -97,3 +98,94 @@ def test_a_shadow_ray_through_many_transparent_slabs_is_blocked_by_the_lid(rende
     # without the lid the slabs let light through there: the test can tell the two apart
     assert (unlit[shadowed].max(axis=-1) - alone["colour"][..., :3].astype(int)[shadowed]
             .max(axis=-1)).min() > 20
+
+
+PLANE_SCENE = """
+eyep 0 -8 4  lookp 0 0 0.5  fov 40  screen 120 90
+light 1 1 1 point 3 -2 6
+surface red ambient 0.1 0.02 0.02 diffuse 0.8 0.2 0.2 specular 0.5 0.5 0.5 specpow 30
+surface grey ambient 0.1 0.1 0.1 diffuse 0.7 0.7 0.7 specular 0 0 0
+sphere red 1 0 0 1.2
+box red 1.6 -0.5 0  2.4 0.3 0.8
+{floor}
+"""
+
+
+def test_a_plane_floor_takes_the_shadows_a_finite_floor_takes(renderer):
+    """Rayshade's `plane` is a quad 1000 times the scene's reach: rays that started a share of
+    the scene's extent off a surface started units off it, and nothing cast a shadow on it.
+    Started off by a share of the point's own magnitude, the plane's picture is the finite
+    floor's."""
+    from wgshade.formats.rayfile import parse_scene
+
+    plane = parse_scene(PLANE_SCENE.format(floor="plane grey 0 0 0  0 0 1"))
+    quad = parse_scene(PLANE_SCENE.format(floor="poly grey -30 -30 0  30 -30 0  30 30 0  -30 30 0"))
+    seen = {}
+    for name, scene in (("plane", plane), ("quad", quad)):
+        seen[name] = renderer.render(scene, mode="trace", outputs=("colour", "object"))
+    on_floor = (seen["plane"]["object"] == 2) & (seen["quad"]["object"] == 2)
+    phong = renderer.render(quad, mode="phong")[..., :3].astype(int)
+    traced = seen["quad"]["colour"][..., :3].astype(int)
+    shadow = on_floor & ((phong - traced).max(axis=-1) > 30)
+    assert shadow.sum() > 150, shadow.sum()   # both objects' shadows fall on the floor in view
+    difference = np.abs(seen["plane"]["colour"][..., :3].astype(int) - traced)[on_floor]
+    assert np.percentile(difference.max(axis=-1), 99) <= 1 and difference.max() <= 3, (
+        difference.max(), (difference > 1).sum())
+
+
+def scaled(scene: Scene, factor: float) -> Scene:
+    """The scene `factor` times as large, seen from a camera as much further off."""
+    from dataclasses import replace
+
+    objects = [Object(Mesh(obj.mesh.vertices * factor, obj.mesh.faces, obj.mesh.normals),
+                      obj.material) for obj in scene.objects]
+    lights = [Light.point(tuple(np.multiply(light.position, factor)), light.colour)
+              for light in scene.lights]
+    camera = replace(scene.camera, eye=tuple(np.multiply(scene.camera.eye, factor)),
+                     look=tuple(np.multiply(scene.camera.look, factor)))
+    return replace(scene, objects=objects, lights=lights, camera=camera)
+
+
+def test_shadows_and_mirrors_are_the_same_at_every_scale(renderer):
+    """A sphere on a box floor beside a mirror, at 1e-3, 1 and 1e5 times its size: the same
+    picture (no acne where the offset is too small, no leak where it is too large)."""
+    from wgshade.formats.rayfile import parse_scene
+
+    scene = parse_scene(PLANE_SCENE.format(floor="box grey -6 -6 -0.2  6 6 0")
+                        .replace("box red", "box mirror").replace(
+                            "surface grey", "surface mirror ambient 0 0 0 diffuse 0.1 0.1 0.1 "
+                            "specular 0.9 0.9 0.9 reflect 0.9\nsurface grey"))
+    pictures = {factor: renderer.render(scaled(scene, factor), mode="trace",
+                                        outputs=("colour", "object"))
+                for factor in (1e-3, 1.0, 1e5)}
+    same_object = (pictures[1e-3]["object"] == pictures[1.0]["object"]) & (
+        pictures[1e5]["object"] == pictures[1.0]["object"])
+    assert same_object.mean() > 0.99
+    unit = pictures[1.0]["colour"][..., :3].astype(int)
+    for factor in (1e-3, 1e5):
+        difference = np.abs(pictures[factor]["colour"][..., :3].astype(int) - unit)[same_object]
+        assert np.percentile(difference.max(axis=-1), 99.5) <= 1 and difference.max() <= 8, (
+            factor, difference.max(), (difference > 1).sum())
+
+
+def test_a_plane_floor_matches_rayshades_own_picture(renderer):
+    """tests/rayshade/plane.png is Rayshade 4.0's picture of plane.ray (ray -S 1 -j): two
+    boxes' shadows on an infinite plane, which the trace mode drew without any shadow (968
+    pixels more than a level off, p99 121 levels). With the principal point moved a pixel
+    (Rayshade samples pixel i at i - 0.5), within a level but at a pixel of an edge."""
+    import os
+    from dataclasses import replace
+
+    import imageio.v3 as iio
+
+    from wgshade.formats.rayfile import load_scene
+
+    scene = load_scene(os.path.join(RAYSHADE, "plane.ray"), mode="trace")
+    width, height = scene.camera.width, scene.camera.height
+    camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
+    traced = renderer.render(replace(scene, camera=camera), mode="trace")[..., :3].astype(int)
+    rayshade = iio.imread(os.path.join(RAYSHADE, "plane.png")).astype(int)
+    off = np.abs(traced - rayshade).max(axis=-1)
+    assert np.percentile(off, 99.9) <= 1 and (off > 1).sum() <= 5, (off.max(), (off > 1).sum())
+    raster = renderer.render(replace(scene, camera=camera), mode="phong")[..., :3].astype(int)
+    assert (np.abs(raster - rayshade).max(axis=-1) > 20).sum() > 500   # the shadows

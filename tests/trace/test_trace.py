@@ -7,7 +7,16 @@ import numpy as np
 import pytest
 from paths import RAYSHADE
 from reference import same_within
-from traced import BALL, FLOOR, ball_on_floor, nearest, traced_reference
+from traced import (
+    BALL,
+    FLOOR,
+    OffsetRule,
+    ball_on_floor,
+    light_path,
+    nearest,
+    offset_rule,
+    traced_reference,
+)
 
 from wgshade.geometry.mesh import vertex_normals
 from wgshade.geometry.primitives import icosphere
@@ -106,22 +115,14 @@ def test_shadows_match_rayshades_own_picture(renderer):
 # ----- mirror reflection
 
 def light_through(points: np.ndarray, normals: np.ndarray, light: Light, vertices: np.ndarray,
-                  faces: np.ndarray, offset: float, materials: list[Material],
+                  faces: np.ndarray, offset_at: OffsetRule, materials: list[Material],
                   face_object: np.ndarray, smooth: np.ndarray) -> np.ndarray:
     """(N, 3): how much of the light reaches each point, Rayshade's transparent shadows: the
     segment towards the light continues through surfaces with transp, scaled by transp x body
     at each and by extinct^distance inside a solid; an opaque surface stops it."""
-    if light.position is None:
-        direction = np.broadcast_to(np.asarray(light.direction), points.shape).copy()
-        reach = np.full(len(points), 1e20)
-    else:
-        towards = np.asarray(light.position) - points
-        distance = np.linalg.norm(towards, axis=-1)
-        direction = towards / distance[:, None]
-        reach = distance
+    direction, reach = light_path(points, light, offset_at)
     side = np.where(np.sum(normals * direction, axis=-1, keepdims=True) >= 0, normals, -normals)
-    origin = points + side * offset
-    reach = reach - 2 * offset
+    origin = points + side * offset_at(points)[:, None]
     seen = np.ones((len(points), 3))
     inside = np.ones(len(points))
     going = np.sum(normals * direction, axis=-1) > 0   # turned away: no ray (no light anyway)
@@ -147,8 +148,10 @@ def light_through(points: np.ndarray, normals: np.ndarray, light: Light, vertice
         shading = np.einsum("nk,nkj->nj", w, smooth[faces[face]])
         entering = np.sum(shading * direction[rows], axis=-1) < 0
         inside[rows] = np.where(entering, extinct[keep], 1.0)
-        origin[rows] = origin[rows] + direction[rows] * (t + offset)[:, None]
-        reach[rows] -= t + offset
+        at = origin[rows] + direction[rows] * t[:, None]
+        step = offset_at(at)
+        origin[rows] = at + direction[rows] * step[:, None]
+        reach[rows] -= t + step
         dark = np.all(seen[rows] < 1e-5, axis=-1)
         seen[rows[dark]] = 0.0
         going[rows[dark]] = False
@@ -170,7 +173,7 @@ def tree_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
     faces = np.concatenate([m.faces + o for m, o in zip(meshes, offsets)])
     face_object = np.searchsorted(first_faces, np.arange(len(faces)), side="right") - 1
     smooth = np.concatenate([vertex_normals(m) for m in meshes]).astype(np.float64)
-    offset = 1e-4 * np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
+    offset_at = offset_rule(vertices, scene.camera.eye)
     options = scene.options
     height, width = scene.camera.height, scene.camera.width
     origins, directions = scene.camera.pixel_rays()
@@ -203,7 +206,7 @@ def tree_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
         shading = normalise(np.einsum("nk,nkj->nj", w, smooth[faces[face]]))
         entering = np.sum(shading * direction, axis=-1) < 0
         facing = np.where(entering[:, None], shading, -shading)
-        seen = [light_through(points, facing, light, vertices, faces, offset, materials,
+        seen = [light_through(points, facing, light, vertices, faces, offset_at, materials,
                               face_object, smooth) for light in scene.lights]
         for index, light_seen in enumerate(seen):
             np.add.at(labels, pixel, (light_seen.sum(axis=-1) > 0).astype(np.int64)
@@ -248,7 +251,8 @@ def tree_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
                     - np.sqrt(cos2[bend]))[:, None] * facing[bend])
             new_medium = np.where(entering[bend, None],
                                   np.column_stack([index_here, extinct_here])[bend], 1.0)
-            batches.append((pixel[bend], points[bend] - facing[bend] * offset, bent,
+            batches.append((pixel[bend],
+                            points[bend] - facing[bend] * offset_at(points[bend])[:, None], bent,
                             weight[bend] * intensity[bend], share[bend] * intensity[bend],
                             depth + 1, new_medium))
         mirror = (reflectivity > 1e-5).any(axis=-1) & (reflectivity * share > cutoff).any(
@@ -256,7 +260,8 @@ def tree_reference(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
         if mirror.any():
             mirrored = direction - 2 * np.sum(direction * facing, axis=-1,
                                               keepdims=True) * facing
-            batches.append((pixel[mirror], points[mirror] + facing[mirror] * offset,
+            batches.append((pixel[mirror], points[mirror]
+                            + facing[mirror] * offset_at(points[mirror])[:, None],
                             mirrored[mirror], weight[mirror] * reflectivity[mirror],
                             share[mirror] * reflectivity[mirror], depth + 1, medium[mirror]))
     labels = labels.reshape(height, width)

@@ -28,6 +28,7 @@ from wgshade.gpu import layout
 from wgshade.gpu.bindings import wgsl_numbers
 from wgshade.model.illumination import POWER_TABLE_SIZE
 from wgshade.resources import packaged_folder
+from wgshade.trace.offsets import RAY_OFFSET_SHARE
 
 _DIRECTIVE = re.compile(r"^//!\s*(\w+)\s*(.*?)\s*$", re.M)
 _PLACEHOLDER = re.compile(r"\{\{([\w.]+)\}\}")
@@ -193,7 +194,8 @@ def _constants() -> dict[str, str]:
     return {**wgsl_numbers(),
             "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
             "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES),
-            "POWER_TABLE_SIZE": str(POWER_TABLE_SIZE)}
+            "POWER_TABLE_SIZE": str(POWER_TABLE_SIZE),
+            "RAY_OFFSET_SHARE": f"{RAY_OFFSET_SHARE:.10f}"}
 
 
 def compose(requested: Sequence[str], substitutions: Mapping[str, str],

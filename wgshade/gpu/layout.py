@@ -27,7 +27,7 @@ FRAME: Fields = (
     ("wire", "vec4f"),             # wire-frame colour, line width in pixels
     ("viewport", "vec4f"),         # the target's width and height, its origin in the image
     ("light_limit", "f32"),        # 1/m: each light's share under normalise=clamp
-    ("ray_offset", "f32"),         # trace: how far off a surface its rays start
+    ("ray_offset", "f32"),         # trace: what every ray's offset adds (offset_at)
     ("orthographic", "f32"),       # 1 for an orthographic camera: its rays are parallel
     ("ray_tree", "vec4f"),         # trace: the cutoff per channel, w: maxdepth
     ("background", "vec4f"),       # the wire frame's interiors, drawn into the picture

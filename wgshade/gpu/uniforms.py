@@ -19,7 +19,7 @@ from wgshade.scene.camera import Camera
 from wgshade.scene.errors import InputError
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import RenderOptions
-from wgshade.trace.offsets import ray_offset
+from wgshade.trace.offsets import RAY_OFFSET_SHARE
 
 if TYPE_CHECKING:
     from wgshade.gpu.context import GpuContext
@@ -46,12 +46,11 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
                  any(obj.material.translucency > 0.0 for obj in scene.objects))
 
 
-def scene_ray_offset(geometry: SceneGeometry) -> float:
-    """How far off a surface the trace mode's rays start, for this geometry."""
-    if not geometry.draws:
-        return 0.0
-    return ray_offset(np.min([draw.low for draw in geometry.draws], axis=0),
-                      np.max([draw.high for draw in geometry.draws], axis=0))
+def depth_span_offset(camera: Camera, near: float, far: float) -> float:
+    """What the trace mode's rays add to each point's own offset (trace.wgsl's offset_at): an
+    orthographic camera's share of its depth span, over which its depth is linear; none in
+    perspective, whose depth's rounding is relative to the distance."""
+    return RAY_OFFSET_SHARE * (far - near) if camera.orthographic else 0.0
 
 
 def depth_range(camera: Camera, draws: list[Draw]) -> tuple[float, float]:
@@ -235,7 +234,7 @@ def frame_uniform(scene: Scene, options: RenderOptions, geometry: SceneGeometry,
     frame["wire"] = (*options.wire_colour, options.line_width)
     frame["viewport"] = (window[2], window[3], window[0], window[1])
     frame["light_limit"] = 1.0 / max(len(scene.lights), 1)
-    frame["ray_offset"] = scene_ray_offset(geometry)
+    frame["ray_offset"] = depth_span_offset(camera, near, far)
     frame["orthographic"] = float(camera.orthographic)
     frame["ray_tree"] = (*options.cutoff, options.maxdepth)
     frame["background"] = (*scene.background, 1.0)

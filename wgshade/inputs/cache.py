@@ -10,8 +10,8 @@ libraries and texture images.
 from __future__ import annotations
 
 import contextvars
-import gc
 import errno
+import gc
 import hashlib
 import os
 import sys

@@ -98,6 +98,17 @@ const AIR: vec2f = vec2f(1.0, 1.0);
 const EPSILON: f32 = 1e-5;
 const MAX_SHADOW_CROSSINGS: u32 = 1024u;
 
+// How far off a surface a ray from `point` starts: a share of the point's own magnitude and of
+// its distance from the eye (what bounds the rounding of a point rebuilt from depth, and of the
+// scene's 32-bit coordinates), never of the scene's extent: an infinite plane beside a small
+// object changes nothing for it. frame.ray_offset adds an orthographic camera's share of its
+// depth span (its depth is linear over it).
+fn offset_at(point: vec3f) -> f32 {
+    let size = abs(point);
+    return {{RAY_OFFSET_SHARE}} * (max(max(size.x, size.y), size.z) + distance(point, frame.eye.xyz))
+        + frame.ray_offset;
+}
+
 // The rays a hit spawns, Rayshade's shade.c and TransmitRay(): the transmitted one with
 // transp x body where transp > 1e-5 (refracted by Snell's law, or on total internal
 // reflection added to the reflected one), the mirrored one with reflect x specular; each only
@@ -128,7 +139,7 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
             } else if (*top < TREE_ROOM) {
                 let bent = kn * ray.direction + (kn * cos1 - sqrt(cos2)) * facing;
                 let medium = select(AIR, vec2f(material.surface.w, material.body.w), entering);
-                (*stack)[*top] = PendingRay(at - facing * frame.ray_offset, bent,
+                (*stack)[*top] = PendingRay(at - facing * offset_at(at), bent,
                                             ray.weight * intensity, ray.share * intensity,
                                             ray.depth + 1u, medium);
                 *top += 1u;
@@ -138,7 +149,7 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
     if (any(reflectivity > vec3f(EPSILON)) && any(reflectivity * ray.share > frame.ray_tree.xyz)
             && *top < TREE_ROOM) {
         let mirrored = ray.direction - 2.0 * dot(ray.direction, facing) * facing;
-        (*stack)[*top] = PendingRay(at + facing * frame.ray_offset, mirrored,
+        (*stack)[*top] = PendingRay(at + facing * offset_at(at), mirrored,
                                     ray.weight * reflectivity, ray.share * reflectivity,
                                     ray.depth + 1u, ray.medium);
         *top += 1u;
@@ -198,12 +209,12 @@ fn pixel_colour(point: vec3f, normal: vec3f) -> vec3f {
     if (!RADIOSITY) {
         return vec3f(1.0);
     }
-    var start = point + normal * (2.0 * frame.ray_offset);
+    var start = point + normal * (2.0 * offset_at(point));
     var direction = -normal;
     var hit = nearest_hit(start, direction);
     if (hit.t >= MISSED) {
         direction = eye_ray(point);
-        start = point - direction * (2.0 * frame.ray_offset);
+        start = point - direction * (2.0 * offset_at(point));
         hit = nearest_hit(start, direction);
     }
     if (hit.t >= MISSED) {
@@ -233,7 +244,7 @@ fn mirrored(point: vec3f, normal: vec3f, local: vec3f, view_ray: vec3f) -> vec3f
             break;
         }
         direction -= 2.0 * dot(direction, facing) * facing;
-        let start = at + facing * frame.ray_offset;
+        let start = at + facing * offset_at(at);
         let hit = nearest_hit(start, direction);
         if (hit.t >= MISSED) {
             colour += weight * unlit_share() * output.background.rgb;
@@ -284,9 +295,9 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
 // Rayshade's shadows (shadow.c): a shadow ray to each light, none for a light with `noshadow`
 // or from a surface with `noshadow`; through a transparent surface the light goes on, scaled
 // by its transp x body colour, and by extinct^distance between entering a solid and leaving it
-// (Rayshade's default, shadowtransp). The ray starts frame.ray_offset off the surface, on the
-// light's side of it (behind it for a translucent surface's lights behind), and stops that
-// far short of a point light.
+// (Rayshade's default, shadowtransp). The ray starts offset_at() the point off the surface, on
+// the light's side of it (behind it for a translucent surface's lights behind), and stops its
+// own offset short of a point light.
 fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
                     light: Light) -> vec3f {
     // (a point turned away from the light gets none of it, unless it lets it through)
@@ -296,8 +307,11 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
     if (light.cone.z == 0.0 || material.surface.x == 0.0 || !(facing || through)) {
         return vec3f(1.0);
     }
-    var origin = point + select(-normal, normal, facing) * frame.ray_offset;
-    var reach = distance - 2.0 * frame.ray_offset;
+    let offset = offset_at(point);
+    var origin = point + select(-normal, normal, facing) * offset;
+    // (stopping short of a point light by its own offset: a light on a surface is not behind it)
+    var reach = distance - offset - select(0.0, offset_at(point + to_light * distance),
+                                           light.position.w != f32(LIGHT_DIRECTIONAL));
     if (!TRANSPARENT) {   // any hit will do
         return select(vec3f(1.0), vec3f(0.0), occluded(origin, to_light, reach));
     }
@@ -322,8 +336,9 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
         }
         seen *= pow(inside, hit.t) * material.surface.z * material.body.rgb;
         inside = select(1.0, material.body.w, surface.entering);
-        origin = surface.at + to_light * frame.ray_offset;
-        reach -= hit.t + frame.ray_offset;
+        let step = offset_at(surface.at);
+        origin = surface.at + to_light * step;
+        reach -= hit.t + step;
         if (all(seen < vec3f(EPSILON))) {
             seen = vec3f(0.0);
             done = true;
@@ -352,7 +367,7 @@ fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen
         return Seen(point, normal, covered);
     }
     let view_ray = eye_ray(point);
-    let start = point - view_ray * (2.0 * frame.ray_offset);
+    let start = point - view_ray * (2.0 * offset_at(point));
     let hit = nearest_hit(start, view_ray);
     if (hit.t >= MISSED) {
         return Seen(point, vec3f(0.0), false);

@@ -189,3 +189,22 @@ def test_a_plane_floor_matches_rayshades_own_picture(renderer):
     assert np.percentile(off, 99.9) <= 1 and (off > 1).sum() <= 5, (off.max(), (off > 1).sum())
     raster = renderer.render(replace(scene, camera=camera), mode="phong")[..., :3].astype(int)
     assert (np.abs(raster - rayshade).max(axis=-1) > 20).sum() > 500   # the shadows
+
+
+def test_a_small_scenes_plane_floor_covers_the_picture(renderer):
+    """A plane was a quad 1000 x max(reach, 1) across: in a scene 1e-4 across, ten million
+    times the scene, which the rasteriser drew with holes. Now 1000 times the scene's own
+    reach: every pixel below the horizon is the floor, at 1e-4 as at 1."""
+    from wgshade.formats.rayfile import parse_scene
+
+    for scale in (1e-4, 1.0):
+        def at(*values: float) -> str:
+            return " ".join(f"{value * scale:.9g}" for value in values)
+
+        scene = parse_scene(f"""
+            eyep {at(0, -9, 5)}  lookp {at(0, 0, 0.6)}  fov 40  screen 240 180
+            light 1 1 1 point {at(4, -3, 7)}
+            box {at(-2.5, -0.5, 0, -1, 1, 1.2)}
+            plane 0 0 0  0 0 1""")
+        ids = renderer.render(scene, mode="phong", outputs=("object",))["object"]
+        assert np.all(ids[-40:] >= 0), (scale, (ids[-40:] < 0).sum())

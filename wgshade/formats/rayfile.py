@@ -56,7 +56,9 @@ def parse_scene(text: str, file: str = "<scene>",
     objects = []
     for part in state.parts:
         if part.plane is not None:
-            mesh = primitives.plane(*part.plane, 1000.0 * max(reach, 1.0))
+            # (1000 times the scene's own reach: a small scene's plane is no larger than
+            # its rasteriser can draw edge to edge)
+            mesh = primitives.plane(*part.plane, 1000.0 * (reach if reach > 0.0 else 1.0))
         else:
             assert part.mesh is not None
             mesh = part.mesh

@@ -84,7 +84,8 @@ def stack_scene(slabs: int, lid: bool) -> Scene:
 def test_a_shadow_ray_through_many_transparent_slabs_is_blocked_by_the_lid(renderer):
     """Under 8 slabs (16 crossings) and an opaque lid the floor is in the lid's shadow, as it is
     under the lid alone: the shadow ray goes on through every transparent surface."""
-    stacked = renderer.render(stack_scene(STACKED, lid=True), mode="trace", outputs=("colour", "object"))
+    stacked = renderer.render(stack_scene(STACKED, lid=True), mode="trace",
+                              outputs=("colour", "object"))
     alone = renderer.render(stack_scene(0, lid=True), mode="trace", outputs=("colour", "object"))
     unlit = renderer.render(stack_scene(STACKED, lid=False), mode="trace")[..., :3].astype(int)
     bare = renderer.render(stack_scene(0, lid=False), mode="trace")[..., :3].astype(int)
@@ -119,7 +120,8 @@ def test_a_plane_floor_takes_the_shadows_a_finite_floor_takes(renderer):
     from wgshade.formats.rayfile import parse_scene
 
     plane = parse_scene(PLANE_SCENE.format(floor="plane grey 0 0 0  0 0 1"))
-    quad = parse_scene(PLANE_SCENE.format(floor="poly grey -30 -30 0  30 -30 0  30 30 0  -30 30 0"))
+    quad = parse_scene(PLANE_SCENE.format(
+        floor="poly grey -30 -30 0  30 -30 0  30 30 0  -30 30 0"))
     seen = {}
     for name, scene in (("plane", plane), ("quad", quad)):
         seen[name] = renderer.render(scene, mode="trace", outputs=("colour", "object"))

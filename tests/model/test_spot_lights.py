@@ -69,6 +69,27 @@ def test_a_spot_scene_matches_rayshades_own_picture(renderer):
     assert np.abs(image - rayshade).max() <= 1
 
 
+def test_a_negative_spot_coefficient_draws_as_rayshade_draws_it(renderer):
+    """Rayshade's spot.c raises the cosine to the coefficient whatever its sign: a negative one
+    brightens away from the axis (spot_negative.png, Rayshade 4.0's picture, a ring brighter
+    than its middle). It was refused."""
+    scene = load_scene(os.path.join(RAYSHADE, "spot_negative.ray"))
+    assert scene.lights[0].spot_power == -4.0
+    width, height = scene.camera.width, scene.camera.height
+    camera = replace(scene.camera, principal=((width - 1) / 2 + 1, (height - 1) / 2 + 1))
+    rayshade = iio.imread(os.path.join(RAYSHADE, "spot_negative.png")).astype(int)
+    middle, ring = rayshade[height // 2, width // 2].sum(), rayshade[height // 2, 20].sum()
+    assert ring > middle + 200   # brighter away from the axis
+    for mode in ("phong", "trace"):
+        image = renderer.render(replace(scene, camera=camera), mode=mode)[..., :3].astype(int)
+        assert np.abs(image - rayshade).max() <= 1, mode
+    # the reference's formula: cos^-4 off the axis, finite (and 0 behind the light)
+    bare = Light.spot((0.0, 0.0, 4.0), (0.0, 0.0, 0.0), power=-4.0)
+    _, fatt = light_vector(np.array([[4.0, 0.0, 0.0], [1e9, 0.0, 0.0], [0.0, 0.0, 5.0]]), bare)
+    assert fatt[0] == pytest.approx(math.cos(math.pi / 4) ** -4)
+    assert np.isfinite(fatt[1]) and fatt[1] > 1e20 and fatt[2] == 0.0
+
+
 def test_spot_statements_parse_as_rayshade_reads_them():
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -95,12 +95,17 @@ def rampup(left: float, right: float, at: np.ndarray) -> np.ndarray:
     return (3.0 - 2.0 * t) * t * t
 
 
+SPOT_CAP = 1e30   # a spot's cos^power at most (illumination.wgsl's): a negative power grows
+
+
 def spot_factor(to_light: np.ndarray, light: Light) -> np.ndarray:
     """A spot light's share at each point: cos^power off its axis (0 behind it), faded by its
     cone where it has one."""
     cosine = -np.sum(to_light * np.asarray(light.spot_direction), axis=-1)
     ahead = cosine > 0.0
-    factor = np.where(ahead, np.maximum(cosine, 1e-300) ** light.spot_power, 0.0)
+    with np.errstate(over="ignore"):   # (a negative power, near 90 degrees)
+        factor = np.where(ahead, np.minimum(np.maximum(cosine, 1e-300) ** light.spot_power,
+                                            SPOT_CAP), 0.0)
     if light.spot_cone is not None:
         inner, outer = np.radians(light.spot_cone)
         factor = factor * rampup(np.cos(outer), np.cos(inner), cosine)

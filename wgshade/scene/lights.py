@@ -49,8 +49,9 @@ class Light:
             if np.linalg.norm(axis) == 0.0:
                 raise InputError("a spot light's target must differ from its position")
             self.spot_direction = _vec3(axis / np.linalg.norm(axis), "spot direction")
-            if not (math.isfinite(self.spot_power) and self.spot_power >= 0.0):
-                raise InputError(f"a spot light's power must be a number >= 0, got "
+            # (a negative power brightens away from the axis, as Rayshade's spot.c has it)
+            if not math.isfinite(self.spot_power):
+                raise InputError(f"a spot light's power must be a finite number, got "
                                  f"{self.spot_power!r}")
             if self.spot_cone is not None:
                 inner, outer = (float(angle) for angle in self.spot_cone)

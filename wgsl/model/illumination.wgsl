@@ -68,11 +68,15 @@ fn view_vector(point: vec3f) -> vec3f {
 // Rayshade's spot (spot.c): cos^power of the angle between the spot's axis and the way its
 // light travels to the point, 0 behind it, times a smooth step (3 - 2t) t^2 from 0 at the
 // outer cone's cosine to 1 at the inner's (a spot with no cone has cos -2 and -1: always 1).
+const SPOT_CAP: f32 = 1e30;
+
 fn spot_factor(light: Light, to_light: vec3f) -> f32 {
     let cosine = -dot(to_light, light.spot.xyz);
     let c = select(1.0, cosine, cosine > 0.0);
     let t = saturate((cosine - light.cone.x) / max(light.cone.y - light.cone.x, 1e-30));
-    return select(0.0, pow(c, light.spot.w) * (3.0 - 2.0 * t) * t * t, cosine > 0.0);
+    // (a negative power grows without bound towards 90 degrees: kept finite, as 0 x inf is NaN)
+    let share = min(pow(c, light.spot.w), SPOT_CAP);
+    return select(0.0, share * (3.0 - 2.0 * t) * t * t, cosine > 0.0);
 }
 
 // Rayshade's translucency (shade.c's LightRay, the notes' incoherent transmission): a light

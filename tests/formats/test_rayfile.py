@@ -374,3 +374,16 @@ def test_the_ray_tree_statements_and_the_trace_mode_warnings():
     messages = [str(w.message) for w in caught]
     assert any("t.ray:2:11: 'reflect' is drawn in the trace mode only" in m for m in messages)
     assert any("shadows are drawn in the trace mode only" in m for m in messages)
+
+
+def test_a_file_that_ends_too_soon_names_the_line_where_it_ends():
+    """The error named no line ('count.ray: end of file: ...'); now the last token's."""
+    from wgshade.formats.rayshade.tokens import ParseError
+
+    text = "eyep 0 -5 0\nlight 1 point 0 -5 5\n\nsphere 1 0 0"
+    with pytest.raises(ParseError, match=r"^count\.ray:4:12: the file ends after '0', where "
+                                         r"sphere centre was expected"):
+        parse_scene(text, "count.ray")
+    with pytest.raises(ParseError, match=r"^count\.ray:1:1: the file ends after .light., where "
+                                         r"light intensity was expected"):
+        parse_scene("light", "count.ray")

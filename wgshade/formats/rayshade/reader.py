@@ -48,9 +48,16 @@ class TokenReader:
     def next(self, what: str) -> Token:
         token = self.peek()
         if token is None:
-            raise ParseError(None, f"unexpected end of file, expected {what}", self.file)
+            raise self.end_of_file(what)
         self.position += 1
         return token
+
+    def end_of_file(self, what: str) -> ParseError:
+        """The file ended where `what` was expected: said at its last token's line."""
+        if not self.tokens:
+            return ParseError(None, f"unexpected end of file, expected {what}", self.file)
+        last = self.tokens[-1]
+        return ParseError(last, f"the file ends after {last.text!r}, where {what} was expected")
 
     def warn_once(self, kind: str, token: Token, message: str) -> None:
         if kind not in self.state.warned:
@@ -77,7 +84,7 @@ class TokenReader:
     def number(self, what: str = "a number") -> float:
         token = self.peek()
         if token is None:
-            raise ParseError(None, f"unexpected end of file, expected {what}", self.file)
+            raise self.end_of_file(what)
         value = self._unary(what)
         if not math.isfinite(value):
             raise ParseError(token, f"{what} is not a finite number")

@@ -143,7 +143,7 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
 
 @pytest.mark.parametrize("text,line,column,words", [
     ("sphere 1 0 0 0\nbogus 1 2", 2, 1, ["unknown keyword", "bogus"]),
-    ("sphere 1 0 0", 1, None, ["end of file"]),
+    ("sphere 1 0 0", 1, 12, ["the file ends after", "sphere centre"]),
     ("eyep 0 0 zz", 1, 10, ["expected"]),
     ("sphere nosuch 1 0 0 0", 1, 8, ["unknown surface", "nosuch"]),
     ("object nosuch", 1, 8, ["unknown object"]),

@@ -43,6 +43,22 @@ def test_a_sheets_panels_are_the_single_renders(renderer, vary):
     assert sheet[:TITLE_HEIGHT, :64, :3].min() < 128
 
 
+def test_a_variation_shows_each_value_of_its_setting():
+    """`compare --vary power` left out the table, `--vary interpolation` the scan line."""
+    from wgshade.scene.options import (
+        INTERPOLATIONS,
+        NORMALISE_MODES,
+        POWER_MODELS,
+        SPECULAR_MODELS,
+    )
+
+    # (a sheet is one picture: normalise sequence is frame normalisation there)
+    single = tuple(mode for mode in NORMALISE_MODES if mode != "sequence")
+    for vary, values in (("specular", SPECULAR_MODELS), ("power", POWER_MODELS),
+                         ("normalise", single), ("interpolation", INTERPOLATIONS)):
+        assert sorted(options[vary] for _, options in variants(vary)) == sorted(values), vary
+
+
 def test_variants_across_modes_and_bad_names():
     assert [options["mode"] for _, options in variants("specular", ["flat", "phong"])] == \
         ["flat", "flat", "phong", "phong"]

@@ -1,1 +1,2 @@
-"""The notes' figures as tools: comparison sheets, animations, profiles, power curves and the demo."""
+"""The notes' figures as tools: comparison sheets, animations, profiles, power curves and
+the demo."""

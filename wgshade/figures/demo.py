@@ -218,8 +218,10 @@ def _figures(folder: str, renderer: Renderer) -> list[Figure]:
         "dividing the picture by its peak keeps relative brightness."))
 
     slanted = scene_file("slanted_quad.ray")
+    perspective_and_screen = [panel for panel in variants("interpolation", ["gouraud", "phong"])
+                              if panel[1]["interpolation"] != "scanline"]
     figures.append(Figure([_write_png(folder, "interpolation.png", compare(
-        slanted, variants("interpolation", ["gouraud", "phong"]), renderer))],
+        slanted, perspective_and_screen, renderer))],
         "9. Perspective distortion (problem 3): a receding floor, interpolated "
         "perspective-correctly and in screen space, where the near end's values spread too far."))
 

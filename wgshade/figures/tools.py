@@ -24,12 +24,15 @@ from wgshade.scene.objects import Scene
 from wgshade.scene.options import RASTER_MODES
 
 VARIATIONS: dict[str, list[tuple[str, dict[str, Any]]]] = {
-    "specular": [("Phong (R.V)^n", {"specular": "phong"}), ("Blinn (N.H)^n", {"specular": "blinn"})],
+    "specular": [("Phong (R.V)^n", {"specular": "phong"}),
+                 ("Blinn (N.H)^n", {"specular": "blinn"})],
     "power": [("exact cos^n", {"power": "exact"}),
-              ("cos / (n - n cos + cos)", {"power": "approx"})],
+              ("cos / (n - n cos + cos)", {"power": "approx"}),
+              ("cos^n from a table", {"power": "table"})],
     "normalise": [(title, {"normalise": mode}) for mode, title in NORMALISE_TITLES.items()],
     "interpolation": [("perspective-correct", {"interpolation": "perspective"}),
-                      ("screen space", {"interpolation": "screen"})],
+                      ("screen space", {"interpolation": "screen"}),
+                      ("scan line", {"interpolation": "scanline"})],
 }
 
 

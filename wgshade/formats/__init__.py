@@ -1,1 +1,2 @@
-"""Files in and out: the Rayshade scene language, mesh files and their materials, camera files, pictures."""
+"""Files in and out: the Rayshade scene language, mesh files and their materials, camera files,
+pictures."""

@@ -1,1 +1,2 @@
-"""Mesh maths in vectorised numpy: normals, checks, polygons, Rayshade's primitives tessellated, refinements and framing."""
+"""Mesh maths in vectorised numpy: normals, checks, polygons, Rayshade's primitives tessellated,
+refinements and framing."""

@@ -1,1 +1,2 @@
-"""What every pass stands on: the device, buffer layouts, readback, shader composition and the pipeline cache."""
+"""What every pass stands on: the device, buffer layouts, readback, shader composition and the
+pipeline cache."""

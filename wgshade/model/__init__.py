@@ -1,1 +1,2 @@
-"""The illumination model in numpy (the reference the tests trust) and the physical model's hemisphere."""
+"""The illumination model in numpy (the reference the tests trust) and the physical model's
+hemisphere."""

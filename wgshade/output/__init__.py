@@ -1,1 +1,2 @@
-"""What a frame leaves: normalisation into pictures and the attribute outputs (depth, normals, ids)."""
+"""What a frame leaves: normalisation into pictures and the attribute outputs (depth, normals,
+ids)."""

@@ -1,1 +1,2 @@
-"""The raster modes' passes: the wire frame, constant, Gouraud and Phong shading of the uploaded meshes."""
+"""The raster modes' passes: the wire frame, constant, Gouraud and Phong shading of the uploaded
+meshes."""

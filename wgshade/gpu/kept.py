@@ -24,37 +24,19 @@ class KeptByIdentity(Generic[T]):
 
     def get(self, objects: Sequence[object], key: Hashable, make: Callable[[], T]) -> T:
         """The value kept for these objects and key, else make()'s, kept."""
-        found = self.find(objects, key)
-        if found is not None:
-            return found
+        full = (tuple(id(obj) for obj in objects), key)
+        entry = self._entries.get(full)
+        if entry is not None and all(a is b for a, b in zip(entry[0], objects)):
+            self._entries.move_to_end(full)
+            return entry[1]
         value = make()
-        self.put(objects, key, value)
-        return value
-
-    def find(self, objects: Sequence[object], key: Hashable) -> T | None:
-        entry = self._entries.get(self._full_key(objects, key))
-        if entry is None or not all(a is b for a, b in zip(entry[0], objects)):
-            return None
-        self._entries.move_to_end(self._full_key(objects, key))
-        return entry[1]
-
-    def put(self, objects: Sequence[object], key: Hashable, value: T) -> None:
-        self._entries[self._full_key(objects, key)] = (tuple(objects), value)
+        self._entries[full] = (tuple(objects), value)
         while len(self._entries) > self.capacity:
             self._entries.popitem(last=False)
+        return value
 
     def keep_only(self, wanted: Callable[[tuple[object, ...]], bool]) -> None:
         """Drop the entries whose objects are no longer `wanted`."""
         for full, (objects, _) in list(self._entries.items()):
             if not wanted(objects):
                 del self._entries[full]
-
-    def clear(self) -> None:
-        self._entries.clear()
-
-    def __len__(self) -> int:
-        return len(self._entries)
-
-    @staticmethod
-    def _full_key(objects: Sequence[object], key: Hashable) -> Hashable:
-        return tuple(id(obj) for obj in objects), key

@@ -28,6 +28,7 @@ from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Object, Scene
 from wgshade.scene.options import RenderOptions
+from wgshade.scene.shapes import plane_shape
 
 KEEP_FILE_CREASE = "file"
 
@@ -59,6 +60,7 @@ def parse_scene(text: str, file: str = "<scene>",
             # (1000 times the scene's own reach: a small scene's plane is no larger than
             # its rasteriser can draw edge to edge)
             mesh = primitives.plane(*part.plane, 1000.0 * (reach if reach > 0.0 else 1.0))
+            mesh.shape = plane_shape(*part.plane)
         else:
             assert part.mesh is not None
             mesh = part.mesh

@@ -305,7 +305,8 @@ def transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
     """The mesh moved by a 4x4 affine transform, its polygons and colours kept."""
     vertices, faces, normals = transform_mesh(mesh.vertices, mesh.faces, mesh.normals, transform)
     return Mesh(vertices, faces, normals, name=mesh.name, face_polygon=mesh.face_polygon,
-                colours=mesh.colours, uvs=mesh.uvs, face_colours=mesh.face_colours)
+                colours=mesh.colours, uvs=mesh.uvs, face_colours=mesh.face_colours,
+                shape=None if mesh.shape is None else mesh.shape.transformed(transform))
 
 
 def icosphere(subdivisions: int = 3, radius: float = 1.0,

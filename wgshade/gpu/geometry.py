@@ -22,7 +22,7 @@ from wgshade.geometry.mesh import (
 from wgshade.gpu.bindings import group_entries
 from wgshade.scene.camera import Camera
 from wgshade.scene.errors import SceneWarning
-from wgshade.scene.objects import Csg, Mesh, Scene
+from wgshade.scene.objects import Mesh, Scene
 
 if TYPE_CHECKING:
     from wgshade.gpu.context import GpuContext
@@ -91,7 +91,7 @@ class SceneGeometry:
     # vertices (each face's first corner copied, its provoking vertex)
     _provoking: tuple[Any, Any] | None = None
     # the trace mode's solids and bind group of its hierarchies (built on first use)
-    trace_group: tuple[tuple[Csg, ...], Any] | None = None
+    trace_group: Any = None   # the trace mode's TracedScene (wgshade.trace.scene), made once
     # by the count of lights: the groups of lights the trace mode lights a pass each, where
     # one pass with all of them ran past llvmpipe's loop limit (trace.wgsl)
     light_groups: dict[int, int] = field(default_factory=dict)

@@ -47,6 +47,9 @@ OUTPUT_PIXELS_PER_INVOCATION = {("to_pixels", False): 8,
 # then encodes the same runs).
 COVERED_RUNS = {"to_pixels": ("find_covered_runs", "size_runs_dispatch", "light_runs"),
                 "colour": ("find_covered_runs", "size_runs_dispatch", "colour_runs")}
+# The trace mode's hierarchies' leaves: triangles or exact shapes (shapes.wgsl); radiosity
+# walks triangles alone (slots.wgsl's default).
+TRACED_SLOTS = {"slots": "shapes"}
 # the passes over the covered runs that light nothing: one pipeline for every model
 UNLIT_RUNS = ("find_covered_runs", "size_runs_dispatch", "encode_runs")
 
@@ -67,10 +70,12 @@ def output_workgroups(entry_point: str, deferred: bool, width: int, height: int)
 @dataclass(frozen=True)
 class Rays:
     """What the trace mode's rays must follow in a scene: light through surfaces that let it
-    through (else a shadow ray stops at any hit), CSG solids (else one tree is the scene)."""
+    through (else a shadow ray stops at any hit), CSG solids (else one tree is the scene),
+    exact shapes (whose pixels are primary rays from the eye, every run of the tile lit)."""
 
     transparent: bool = False
     solids: bool = False
+    shapes: bool = False
     # the lights lit a group a pass (trace.wgsl's light_group), where one pass with all of
     # them ran past llvmpipe's loop limit
     grouped: bool = False
@@ -287,22 +292,24 @@ class PipelineCache:
             fragment=fragment,
         )
 
-    def ray_query(self, entry_point: str, solids: bool) -> Any:
+    def ray_query(self, entry_point: str, solids: bool, shapes: bool) -> Any:
         """The pass that casts rays on request (wgsl/trace/ray_queries.wgsl): `nearest_hits` or
-        `any_hits`, through the trace mode's hierarchies, following CSG solids where the
-        scene has them."""
-        return self._queries.get_or_build((entry_point, solids), self._build_ray_query)
+        `any_hits`, through the trace mode's hierarchies, following CSG solids and meeting
+        exact shapes where the scene has them."""
+        return self._queries.get_or_build((entry_point, solids, shapes),
+                                          self._build_ray_query)
 
-    def _build_ray_query(self, key: tuple[str, bool]) -> Any:
-        entry_point, solids = key
-        code = compose(("ray_queries",), {"LEAF_SIZE": str(LEAF_SIZE)})
+    def _build_ray_query(self, key: tuple[str, bool, bool]) -> Any:
+        entry_point, solids, shapes = key
+        code = compose(("ray_queries",), {"LEAF_SIZE": str(LEAF_SIZE)}, TRACED_SLOTS)
         module = self.device.create_shader_module(label="wgshade ray queries", code=code)
         return self.device.create_compute_pipeline(
             label=f"wgshade ray queries {key}",
             layout=self.device.create_pipeline_layout(bind_group_layouts=[
                 self.query_layout, self.empty_layout, self.trace_layout]),
             compute={"module": module, "entry_point": entry_point,
-                     "constants": {"SOLIDS": 1 if solids else 0}})
+                     "constants": {"SOLIDS": 1 if solids else 0,
+                                   "SHAPES": 1 if shapes else 0}})
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,
@@ -314,8 +321,11 @@ class PipelineCache:
         rows are whole quads of pixels (its width a multiple of 4), which the passes over
         the covered runs that light nothing write 4 at a time."""
         if entry_point in UNLIT_RUNS:
-            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces, None,
-                   quads, OUTPUT_PIXELS_PER_INVOCATION[entry_point, True])
+            # (a traced scene with exact shapes lists every run: its rays from the eye may
+            # meet a shape where the raster pass drew nothing)
+            every_run = rays is not None and rays.shapes
+            key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces,
+                   every_run, quads, OUTPUT_PIXELS_PER_INVOCATION[entry_point, True])
             return self._output.get_or_build(key, self._build_output)
         traced = rays is not None
         # Beyond the materials picked by selects, every count reads the array alike.
@@ -335,11 +345,12 @@ class PipelineCache:
             pixels = REPEATED_LIGHTING_PIXELS
         return self._output.get_or_build(key + (pixels,), self._build_output)
 
-    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool, Rays | None,
-                                       bool, int]) -> Any:
+    def _build_output(self, key: tuple[str, int, bool, Model | None, int, bool,
+                                       Rays | bool | None, bool, int]) -> Any:
+        # (`rays`: the traced pass's Rays; for the passes that light nothing, every_run)
         (entry_point, normalise_mode, apply_gamma, model, material_count, faces, rays,
          quads, pixels) = key
-        traced = rays is not None
+        traced = isinstance(rays, Rays)
         if model is None:
             code = compose(COLOUR_OUTPUT,
                            {"STRUCTS": layout.wgsl_structs(layout.OUTPUT_STRUCTS)})
@@ -347,7 +358,8 @@ class PipelineCache:
         else:
             choices = {"surface_ids": "surface_faces" if faces else "surface_objects",
                        "pixel_runs": "pixel_quads" if quads else "pixel_words",
-                       "rays": "trace" if traced else "untraced"}
+                       "rays": "trace" if traced else "untraced",
+                       **(TRACED_SLOTS if traced else {})}
             code = compose(DEFERRED_OUTPUT, {
                 "LEAF_SIZE": str(LEAF_SIZE),
                 "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
@@ -356,7 +368,8 @@ class PipelineCache:
                 "MATERIAL_CAPACITY": str(MAX_DEFERRED_OBJECTS),
                 "PICKED_MATERIALS": str(PICKED_MATERIALS),
                 **lighting_calls(entry_point, pixels),
-                **model_substitutions(model, grouped=traced and rays.grouped)}, choices)
+                **model_substitutions(model, grouped=isinstance(rays, Rays) and rays.grouped)},
+                choices)
             groups = [self.output_layouts[True, faces], self.lighting_layout] + (
                 [self.trace_layout, self.light_group_layout] if traced else [])
         module = self.device.create_shader_module(label="wgshade output", code=code)
@@ -366,9 +379,12 @@ class PipelineCache:
                      "PIXELS_PER_INVOCATION": pixels}
         if model is not None:
             constants.update(model.constants())
-        if rays is not None:
+        if rays is True:
+            constants["EVERY_RUN"] = 1
+        if isinstance(rays, Rays):
             constants["TRANSPARENT"] = 1 if rays.transparent else 0
             constants["SOLIDS"] = 1 if rays.solids else 0
+            constants["SHAPES"] = 1 if rays.shapes else 0
             constants["LIGHTS_IN_GROUPS"] = 1 if rays.grouped else 0
             constants["CONSTANT_HALFWAY"] = 0   # reflected rays see along their own V
         return self.device.create_compute_pipeline(

@@ -35,9 +35,10 @@ class OutputPass:
         if plan.traced is not None:
             context.write_uniform(buffers(context).table, light_group_table(plan.traced.ranges))
             groups = len(plan.traced.ranges)
-            traced = (trace_group(context, tile.geometry, tile.scene.solids),
-                      Rays(transparent=plan.traced.transparent, solids=plan.traced.solids,
-                           grouped=groups > 1))
+            scene = trace_group(context, tile.geometry, tile.scene.solids)
+            traced = (scene.group, Rays(transparent=plan.traced.transparent,
+                                        solids=plan.traced.solids, shapes=scene.shapes,
+                                        grouped=groups > 1))
         entry_points = list(plan.outputs)
         if deferred and ("reduce_peak" in entry_points or groups > 1):
             for group in range(groups):

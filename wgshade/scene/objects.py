@@ -22,6 +22,7 @@ from wgshade.scene.errors import RGB, InputError, _vec3
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
 from wgshade.scene.options import RenderOptions
+from wgshade.scene.shapes import Shape
 
 # Bare mesh files' crease angle (degrees) where they carry no normals: a cube or a cylinder
 # from a file keeps its edges, while faces of a coarse sphere (the notes' 344 polygons meet at
@@ -50,6 +51,9 @@ class Mesh:
     `face_colours` (F, 3): each face's own colour in flat shading, in place of the mean of
     its polygon's vertex colours (how radiosity shows its elements); the other modes draw
     the vertex colours.
+    `shape`: the exact surface these triangles tessellate (a Rayshade primitive), which the
+    trace mode's rays meet in their place where the mesh has no colours or texture
+    coordinates (the triangles carry those).
     Coordinates are kept in float64; the renderer uploads them relative to the scene.
     """
 
@@ -63,6 +67,7 @@ class Mesh:
     colours: np.ndarray | None = None
     uvs: np.ndarray | None = None
     face_colours: np.ndarray | None = None
+    shape: Shape | None = None
 
     def __post_init__(self) -> None:
         if self.quads is not None:

@@ -22,13 +22,22 @@ EMPTY_BOX = 3e30
 class Hierarchy:
     nodes: np.ndarray       # (2 * node count, 4) float32: each node's low corner, high corner
     triangles: np.ndarray   # (3 * leaf count * LEAF_SIZE, 4) float32: each slot's corners,
-                            # the first's w the side its winding's normal points to (1: out)
+                            # the first's w the side its winding's normal points to (1: out);
+                            # a shape's slot (w SHAPE_SLOT) holds its index in x, the rest 0
     leaf_count: int
     slot_faces: np.ndarray  # (leaf count * LEAF_SIZE, 2) uint32: each slot's face in the
                             # scene and its object (EMPTY_SLOT where none)
 
 
 EMPTY_SLOT = 0xFFFFFFFF
+# The first corner's w of a slot that holds an exact shape (wgsl/trace/shapes.wgsl).
+SHAPE_SLOT = 2.0
+
+
+def shape_stand_ins(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) triangles whose boxes and centres are those of the boxes low..high (N, 3):
+    a shape's place in the hierarchy."""
+    return np.stack([low, high, (low + high) / 2.0], axis=1)
 
 
 def _spread_bits(values: np.ndarray) -> np.ndarray:
@@ -57,17 +66,20 @@ def sorted_order(triangles: np.ndarray) -> np.ndarray:
     in; grouped, they swell only one."""
     if not len(triangles):
         return np.zeros(0, np.int64)
-    extent = np.linalg.norm(triangles.max(axis=1) - triangles.min(axis=1), axis=1)
+    extent = np.linalg.norm((triangles.max(axis=1) - triangles.min(axis=1)).astype(np.float64),
+                            axis=1)
     size_class = np.floor(np.log2(np.maximum(extent, 1e-30)))
     return np.lexsort((morton_codes(triangles.mean(axis=1)), -size_class))
 
 
 def build(triangles: np.ndarray, objects: np.ndarray | None = None,
-          faces: np.ndarray | None = None, sides: np.ndarray | None = None) -> Hierarchy:
+          faces: np.ndarray | None = None, sides: np.ndarray | None = None,
+          shapes: np.ndarray | None = None) -> Hierarchy:
     """The hierarchy over triangles (N, 3 corners, 3) in the device's coordinates, the n-th
     the scene's face `faces[n]` (n where not given), of object `objects[n]` (0 where not
     given), the normal of its winding pointing out of its object where `sides[n]` is 1, in
-    where it is -1 (1 where not given)."""
+    where it is -1 (1 where not given). Where `shapes[n]` is not -1 the n-th is that exact
+    shape's stand-in (shape_stand_ins), its slot the shape's."""
     triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
     count = len(triangles)
     leaves = max(1, -(-count // LEAF_SIZE))
@@ -95,6 +107,11 @@ def build(triangles: np.ndarray, objects: np.ndarray | None = None,
     corners_out = np.zeros((len(slots) * 3, 4), np.float32)
     corners_out[:, :3] = slots.reshape(-1, 3)
     corners_out[0:3 * count:3, 3] = 1.0 if sides is None else np.asarray(sides)[order]
+    if shapes is not None:
+        shape_slots = np.flatnonzero(np.asarray(shapes)[order] >= 0)
+        corners_out[3 * shape_slots[:, None] + np.arange(3)] = 0.0
+        corners_out[3 * shape_slots, 0] = np.asarray(shapes)[order][shape_slots]
+        corners_out[3 * shape_slots, 3] = SHAPE_SLOT
     slot_faces = np.full((len(slots), 2), EMPTY_SLOT, np.uint32)
     slot_faces[:count, 0] = order if faces is None else np.asarray(faces, np.uint32)[order]
     slot_faces[:count, 1] = (np.zeros(count, np.uint32) if objects is None
@@ -113,17 +130,22 @@ class Forest:
 
 
 def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[int],
-                 sides: np.ndarray | None = None) -> Forest:
+                 sides: np.ndarray | None = None, faces: np.ndarray | None = None,
+                 shapes: np.ndarray | None = None) -> Forest:
     """The scene's triangles (N, 3, 3), the n-th of object objects[n] (its winding's normal
-    pointing out where sides[n] is 1): one tree over those of objects not in `apart`, then a
-    tree for each object in `apart`, in that order."""
+    pointing out where sides[n] is 1), the scene's face faces[n] (n where not given), the
+    stand-in of exact shape shapes[n] where that is not -1: one tree over those of objects
+    not in `apart`, then a tree for each object in `apart`, in that order."""
     triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
     objects = np.asarray(objects, np.int64)
-    faces = np.arange(len(triangles))
-    chosen = [faces[~np.isin(objects, apart)]] + [faces[objects == index] for index in apart]
+    entries = np.arange(len(triangles))
+    chosen = [entries[~np.isin(objects, apart)]] + [entries[objects == index]
+                                                    for index in apart]
     sides = np.ones(len(triangles), np.float32) if sides is None else np.asarray(sides)
-    trees = [build(triangles[picked], objects[picked], picked, sides[picked])
-             for picked in chosen]
+    faces = entries if faces is None else np.asarray(faces)
+    shapes = np.full(len(triangles), -1) if shapes is None else np.asarray(shapes)
+    trees = [build(triangles[picked], objects[picked], faces[picked], sides[picked],
+                   shapes[picked]) for picked in chosen]
     first_nodes = np.cumsum([0] + [len(tree.nodes) // 2 for tree in trees[:-1]])
     first_slots = np.cumsum([0] + [len(tree.slot_faces) for tree in trees[:-1]])
     table = np.array([[node, tree.leaf_count, slot, owner] for node, slot, tree, owner in

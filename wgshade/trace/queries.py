@@ -62,7 +62,7 @@ def cast_rays(context: GpuContext, geometry_of: Callable[[Scene], SceneGeometry]
                        np.zeros(0, bool))
     usage = context.wgpu.BufferUsage
     with context.device.lock:
-        group_of_scene = trace_group(context, geometry, scene.solids)
+        traced = trace_group(context, geometry, scene.solids)
         gpu = context.device.device
         answers = gpu.create_buffer(size=16 * count, usage=usage.STORAGE | usage.COPY_SRC)
         readback = gpu.create_buffer(size=16 * count, usage=usage.MAP_READ | usage.COPY_DST)
@@ -73,10 +73,10 @@ def cast_rays(context: GpuContext, geometry_of: Callable[[Scene], SceneGeometry]
         encoder = gpu.create_command_encoder()
         compute_pass = encoder.begin_compute_pass()
         compute_pass.set_pipeline(context.pipelines.ray_query(
-            "any_hits" if any_hit else "nearest_hits", bool(scene.solids)))
+            "any_hits" if any_hit else "nearest_hits", bool(scene.solids), traced.shapes))
         compute_pass.set_bind_group(0, group)
         compute_pass.set_bind_group(1, context.empty_group)
-        compute_pass.set_bind_group(2, group_of_scene)
+        compute_pass.set_bind_group(2, traced.group)
         workgroups = -(-count // QUERY_WORKGROUP)
         compute_pass.dispatch_workgroups(min(workgroups, 65535), -(-workgroups // 65535))
         compute_pass.end()

@@ -1,10 +1,11 @@
-"""The scene as the trace mode's rays see it: the hierarchies over its triangles, its CSG solids'
-truth tables, and the bind group of both (group 2 of the traced output pass and of ray
-queries)."""
+"""The scene as the trace mode's rays see it: the hierarchies over its triangles and exact
+shapes, its CSG solids' truth tables, and the bind group of both (group 2 of the traced output
+pass and of ray queries)."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -14,6 +15,7 @@ from wgshade.gpu.bindings import group_entries
 from wgshade.gpu.context import GpuContext
 from wgshade.gpu.geometry import SceneGeometry
 from wgshade.scene.objects import Csg, Mesh
+from wgshade.scene.shapes import SHAPE_KINDS, Shape
 from wgshade.trace import bvh
 
 
@@ -26,27 +28,76 @@ def side_of_winding(mesh: Mesh) -> np.ndarray:
     return np.where(along >= 0.0, 1.0, -1.0).astype(np.float32)
 
 
-def trace_group(context: GpuContext, geometry: SceneGeometry, solids: Sequence[Csg]) -> Any:
-    """The hierarchies over the scene's triangles, in the device's coordinates (relative to
-    the scene's origin): one over the objects outside CSG solids, one for each object in one;
-    built once per geometry and solids (kept on the geometry)."""
+def exact_shape(mesh: Mesh) -> Shape | None:
+    """The shape the trace mode's rays meet in place of the mesh's triangles: its own, where
+    nothing it carries (vertex colours, texture coordinates) needs the triangles."""
+    if mesh.colours is not None or mesh.uvs is not None or mesh.face_colours is not None:
+        return None
+    return mesh.shape
+
+
+def shape_table(shapes: Sequence[Shape], origin: np.ndarray) -> np.ndarray:
+    """(4 x shape count, 4) float32 for shapes.wgsl: each shape's transform from the device's
+    coordinates (the world's less `origin`) into its own, three rows, then its kind and
+    parameter."""
+    table = np.zeros((4 * max(len(shapes), 1), 4), np.float32)
+    for index, shape in enumerate(shapes):
+        to_shape = shape.to_shape()
+        to_shape[:3, 3] += to_shape[:3, :3] @ origin
+        table[4 * index:4 * index + 3] = to_shape[:3]
+        table[4 * index + 3, :2] = SHAPE_KINDS.index(shape.kind), shape.parameter
+    return table
+
+
+@dataclass(frozen=True)
+class TracedScene:
+    solids: tuple[Csg, ...]
+    group: Any      # the trace group
+    shapes: bool    # whether rays meet exact shapes (shapes.wgsl's SHAPES)
+
+
+def trace_group(context: GpuContext, geometry: SceneGeometry,
+                solids: Sequence[Csg]) -> TracedScene:
+    """The hierarchies over the scene's triangles and exact shapes, in the device's
+    coordinates (relative to the scene's origin): one over the objects outside CSG solids,
+    one for each object in one; built once per geometry and solids (kept on the geometry)."""
     key = tuple(solids)
-    if geometry.trace_group is None or geometry.trace_group[0] != key:
-        corners = [(mesh.vertices[mesh.faces] - geometry.origin).astype(np.float32)
-                   for mesh in geometry.meshes]
-        objects = [np.full(draw.face_count, draw.object_index) for draw in geometry.draws]
+    if geometry.trace_group is None or geometry.trace_group.solids != key:
         in_solids = [index for solid in solids for index in solid.objects()]
-        # Which side of each triangle of a solid's object is out: its winding's normal
-        # against its corners' normals (a ray's way in or out is told by it, not by the
-        # interpolated normal, which near a silhouette can face both ways)
-        sides = [side_of_winding(mesh) if draw.object_index in in_solids
-                 else np.ones(draw.face_count, np.float32)
-                 for mesh, draw in zip(geometry.meshes, geometry.draws)]
-        forest = bvh.build_forest(np.concatenate(corners) if corners
-                                  else np.zeros((0, 3, 3), np.float32),
-                                  np.concatenate(objects) if objects
-                                  else np.zeros(0, np.int64), in_solids,
-                                  np.concatenate(sides) if sides else None)
+        first_faces = np.cumsum([0] + [draw.face_count for draw in geometry.draws])
+        corners, objects, sides, faces, shape_of = [], [], [], [], []
+        shapes: list[Shape] = []
+        for mesh, draw, first in zip(geometry.meshes, geometry.draws, first_faces):
+            shape = exact_shape(mesh)
+            if shape is not None:
+                low, high = shape.bounds()
+                corners.append(bvh.shape_stand_ins(low[None] - geometry.origin,
+                                                   high[None] - geometry.origin))
+                count, faces_here, shape_of_here = 1, [first], [len(shapes)]
+                shapes.append(shape)
+                sides.append(np.ones(1, np.float32))
+            else:
+                corners.append(mesh.vertices[mesh.faces] - geometry.origin)
+                count = draw.face_count
+                faces_here = np.arange(first, first + count)
+                shape_of_here = np.full(count, -1)
+                # Which side of each triangle of a solid's object is out: its winding's
+                # normal against its corners' normals (a ray's way in or out is told by it,
+                # not by the interpolated normal, which near a silhouette can face both ways)
+                sides.append(side_of_winding(mesh) if draw.object_index in in_solids
+                             else np.ones(count, np.float32))
+            objects.append(np.full(count, draw.object_index))
+            faces.append(faces_here)
+            shape_of.append(shape_of_here)
+
+        def joined(parts: list, empty: np.ndarray) -> np.ndarray:
+            return np.concatenate(parts) if parts else empty
+
+        forest = bvh.build_forest(joined(corners, np.zeros((0, 3, 3))).astype(np.float32),
+                                  joined(objects, np.zeros(0, np.int64)), in_solids,
+                                  joined(sides, np.zeros(0, np.float32)),
+                                  joined(faces, np.zeros(0, np.int64)),
+                                  joined(shape_of, np.zeros(0, np.int64)))
         tables = [solid.truth_table() for solid in solids]
         first_words = np.cumsum([0] + [len(table) for table in tables[:-1]])
         first_trees = np.cumsum([1] + [len(solid.objects()) for solid in solids[:-1]])
@@ -62,9 +113,11 @@ def trace_group(context: GpuContext, geometry: SceneGeometry, solids: Sequence[C
                    "colours": geometry.colours, "trees": context.upload(forest.trees, usage),
                    "solids": context.upload(solid_entries, usage),
                    "tables": context.upload(np.concatenate(tables) if tables
-                                            else np.zeros(1, np.uint32), usage)}
-        geometry.trace_group = (key, context.device.device.create_bind_group(
+                                            else np.zeros(1, np.uint32), usage),
+                   "shapes": context.upload(shape_table(shapes, geometry.origin), usage)}
+        geometry.trace_group = TracedScene(key, context.device.device.create_bind_group(
             layout=context.pipelines.trace_layout,
             entries=group_entries("trace", {name: {"buffer": buffer}
-                                            for name, buffer in buffers.items()})))
-    return geometry.trace_group[1]
+                                            for name, buffer in buffers.items()})),
+            bool(shapes))
+    return geometry.trace_group

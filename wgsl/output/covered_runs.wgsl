@@ -18,6 +18,9 @@ struct CoveredRuns {
 }
 
 @group({{output}}) @binding({{output.covered_runs}}) var<storage, read_write> covered: CoveredRuns;
+// Every run listed, drawn or not: the trace mode's rays from the eye may meet an exact shape
+// where the raster pass drew nothing (its tessellation lies inside the shape's rim).
+override EVERY_RUN: bool = false;
 
 fn runs_per_row() -> u32 {
     return (output.width + WORKGROUP_SIZE - 1u) / WORKGROUP_SIZE;
@@ -60,7 +63,7 @@ fn list_or_paint(span: vec3u, nearest: f32) {
     if (span.z >= output.height) {
         return;   // (below the tile's last row)
     }
-    if (nearest > 0.0 && within_drawn(span)) {
+    if (EVERY_RUN || (nearest > 0.0 && within_drawn(span))) {
         covered.runs[atomicAdd(&covered.count, 1u)] = span.z * runs_per_row()
             + span.x / WORKGROUP_SIZE;
         return;

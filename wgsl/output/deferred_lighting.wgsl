@@ -69,7 +69,10 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
     // Scenes with vertex colours are lit in the render pass (phong_forward), not here. The
     // background's stale normal is zeroed: it sends the trace mode no shadow rays.
     // In the trace mode a CSG solid is seen by a ray (solids.wgsl); else what was drawn.
-    let seen = seen_surface(object.x, world_point(pixel, depth_value),
+    // (the background's point: one on its pixel's ray, where the trace mode's ray may meet
+    // an exact shape)
+    let seen = seen_surface(object.x, world_point(pixel, select(0.5, depth_value,
+                                                                depth_value > 0.0)),
                             select(vec3f(0.0), surface_normal(texel), depth_value > 0.0),
                             depth_value > 0.0);
     // plus, in the trace mode, what the mirror reflects (untraced.wgsl, trace.wgsl)

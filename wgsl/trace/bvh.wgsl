@@ -1,7 +1,9 @@
+//! import slots
 // Rays through bounding volume hierarchies over triangles (wgshade/trace/bvh.py), for the trace
 // mode and the radiosity solver. Each tree is complete and binary, stored breadth first (node
 // i's children 2i + 1 and 2i + 2), each node its box's low and high corners, each leaf
-// LEAF_SIZE triangle slots in Morton order; several trees may share the buffers.
+// LEAF_SIZE slots in Morton order, each a triangle or (slots.wgsl) an exact shape; several
+// trees may share the buffers.
 @group({{trace}}) @binding({{trace.nodes}}) var<storage, read> bvh_nodes: array<vec4f>;
 @group({{trace}}) @binding({{trace.triangles}}) var<storage, read> bvh_triangles: array<vec4f>;
 // Each slot's face in the scene and its object (bound where a pass asks what a ray met).
@@ -124,8 +126,7 @@ fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
             if (node >= first_leaf) {
                 let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
                 for (var k = 0u; k < LEAF_SIZE; k++) {
-                    let found = triangle_distance(first + k, origin, direction, after,
-                                                  best.t);
+                    let found = slot_distance(first + k, origin, direction, after, best.t);
                     if (found.x < best.t) {
                         best = Hit(found.x, first + k, found.y, found.z, 1.0);
                     }
@@ -160,7 +161,7 @@ fn tree_occluded(tree: Tree, origin: vec3f, direction: vec3f, reach: f32) -> boo
             if (node >= first_leaf) {
                 let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
                 for (var k = 0u; k < LEAF_SIZE; k++) {
-                    if (triangle_distance(first + k, origin, direction, 0.0, reach).x < MISSED) {
+                    if (slot_distance(first + k, origin, direction, 0.0, reach).x < MISSED) {
                         return true;
                     }
                 }

@@ -1,4 +1,4 @@
-//! import bvh
+//! import bvh, shapes
 // The trace mode's rays against the whole scene: the tree over every object outside CSG
 // solids, and each solid (Rayshade's union, intersect and difference, csg.c) by intervals
 // along the ray. Each of a solid's objects has its own tree; a ray asks each for its next hit,
@@ -49,11 +49,15 @@ fn occluded(origin: vec3f, direction: vec3f, reach: f32) -> bool {
     return false;
 }
 
-// Whether the ray, at the hit, goes into the object: against the normal of the triangle's
-// winding, turned out of the object where the first corner's w says it points in (Rayshade's
-// PrimEnter asks the surface's own normal, which on triangles can face both ways near a
-// silhouette).
-fn enters_object(hit: Hit, direction: vec3f) -> bool {
+// Whether the ray, at the hit, goes into the object: against an exact shape's normal, or
+// against the normal of the triangle's winding, turned out of the object where the first
+// corner's w says it points in (Rayshade's PrimEnter asks the surface's own normal, which on
+// triangles can face both ways near a silhouette).
+fn enters_object(hit: Hit, origin: vec3f, direction: vec3f) -> bool {
+    let shape = slot_shape(hit.slot);
+    if (shape != NOT_A_SHAPE) {
+        return dot(shape_normal(shape, origin + direction * hit.t), direction) < 0.0;
+    }
     let a = bvh_triangles[3u * hit.slot];
     let winding = cross(bvh_triangles[3u * hit.slot + 1u].xyz - a.xyz,
                         bvh_triangles[3u * hit.slot + 2u].xyz - a.xyz);
@@ -88,7 +92,7 @@ fn solid_hit(solid: vec4u, origin: vec3f, direction: vec3f, reach: f32) -> Hit {
     var state = 0u;   // bit i: inside the i-th object
     for (var object = 0u; object < count; object++) {
         hits[object] = object_hit(solid.x + object, origin, direction, 0.0);
-        if (hits[object].t < MISSED && !enters_object(hits[object], direction)) {
+        if (hits[object].t < MISSED && !enters_object(hits[object], origin, direction)) {
             state |= 1u << object;
         }
     }
@@ -104,7 +108,7 @@ fn solid_hit(solid: vec4u, origin: vec3f, direction: vec3f, reach: f32) -> Hit {
         if (hit.t >= reach) {
             break;
         }
-        let entering = enters_object(hit, direction);
+        let entering = enters_object(hit, origin, direction);
         let bit = 1u << next;
         state = select(state & ~bit, state | bit, entering);
         if (in_solid(solid.z, state) != inside) {

@@ -1,4 +1,4 @@
-//! import lighting_bindings, deferred_lighting, covered_runs, bvh, solids
+//! import lighting_bindings, deferred_lighting, covered_runs, bvh, solids, shapes
 //! provides rays
 // The trace mode's rays (through bvh.wgsl's hierarchies, solids.wgsl's scene): the scene's
 // corners and vertex normals.
@@ -184,22 +184,29 @@ fn trace_colour(vertex: u32) -> vec3f {
                  trace_colours[3u * vertex + 2u]);
 }
 
+// (an exact shape's normal is its surface's own, a triangle's its corners' interpolated)
 fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
     let ids = bvh_slot_faces[hit.slot];
-    let corners = vec3u(trace_indices[3u * ids.x], trace_indices[3u * ids.x + 1u],
-                        trace_indices[3u * ids.x + 2u]);
-    let shading = hit.outward * safe_normalise((1.0 - hit.u - hit.v) * vertex_normal(corners.x)
+    material = materials[min(ids.y, {{MATERIAL_CAPACITY}}u - 1u)];
+    let at = origin + direction * hit.t;
+    let shape = slot_shape(hit.slot);
+    var shading: vec3f;
+    var colour = vec3f(1.0);
+    if (shape != NOT_A_SHAPE) {
+        shading = hit.outward * shape_normal(shape, at);
+    } else {
+        let corners = vec3u(trace_indices[3u * ids.x], trace_indices[3u * ids.x + 1u],
+                            trace_indices[3u * ids.x + 2u]);
+        shading = hit.outward * safe_normalise((1.0 - hit.u - hit.v) * vertex_normal(corners.x)
                                                + hit.u * vertex_normal(corners.y)
                                                + hit.v * vertex_normal(corners.z));
-    material = materials[min(ids.y, {{MATERIAL_CAPACITY}}u - 1u)];
-    let entering = dot(shading, direction) < 0.0;
-    var colour = vec3f(1.0);
-    if (RADIOSITY) {
-        colour = (1.0 - hit.u - hit.v) * trace_colour(corners.x) + hit.u * trace_colour(corners.y)
-            + hit.v * trace_colour(corners.z);
+        if (RADIOSITY) {
+            colour = (1.0 - hit.u - hit.v) * trace_colour(corners.x)
+                + hit.u * trace_colour(corners.y) + hit.v * trace_colour(corners.z);
+        }
     }
-    return Surface(origin + direction * hit.t, select(-shading, shading, entering), entering,
-                   colour);
+    let entering = dot(shading, direction) < 0.0;
+    return Surface(at, select(-shading, shading, entering), entering, colour);
 }
 
 // illuminate()'s colour at a pixel's point: 1, or with radiosity the solution's there, found
@@ -355,7 +362,9 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
 
 // What a pixel sees: the raster pass's point and normal, but where that is the surface of an
 // object in a solid (the raster modes draw their union), the nearest surface on the eye's ray
-// from there. `covered`: whether it sees anything.
+// from there; in a scene with exact shapes (whose rims no tessellation draws), the nearest
+// surface on the pixel's ray from the eye (`point`: any point on that ray). `covered`:
+// whether it sees anything.
 struct Seen {
     point: vec3f,
     normal: vec3f,
@@ -363,6 +372,17 @@ struct Seen {
 }
 
 fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen {
+    if (SHAPES) {
+        let view_ray = eye_ray(point);
+        // (from the eye, or for an orthographic camera from the eye's plane)
+        let start = point + view_ray * dot(frame.eye.xyz - point, view_ray);
+        let hit = nearest_hit(start, view_ray);
+        if (hit.t >= MISSED) {
+            return Seen(point, vec3f(0.0), false);
+        }
+        let surface = hit_surface(start, view_ray, hit);
+        return Seen(surface.at, surface.facing, true);
+    }
     if (!SOLIDS || !covered || !in_a_solid(object)) {
         return Seen(point, normal, covered);
     }

@@ -22,6 +22,7 @@ from wgshade.formats.rayshade.reader import TokenReader
 from wgshade.formats.rayshade.tokens import MAX_NESTING, ParseError, Token
 from wgshade.geometry import primitives
 from wgshade.geometry.primitives import transformed
+from wgshade.scene import shapes
 from wgshade.scene.errors import InputError
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import CSG_OPERATIONS, MAX_CSG_OBJECTS, Csg, Mesh
@@ -67,27 +68,34 @@ class ObjectReader(TokenReader):
                     mesh = primitives.uv_sphere(radius, centre, *tess.sphere_grid)
                 else:
                     mesh = primitives.sphere(radius, centre, tess.sphere_subdivisions)
+                mesh.shape = shapes.sphere_shape(radius, centre)
             elif keyword == "box":
-                mesh = primitives.box(self.vector("box corner"), self.vector("box corner"))
+                low, high = self.vector("box corner"), self.vector("box corner")
+                mesh = primitives.box(low, high)
+                mesh.shape = shapes.box_shape(low, high)
             elif keyword == "cylinder":
                 radius = self.number("cylinder radius")
-                mesh = primitives.cylinder(radius, self.vector("cylinder base"),
-                                           self.vector("cylinder apex"), tess.segments)
+                base, apex = self.vector("cylinder base"), self.vector("cylinder apex")
+                mesh = primitives.cylinder(radius, base, apex, tess.segments)
+                mesh.shape = shapes.cone_shape(radius, base, radius, apex)
             elif keyword == "cone":
                 base_radius = self.number("cone base radius")
                 base = self.vector("cone base")
                 apex_radius = self.number("cone apex radius")
-                mesh = primitives.cone(base_radius, base, apex_radius, self.vector("cone apex"),
-                                       tess.segments)
+                apex = self.vector("cone apex")
+                mesh = primitives.cone(base_radius, base, apex_radius, apex, tess.segments)
+                mesh.shape = shapes.cone_shape(base_radius, base, apex_radius, apex)
             elif keyword == "disc":
                 radius = self.number("disc radius")
-                mesh = primitives.disc(radius, self.vector("disc centre"),
-                                       self.vector("disc normal"), tess.segments)
+                centre, normal = self.vector("disc centre"), self.vector("disc normal")
+                mesh = primitives.disc(radius, centre, normal, tess.segments)
+                mesh.shape = shapes.disc_shape(radius, centre, normal)
             elif keyword == "torus":
                 swept = self.number("torus swept radius")
                 tube = self.number("torus tube radius")
-                mesh = primitives.torus(swept, tube, self.vector("torus centre"),
-                                        self.vector("torus normal"), tess.segments)
+                centre, normal = self.vector("torus centre"), self.vector("torus normal")
+                mesh = primitives.torus(swept, tube, centre, normal, tess.segments)
+                mesh.shape = shapes.torus_shape(swept, tube, centre, normal)
             elif keyword == "triangle":
                 mesh = self.triangle(token)
             elif keyword in ("poly", "polygon"):

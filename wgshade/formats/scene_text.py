@@ -1,8 +1,8 @@
 """A Scene written in the scene language (wgshade.formats.rayfile reads it back to the same pictures).
 
 Objects are written as `triangles` blocks of their vertices, the normals they are shaded with,
-and their faces, so that any scene (a tessellated sphere, a mesh file, one built in Python)
-comes back as drawn; a single planar polygon that `poly` builds again exactly is written as
+and their faces (and a primitive's exact shape, which the trace mode's rays meet), so that any
+scene (a tessellated sphere, a mesh file, one built in Python) comes back as drawn; a single planar polygon that `poly` builds again exactly is written as
 `poly`; CSG solids as their `union`, `intersect` and `difference` blocks. What the language
 cannot hold is left out and said so in a comment: a mesh's vertex colours, face colours and
 textures, the polygons of a mesh of several (written as their triangles: flat mode lights
@@ -135,25 +135,35 @@ def _as_polygon(mesh: Mesh) -> np.ndarray | None:
 
 def _object(index: int, obj: Object, name: str) -> list[str]:
     mesh = obj.mesh
-    polygon = _as_polygon(mesh)
+    # (read back, a plane's quad is sized to the scene again, as it was)
+    plane = mesh.shape is not None and mesh.shape.kind == "plane" and mesh.name == "plane"
+    polygon = _as_polygon(mesh) if mesh.shape is None else None   # (poly has no shape)
     left_out = [what for what, present in (
         ("vertex colours", mesh.colours is not None),
         ("face colours", mesh.face_colours is not None),
         ("texture", obj.material.texture is not None),
         ("polygons (written as their triangles)", mesh.face_polygon is not None
-         and polygon is None and len(np.unique(mesh.face_polygon)) < len(mesh.faces)),
+         and polygon is None and not plane
+         and len(np.unique(mesh.face_polygon)) < len(mesh.faces)),
         (f"cull {obj.cull}", obj.cull is not None))
         if present]
     lines = [f"/* object {index} ({mesh.name or 'mesh'}): not written: {', '.join(left_out)} */"
              ] if left_out else []
     if polygon is not None:
         return lines + [f"poly {name} " + "  ".join(_numbers(point) for point in polygon)]
+    if plane:
+        assert mesh.shape is not None
+        point, normal = mesh.shape.to_world[:3, 3], mesh.shape.to_world[:3, 2]
+        return lines + [f"plane {name} {_numbers(point)}  {_numbers(normal)}"]
     lines.append(f"triangles {name}")
     normals = vertex_normals(mesh)
     for vertex, normal in zip(mesh.vertices, normals):
         lines.append(f"    v {_numbers(vertex)} n {_numbers(normal)}")
     for face in mesh.faces:
         lines.append(f"    t {face[0]} {face[1]} {face[2]}")
+    if mesh.shape is not None:
+        lines.append(f"    shape {mesh.shape.kind} {_numbers([mesh.shape.parameter])} "
+                     f"{_numbers(mesh.shape.to_world[:3].ravel())}")
     lines.append("end")
     return lines
 

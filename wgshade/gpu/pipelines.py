@@ -75,7 +75,7 @@ class Rays:
 
     transparent: bool = False
     solids: bool = False
-    shapes: bool = False
+    shape_kinds: int = 0   # bit k: the scene has exact shapes of kind k (SHAPE_KINDS)
     # the lights lit a group a pass (trace.wgsl's light_group), where one pass with all of
     # them ran past llvmpipe's loop limit
     grouped: bool = False
@@ -292,15 +292,15 @@ class PipelineCache:
             fragment=fragment,
         )
 
-    def ray_query(self, entry_point: str, solids: bool, shapes: bool) -> Any:
+    def ray_query(self, entry_point: str, solids: bool, shape_kinds: int) -> Any:
         """The pass that casts rays on request (wgsl/trace/ray_queries.wgsl): `nearest_hits` or
         `any_hits`, through the trace mode's hierarchies, following CSG solids and meeting
         exact shapes where the scene has them."""
-        return self._queries.get_or_build((entry_point, solids, shapes),
+        return self._queries.get_or_build((entry_point, solids, shape_kinds),
                                           self._build_ray_query)
 
-    def _build_ray_query(self, key: tuple[str, bool, bool]) -> Any:
-        entry_point, solids, shapes = key
+    def _build_ray_query(self, key: tuple[str, bool, int]) -> Any:
+        entry_point, solids, shape_kinds = key
         code = compose(("ray_queries",), {"LEAF_SIZE": str(LEAF_SIZE)}, TRACED_SLOTS)
         module = self.device.create_shader_module(label="wgshade ray queries", code=code)
         return self.device.create_compute_pipeline(
@@ -309,7 +309,7 @@ class PipelineCache:
                 self.query_layout, self.empty_layout, self.trace_layout]),
             compute={"module": module, "entry_point": entry_point,
                      "constants": {"SOLIDS": 1 if solids else 0,
-                                   "SHAPES": 1 if shapes else 0}})
+                                   "SHAPE_KINDS": shape_kinds}})
 
     def output(self, entry_point: str, normalise_mode: int, apply_gamma: bool,
                model: Model | None = None, material_count: int = 1,
@@ -323,7 +323,7 @@ class PipelineCache:
         if entry_point in UNLIT_RUNS:
             # (a traced scene with exact shapes lists every run: its rays from the eye may
             # meet a shape where the raster pass drew nothing)
-            every_run = rays is not None and rays.shapes
+            every_run = rays is not None and rays.shape_kinds != 0
             key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces,
                    every_run, quads, OUTPUT_PIXELS_PER_INVOCATION[entry_point, True])
             return self._output.get_or_build(key, self._build_output)
@@ -384,7 +384,7 @@ class PipelineCache:
         if isinstance(rays, Rays):
             constants["TRANSPARENT"] = 1 if rays.transparent else 0
             constants["SOLIDS"] = 1 if rays.solids else 0
-            constants["SHAPES"] = 1 if rays.shapes else 0
+            constants["SHAPE_KINDS"] = rays.shape_kinds
             constants["LIGHTS_IN_GROUPS"] = 1 if rays.grouped else 0
             constants["CONSTANT_HALFWAY"] = 0   # reflected rays see along their own V
         return self.device.create_compute_pipeline(

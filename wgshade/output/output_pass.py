@@ -37,7 +37,7 @@ class OutputPass:
             groups = len(plan.traced.ranges)
             scene = trace_group(context, tile.geometry, tile.scene.solids)
             traced = (scene.group, Rays(transparent=plan.traced.transparent,
-                                        solids=plan.traced.solids, shapes=scene.shapes,
+                                        solids=plan.traced.solids, shape_kinds=scene.shape_kinds,
                                         grouped=groups > 1))
         entry_points = list(plan.outputs)
         if deferred and ("reduce_peak" in entry_points or groups > 1):

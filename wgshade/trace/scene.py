@@ -53,7 +53,7 @@ def shape_table(shapes: Sequence[Shape], origin: np.ndarray) -> np.ndarray:
 class TracedScene:
     solids: tuple[Csg, ...]
     group: Any      # the trace group
-    shapes: bool    # whether rays meet exact shapes (shapes.wgsl's SHAPES)
+    shape_kinds: int   # which kinds of exact shape rays meet (shapes.wgsl's SHAPE_KINDS)
 
 
 def trace_group(context: GpuContext, geometry: SceneGeometry,
@@ -119,5 +119,5 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
             layout=context.pipelines.trace_layout,
             entries=group_entries("trace", {name: {"buffer": buffer}
                                             for name, buffer in buffers.items()})),
-            bool(shapes))
+            sum(1 << kind for kind in {SHAPE_KINDS.index(shape.kind) for shape in shapes}))
     return geometry.trace_group

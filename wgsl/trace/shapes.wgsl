@@ -8,8 +8,9 @@
 // (kind, parameter, 0, 0). A slot that holds one has SHAPE_SLOT in its first corner's w and
 // the shape's index in its x.
 @group({{trace}}) @binding({{trace.shapes}}) var<storage, read> trace_shapes: array<vec4f>;
-// Whether any slot holds a shape (else every slot is a triangle, as before).
-override SHAPES: bool = false;
+// Which kinds of shape the scene has (bit k: kind k), 0 where every slot is a triangle: the
+// code of kinds absent is compiled away (llvmpipe compiles each walk's copy of every test).
+override SHAPE_KINDS: u32 = 0u;
 const SHAPE_SLOT: f32 = 2.0;
 const NOT_A_SHAPE: u32 = 0xFFFFFFFFu;
 // (the order of wgshade.scene.shapes.SHAPE_KINDS)
@@ -22,10 +23,19 @@ const TORUS: u32 = 5u;
 const PLANE: u32 = 6u;
 // Rayshade's edge-on test of discs and planes (EPSILON against the unit direction's cosine).
 const EDGE_ON: f32 = 1e-5;
+// A plane wins a tie with a surface in it (a box's face on the floor, a polygon laid on it), as
+// Rayshade's lists test their unbounded objects first and keep the first of equal hits: its
+// distance is taken this share of the ray's magnitudes nearer, more than the rounding of two
+// distances (about 1e-7 of them each) and far less than a ray's offset (6e-5).
+const PLANE_TIE: f32 = 2e-6;
+
+fn has_kind(kind: u32) -> bool {
+    return (SHAPE_KINDS & (1u << kind)) != 0u;
+}
 
 fn slot_shape(slot: u32) -> u32 {
     let head = bvh_triangles[3u * slot];
-    return select(NOT_A_SHAPE, u32(head.x), SHAPES && head.w == SHAPE_SLOT);
+    return select(NOT_A_SHAPE, u32(head.x), SHAPE_KINDS != 0u && head.w == SHAPE_SLOT);
 }
 
 fn into_shape(shape: u32, point: vec3f, w: f32) -> vec3f {
@@ -228,21 +238,29 @@ fn shape_distance(shape: u32, origin: vec3f, direction: vec3f, after: f32, reach
     let d = into_shape(shape, direction, 0.0);
     let form = trace_shapes[4u * shape + 3u];
     var t = MISSED;
-    switch (u32(form.x)) {
-        case SPHERE: { t = sphere_distance(o, d, after); }
-        case BOX: { t = box_distance(o, d, after); }
-        case DISC: { t = flat_distance(o, d, after, 1.0); }
-        case CYLINDER: { t = cylinder_distance(o, d, after); }
-        case CONE: { t = cone_distance(o, d, after, form.y); }
-        case TORUS: { t = torus_distance(o, d, after, form.y); }
-        default: { t = flat_distance(o, d, after, MISSED); }   // PLANE
+    let kind = u32(form.x);
+    if (has_kind(SPHERE) && kind == SPHERE) {
+        t = sphere_distance(o, d, after);
+    } else if (has_kind(BOX) && kind == BOX) {
+        t = box_distance(o, d, after);
+    } else if (has_kind(DISC) && kind == DISC) {
+        t = flat_distance(o, d, after, 1.0);
+    } else if (has_kind(CYLINDER) && kind == CYLINDER) {
+        t = cylinder_distance(o, d, after);
+    } else if (has_kind(CONE) && kind == CONE) {
+        t = cone_distance(o, d, after, form.y);
+    } else if (has_kind(TORUS) && kind == TORUS) {
+        t = torus_distance(o, d, after, form.y);
+    } else if (has_kind(PLANE) && kind == PLANE) {
+        t = flat_distance(o, d, after, MISSED);
+        t -= select(0.0, PLANE_TIE * (t + length(origin)), t < MISSED);
     }
     return select(MISSED, t, t > after && t < reach);
 }
 
 // The slot's (t, u, v) as triangle_distance gives it; a shape's u and v are 0.
 fn slot_distance(slot: u32, origin: vec3f, direction: vec3f, after: f32, reach: f32) -> vec3f {
-    if (SHAPES) {
+    if (SHAPE_KINDS != 0u) {
         let head = bvh_triangles[3u * slot];
         if (head.w == SHAPE_SLOT) {
             return vec3f(shape_distance(u32(head.x), origin, direction, after, reach), 0.0, 0.0);

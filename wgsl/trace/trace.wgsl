@@ -372,7 +372,7 @@ struct Seen {
 }
 
 fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen {
-    if (SHAPES) {
+    if (SHAPE_KINDS != 0u) {
         let view_ray = eye_ray(point);
         // (from the eye, or for an orthographic camera from the eye's plane)
         let start = point + view_ray * dot(frame.eye.xyz - point, view_ray);

@@ -153,14 +153,19 @@ class ObjectReader(TokenReader):
 
     def triangle_list(self, start: Token) -> Mesh:
         """The notes' inline list: v X Y Z, n X Y Z (the normal of the vertex before it),
-        t I J K (0-based), closed by end."""
+        t I J K (0-based), and (as scene_text writes a primitive's triangles) shape KIND
+        PARAMETER and the 3 x 4 transform that places it, closed by end."""
         vertices: list[np.ndarray] = []
         normals: dict[int, np.ndarray] = {}
         faces: list[list[int]] = []
+        shape = None
         while True:
-            token = self.next("v, n, t or end")
+            token = self.next("v, n, t, shape or end")
             if token.text == "end":
                 break
+            if token.text == "shape":
+                shape = self.shape_line()
+                continue
             if token.text == "v":
                 vertices.append(self.vector("vertex"))
             elif token.text == "n":
@@ -178,7 +183,7 @@ class ObjectReader(TokenReader):
                     indices.append(int(value))
                 faces.append(indices)
             else:
-                raise ParseError(token, f"expected v, n, t or end, got {token.text!r}")
+                raise ParseError(token, f"expected v, n, t, shape or end, got {token.text!r}")
         if not faces:
             raise ParseError(start, "triangles block has no triangles")
         vertex_array = np.array(vertices)
@@ -189,9 +194,22 @@ class ObjectReader(TokenReader):
             self.warn_once("partial-normals", start, "some vertices have no normal: all normals "
                                                      "are averaged from the faces instead")
         try:
-            return Mesh(vertex_array, np.array(faces), normal_array, name="triangles")
+            return Mesh(vertex_array, np.array(faces), normal_array, name="triangles",
+                        shape=shape)
         except InputError as error:
             raise ParseError(start, str(error)) from None
+
+    def shape_line(self) -> shapes.Shape:
+        kind = self.word("a shape's kind")
+        if kind.text not in shapes.SHAPE_KINDS:
+            raise ParseError(kind, f"unknown shape {kind.text!r}; choose one of "
+                                   f"{', '.join(shapes.SHAPE_KINDS)}")
+        parameter = self.number("shape parameter")
+        matrix = np.eye(4)
+        matrix[:3] = np.array(self.numbers(12, "shape transform value")).reshape(3, 4)
+        if abs(np.linalg.det(matrix[:3, :3])) < 1e-300:
+            raise ParseError(kind, "shape transform is singular")
+        return shapes.Shape(kind.text, matrix, parameter)
 
     def container(self, token: Token, surface: Material | None) -> list[Part]:
         """A list, grid or CSG block: objects, and (as in Rayshade's grammar) surface

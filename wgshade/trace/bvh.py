@@ -1,10 +1,10 @@
 """A bounding volume hierarchy over a scene's triangles for the trace mode's rays (wgsl/trace/trace.wgsl).
 
 A linear BVH: the triangles sorted by size class and then along a 30-bit Morton curve of their
-centroids, cut into
-leaves of LEAF_SIZE in that order, with a complete binary tree over the leaves (padded to a
-power of two) stored breadth first: node i's children are 2i + 1 and 2i + 2, so the tree
-needs no pointers and is built level by level in vectorised numpy.
+centroids, cut into leaves of LEAF_SIZE in that order, with a complete binary tree over the
+leaves (padded to a power of two) stored breadth first: node i's children are 2i + 1 and
+2i + 2, so the tree needs no pointers and is built level by level in vectorised numpy. Each
+node holds its children's boxes quantised in its own frame (quantised_nodes).
 """
 
 from __future__ import annotations
@@ -20,7 +20,8 @@ EMPTY_BOX = 3e30
 
 @dataclass
 class Hierarchy:
-    nodes: np.ndarray       # (2 * node count, 4) float32: each node's low corner, high corner
+    nodes: np.ndarray       # (2 * node count, 4) uint32: each node's frame and its children's
+                            # boxes in it (quantised_nodes)
     triangles: np.ndarray   # (3 * leaf count * LEAF_SIZE, 4) float32: each slot's corners,
                             # the first's w the side its winding's normal points to (1: out);
                             # a shape's slot (w SHAPE_SLOT) holds its index in x, the rest 0
@@ -59,6 +60,63 @@ def morton_codes(points: np.ndarray) -> np.ndarray:
         cells[:, 2])
 
 
+def _decoded(low: np.ndarray, steps: np.ndarray, scale: np.ndarray) -> np.ndarray:
+    """low + steps x scale in float32, as bvh.wgsl decodes a plane (scale a power of two, so
+    the product is exact and only the sum rounds)."""
+    return (low.astype(np.float32) + steps.astype(np.float32) * scale).astype(np.float32)
+
+
+def quantised_nodes(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The nodes (N, 3 low and high corners, breadth first; inf to -inf where empty) as bvh.wgsl
+    reads them, two vec4u a node: its frame (its low corner as float32 bits, and in w the
+    biased exponent of each axis's step, a power of two at least 1/255 of its extent), then
+    its two children's boxes in steps of the frame, a byte a plane (the left child's low x,
+    y, z, high x, y, z, then the right's; 255 to 0 on x where a child is empty). Each plane is
+    rounded outward, checked in float32 as the shader decodes it: a child's box holds all it
+    did, and a node is read in one load where its two children's boxes took four."""
+    low = np.asarray(low, np.float32)
+    high = np.asarray(high, np.float32)
+    count = len(low)
+    empty = ~np.all(low <= high, axis=1)
+    frame_low = np.where(empty[:, None], np.float32(EMPTY_BOX), low).astype(np.float32)
+    extent = np.where(empty[:, None], 0.0, high.astype(np.float64) - low)
+    with np.errstate(divide="ignore"):
+        exponent = np.ceil(np.log2(np.maximum(extent / 255.0, 2.0 ** -126)))
+    exponent = np.clip(exponent, -126, 127)
+    for _ in range(2):   # (where the float32 sum rounds the top step under the corner)
+        short = ~empty[:, None] & (_decoded(frame_low, np.full_like(low, 255.0),
+                                            np.exp2(exponent).astype(np.float32)) < high)
+        exponent = np.minimum(exponent + short, 127)
+    scale = np.exp2(exponent).astype(np.float32)
+    biased = (exponent + 127).astype(np.uint32)
+    nodes = np.zeros((count, 2, 4), np.uint32)
+    nodes[:, 0, :3] = frame_low.view(np.uint32)
+    nodes[:, 0, 3] = biased[:, 0] | (biased[:, 1] << 8) | (biased[:, 2] << 16)
+    inner = np.arange(count) < count // 2   # (a complete tree's: nodes with children)
+    planes = np.zeros((count, 12), np.uint32)
+    for side in (0, 1):
+        child = np.minimum(2 * np.arange(count) + 1 + side, count - 1)
+        child_low, child_high = low[child], high[child]
+        with np.errstate(invalid="ignore", over="ignore"):
+            steps_low = np.clip(np.floor((child_low.astype(np.float64) - frame_low) / scale),
+                                0, 255)
+            steps_high = np.clip(np.ceil((child_high.astype(np.float64) - frame_low) / scale),
+                                 0, 255)
+            for _ in range(2):
+                steps_low -= (steps_low > 0) & (_decoded(frame_low, steps_low, scale)
+                                                > child_low)
+                steps_high += (steps_high < 255) & (_decoded(frame_low, steps_high, scale)
+                                                    < child_high)
+        vacant = empty[child] | ~inner
+        steps_low[vacant], steps_high[vacant] = 255, 0
+        planes[:, 6 * side:6 * side + 3] = steps_low
+        planes[:, 6 * side + 3:6 * side + 6] = steps_high
+    packed = planes.reshape(count, 3, 4)
+    nodes[:, 1, :3] = (packed[..., 0] | (packed[..., 1] << 8) | (packed[..., 2] << 16)
+                       | (packed[..., 3] << 24))
+    return nodes.reshape(2 * count, 4)
+
+
 def sorted_order(triangles: np.ndarray) -> np.ndarray:
     """The triangles' order in the leaves: by size class (powers of two of their boxes'
     diagonals, the largest first), then along the Morton curve. A few large triangles (a
@@ -93,17 +151,13 @@ def build(triangles: np.ndarray, objects: np.ndarray | None = None,
     mask = filled[:, :, None, None]
     low = np.where(mask, corners, np.inf).min(axis=(1, 2))
     high = np.where(mask, corners, -np.inf).max(axis=(1, 2))
-    empty = ~filled.any(axis=1)
-    low[empty] = high[empty] = EMPTY_BOX
-    levels = [(low, high)]
+    levels = [(low, high)]   # (an empty leaf's box: inf to -inf, taken by no union)
     while len(levels[-1][0]) > 1:
         below_low, below_high = levels[-1]
         levels.append((np.minimum(below_low[0::2], below_low[1::2]),
                        np.maximum(below_high[0::2], below_high[1::2])))
-    node_low = np.concatenate([level[0] for level in reversed(levels)])
-    node_high = np.concatenate([level[1] for level in reversed(levels)])
-    nodes = np.zeros((2 * len(node_low), 4), np.float32)
-    nodes[0::2, :3], nodes[1::2, :3] = node_low, node_high
+    nodes = quantised_nodes(np.concatenate([level[0] for level in reversed(levels)]),
+                            np.concatenate([level[1] for level in reversed(levels)]))
     corners_out = np.zeros((len(slots) * 3, 4), np.float32)
     corners_out[:, :3] = slots.reshape(-1, 3)
     corners_out[0:3 * count:3, 3] = 1.0 if sides is None else np.asarray(sides)[order]

@@ -1,10 +1,13 @@
 //! import slots
 // Rays through bounding volume hierarchies over triangles (wgshade/trace/bvh.py), for the trace
 // mode and the radiosity solver. Each tree is complete and binary, stored breadth first (node
-// i's children 2i + 1 and 2i + 2), each node its box's low and high corners, each leaf
-// LEAF_SIZE slots in Morton order, each a triangle or (slots.wgsl) an exact shape; several
-// trees may share the buffers.
-@group({{trace}}) @binding({{trace.nodes}}) var<storage, read> bvh_nodes: array<vec4f>;
+// i's children 2i + 1 and 2i + 2), each leaf LEAF_SIZE slots in Morton order, each a triangle or
+// (slots.wgsl) an exact shape; several trees may share the buffers. Each node is two vec4u
+// (wgshade/trace/bvh.py, quantised_nodes): its frame, its low corner's float bits and each
+// axis's step (a power of two, its biased exponent a byte of w), then its two children's boxes
+// in whole steps of it, a byte a plane, rounded outward. llvmpipe reads storage a lane at a
+// time, a load for each word: a node's children cost 7 words, where their boxes took 16.
+@group({{trace}}) @binding({{trace.nodes}}) var<storage, read> bvh_nodes: array<vec4u>;
 @group({{trace}}) @binding({{trace.triangles}}) var<storage, read> bvh_triangles: array<vec4f>;
 // Each slot's face in the scene and its object (bound where a pass asks what a ray met).
 @group({{trace}}) @binding({{trace.slot_faces}}) var<storage, read> bvh_slot_faces: array<vec2u>;
@@ -31,19 +34,62 @@ fn slab_inverse(direction: vec3f) -> vec3f {
     return select(1.0 / direction, vec3f(MISSED), abs(direction) < vec3f(1e-30));
 }
 
-// Where the ray enters the node's box (0 from inside it), or MISSED where it does not meet
+// Where the ray enters the box low..high (0 from inside it), or MISSED where it does not meet
 // it before `reach` (the slab test).
-fn box_entry(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> f32 {
-    let t0 = (bvh_nodes[2u * node].xyz - origin) * inverse;
-    let t1 = (bvh_nodes[2u * node + 1u].xyz - origin) * inverse;
+fn box_entry(low: vec3f, high: vec3f, origin: vec3f, inverse: vec3f, reach: f32) -> f32 {
+    let t0 = (low - origin) * inverse;
+    let t1 = (high - origin) * inverse;
     let near = max(max(min(t0.x, t1.x), min(t0.y, t1.y)), min(t0.z, t1.z));
     let far = min(min(max(t0.x, t1.x), max(t0.y, t1.y)), max(t0.z, t1.z));
     return select(MISSED, max(near, 0.0), near <= far && far >= 0.0 && near <= reach);
 }
 
-// Whether the ray meets the node's box before `reach`.
-fn meets_box(node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> bool {
-    return box_entry(node, origin, inverse, reach) < MISSED;
+// A node's frame: its low corner and each axis's step.
+struct NodeFrame {
+    low: vec3f,
+    step: vec3f,
+}
+
+fn node_frame(node: u32) -> NodeFrame {
+    let head = bvh_nodes[2u * node];
+    let biased = vec3u(head.w & 255u, (head.w >> 8u) & 255u, (head.w >> 16u) & 255u);
+    return NodeFrame(bitcast<vec3f>(head.xyz), bitcast<vec3f>(biased << vec3u(23u)));
+}
+
+// The byte `index` (0 to 11) of a node's children's planes.
+fn plane_step(planes: vec3u, index: u32) -> f32 {
+    return f32((planes[index / 4u] >> (8u * (index % 4u))) & 255u);
+}
+
+// Where the ray enters the box of the node's child on `side` (0 left, 1 right), decoded from
+// the node's frame and planes, or MISSED (an empty child: its low x step above its high).
+fn child_entry(frame: NodeFrame, planes: vec3u, side: u32, origin: vec3f, inverse: vec3f,
+               reach: f32) -> f32 {
+    let first = 6u * side;
+    let low_steps = vec3f(plane_step(planes, first), plane_step(planes, first + 1u),
+                          plane_step(planes, first + 2u));
+    let high_steps = vec3f(plane_step(planes, first + 3u), plane_step(planes, first + 4u),
+                           plane_step(planes, first + 5u));
+    let entry = box_entry(frame.low + low_steps * frame.step, frame.low + high_steps * frame.step,
+                          origin, inverse, reach);
+    return select(entry, MISSED, low_steps.x > high_steps.x);
+}
+
+// Where the ray enters the box of the tree's node (0 from inside it), or MISSED: the root's is
+// its frame, another's is decoded from its parent.
+fn node_entry(tree: Tree, node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> f32 {
+    if (node == 0u) {
+        let frame = node_frame(tree.first_node);
+        return box_entry(frame.low, frame.low + 255.0 * frame.step, origin, inverse, reach);
+    }
+    let parent = tree.first_node + (node - 1u) / 2u;
+    return child_entry(node_frame(parent), bvh_nodes[2u * parent + 1u].xyz, (node - 1u) & 1u,
+                       origin, inverse, reach);
+}
+
+// Whether the ray meets the box of the tree's node before `reach`.
+fn meets_node(tree: Tree, node: u32, origin: vec3f, inverse: vec3f, reach: f32) -> bool {
+    return node_entry(tree, node, origin, inverse, reach) < MISSED;
 }
 
 // (t, u, v) where the ray meets the slot's triangle, either side, at after < t < reach, else
@@ -83,8 +129,10 @@ const NO_HIT: Hit = Hit(MISSED, 0u, 0.0, 0.0, 1.0);
 fn descend(tree: Tree, node: ptr<function, u32>, trail: ptr<function, u32>, origin: vec3f,
            inverse: vec3f, reach: f32) -> bool {
     let left = 2u * *node + 1u;
-    let to_left = box_entry(tree.first_node + left, origin, inverse, reach);
-    let to_right = box_entry(tree.first_node + left + 1u, origin, inverse, reach);
+    let frame = node_frame(tree.first_node + *node);
+    let planes = bvh_nodes[2u * (tree.first_node + *node) + 1u].xyz;
+    let to_left = child_entry(frame, planes, 0u, origin, inverse, reach);
+    let to_right = child_entry(frame, planes, 1u, origin, inverse, reach);
     if (min(to_left, to_right) >= MISSED) {
         return false;
     }
@@ -112,7 +160,10 @@ fn next_pending(node: ptr<function, u32>, trail: ptr<function, u32>) -> bool {
 // The nearest triangle of the tree on the ray beyond `after` and before `reach`, the tree
 // walked front to back: at each inner node into the child the ray enters first, its sibling
 // left pending (a bit of `trail` for each level down), and met again, against the nearest
-// hit so far, on the way back; with nothing pending the walk is over.
+// hit so far, on the way back; with nothing pending the walk is over. Rays of a SIMD vector
+// walk together: each goes down to its next leaf (those there first wait), then all test
+// their leaves at once, so that the leaf's tests run once a leaf and not at every step down
+// (llvmpipe runs a branch for all lanes where any takes it).
 fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
                 reach: f32) -> Hit {
     let inverse = slab_inverse(direction);
@@ -120,27 +171,24 @@ fn tree_nearest(tree: Tree, origin: vec3f, direction: vec3f, after: f32,
     var best = Hit(reach, 0u, 0.0, 0.0, 1.0);
     var node = 0u;
     var trail = 0u;
-    var met = meets_box(tree.first_node, origin, inverse, reach);
+    var met = meets_node(tree, 0u, origin, inverse, reach);
     loop {
+        while (met && node < first_leaf) {
+            met = descend(tree, &node, &trail, origin, inverse, best.t);
+        }
         if (met) {
-            if (node >= first_leaf) {
-                let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
-                for (var k = 0u; k < LEAF_SIZE; k++) {
-                    let found = slot_distance(first + k, origin, direction, after, best.t);
-                    if (found.x < best.t) {
-                        best = Hit(found.x, first + k, found.y, found.z, 1.0);
-                    }
-                }
-            } else {
-                if (descend(tree, &node, &trail, origin, inverse, best.t)) {
-                    continue;
+            let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
+            for (var k = 0u; k < LEAF_SIZE; k++) {
+                let found = slot_distance(first + k, origin, direction, after, best.t);
+                if (found.x < best.t) {
+                    best = Hit(found.x, first + k, found.y, found.z, 1.0);
                 }
             }
         }
         if (!next_pending(&node, &trail)) {
             break;
         }
-        met = meets_box(tree.first_node + node, origin, inverse, best.t);
+        met = meets_node(tree, node, origin, inverse, best.t);
     }
     if (best.t >= reach) {
         return NO_HIT;
@@ -155,19 +203,16 @@ fn tree_occluded(tree: Tree, origin: vec3f, direction: vec3f, reach: f32) -> boo
     let first_leaf = tree.leaf_count - 1u;
     var node = 0u;
     var trail = 0u;
-    var met = meets_box(tree.first_node, origin, inverse, reach);
+    var met = meets_node(tree, 0u, origin, inverse, reach);
     loop {
+        while (met && node < first_leaf) {
+            met = descend(tree, &node, &trail, origin, inverse, reach);
+        }
         if (met) {
-            if (node >= first_leaf) {
-                let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
-                for (var k = 0u; k < LEAF_SIZE; k++) {
-                    if (slot_distance(first + k, origin, direction, 0.0, reach).x < MISSED) {
-                        return true;
-                    }
-                }
-            } else {
-                if (descend(tree, &node, &trail, origin, inverse, reach)) {
-                    continue;
+            let first = tree.first_slot + (node - first_leaf) * LEAF_SIZE;
+            for (var k = 0u; k < LEAF_SIZE; k++) {
+                if (slot_distance(first + k, origin, direction, 0.0, reach).x < MISSED) {
+                    return true;
                 }
             }
         }

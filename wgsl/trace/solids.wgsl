@@ -83,7 +83,7 @@ fn solid_hit(solid: vec4u, origin: vec3f, direction: vec3f, reach: f32) -> Hit {
     let count = min(solid.y, MAX_SOLID_OBJECTS);
     var near = false;
     for (var object = 0u; object < count; object++) {
-        near = near || meets_box(bvh_trees[solid.x + object].x, origin, inverse, reach);
+        near = near || meets_node(tree_of(solid.x + object), 0u, origin, inverse, reach);
     }
     if (!near) {
         return NO_HIT;

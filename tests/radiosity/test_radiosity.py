@@ -250,9 +250,10 @@ def test_a_dim_far_shooters_probes_decide_and_a_shadow_edge_between_them_is_trac
     visibility of the lamp's patches' centroids."""
     floor = square((0, 0, 0), (1, 0, 0), (0, 1, 0))
     lamp = square((0.4, 0.4, 3.0), (0, 1, 0), (1, 0, 0), size=0.2)
-    # x < 0.4 at z = 1.5, half way: the shadow's edge near x = 0.3 on the floor, across the
-    # floor's patches (cut 2 a side, their edges at x = 0.5)
-    blocker = Mesh(np.array([[-1, -1, 1.5], [0.4, -1, 1.5], [0.4, 2, 1.5], [-1, 2, 1.5]], float),
+    # x < 0.41 at z = 1.5, half way: the shadow's edge near x = 0.32 on the floor, across the
+    # floor's patches (cut 2 a side, their edges at x = 0.5); not at 0.4, where rays from the
+    # elements' centres to the lamp's centroids pass through the edge itself
+    blocker = Mesh(np.array([[-1, -1, 1.5], [0.41, -1, 1.5], [0.41, 2, 1.5], [-1, 2, 1.5]], float),
                    None, quads=np.array([[0, 1, 2, 3]]))
     emit = 0.01
     black = Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0, 0, 0))
@@ -268,10 +269,10 @@ def test_a_dim_far_shooters_probes_decide_and_a_shadow_edge_between_them_is_trac
         lamp_patches = elements.patch_corners[elements.patch_starts[1]:elements.patch_starts[2]]
         centres, normals = elements.centres[mine], elements.normals[mine]
         factors = lambert_form_factors(centres, normals, lamp_patches)
-        # where each ray to a lamp patch's centroid crosses z = 1.5, and whether x < 0.5 there
+        # where each ray to a lamp patch's centroid crosses z = 1.5, and whether x > 0.41 there
         aims = lamp_patches.mean(axis=1)
         crossing = centres[:, None, :2] + 0.5 * (aims[None, :, :2] - centres[:, None, :2])
-        seen = crossing[..., 0] > 0.4 if blockers else np.ones(factors.shape, bool)
+        seen = crossing[..., 0] > 0.41 if blockers else np.ones(factors.shape, bool)
         expected = emit * (factors * seen).sum(axis=1)
         assert 1.0 * emit * factors.max() < radiosity.PROBED_LIGHT   # dim: the probes decide
         np.testing.assert_allclose(solution.radiosity[mine, 0], expected, rtol=2e-3)
@@ -346,6 +347,30 @@ def lambert_form_factors(points: np.ndarray, normals: np.ndarray,
         cosine = np.sum(normals[:, None, :] * across, axis=-1) / np.maximum(length, 1e-300)
         total += np.where(length > 1e-12, angle * cosine, 0.0)
     return np.abs(total) / (2.0 * np.pi)
+
+
+def test_a_shooter_that_can_block_rays_is_seen_at_a_grazing_angle(renderer):
+    """An emitter with something behind it can block rays (it is one of the occluders), so
+    the rays to it stop off its surface: along its normal, as far as they start off the
+    receiver. Seen from a receiver facing it 76 degrees off its normal, each element gets
+    its unoccluded factor (Lambert, numpy); stopped a distance short along the ray, the rays
+    met the emitter itself and it gave nothing."""
+    receiving = square((0, 0, 0), (1, 0, 0), (0, 1, 0))                 # facing +z
+    lamp = square((2, 0, 0.5), (0, 1, 0), (1, 0, 0))                    # facing -z
+    behind = square((10, 0, 1), (0, 1, 0), (1, 0, 0))                   # above the lamp
+    black = Material(ambient=(0, 0, 0), diffuse=(0, 0, 0), specular=(0, 0, 0))
+    scene = Scene(objects=[receiver(receiving), emitter(lamp), Object(behind, black)],
+                  lights=[])
+    elements = mesh_elements(scene, 0.25)
+    lamps = slice(elements.patch_starts[1], elements.patch_starts[2])
+    assert len(elements.occluders) == 2     # the lamp's triangles
+    solution = solve(scene, 0.25, residual=1e-9, max_shots=shooters(scene, 0.25, 1)
+                     - shooters(scene, 0.25, 2), device=renderer.device)
+    mine = slice(0, elements.starts[1])
+    expected = lambert_form_factors(elements.centres[mine], elements.normals[mine],
+                                    elements.patch_corners[lamps]).sum(axis=1)
+    # (the factors kept as 16-bit floats, the device's in 32 bits)
+    np.testing.assert_allclose(solution.radiosity[mine, 0], expected, rtol=5e-3)
 
 
 def test_the_solution_matches_numpys_direct_solve_of_the_same_system(renderer):
@@ -522,7 +547,13 @@ def test_two_sided_surfaces_keep_the_cornell_box_within_a_level_of_its_one_sided
     reaching = np.zeros(count, bool)
     reaching[:elements.starts[1]] = np.any([under(corners[:elements.starts[1]].reshape(-1, 3)[
         :, [0, 2]], top).reshape(-1, 4).any(axis=1) for top in tops], axis=0)
+    assert reaching.sum() < 0.25 * elements.starts[1]    # (the blocks' feet: 17% of the floor)
+    # and the ceiling's elements over the lamp (object 5), 0.1 mm above its back: they see
+    # its back, where the one-sided solve leaves them dark (the camera sees neither)
+    lamp = scene.objects[5].mesh.vertices[:, [0, 2]]
+    ceiling = slice(elements.starts[1], elements.starts[2])
+    reaching[ceiling] = under(corners[ceiling].reshape(-1, 3)[:, [0, 2]], lamp
+                              ).reshape(-1, 4).any(axis=1)
     levels = 255 * np.abs(np.clip(both.radiosity[:count], 0, 1)
                           - np.clip(front.radiosity, 0, 1)).max(axis=1)
-    assert reaching.sum() < 0.25 * elements.starts[1]    # (the blocks' feet: 17% of the floor)
     assert levels[~reaching].max() < 1.0

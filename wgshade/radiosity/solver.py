@@ -49,7 +49,7 @@ from wgshade.scene.errors import InputError
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import check_radiosity
 from wgshade.trace import bvh
-from wgshade.trace.offsets import ray_offset
+from wgshade.trace.offsets import RAY_OFFSET_SHARE
 
 # A far shooter's factors to a patch cut 4 x 4 are decided by 4 of its elements' rays (the
 # probes) where they agree and the shooter brings an element at most this much light (pixel
@@ -107,12 +107,8 @@ class Solver:
             raise InputError("radiosity needs a scene with surfaces")
         patches = len(elements.patch_areas)
         count = patches * ELEMENTS_PER_PATCH
-        # how far off a surface its visibility rays start, direct light's and the shots'
-        corners = elements.corners.reshape(-1, 3)
-        self.ray_offset = ray_offset(corners.min(axis=0), corners.max(axis=0))
         self.samples = _sample_weights(SAMPLE_LEVEL)
         solve = np.array([count, len(self.samples), 0, patches], np.uint32)
-        solve[2] = np.float32(self.ray_offset).view(np.uint32)
         table, patch_table = self._tables(elements)
         hierarchy = bvh.build(elements.occluders.astype(np.float32))
         usage = wgpu.BufferUsage
@@ -312,13 +308,20 @@ class Solver:
         return values[self.slots, :3].astype(np.float64)
 
 
+def ray_offsets(points: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    """How far off each point (N, 3) a visibility ray starts: a share of the point's own
+    magnitude and of the side of the surface it stands for (`sizes`), as radiosity.wgsl's
+    offset_at, never of the scene's extent."""
+    return RAY_OFFSET_SHARE * (np.abs(points).max(axis=1) + sizes)
+
+
 def direct_light(scene: Scene, elements: Elements, solver: Solver) -> np.ndarray:
     """(E, 3): each element's direct diffuse light from the scene's lights, rho E cos / pi
     as the notes' model lights a surface of diffuse colour rho (Kd Cd max(N.L, 0) fatt Ip),
     with shadows cast through the elements (none for a light with `noshadow`)."""
     centres = elements.centres
     total = np.zeros((len(centres), 3))
-    offset = solver.ray_offset
+    offset = ray_offsets(centres, np.sqrt(elements.areas))
     for light in scene.lights:
         to_light, fatt = illumination.light_vector(centres, light)
         cosine = np.sum(elements.normals * to_light, axis=1)
@@ -334,7 +337,8 @@ def direct_light(scene: Scene, elements: Elements, solver: Solver) -> np.ndarray
                 reach = np.linalg.norm(np.asarray(light.position) - centres, axis=1) - 2 * offset
             blocked = np.zeros(len(centres), bool)
             blocked[lit] = solver.blocked_rays(
-                centres[lit] + elements.normals[lit] * offset, to_light[lit], reach[lit])
+                centres[lit] + elements.normals[lit] * offset[lit, None], to_light[lit],
+                reach[lit])
             share[blocked] = 0.0
         total += share
     return total

@@ -27,7 +27,7 @@ fn element_count(index: u32) -> u32 {
 struct Solve {
     count: u32,          // element places (patches x ELEMENTS_PER_PATCH); the passes use patches
     samples: u32,        // points on a near shooter
-    ray_offset: f32,     // how far off a surface a visibility ray starts
+    reserved: u32,
     patches: u32,
 }
 
@@ -186,6 +186,15 @@ fn triangle_factor(point: vec3f, normal: vec3f, shooter: Patch) -> f32 {
     return abs(total) / (2.0 * 3.14159265);
 }
 
+// How far off a point a visibility ray starts (along the normal), or stops short of it: a
+// share of the point's own magnitude and of the side of the surface it stands for (`size`),
+// what bounds the rounding of its 32-bit coordinates and of the triangle it lies on, never the
+// scene's extent (as the trace mode's offset_at).
+fn offset_at(point: vec3f, size: f32) -> f32 {
+    let magnitude = abs(point);
+    return {{RAY_OFFSET_SHARE}} * (max(max(magnitude.x, magnitude.y), magnitude.z) + size);
+}
+
 // How far each of the shooter's corners lies in front of the receiver's plane.
 fn corner_heights(point: vec3f, normal: vec3f, shooter: Patch) -> vec3f {
     return vec3f(dot(normal, shooter.a.xyz - point), dot(normal, shooter.b.xyz - point),
@@ -205,33 +214,42 @@ fn sample_count(point: vec3f, normal: vec3f, shooter: Patch) -> u32 {
     return select(select(0u, 1u, seen), solve.samples, near);
 }
 
-// The form factor from a receiver's differential area (at `point`, facing `normal`) to the
-// shooter's triangle, where nothing is in the way: the exact unoccluded form factor times the
+// Whether nothing lies between `origin` (off a receiver) and a point of a shooter facing
+// `normal`, standing for a surface `size` a side: the ray stops as far off the shooter, along
+// its normal, as it started off the receiver (not a distance along the ray, which leaves a
+// ray that reaches the shooter at a grazing angle within rounding of its plane).
+fn sees(origin: vec3f, point: vec3f, normal: vec3f, size: f32) -> bool {
+    let ray = point + normal * offset_at(point, size) - origin;
+    let reach = length(ray);
+    return !tree_occluded(whole_tree(), origin, ray / max(reach, 1e-30), reach);
+}
+
+// The form factor from a receiver's differential area (at `point`, facing `normal`, standing
+// for a surface `size` a side) to the shooter's triangle, where nothing is in the way: the exact unoccluded form factor times the
 // share of visibility rays that arrive, one to a far shooter's centroid and one to each of a
 // near one's sample points. A shooter that reaches below the receiver's plane, where the
 // exact form does not hold, is a sum of discs at those points instead (Wallace et al.:
 // cos_r cos_s a / (pi r^2 + a) for each point's share a of its area).
 // (`traced` false: as if nothing were in the way)
-fn form_factor(point: vec3f, normal: vec3f, shooter: Patch, traced: bool) -> f32 {
+fn form_factor(point: vec3f, normal: vec3f, size: f32, shooter: Patch, traced: bool) -> f32 {
     let heights = corner_heights(point, normal, shooter);
     let samples = sample_count(point, normal, shooter);
     let near = samples > 1u;
     let share = shooter.a.w / f32(max(samples, 1u));
-    let origin = point + normal * solve.ray_offset;
+    let origin = point + normal * offset_at(point, size);
     var disc_sum = 0.0;
     var arriving = 0u;
     for (var s = 0u; s < samples; s++) {
         let w = select(vec3f(1.0 / 3.0), sample_weights[s].xyz, near);
         let sample_point = w.x * shooter.a.xyz + w.y * shooter.b.xyz + w.z * shooter.c.xyz;
-        let offset = sample_point - point;
-        let distance2 = dot(offset, offset);
+        let to_sample = sample_point - point;
+        let distance2 = dot(to_sample, to_sample);
         let distance = sqrt(distance2);
-        let direction = offset / max(distance, 1e-30);
+        let direction = to_sample / max(distance, 1e-30);
         let cos_receiver = dot(normal, direction);
         let cos_shooter = -dot(shooter.normal.xyz, direction);
         if (cos_receiver > 0.0 && cos_shooter > 0.0
-            && !(traced && tree_occluded(whole_tree(), origin, direction,
-                                         distance - 2.0 * solve.ray_offset))) {
+            && !(traced && !sees(origin, sample_point, shooter.normal.xyz, sqrt(share)))) {
             disc_sum += cos_receiver * cos_shooter * share / (3.14159265 * distance2 + share);
             arriving += 1u;
         }
@@ -249,18 +267,17 @@ fn factor_row(slot: u32) -> u32 {
 }
 
 fn element_factor(element: u32, shooter: Patch, traced: bool) -> f32 {
-    return form_factor(elements[element].centre.xyz, elements[element].normal.xyz, shooter,
-                       traced);
+    return form_factor(elements[element].centre.xyz, elements[element].normal.xyz,
+                       sqrt(elements[element].a.w), shooter, traced);
 }
 
 // Whether nothing lies between the element's centre and the shooter's centroid (a far
 // shooter's one visibility ray).
 fn sees_centroid(element: u32, shooter: Patch) -> bool {
     let point = elements[element].centre.xyz;
-    let offset = (shooter.a.xyz + shooter.b.xyz + shooter.c.xyz) / 3.0 - point;
-    let distance = length(offset);
-    return !tree_occluded(whole_tree(), point + elements[element].normal.xyz * solve.ray_offset,
-                          offset / max(distance, 1e-30), distance - 2.0 * solve.ray_offset);
+    let origin = point + elements[element].normal.xyz * offset_at(point, sqrt(elements[element].a.w));
+    return sees(origin, (shooter.a.xyz + shooter.b.xyz + shooter.c.xyz) / 3.0, shooter.normal.xyz,
+                sqrt(shooter.a.w));
 }
 
 // The form factors from the receiving patch's elements to the shooter (none to itself),

@@ -90,6 +90,31 @@ def test_a_blocker_across_the_shaft_shades_the_receiver_and_one_beside_it_does_n
     assert form_factor(renderer, below, above, 0.1, (across,))[0] == 0.0
 
 
+def grid(corner, right, up, size: float, cuts: int) -> Mesh:
+    """A square as `square` has it, cut into cuts x cuts quads (2 cuts^2 triangles)."""
+    corner, right, up = (np.asarray(v, float) for v in (corner, right, up))
+    steps = np.linspace(0.0, size, cuts + 1)
+    points = np.array([corner + a * right + b * up for b in steps for a in steps])
+    at = np.arange((cuts + 1) ** 2).reshape(cuts + 1, cuts + 1)
+    quads = np.stack([at[:-1, :-1], at[:-1, 1:], at[1:, 1:], at[1:, :-1]], axis=-1)
+    return Mesh(points, None, quads=quads.reshape(-1, 4))
+
+
+def test_blockers_of_many_triangles_in_groups_shade_as_one_of_two(renderer):
+    # More occluders than a pair's bits (radiosity.OCCLUDER_GROUPS): in groups of several,
+    # near each other; one across the shaft lets no light through, one beside it none less.
+    below = square((0, 0, 0), (1, 0, 0), (0, 1, 0))
+    above = square((0, 0, 1), (0, 1, 0), (1, 0, 0))
+    unblocked, _ = form_factor(renderer, below, above, 0.1)
+    beside = grid((2, 0, 0.5), (1, 0, 0), (0, 1, 0), 1.0, 6)
+    across = grid((-0.5, -0.5, 0.5), (1, 0, 0), (0, 1, 0), 2.0, 6)
+    scene = Scene(objects=[receiver(below), emitter(above), receiver(across)], lights=[])
+    assert len(mesh_elements(scene, 0.1).occluders) > radiosity.OCCLUDER_GROUPS
+    assert form_factor(renderer, below, above, 0.1, (beside,))[0] == pytest.approx(
+        unblocked, rel=1e-6)
+    assert form_factor(renderer, below, above, 0.1, (across,))[0] == 0.0
+
+
 def test_perpendicular_rectangles_form_factor_and_reciprocity(renderer):
     # a 1 x 2 rectangle on the floor and a 1 x 1 square standing on its long edge's end
     floor = Mesh(np.array([[0, 0, 0], [1, 0, 0], [1, 2, 0], [0, 2, 0]], float),

@@ -82,7 +82,7 @@ BIND_GROUPS: dict[str, BindGroup] = {
         ("unshot", STORAGE), ("shots", STORAGE), ("sample_weights", READ_ONLY),
         ("rays", READ_ONLY), ("blocked", STORAGE), ("patches", READ_ONLY),
         ("factors", STORAGE), ("factored", STORAGE), ("refined", READ_ONLY),
-        ("deferred", STORAGE))),
+        ("deferred", STORAGE), ("occluders", READ_ONLY), ("occluder_groups", READ_ONLY))),
 }
 
 

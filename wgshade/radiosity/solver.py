@@ -87,6 +87,49 @@ def _sample_weights(level: int) -> np.ndarray:
     return np.concatenate([centroids, np.zeros((len(centroids), 1))], axis=1).astype(np.float32)
 
 
+# A pair of patches' rays meet only the groups of occluders that may lie between them (a
+# bit each: at most 32 groups, in a spatial order).
+OCCLUDER_GROUPS = 32
+
+
+def _occluder_groups(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """The occluders (T, 3, 3) for radiosity.wgsl: each triangle's first corner and its two
+    edges from it (3 T, 4), ordered so that each group of `size` consecutive ones lies close
+    together (split in halves across the widest side of their centroids' bounds); each group's
+    bounds and, for groups of one, its plane (3 G, 4); and `size`. (One unused row each where
+    there are none.)"""
+    size = max(1, -(-len(triangles) // OCCLUDER_GROUPS))
+    order = _spatial_order(triangles.mean(axis=1), np.arange(len(triangles)), size)
+    triangles = triangles[order]
+    rows = np.zeros((max(len(triangles), 1), 3, 4), np.float32)
+    rows[:len(triangles), 0, :3] = triangles[:, 0]
+    rows[:len(triangles), 1:, :3] = triangles[:, 1:] - triangles[:, :1]
+    count = -(-len(triangles) // size)
+    groups = np.zeros((max(count, 1), 3, 4), np.float32)
+    for group in range(count):
+        members = triangles[group * size:(group + 1) * size].reshape(-1, 3)
+        groups[group, 0, :3], groups[group, 1, :3] = members.min(axis=0), members.max(axis=0)
+    if size == 1 and count:
+        normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
+        normals /= np.maximum(np.linalg.norm(normals, axis=1), 1e-300)[:, None]
+        groups[:, 2, :3] = normals
+        groups[:, 2, 3] = np.einsum("tc,tc->t", normals, triangles[:, 0])
+    return rows.reshape(-1, 4), groups.reshape(-1, 4), size
+
+
+def _spatial_order(points: np.ndarray, indices: np.ndarray, size: int) -> np.ndarray:
+    """`indices` ordered so that runs of `size` lie together: halved across the widest side
+    of their points' bounds, the halves in turn, down to `size`."""
+    if len(indices) <= size:
+        return indices
+    chosen = points[indices]
+    axis = int(np.argmax(np.ptp(chosen, axis=0)))
+    ordered = indices[np.argsort(chosen[:, axis], kind="stable")]
+    half = -(-len(ordered) // (2 * size)) * size    # (whole groups in the first half)
+    return np.concatenate([_spatial_order(points, ordered[:half], size),
+                           _spatial_order(points, ordered[half:], size)])
+
+
 # the passes dispatched from the solver's indirect buffer, 16 bytes apart
 INDIRECT = ("cast_factors", "trace_deferred")
 
@@ -108,7 +151,9 @@ class Solver:
         patches = len(elements.patch_areas)
         count = patches * ELEMENTS_PER_PATCH
         self.samples = _sample_weights(SAMPLE_LEVEL)
-        solve = np.array([count, len(self.samples), 0, patches], np.uint32)
+        occluders, groups, group_size = _occluder_groups(elements.occluders)
+        solve = np.array([count, len(self.samples), len(elements.occluders), patches,
+                          group_size, -(-len(elements.occluders) // group_size), 0, 0], np.uint32)
         table, patch_table = self._tables(elements)
         hierarchy = bvh.build(elements.occluders.astype(np.float32))
         usage = wgpu.BufferUsage
@@ -128,6 +173,7 @@ class Solver:
         self._solve, self._elements = buffer(solve, usage.UNIFORM), buffer(table)
         self._sample_weights = buffer(self.samples)
         self._patches = buffer(patch_table)
+        self._occluders, self._occluder_groups = buffer(occluders), buffer(groups)
         # each patch's form factors to every element, kept where they fit; else a pass's
         row_bytes = 2 * ELEMENTS_PER_PATCH * len(patch_table)   # (16-bit floats)
         room = min(FACTOR_BYTES, self.device.max_storage_bytes)
@@ -216,7 +262,8 @@ class Solver:
                        "sample_weights": self._sample_weights, "rays": self.rays,
                        "blocked": self.blocked, "patches": self._patches,
                        "factors": self._factors, "factored": self._factored,
-                       "refined": self._refined, "deferred": self._deferred}
+                       "refined": self._refined, "deferred": self._deferred,
+                       "occluders": self._occluders, "occluder_groups": self._occluder_groups}
             self._group = self.device.device.create_bind_group(
                 layout=self._layout, entries=group_entries(
                     "radiosity", {name: {"buffer": b} for name, b in buffers.items()}))

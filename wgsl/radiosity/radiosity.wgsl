@@ -27,8 +27,10 @@ fn element_count(index: u32) -> u32 {
 struct Solve {
     count: u32,          // element places (patches x ELEMENTS_PER_PATCH); the passes use patches
     samples: u32,        // points on a near shooter
-    reserved: u32,
+    occluders: u32,      // triangles in `occluders`
     patches: u32,
+    group_size: u32,     // occluders a group (the last may have fewer)
+    groups: u32,         // at most 32: a bit each in a pair's blockers()
 }
 
 // The shooters of one pass: every patch whose unshot energy is at least SHOOT_SHARE of the
@@ -71,6 +73,12 @@ struct Shots {
 // list's DEFERRED_CAPACITY places (a pass's every pair), the near ones from the front, the
 // undecided ones from the back (each kind together, as its lanes take as long).
 @group({{radiosity}}) @binding({{radiosity.deferred}}) var<storage, read_write> deferred: array<atomic<u32>>;
+// The scene's triangles that can block a ray (Elements.occluders), each its first corner and
+// its two edges from it, in groups of solve.group_size near each other; each group its
+// bounds' low and high corners and, for a group of one, its plane (unit normal, offset;
+// else 0).
+@group({{radiosity}}) @binding({{radiosity.occluders}}) var<storage, read> occluders: array<vec4f>;
+@group({{radiosity}}) @binding({{radiosity.occluder_groups}}) var<storage, read> occluder_groups: array<vec4f>;
 override KEEP_FACTORS: bool = false;
 // The rows of `factors`: every patch's where KEEP_FACTORS, else the most shooters a pass.
 override FACTOR_ROWS: u32 = 1u;
@@ -90,6 +98,12 @@ const NEAR_FIELD: f32 = 10.0;
 // The probes decide for a far shooter only where it brings an element less light than this
 // (pixel units; radiosity.PROBED_LIGHT): they can miss the edge of a shadow.
 override PROBED_LIGHT: f32 = 0.0;
+// A ray meets the occluders of its pair's groups one by one where they are at most this
+// many, else it walks the hierarchy of them all.
+const TESTED_ONE_BY_ONE: u32 = 32u;
+// (of a point's magnitude: the rounding of a height above a plane)
+const PLANE_ROUNDING: f32 = 1e-6;
+const OCCLUDER_EDGE_MARGIN: f32 = 1e-6;
 const SELECT_SIZE: u32 = 256u;
 var<workgroup> most_energy: array<f32, SELECT_SIZE>;
 var<workgroup> listed: atomic<u32>;
@@ -218,10 +232,111 @@ fn sample_count(point: vec3f, normal: vec3f, shooter: Patch) -> u32 {
 // `normal`, standing for a surface `size` a side: the ray stops as far off the shooter, along
 // its normal, as it started off the receiver (not a distance along the ray, which leaves a
 // ray that reaches the shooter at a grazing angle within rounding of its plane).
-fn sees(origin: vec3f, point: vec3f, normal: vec3f, size: f32) -> bool {
+// Only the groups of occluders in `blocking` are met (blockers()).
+fn sees(origin: vec3f, point: vec3f, normal: vec3f, size: f32, blocking: u32) -> bool {
     let ray = point + normal * offset_at(point, size) - origin;
     let reach = length(ray);
-    return !tree_occluded(whole_tree(), origin, ray / max(reach, 1e-30), reach);
+    return !occluded(origin, ray / max(reach, 1e-30), reach, blocking);
+}
+
+// Whether the ray meets the occluder at 0 < t < reach, either side (Moller-Trumbore, a
+// hair wider than the triangle: no ray slips between two that share an edge).
+fn meets_occluder(index: u32, origin: vec3f, direction: vec3f, reach: f32) -> bool {
+    let edge1 = occluders[3u * index + 1u].xyz;
+    let edge2 = occluders[3u * index + 2u].xyz;
+    let p = cross(direction, edge2);
+    let det = dot(p, edge1);
+    let inverse = 1.0 / det;
+    let s = origin - occluders[3u * index].xyz;
+    let u = dot(p, s) * inverse;
+    let q = cross(s, edge1);
+    let v = dot(direction, q) * inverse;
+    let t = dot(q, edge2) * inverse;
+    return abs(det) > 1e-30 && min(u, v) >= -OCCLUDER_EDGE_MARGIN
+        && u + v <= 1.0 + OCCLUDER_EDGE_MARGIN && t > 0.0 && t < reach;
+}
+
+// Whether an occluder of the groups in `blocking` lies on the ray before `reach`: each met
+// in turn where they are few, else through the hierarchy of them all.
+fn occluded(origin: vec3f, direction: vec3f, reach: f32, blocking: u32) -> bool {
+    if (blocking == 0u) {
+        return false;
+    }
+    if (countOneBits(blocking) * solve.group_size > TESTED_ONE_BY_ONE) {
+        return tree_occluded(whole_tree(), origin, direction, reach);
+    }
+    var left = blocking;
+    while (left != 0u) {
+        let group = firstTrailingBit(left);
+        left &= left - 1u;
+        let last = min((group + 1u) * solve.group_size, solve.occluders);
+        for (var k = group * solve.group_size; k < last; k++) {
+            if (meets_occluder(k, origin, direction, reach)) {
+                return true;
+            }
+        }
+    }
+    return false;
+}
+
+// The most and the least height above the plane (through `point`, unit `normal`) of the
+// box from `low` to `high`.
+fn box_heights(point: vec3f, normal: vec3f, low: vec3f, high: vec3f) -> vec2f {
+    let centre = dot(normal, (low + high) / 2.0 - point);
+    let spread = dot(abs(normal), (high - low) / 2.0);
+    return vec2f(centre + spread, centre - spread);
+}
+
+// The groups of occluders (a bit each) that may lie across a ray between the two patches,
+// by the shaft culling of Haines and Wallace (1991): not those outside the patches' bounds,
+// those wholly behind one patch while the other lies wholly in front of it, nor a lone
+// triangle with both patches on one side of its plane. The rays start and stop off the
+// patches by their offsets: the bounds and the patches' planes are widened by as much.
+fn blockers(shooter: Patch, receiver: Patch) -> u32 {
+    let low = min(min(min(shooter.a.xyz, shooter.b.xyz), min(shooter.c.xyz, receiver.a.xyz)),
+                  min(receiver.b.xyz, receiver.c.xyz));
+    let high = max(max(max(shooter.a.xyz, shooter.b.xyz), max(shooter.c.xyz, receiver.a.xyz)),
+                   max(receiver.b.xyz, receiver.c.xyz));
+    let size = max(abs(low), abs(high));
+    let extent = high - low;
+    let magnitude = max(max(size.x, size.y), size.z);
+    let margin = 2.0 * {{RAY_OFFSET_SHARE}} * (magnitude + max(max(extent.x, extent.y), extent.z));
+    let rounding = PLANE_ROUNDING * magnitude;
+    let to_receiver = corner_heights(shooter.a.xyz, shooter.normal.xyz, receiver);
+    let to_shooter = corner_heights(receiver.a.xyz, receiver.normal.xyz, shooter);
+    let receiver_in_front = min(min(to_receiver.x, to_receiver.y), to_receiver.z) >= -rounding;
+    let shooter_in_front = min(min(to_shooter.x, to_shooter.y), to_shooter.z) >= -rounding;
+    var found = 0u;
+    for (var group = 0u; group < solve.groups; group++) {
+        let group_low = occluder_groups[3u * group].xyz;
+        let group_high = occluder_groups[3u * group + 1u].xyz;
+        if (any(group_low > high + margin) || any(group_high < low - margin)) {
+            continue;
+        }
+        if ((receiver_in_front && box_heights(shooter.a.xyz, shooter.normal.xyz, group_low,
+                                              group_high).x < -margin)
+            || (shooter_in_front && box_heights(receiver.a.xyz, receiver.normal.xyz, group_low,
+                                                group_high).x < -margin)) {
+            continue;
+        }
+        let plane = occluder_groups[3u * group + 2u];
+        if (dot(plane.xyz, plane.xyz) > 0.0) {
+            let shooter_heights = vec3f(dot(plane.xyz, shooter.a.xyz), dot(plane.xyz, shooter.b.xyz),
+                                        dot(plane.xyz, shooter.c.xyz)) - plane.w;
+            let receiver_heights = vec3f(dot(plane.xyz, receiver.a.xyz),
+                                         dot(plane.xyz, receiver.b.xyz),
+                                         dot(plane.xyz, receiver.c.xyz)) - plane.w;
+            let least = min(min(min(shooter_heights.x, shooter_heights.y), shooter_heights.z),
+                            min(min(receiver_heights.x, receiver_heights.y), receiver_heights.z));
+            let most = max(max(max(shooter_heights.x, shooter_heights.y), shooter_heights.z),
+                           max(max(receiver_heights.x, receiver_heights.y), receiver_heights.z));
+            if (least >= -rounding || most <= rounding) {
+                continue;
+            }
+        }
+        found |= 1u << group;
+    }
+    return found;
 }
 
 // The form factor from a receiver's differential area (at `point`, facing `normal`, standing
@@ -230,8 +345,8 @@ fn sees(origin: vec3f, point: vec3f, normal: vec3f, size: f32) -> bool {
 // near one's sample points. A shooter that reaches below the receiver's plane, where the
 // exact form does not hold, is a sum of discs at those points instead (Wallace et al.:
 // cos_r cos_s a / (pi r^2 + a) for each point's share a of its area).
-// (`traced` false: as if nothing were in the way)
-fn form_factor(point: vec3f, normal: vec3f, size: f32, shooter: Patch, traced: bool) -> f32 {
+// Only the groups of occluders in `blocking` are met (0: as if nothing were in the way).
+fn form_factor(point: vec3f, normal: vec3f, size: f32, shooter: Patch, blocking: u32) -> f32 {
     let heights = corner_heights(point, normal, shooter);
     let samples = sample_count(point, normal, shooter);
     let near = samples > 1u;
@@ -249,7 +364,7 @@ fn form_factor(point: vec3f, normal: vec3f, size: f32, shooter: Patch, traced: b
         let cos_receiver = dot(normal, direction);
         let cos_shooter = -dot(shooter.normal.xyz, direction);
         if (cos_receiver > 0.0 && cos_shooter > 0.0
-            && !(traced && !sees(origin, sample_point, shooter.normal.xyz, sqrt(share)))) {
+            && sees(origin, sample_point, shooter.normal.xyz, sqrt(share), blocking)) {
             disc_sum += cos_receiver * cos_shooter * share / (3.14159265 * distance2 + share);
             arriving += 1u;
         }
@@ -266,18 +381,18 @@ fn factor_row(slot: u32) -> u32 {
     return select(slot, shots.shooter[slot], KEEP_FACTORS);
 }
 
-fn element_factor(element: u32, shooter: Patch, traced: bool) -> f32 {
+fn element_factor(element: u32, shooter: Patch, blocking: u32) -> f32 {
     return form_factor(elements[element].centre.xyz, elements[element].normal.xyz,
-                       sqrt(elements[element].a.w), shooter, traced);
+                       sqrt(elements[element].a.w), shooter, blocking);
 }
 
 // Whether nothing lies between the element's centre and the shooter's centroid (a far
 // shooter's one visibility ray).
-fn sees_centroid(element: u32, shooter: Patch) -> bool {
+fn sees_centroid(element: u32, shooter: Patch, blocking: u32) -> bool {
     let point = elements[element].centre.xyz;
     let origin = point + elements[element].normal.xyz * offset_at(point, sqrt(elements[element].a.w));
     return sees(origin, (shooter.a.xyz + shooter.b.xyz + shooter.c.xyz) / 3.0, shooter.normal.xyz,
-                sqrt(shooter.a.w));
+                sqrt(shooter.a.w), blocking);
 }
 
 // The form factors from the receiving patch's elements to the shooter (none to itself),
@@ -286,13 +401,14 @@ fn cast_row(row: u32, shooter: u32, receiver: u32) {
     let shooting_patch = patches[shooter];
     let first = receiver * ELEMENTS_PER_PATCH;
     let at = (row * solve.patches + receiver) * FACTOR_BLOCKS;
+    let blocking = blockers(shooting_patch, patches[receiver]);
     for (var b = 0u; b < (element_count(receiver) + 7u) / 8u; b++) {
         var packed = vec4u(0u);
         if (shooter != receiver) {
             for (var k = 0u; k < 4u; k++) {
                 let e = first + 8u * b + 2u * k;
-                packed[k] = pack2x16float(vec2f(element_factor(e, shooting_patch, true),
-                                                element_factor(e + 1u, shooting_patch, true)));
+                packed[k] = pack2x16float(vec2f(element_factor(e, shooting_patch, blocking),
+                                                element_factor(e + 1u, shooting_patch, blocking)));
             }
         }
         factors[at + b] = packed;
@@ -352,7 +468,7 @@ fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
     for (var e = 0u; e < count; e++) {
         let element = elements[first + e];
         near = near || sample_count(element.centre.xyz, element.normal.xyz, shooting_patch) > 1u;
-        unoccluded[e] = element_factor(first + e, shooting_patch, false);
+        unoccluded[e] = element_factor(first + e, shooting_patch, 0u);
         most = max(most, unoccluded[e]);
     }
     let lit = most > 0.0;   // whether any element gets light, unoccluded
@@ -360,7 +476,9 @@ fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
     // mostly, each later time its factors are used again)
     let brightest = elements[first].reflectance.rgb * shots.shooting[slot].rgb * most;
     let bright = !(max(max(brightest.r, brightest.g), brightest.b) < PROBED_LIGHT);
-    if (near) {
+    // (none in the way: every element its unoccluded factor, without a ray)
+    let blocking = select(0u, blockers(shooting_patch, patches[receiver]), lit);
+    if (near && blocking != 0u) {
         defer(NEAR, pair);
         return;
     }
@@ -369,7 +487,7 @@ fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
     for (var p = 0u; p < 4u; p++) {
         let e = select(PROBES[p], p, count <= 4u);
         if (unoccluded[e] > 0.0) {
-            if (sees_centroid(first + e, shooting_patch)) {
+            if (sees_centroid(first + e, shooting_patch, blocking)) {
                 seen++;
             } else {
                 hidden++;
@@ -379,7 +497,7 @@ fn cast_factors(@builtin(global_invocation_id) id: vec3u) {
     }
     // (a patch cut 2 x 2 or not at all has probed every element)
     let probed = count <= 4u;
-    let decided = probed || !lit
+    let decided = probed || !lit || blocking == 0u
         || (!bright && seen + hidden > 0u && (seen == 0u || hidden == 0u));
     if (!decided) {
         defer(UNDECIDED, pair);
@@ -422,11 +540,13 @@ fn trace_deferred(@builtin(global_invocation_id) id: vec3u) {
         return;
     }
     let shooting_patch = patches[shots.shooter[slot]];
+    // (the same for the 8 invocations of a pair, side by side in a SIMD vector)
+    let blocking = blockers(shooting_patch, patches[receiver]);
     let element = receiver * ELEMENTS_PER_PATCH + e;
     let at = (factor_row(slot) * solve.patches + receiver) * FACTOR_BLOCKS + e / 8u;
     factors[at][(e % 8u) / 2u] = pack2x16float(vec2f(
-        element_factor(element, shooting_patch, true),
-        element_factor(element + 1u, shooting_patch, true)));
+        element_factor(element, shooting_patch, blocking),
+        element_factor(element + 1u, shooting_patch, blocking)));
 }
 
 // One invocation for each pair of a patch that has shot and a patch just cut anew: the

@@ -33,16 +33,18 @@ LARGEST_TILE_SIDE = 4096
 
 # The samples' jitter comes from this seed: the same in every frame, so nothing flickers.
 SAMPLE_SEED = 20261216
+LENS_SEED = SAMPLE_SEED + 1   # (the lens's jitter apart from the pixel's, as Rayshade's)
 
 
-def sample_offsets(samples: int, jitter: bool) -> list[tuple[float, float]]:
+def sample_offsets(samples: int, jitter: bool, seed: int = SAMPLE_SEED
+                   ) -> list[tuple[float, float]]:
     """Offsets from a pixel's centre (in pixels, -0.5 to 0.5) of samples x samples stratified
-    samples: each cell's centre, or a point drawn in it from a fixed seed."""
+    samples, row by row: each cell's centre, or a point drawn in it from a fixed seed."""
     cells = (np.arange(samples) + 0.5) / samples - 0.5
     grid = [(float(x), float(y)) for y in cells for x in cells]
     if not jitter:
         return grid
-    spread = np.random.default_rng(SAMPLE_SEED).uniform(-0.5, 0.5, (len(grid), 2)) / samples
+    spread = np.random.default_rng(seed).uniform(-0.5, 0.5, (len(grid), 2)) / samples
     return [(x + float(a), y + float(b)) for (x, y), (a, b) in zip(grid, spread)]
 
 
@@ -202,14 +204,21 @@ class Renderer:
     def _sampled_frame(self, scene: Scene, options: RenderOptions,
                        outputs: tuple[str, ...] | None) -> Any:
         """The picture as the mean of samples x samples pictures, each drawn with the camera
-        moved by a sub-pixel offset (sample_offsets); other outputs from the pixel centres."""
+        moved by a sub-pixel offset (sample_offsets); other outputs from the pixel centres.
+        With an aperture, in the trace mode, the k-th sample's rays leave from the k-th cell
+        of the lens square, as Rayshade's (UnitCirclePoint), at a point jittered apart."""
         single = replace(options, samples=1)
         total = None
-        for dx, dy in sample_offsets(options.samples, options.jitter):
+        lenses = [(2.0 * x, 2.0 * y) for x, y in sample_offsets(
+            options.samples, options.jitter, LENS_SEED)] \
+            if scene.camera.aperture > 0.0 and options.mode == "trace" \
+            else [(0.0, 0.0)] * options.samples ** 2
+        for (dx, dy), lens in zip(sample_offsets(options.samples, options.jitter), lenses):
             cx, cy = scene.camera.principal or ((scene.camera.width - 1) / 2.0,
                                                 (scene.camera.height - 1) / 2.0)
             # moving the principal point by -s samples each pixel at its centre + s
-            moved = replace(scene, camera=replace(scene.camera, principal=(cx - dx, cy - dy)))
+            moved = replace(scene, camera=replace(scene.camera, principal=(cx - dx, cy - dy),
+                                                  lens=lens))
             picture = self._render_frame(moved, single).astype(np.float64)
             total = picture if total is None else total + picture
         assert total is not None

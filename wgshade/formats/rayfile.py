@@ -100,6 +100,10 @@ def parse_scene(text: str, file: str = "<scene>",
         options = RenderOptions(**state.options)  # type: ignore[arg-type]
     except InputError as error:
         raise InputError(f"{file}: {error}") from None
+    if camera.aperture > 0.0 and (drawn_in != "trace" or options.samples < 2):
+        warnings.warn(f"{file}: depth of field ('aperture') is drawn in the trace mode, with "
+                      "several samples a pixel ('sample N', --samples N); here the picture is "
+                      "in focus", SceneFileWarning, stacklevel=2)
     return Scene(objects=objects, lights=lights, camera=camera, ambient=state.ambient,
                  background=state.background, options=options, solids=solids)
 

@@ -187,6 +187,10 @@ def scene_text(scene: Scene, title: str = "") -> str:
     if camera.orthographic:
         lines.append("projection orthographic"
                      + (f" {camera.view_height!r}" if camera.view_height is not None else ""))
+    if camera.aperture > 0.0:
+        lines.append(f"aperture {camera.aperture!r}")
+    if camera.focaldist is not None:
+        lines.append(f"focaldist {camera.focaldist!r}")
     if camera.principal is not None:
         lines.append(f"/* not written: the principal point {camera.principal} */")
     lines += [f"background {_numbers(scene.background)}",

@@ -34,6 +34,9 @@ FRAME: Fields = (
     # the target's pixels (x0, y0, x1, y1, ends excluded) that anything drawn can cover: the
     # screen rectangle round the objects' bounds (drawn_rectangle)
     ("drawn", "vec4u"),
+    # trace: depth of field, this sample's point of the lens less the eye, w: the focal
+    # distance along a pinhole ray (0 for a pinhole)
+    ("lens", "vec4f"),
 )
 
 LIGHT: Fields = (

@@ -76,6 +76,7 @@ class Rays:
     transparent: bool = False
     solids: bool = False
     shape_kinds: int = 0   # bit k: the scene has exact shapes of kind k (SHAPE_KINDS)
+    eye_rays: bool = False   # each pixel's first ray cast from the eye (shapes, a lens)
     # the lights lit a group a pass (trace.wgsl's light_group), where one pass with all of
     # them ran past llvmpipe's loop limit
     grouped: bool = False
@@ -323,7 +324,7 @@ class PipelineCache:
         if entry_point in UNLIT_RUNS:
             # (a traced scene with exact shapes lists every run: its rays from the eye may
             # meet a shape where the raster pass drew nothing)
-            every_run = rays is not None and rays.shape_kinds != 0
+            every_run = rays is not None and rays.eye_rays
             key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces,
                    every_run, quads, OUTPUT_PIXELS_PER_INVOCATION[entry_point, True])
             return self._output.get_or_build(key, self._build_output)
@@ -385,6 +386,7 @@ class PipelineCache:
             constants["TRANSPARENT"] = 1 if rays.transparent else 0
             constants["SOLIDS"] = 1 if rays.solids else 0
             constants["SHAPE_KINDS"] = rays.shape_kinds
+            constants["EYE_RAYS"] = 1 if rays.eye_rays else 0
             constants["LIGHTS_IN_GROUPS"] = 1 if rays.grouped else 0
             constants["CONSTANT_HALFWAY"] = 0   # reflected rays see along their own V
         return self.device.create_compute_pipeline(

@@ -209,7 +209,7 @@ class FrameUniforms:
                None if camera.principal is None else tuple(camera.principal), window,
                tuple(scene.ambient), tuple(scene.background), len(scene.lights),
                tuple(options.wire_colour), options.line_width, tuple(options.cutoff),
-               options.maxdepth)
+               options.maxdepth, camera.aperture, camera.focaldist, camera.lens)
         return self._last.get((geometry,), key,
                               lambda: frame_uniform(scene, options, geometry, window))
 
@@ -239,7 +239,21 @@ def frame_uniform(scene: Scene, options: RenderOptions, geometry: SceneGeometry,
     frame["ray_tree"] = (*options.cutoff, options.maxdepth)
     frame["background"] = (*scene.background, 1.0)
     frame["drawn"] = drawn_rectangle(scene.camera, geometry.draws, near, far, window)
+    frame["lens"] = lens_row(scene.camera)
     return frame
+
+
+def lens_row(camera: Camera) -> tuple[float, float, float, float]:
+    """Rayshade's depth of field (viewing.c, focus_blur_ray): the sample's point of the lens
+    square, `aperture` each way along the picture's right and up, less the eye, and the focal
+    distance (the look point's where none is given); zeros for a pinhole (and for an
+    orthographic camera, whose rays Rayshade does not have)."""
+    if camera.aperture <= 0.0 or camera.orthographic:
+        return (0.0, 0.0, 0.0, 0.0)
+    right, up, _ = camera.basis()
+    offset = camera.aperture * (camera.lens[0] * right + camera.lens[1] * up)
+    focal = camera.focaldist or float(np.linalg.norm(np.subtract(camera.look, camera.eye)))
+    return (*offset.tolist(), focal)
 
 
 def output_uniform(scene: Scene, options: RenderOptions, width: int, height: int) -> Any:

@@ -38,6 +38,8 @@ class OutputPass:
             scene = trace_group(context, tile.geometry, tile.scene.solids)
             traced = (scene.group, Rays(transparent=plan.traced.transparent,
                                         solids=plan.traced.solids, shape_kinds=scene.shape_kinds,
+                                        eye_rays=scene.shape_kinds != 0
+                                        or tile.scene.camera.aperture > 0.0,
                                         grouped=groups > 1))
         entry_points = list(plan.outputs)
         if deferred and ("reduce_peak" in entry_points or groups > 1):

@@ -30,6 +30,10 @@ class Camera:
     `projection` "orthographic": parallel rays along the view direction through a picture
     `view_height` scene units high (None: the height the vertical fov spans at the look
     point), centred on the eye's line of sight; the fov then only sets that default.
+    `aperture` (Rayshade's): depth of field in the trace mode, each sample's ray from a point
+    of a lens square `aperture` each way from the eye (in the picture's plane), towards where
+    the pixel's pinhole ray is `focaldist` from the eye (None: the look point's distance);
+    `lens` is that point for one sample, -1 to 1 each way (the renderer's samples set it).
     """
 
     eye: Vec3 = (0.0, -10.0, 0.0)
@@ -42,6 +46,9 @@ class Camera:
     projection: str = "perspective"
     view_height: float | None = None
     principal: tuple[float, float] | None = None
+    aperture: float = 0.0
+    focaldist: float | None = None
+    lens: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         self.eye = _vec3(self.eye, "camera eye")
@@ -68,6 +75,12 @@ class Camera:
         if self.view_height is not None and not (math.isfinite(self.view_height)
                                                  and self.view_height > 0.0):
             raise InputError(f"the view height must be a number above 0, got {self.view_height}")
+        if not (math.isfinite(self.aperture) and self.aperture >= 0.0):
+            raise InputError(f"the aperture must be a number >= 0, got {self.aperture}")
+        if self.focaldist is not None and not (math.isfinite(self.focaldist)
+                                               and self.focaldist > 0.0):
+            raise InputError(f"the focal distance must be a number above 0, got "
+                             f"{self.focaldist}")
         if self.principal is not None:
             principal = np.asarray(self.principal, np.float64).reshape(-1)
             if principal.shape != (2,) or not np.all(np.isfinite(principal)):

@@ -58,7 +58,7 @@ fn view_vector(point: vec3f) -> vec3f {
     if (VIEWER_INFINITE) {
         return frame.view_direction.xyz;
     }
-    return safe_normalise(frame.eye.xyz - point);
+    return safe_normalise(frame.eye.xyz + frame.lens.xyz - point);   // (lens: trace.wgsl)
 }
 
 // Light kinds, stored in Light.position.w (generated from wgshade/gpu/layout.py's LIGHT_KINDS):

@@ -72,10 +72,14 @@ const FAR_AWAY: f32 = 1e14;
 // Whether some surface of the scene lets light through (else a shadow ray stops at any hit).
 override TRANSPARENT: bool = false;
 
-// The way the eye's ray to a point travels.
+// Whether each pixel's first ray is cast from the eye (a scene with exact shapes, whose rims
+// no tessellation draws, or a lens): every run of the tile is lit.
+override EYE_RAYS: bool = false;
+
+// The way the eye's ray to a point travels (from the sample's point of the lens).
 fn eye_ray(point: vec3f) -> vec3f {
-    return select(safe_normalise(point - frame.eye.xyz), -frame.view_direction.xyz,
-                  frame.orthographic > 0.0);
+    return select(safe_normalise(point - frame.eye.xyz - frame.lens.xyz),
+                  -frame.view_direction.xyz, frame.orthographic > 0.0);
 }
 
 fn vertex_normal(vertex: u32) -> vec3f {
@@ -372,10 +376,17 @@ struct Seen {
 }
 
 fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen {
-    if (SHAPE_KINDS != 0u) {
-        let view_ray = eye_ray(point);
-        // (from the eye, or for an orthographic camera from the eye's plane)
-        let start = point + view_ray * dot(frame.eye.xyz - point, view_ray);
+    if (EYE_RAYS) {
+        // from the eye, or for an orthographic camera from the eye's plane; with a lens
+        // (Rayshade's focus_blur_ray) from the sample's point of it towards where the pixel's
+        // pinhole ray is the focal distance from the eye
+        var view_ray = eye_ray(point);
+        var start = point + view_ray * dot(frame.eye.xyz - point, view_ray);
+        if (frame.lens.w > 0.0) {
+            start = frame.eye.xyz + frame.lens.xyz;
+            view_ray = safe_normalise(frame.lens.w * safe_normalise(point - frame.eye.xyz)
+                                      - frame.lens.xyz);
+        }
         let hit = nearest_hit(start, view_ray);
         if (hit.t >= MISSED) {
             return Seen(point, vec3f(0.0), false);

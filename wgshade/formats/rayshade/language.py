@@ -27,8 +27,7 @@ BLOCK_STATEMENTS = ("surface", "applysurf", "name")
 # Words that can follow a primitive's keyword without being a surface name.
 RESERVED_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | {"end", "v", "n", "t", "name", "texture"}
 # Statements of Rayshade's that only a ray tracer uses, with the number of values they take.
-RAY_TRACER_OPTIONS = {"jittered": 0, "aperture": 1,
-                      "focaldist": 1, "shadowtransp": 0, "contrast": 3,
+RAY_TRACER_OPTIONS = {"jittered": 0, "shadowtransp": 0, "contrast": 3,
                       "report": 0, "verbose": 0, "quiet": 0, "window": 4, "crop": 4,
                       "frames": 1, "starttime": 1, "shutter": 1, "framelength": 1,
                       "eyesep": 1, "outfile": 1, "filter": 0}
@@ -38,7 +37,7 @@ STATEMENT_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | set(RAY_TRACER_OPTIONS) | 
     "end", "light", "surface", "name", "texture", "eyep", "lookp", "up", "fov", "screen",
     "resolution", "define", "applysurf", "background", "projection", "shading", "specpower",
     "normalise", "viewer", "interpolation", "tessellation", "normals", "crease", "maxdepth",
-    "cutoff", "sample", "gamma", "model", "fresnel", "radiosity"}
+    "cutoff", "sample", "gamma", "model", "fresnel", "radiosity", "aperture", "focaldist"}
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
              "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,

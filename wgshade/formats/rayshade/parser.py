@@ -74,6 +74,14 @@ class SceneParser(ObjectReader):
                 if not state.camera["view_height"] > 0.0:
                     raise ParseError(height_token, "the view height must be above 0, got "
                                                    f"{state.camera['view_height']:g}")
+        elif keyword in ("aperture", "focaldist"):   # depth of field, the trace mode's
+            value_token = self.peek()
+            value = self.number(keyword)
+            if not (value >= 0.0 if keyword == "aperture" else value > 0.0):
+                raise ParseError(value_token, f"{keyword} must be "
+                                              f"{'>= 0' if keyword == 'aperture' else 'above 0'}"
+                                              f", got {value:g}")
+            state.camera[keyword] = value
         elif keyword == "background":
             state.background = tuple(self.vector("background colour"))
         elif keyword == "surface":

@@ -211,14 +211,21 @@ class Renderer:
         total = None
         lenses = [(2.0 * x, 2.0 * y) for x, y in sample_offsets(
             options.samples, options.jitter, LENS_SEED)] \
-            if scene.camera.aperture > 0.0 and options.mode == "trace" \
+            if options.mode == "trace" and (scene.camera.aperture > 0.0 or any(
+                light.radius > 0.0 or light.cell is not None for light in scene.lights)) \
             else [(0.0, 0.0)] * options.samples ** 2
         for (dx, dy), lens in zip(sample_offsets(options.samples, options.jitter), lenses):
             cx, cy = scene.camera.principal or ((scene.camera.width - 1) / 2.0,
                                                 (scene.camera.height - 1) / 2.0)
             # moving the principal point by -s samples each pixel at its centre + s
             moved = replace(scene, camera=replace(scene.camera, principal=(cx - dx, cy - dy),
-                                                  lens=lens))
+                                                  lens=lens),
+                            lights=[light if light.cell is None or light.position is None
+                                    else replace(light, position=tuple(
+                                        np.add(light.position, 0.5 * lens[0] * np.asarray(
+                                            light.cell[0]) + 0.5 * lens[1] * np.asarray(
+                                            light.cell[1])).tolist()))
+                                    for light in scene.lights])
             picture = self._render_frame(moved, single).astype(np.float64)
             total = picture if total is None else total + picture
         assert total is not None

@@ -45,9 +45,14 @@ def _light(light: Light) -> str:
             text += f" {_numbers(light.spot_cone)}"
         if tuple(light.attenuation) != (1.0, 0.0, 0.0):
             text += f" /* not written: its attenuation {_numbers(light.attenuation)} */"
+    elif light.radius > 0.0 and tuple(light.attenuation) == (1.0, 0.0, 0.0):
+        assert light.position is not None
+        text = f"light {colour} extended {light.radius!r} {_numbers(light.position)}"
     else:
         assert light.position is not None
         text = f"light {colour} point {_numbers(light.position)}"
+        if light.radius > 0.0:
+            text += f" /* not written: its radius {light.radius!r} */"
         if tuple(light.attenuation) != (1.0, 0.0, 0.0):
             text += f" attenuate {_numbers(light.attenuation)}"
     return text + ("" if light.shadows else " noshadow")

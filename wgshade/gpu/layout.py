@@ -37,13 +37,16 @@ FRAME: Fields = (
     # trace: depth of field, this sample's point of the lens less the eye, w: the focal
     # distance along a pinhole ray (0 for a pinhole)
     ("lens", "vec4f"),
+    # trace: this sample's point of the unit square (-1 to 1 each way), Rayshade's sample
+    # number: where on an extended light its shadow rays aim
+    ("sample_point", "vec4f"),
 )
 
 LIGHT: Fields = (
     ("position", "vec4f"),         # w: the kind (LIGHT_KINDS); xyz: the point, or the unit
                                    # vector towards a light at infinity
     ("colour", "vec4f"),
-    ("attenuation", "vec4f"),      # c1, c2, c3
+    ("attenuation", "vec4f"),      # c1, c2, c3; w: an extended light's radius (trace)      # c1, c2, c3
     ("spot", "vec4f"),             # a spot light's unit axis, w: its power
     ("cone", "vec4f"),             # cos(outer), cos(inner) of a spot light's cone; z: 1 where
                                    # the light casts shadows (trace)

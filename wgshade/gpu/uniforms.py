@@ -137,7 +137,7 @@ def light_rows(scene: Scene, origin: np.ndarray) -> np.ndarray:
             halfway = np.add(light.direction, view_direction)
             row["halfway"] = (*(halfway / max(np.linalg.norm(halfway), 1e-30)), 0.0)
         row["colour"] = (*light.colour, 0.0)
-        row["attenuation"] = (*light.attenuation, 0.0)
+        row["attenuation"] = (*light.attenuation, light.radius)
         # no cone: cosines -2 and -1, below any angle's, so the fade is always 1
         outer_cos, inner_cos = -2.0, -1.0
         if light.spot_direction is not None:
@@ -240,6 +240,7 @@ def frame_uniform(scene: Scene, options: RenderOptions, geometry: SceneGeometry,
     frame["background"] = (*scene.background, 1.0)
     frame["drawn"] = drawn_rectangle(scene.camera, geometry.draws, near, far, window)
     frame["lens"] = lens_row(scene.camera)
+    frame["sample_point"] = (*scene.camera.lens, 0.0, 0.0)
     return frame
 
 

@@ -33,7 +33,9 @@ class Camera:
     `aperture` (Rayshade's): depth of field in the trace mode, each sample's ray from a point
     of a lens square `aperture` each way from the eye (in the picture's plane), towards where
     the pixel's pinhole ray is `focaldist` from the eye (None: the look point's distance);
-    `lens` is that point for one sample, -1 to 1 each way (the renderer's samples set it).
+    `lens` is that point for one sample, -1 to 1 each way (the renderer's samples set it, and
+    with it where the sample's shadow rays aim on an extended light, as Rayshade's sample
+    number does both).
     """
 
     eye: Vec3 = (0.0, -10.0, 0.0)

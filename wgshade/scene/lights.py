@@ -26,6 +26,11 @@ class Light:
     spot, whose light falls off as cos^spot_power of the angle off that axis, is 0 behind it,
     and with a `spot_cone` (inner, outer degrees) also fades smoothly from the inner angle to
     nothing at the outer. `shadows` False: Rayshade's `noshadow` (the light casts none).
+    `radius` above 0: Rayshade's extended light, a point light lit from its centre whose
+    shadows the trace mode samples over a square `radius` each way across the way to it (a
+    cell of it a sample, as Rayshade's extended.c: soft with several samples a pixel).
+    `cell` (two edge vectors): a light of Rayshade's area light, which the trace mode's
+    samples move over its parallelogram about `position` (where lightdef.c jitters it).
     """
 
     colour: RGB = (1.0, 1.0, 1.0)
@@ -36,10 +41,20 @@ class Light:
     spot_power: float = 1.0
     spot_cone: tuple[float, float] | None = None
     shadows: bool = True
+    radius: float = 0.0
+    cell: tuple[Vec3, Vec3] | None = None
 
     def __post_init__(self) -> None:
         if (self.position is None) == (self.direction is None):
             raise InputError("a light needs exactly one of position (point) or direction")
+        if not (math.isfinite(self.radius) and self.radius >= 0.0):
+            raise InputError(f"an extended light's radius must be a number >= 0, got "
+                             f"{self.radius!r}")
+        if (self.radius > 0.0 or self.cell is not None) and self.position is None:
+            raise InputError("an extended or area light needs a position")
+        if self.cell is not None:
+            self.cell = (_vec3(self.cell[0], "area light edge"),
+                         _vec3(self.cell[1], "area light edge"))
         self.colour = _vec3(self.colour, "light colour")
         self.attenuation = _vec3(self.attenuation, "light attenuation")
         if self.spot_direction is not None:

@@ -303,6 +303,22 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
 }
 
 
+// Where a shadow ray goes (unit way, and length) to the light, `distance` along
+// `to_light` from it: there, or for an extended light (radius in attenuation.w) at the
+// sample's point of the square its radius each way across that way (Rayshade's extended.c).
+fn shadow_aim(to_light: vec3f, distance: f32, light: Light) -> vec4f {
+    let radius = light.attenuation.w;
+    if (radius <= 0.0) {
+        return vec4f(to_light, distance);
+    }
+    let helper = select(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), abs(to_light.x) > 0.9);
+    let across = normalize(cross(to_light, helper));
+    let aimed = to_light * distance + radius * (frame.sample_point.x * across
+                                                + frame.sample_point.y * cross(to_light, across));
+    let span = length(aimed);
+    return vec4f(aimed / span, span);
+}
+
 // Rayshade's shadows (shadow.c): a shadow ray to each light, none for a light with `noshadow`
 // or from a surface with `noshadow`; through a transparent surface the light goes on, scaled
 // by its transp x body colour, and by extinct^distance between entering a solid and leaving it
@@ -318,13 +334,17 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
     if (light.cone.z == 0.0 || material.surface.x == 0.0 || !(facing || through)) {
         return vec3f(1.0);
     }
+    // (an extended light's shadow rays aim at this sample's point of its square)
+    let aim = shadow_aim(to_light, distance, light);
+    let way = aim.xyz;
+    let span = aim.w;
     let offset = offset_at(point);
     var origin = point + select(-normal, normal, facing) * offset;
     // (stopping short of a point light by its own offset: a light on a surface is not behind it)
-    var reach = distance - offset - select(0.0, offset_at(point + to_light * distance),
+    var reach = span - offset - select(0.0, offset_at(point + way * span),
                                            light.position.w != f32(LIGHT_DIRECTIONAL));
     if (!TRANSPARENT) {   // any hit will do
-        return select(vec3f(1.0), vec3f(0.0), occluded(origin, to_light, reach));
+        return select(vec3f(1.0), vec3f(0.0), occluded(origin, way, reach));
     }
     var seen = vec3f(1.0);
     var inside = 1.0;   // the extinct of the solid the ray is in
@@ -334,12 +354,12 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
     // pixel is counted with those cut short (the frame warns of them).
     var done = false;
     for (var crossing = 0u; crossing < MAX_SHADOW_CROSSINGS; crossing++) {
-        let hit = nearest_hit(origin, to_light);
+        let hit = nearest_hit(origin, way);
         if (hit.t >= reach) {
             done = true;
             break;
         }
-        let surface = hit_surface(origin, to_light, hit);
+        let surface = hit_surface(origin, way, hit);
         if (material.surface.z < EPSILON) {
             seen = vec3f(0.0);
             done = true;
@@ -348,7 +368,7 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
         seen *= pow(inside, hit.t) * material.surface.z * material.body.rgb;
         inside = select(1.0, material.body.w, surface.entering);
         let step = offset_at(surface.at);
-        origin = surface.at + to_light * step;
+        origin = surface.at + way * step;
         reach -= hit.t + step;
         if (all(seen < vec3f(EPSILON))) {
             seen = vec3f(0.0);

@@ -104,6 +104,7 @@ class ParseState:
     reflect_token: Token | None = None  # the first surface that reflects
     transp_token: Token | None = None   # the first surface that lets light through
     csg_token: Token | None = None      # the first CSG intersect or difference
+    soft_light_token: Token | None = None   # the first extended light
     warned: set[str] = field(default_factory=set)
     averaged_normals: bool = False
     crease: float | None = None   # degrees; None: the notes' plain averaging

@@ -173,6 +173,26 @@ class SceneParser(ObjectReader):
         else:
             raise ParseError(token, f"unknown keyword {keyword!r}")
 
+    def area_lights(self, colour: tuple[float, ...]) -> list[Light]:
+        """Rayshade's area light (lightdef.c): its parallelogram from the corner to the two
+        edges' ends cut into usamp x vsamp cells, a point light in each with its share of the
+        light: at the cell's centre, or in the trace mode at each sample's point of the cell
+        (where Rayshade jitters it)."""
+        corner = self.vector("area light corner")
+        u_end = self.vector("area light edge")
+        u_count = self.count("area light samples", 1, 64)
+        v_end = self.vector("area light edge")
+        v_count = self.count("area light samples", 1, 64)
+        u, v = u_end - corner, v_end - corner
+        if np.linalg.norm(u) == 0.0 or np.linalg.norm(v) == 0.0:
+            raise ParseError(self.tokens[self.position - 1], "degenerate area light: an edge "
+                             "ends at its corner")
+        share = tuple(channel / (u_count * v_count) for channel in colour)
+        cell = (tuple(u / u_count), tuple(v / v_count))
+        return [Light(colour=share, position=tuple(corner + (i + 0.5) / u_count * u
+                                                    + (j + 0.5) / v_count * v), cell=cell)
+                for j in range(v_count) for i in range(u_count)]
+
     def light(self, token: Token) -> None:
         intensity = [self.number("light intensity")]
         while self.at_number():
@@ -209,20 +229,17 @@ class SceneParser(ObjectReader):
             except InputError as error:
                 raise ParseError(power_token or kind, str(error)) from None
         elif kind.text == "extended":
-            self.number("extended light radius")
+            radius_token = self.peek()
+            radius = self.number("extended light radius")
+            if not radius > 0.0:
+                raise ParseError(radius_token, f"an extended light's radius must be above 0, "
+                                               f"got {radius:g}")
             position = self.vector("light position")
-            self.warn_once("extended", kind, "extended lights are drawn as point lights at "
-                                             "their centre")
-            self.state.lights.append(Light(colour=colour, position=tuple(position)))
+            self.state.lights.append(Light(colour=colour, position=tuple(position),
+                                           radius=radius))
+            self.state.soft_light_token = self.state.soft_light_token or kind
         elif kind.text == "area":
-            corner = self.vector("area light corner")
-            u = self.vector("area light edge")
-            self.number("area light samples")
-            v = self.vector("area light edge")
-            self.number("area light samples")
-            self.warn_once("area", kind, "area lights are drawn as point lights at their centre")
-            self.state.lights.append(Light(colour=colour,
-                                           position=tuple(corner + (u + v) / 2.0)))
+            self.state.lights += self.area_lights(colour)
         else:
             raise ParseError(kind, f"unknown light type {kind.text!r}")
         if self.peek() is not None and self.peek().text == "noshadow":

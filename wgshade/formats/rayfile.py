@@ -101,10 +101,9 @@ def parse_scene(text: str, file: str = "<scene>",
     except InputError as error:
         raise InputError(f"{file}: {error}") from None
     if state.soft_light_token is not None and (drawn_in != "trace" or options.samples < 2):
-        warnings.warn(f"{state.soft_light_token.where()}: an extended light's soft shadows are "
-                      "drawn in the trace mode, with several samples a pixel ('sample N', "
-                      "--samples N); here its shadows are its centre's", SceneFileWarning,
-                      stacklevel=2)
+        warnings.warn(f"{state.soft_light_token.where()}: an extended light is drawn soft in "
+                      "the trace mode, with several samples a pixel ('sample N', --samples N); "
+                      "here as a point light at its centre", SceneFileWarning, stacklevel=2)
     if camera.aperture > 0.0 and (drawn_in != "trace" or options.samples < 2):
         warnings.warn(f"{file}: depth of field ('aperture') is drawn in the trace mode, with "
                       "several samples a pixel ('sample N', --samples N); here the picture is "

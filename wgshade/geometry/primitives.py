@@ -161,16 +161,24 @@ def torus(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray,
 
 
 def polygon(points: np.ndarray) -> Mesh:
-    """A planar polygon, as a fan of triangles with its plane's normal."""
+    """A polygon, as a fan of triangles with its plane's normal. As Rayshade's poly.c has it,
+    the plane is Newell's (through the first corner, its normal the corners' mean cross
+    product): a polygon not in one plane is the outline seen along its normal's largest axis
+    drawn in that plane (Rayshade's point-in-polygon test drops that axis), each corner moved
+    along the axis onto it."""
+    points = np.asarray(points, np.float64)
     if len(points) < 3:
         raise InputError("a polygon needs at least 3 vertices")
-    normal = np.zeros(3)
-    for i in range(len(points)):  # Newell's method: robust for any planar polygon
-        a, b = points[i], points[(i + 1) % len(points)]
-        normal += np.cross(a, b)
+    normal = np.sum(np.cross(points, np.roll(points, -1, axis=0)), axis=0)   # (Newell's)
     if np.linalg.norm(normal) == 0:
         raise InputError("degenerate polygon (zero area)")
     normal /= np.linalg.norm(normal)
+    axis = int(np.argmax(np.abs(normal)))
+    # (where the corners are in the plane to rounding, they are kept as written)
+    lift = (points - points[0]) @ normal / normal[axis]
+    if np.any(np.abs(lift) > 1e-12 * (1.0 + np.abs(points).max())):
+        points = points.copy()
+        points[:, axis] -= lift
     normals = np.tile(normal, (len(points), 1))
     return Mesh.from_polygons(points, [list(range(len(points)))], normals, "poly")
 

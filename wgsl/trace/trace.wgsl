@@ -94,11 +94,16 @@ struct PendingRay {
     share: vec3f,     // Rayshade's contribution, for the cutoff (weight before extinction)
     depth: u32,
     medium: vec2f,    // the index of refraction and extinct of what it travels through
+    outside: vec4f,   // the media round that one, the nearer in xy (AIR where none)
 }
 
 // Room for Rayshade's ray tree walked depth first: each ray adds at most one pending ray.
 const TREE_ROOM: u32 = 32u;
 const AIR: vec2f = vec2f(1.0, 1.0);
+// Media nest as Rayshade's (shade.c, TransmitRay): entering a solid pushes its medium, leaving
+// one pops back to the medium round it; three deep (a fourth forgets the outermost, taken to
+// be air).
+const NO_MEDIA: vec4f = vec4f(AIR, AIR);
 const EPSILON: f32 = 1e-5;
 const MAX_SHADOW_CROSSINGS: u32 = 1024u;
 
@@ -125,7 +130,7 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
     }
     let transp = material.surface.z;
     let from_index = select(material.surface.w, ray.medium.x, entering);
-    let to_index = select(AIR.x, material.surface.w, entering);
+    let to_index = select(ray.outside.x, material.surface.w, entering);
     let cos1 = -dot(ray.direction, facing);
     var reflectivity = material.surface.y * material.specular.rgb;
     var intensity = transp * material.body.rgb;
@@ -142,10 +147,13 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
                 reflectivity += intensity;   // total internal reflection
             } else if (*top < TREE_ROOM) {
                 let bent = kn * ray.direction + (kn * cos1 - sqrt(cos2)) * facing;
-                let medium = select(AIR, vec2f(material.surface.w, material.body.w), entering);
+                let medium = select(ray.outside.xy, vec2f(material.surface.w, material.body.w),
+                                    entering);
+                let outside = select(vec4f(ray.outside.zw, AIR),
+                                     vec4f(ray.medium, ray.outside.xy), entering);
                 (*stack)[*top] = PendingRay(at - facing * offset_at(at), bent,
                                             ray.weight * intensity, ray.share * intensity,
-                                            ray.depth + 1u, medium);
+                                            ray.depth + 1u, medium, outside);
                 *top += 1u;
             }
         }
@@ -155,7 +163,7 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
         let mirrored = ray.direction - 2.0 * dot(ray.direction, facing) * facing;
         (*stack)[*top] = PendingRay(at + facing * offset_at(at), mirrored,
                                     ray.weight * reflectivity, ray.share * reflectivity,
-                                    ray.depth + 1u, ray.medium);
+                                    ray.depth + 1u, ray.medium, ray.outside);
         *top += 1u;
     }
 }
@@ -282,7 +290,7 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
     var stack: array<PendingRay, TREE_ROOM>;
     var top = 0u;
     spawn(&stack, &top, point, normal, true,
-          PendingRay(point, view_ray, vec3f(1.0), vec3f(1.0), 0u, AIR));
+          PendingRay(point, view_ray, vec3f(1.0), vec3f(1.0), 0u, AIR, NO_MEDIA));
     while (top > 0u) {
         top -= 1u;
         let ray = stack[top];
@@ -297,7 +305,8 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
         colour += weight * illuminate_from(surface.at, surface.facing, surface.colour,
                                            -ray.direction);
         spawn(&stack, &top, surface.at, surface.facing, surface.entering,
-              PendingRay(surface.at, ray.direction, weight, ray.share, ray.depth, ray.medium));
+              PendingRay(surface.at, ray.direction, weight, ray.share, ray.depth, ray.medium,
+                         ray.outside));
     }
     return colour;
 }
@@ -347,7 +356,7 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
         return select(vec3f(1.0), vec3f(0.0), occluded(origin, way, reach));
     }
     var seen = vec3f(1.0);
-    var inside = 1.0;   // the extinct of the solid the ray is in
+    var inside = vec3f(1.0);   // the extincts of the solids the ray is in, the innermost first
     let shading = material;
     // Through every transparent surface the ray meets. A ray that meets more than
     // MAX_SHADOW_CROSSINGS, or whose loop llvmpipe cuts short, is blocked (never lit), and its
@@ -365,8 +374,9 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
             done = true;
             break;
         }
-        seen *= pow(inside, hit.t) * material.surface.z * material.body.rgb;
-        inside = select(1.0, material.body.w, surface.entering);
+        seen *= pow(inside.x, hit.t) * material.surface.z * material.body.rgb;
+        inside = select(vec3f(inside.yz, 1.0), vec3f(material.body.w, inside.xy),
+                        surface.entering);
         let step = offset_at(surface.at);
         origin = surface.at + way * step;
         reach -= hit.t + step;

@@ -131,7 +131,7 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
                             "light 1 spot 0 0 5 0 0 0 10\nlight 1 extended 0.5 1 1 1\n"
                             "difference sphere glass 1 0 0 0 sphere 0.5 0 0 1 end\n"
                             "intersect sphere 1 0 0 0 sphere 1 0 0 1 end\n"
-                            "sphere 1 0 0 0 texture checker glass\n", "w.ray")
+                            "sphere 1 0 0 0 texture gloss 0.5\n", "w.ray")
     messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
     for word in ("transp", "shadows", "extended", "CSG", "texture", "reflect"):
         assert sum(word in message for message in messages) == 1, (word, messages)
@@ -333,7 +333,8 @@ def test_transforms_after_a_texture_belong_to_the_texture():
     """Rayshade's grammar: Object Transforms Texture* with each Texture's own Transforms."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        scene = parse_scene("sphere 1 0 0 0 translate 1 0 0 texture checker red translate 5 0 0 "
+        scene = parse_scene("surface red diffuse 1 0 0\n"
+                            "sphere 1 0 0 0 translate 1 0 0 texture checker red translate 5 0 0 "
                             "scale 2 2 2 texture wood rotate 0 0 1 90\n"
                             "sphere 1 0 0 0 texture image IMAGES/face.rle translate 0 9 0\n"
                             '#define PIC IMAGES/face.rle\nsphere 1 0 0 0 texture image PIC\n'
@@ -343,6 +344,12 @@ def test_transforms_after_a_texture_belong_to_the_texture():
     np.testing.assert_allclose(centres, [[1, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0],
                                          [0, 0, 3]], atol=1e-9)
     assert np.ptp(scene.objects[0].mesh.vertices[:, 0]) == pytest.approx(2.0)  # not scaled
+    checker, wood = scene.objects[0].material.textures
+    # each texture's space: the inverse of its own transforms, in the moved sphere's space
+    np.testing.assert_allclose(checker.to_texture @ [12, 0, 0, 1], [1, 0, 0, 1])  # 12/2 - 5
+    np.testing.assert_allclose(wood.to_texture @ [0, 1, 0, 1], [1, 0, 0, 1], atol=1e-12)
+    assert checker.surface.diffuse == (1.0, 0.0, 0.0)
+    assert all(not obj.material.textures for obj in scene.objects[1:])   # image: not drawn
 
 
 def test_rayshades_other_spellings_and_three_value_cutoff():

@@ -29,6 +29,7 @@ from wgshade.scene.materials import Material
 from wgshade.scene.objects import Object, Scene
 from wgshade.scene.options import RenderOptions
 from wgshade.scene.shapes import plane_shape
+from wgshade.scene.textures import SolidTexture
 
 KEEP_FILE_CREASE = "file"
 
@@ -67,7 +68,8 @@ def parse_scene(text: str, file: str = "<scene>",
         if state.averaged_normals or (mesh.normals is None and state.crease is not None):
             # the notes' interpolated normals (not the surface's own), within the crease angle
             mesh = mesh.with_normals(None, state.crease)
-        objects.append(Object(mesh, rayshade_surface(part.surface or DEFAULT_SURFACE)))
+        objects.append(Object(mesh, textured_surface(part.surface or DEFAULT_SURFACE,
+                                                     part.textures)))
     leaves: dict[FileSolid, dict[int, int]] = {}   # each solid's leaves' objects
     for index, part in enumerate(state.parts):
         if part.solid is not None:
@@ -118,6 +120,16 @@ def rayshade_surface(surface: Material) -> Material:
     if surface.specpow < RAYSHADE_EPSILON:
         return replace(surface, specular=(0.0, 0.0, 0.0))
     return surface
+
+
+def textured_surface(surface: Material, textures: tuple[SolidTexture, ...]) -> Material:
+    """The part's surface as Rayshade shades it, with the textures written after it and its
+    containers (a checker's surface as Rayshade shades it too)."""
+    if not textures:
+        return rayshade_surface(surface)
+    shaded = tuple(replace(texture, surface=rayshade_surface(texture.surface))
+                   if texture.surface is not None else texture for texture in textures)
+    return replace(rayshade_surface(surface), textures=surface.textures + shaded)
 
 
 def load_scene(path: str, tessellation: Tessellation | None = None,

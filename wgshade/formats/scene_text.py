@@ -5,7 +5,8 @@ and their faces (and a primitive's exact shape, which the trace mode's rays meet
 scene (a tessellated sphere, a mesh file, one built in Python) comes back as drawn; a single planar polygon that `poly` builds again exactly is written as
 `poly`; CSG solids as their `union`, `intersect` and `difference` blocks. What the language
 cannot hold is left out and said so in a comment: a mesh's vertex colours, face colours and
-textures, the polygons of a mesh of several (written as their triangles: flat mode lights
+image textures and colour maps (solid textures are written after their objects, each with
+its own transform), the polygons of a mesh of several (written as their triangles: flat mode lights
 each triangle on its own, and the wire frame draws their diagonals), an object's `cull`, a
 spot light's attenuation, a calibrated camera's principal point, and the options that have
 no statement (the wire frame's, radiosity's residual and element cut).
@@ -26,6 +27,7 @@ from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Csg, Mesh, Object, Scene
 from wgshade.scene.options import RenderOptions
+from wgshade.scene.textures import SolidTexture
 
 
 def _numbers(values: Iterable[float]) -> str:
@@ -138,7 +140,18 @@ def _as_polygon(mesh: Mesh) -> np.ndarray | None:
     return points if same else None
 
 
-def _object(index: int, obj: Object, name: str) -> list[str]:
+def _texture(texture: SolidTexture, surface_name: str | None) -> str:
+    """A solid texture after its object (written in world coordinates): its kind, surface and
+    values, and its own transform, the inverse of its world-to-texture matrix (row vectors,
+    as Rayshade's `transform` takes them)."""
+    matrix = np.linalg.inv(texture.to_texture)
+    words = ["texture", texture.kind] + ([surface_name] if surface_name else [])
+    words += [_numbers(texture.values)] if texture.values else []
+    return (" ".join(words) + f" transform {_numbers(matrix[:3, :3].T.ravel())} "
+            f"{_numbers(matrix[:3, 3])}")
+
+
+def _object(index: int, obj: Object, name: str, texture_surfaces: list[str]) -> list[str]:
     mesh = obj.mesh
     # (read back, a plane's quad is sized to the scene again, as it was)
     plane = mesh.shape is not None and mesh.shape.kind == "plane" and mesh.name == "plane"
@@ -147,6 +160,7 @@ def _object(index: int, obj: Object, name: str) -> list[str]:
         ("vertex colours", mesh.colours is not None),
         ("face colours", mesh.face_colours is not None),
         ("texture", obj.material.texture is not None),
+        ("colour maps", any(texture.colormap is not None for texture in obj.material.textures)),
         ("polygons (written as their triangles)", mesh.face_polygon is not None
          and polygon is None and not plane
          and len(np.unique(mesh.face_polygon)) < len(mesh.faces)),
@@ -154,12 +168,16 @@ def _object(index: int, obj: Object, name: str) -> list[str]:
         if present]
     lines = [f"/* object {index} ({mesh.name or 'mesh'}): not written: {', '.join(left_out)} */"
              ] if left_out else []
+    surfaces = iter(texture_surfaces)
+    textures = [_texture(texture, next(surfaces) if texture.surface is not None else None)
+                for texture in obj.material.textures]
     if polygon is not None:
-        return lines + [f"poly {name} " + "  ".join(_numbers(point) for point in polygon)]
+        return lines + [f"poly {name} " + "  ".join(_numbers(point) for point in polygon)
+                        ] + textures
     if plane:
         assert mesh.shape is not None
         point, normal = mesh.shape.to_world[:3, 3], mesh.shape.to_world[:3, 2]
-        return lines + [f"plane {name} {_numbers(point)}  {_numbers(normal)}"]
+        return lines + [f"plane {name} {_numbers(point)}  {_numbers(normal)}"] + textures
     lines.append(f"triangles {name}")
     normals = vertex_normals(mesh)
     for vertex, normal in zip(mesh.vertices, normals):
@@ -170,7 +188,7 @@ def _object(index: int, obj: Object, name: str) -> list[str]:
         lines.append(f"    shape {mesh.shape.kind} {_numbers([mesh.shape.parameter])} "
                      f"{_numbers(mesh.shape.to_world[:3].ravel())}")
     lines.append("end")
-    return lines
+    return lines + textures
 
 
 def _solid(solid: Csg, written: Callable[[int], list[str]]) -> list[str]:
@@ -202,20 +220,28 @@ def scene_text(scene: Scene, title: str = "") -> str:
               f"light {_numbers(scene.ambient)} ambient"]
     lines += [_light(light) for light in scene.lights]
     surfaces: dict[str, Material] = {}
-    names = []
-    for index, obj in enumerate(scene.objects):
-        name = obj.material.name
+
+    def surface_name(material: Material, fallback: str) -> str:
+        name = material.name
         if not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name) or name in STATEMENT_WORDS or (
-                name in surfaces and surfaces[name] != obj.material):
-            name = f"surface{index}"
+                name in surfaces and surfaces[name] != material):
+            name = fallback
         if name not in surfaces:
-            surfaces[name] = obj.material
-            lines += ["", _surface(name, obj.material)]
-        names.append(name)
+            surfaces[name] = material
+            lines.extend(["", _surface(name, material)])
+        return name
+
+    names = []
+    checker_names: list[list[str]] = []   # each object's checkers' surfaces
+    for index, obj in enumerate(scene.objects):
+        names.append(surface_name(obj.material, f"surface{index}"))
+        checker_names.append([surface_name(texture.surface, f"surface{index}_{number}")
+                              for number, texture in enumerate(obj.material.textures)
+                              if texture.surface is not None])
     lines.append("")
 
     def written(index: int) -> list[str]:
-        return _object(index, scene.objects[index], names[index])
+        return _object(index, scene.objects[index], names[index], checker_names[index])
 
     # each solid where its first object stands (the order kept where its objects follow on)
     solid_of = {index: solid for solid in scene.solids for index in solid.objects()}

@@ -35,11 +35,12 @@ class BindGroup:
 
 BIND_GROUPS: dict[str, BindGroup] = {
     # The render pass: the frame, the lights, the drawn object's material (at a dynamic
-    # offset), the scene's vertices and faces, and the tabulated powers (common.wgsl).
+    # offset), the scene's vertices and faces, the tabulated powers, the noise's tables and
+    # the solid textures (common.wgsl).
     "scene": BindGroup(0, "render", (
         ("frame", UNIFORM), ("lights", UNIFORM), ("material", DYNAMIC_MATERIAL),
         ("positions", READ_ONLY), ("indices", READ_ONLY), ("colours", READ_ONLY),
-        ("uvs", READ_ONLY), ("power_table", READ_ONLY))),
+        ("uvs", READ_ONLY), ("power_table", READ_ONLY), ("solid_textures", READ_ONLY))),
     # Screen-space and scan-line interpolation: vertex normals and each face's polygon corners.
     "polygons": BindGroup(1, "render", (("normals", READ_ONLY), ("polygons", READ_ONLY))),
     # The wire frame's bands along boundaries and silhouettes.
@@ -54,10 +55,11 @@ BIND_GROUPS: dict[str, BindGroup] = {
         ("output", UNIFORM), ("source", STORAGE_TEXTURE), ("pixels", STORAGE), ("peak", STORAGE),
         ("depth", DEPTH_TEXTURE), ("lit_colours", STORAGE), ("recorded", STORAGE),
         ("covered_runs", STORAGE), ("edge_sampler", NON_FILTERING_SAMPLER))),
-    # Deferred lighting: the frame, the lights, every object's material, the tabulated powers.
+    # Deferred lighting: the frame, the lights, every object's material, the tabulated powers,
+    # the noise's tables and the solid textures (solid_textures.py).
     "lighting": BindGroup(1, "compute", (
         ("frame", UNIFORM), ("lights", UNIFORM), ("materials", UNIFORM),
-        ("power_table", READ_ONLY))),
+        ("power_table", READ_ONLY), ("solid_textures", READ_ONLY))),
     # The trace mode's hierarchy (nodes, triangles, their faces), the scene's vertex normals,
     # corners and colours, its trees and CSG solids, and its exact shapes (bvh.wgsl,
     # trace.wgsl, solids.wgsl, shapes.wgsl).

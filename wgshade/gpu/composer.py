@@ -28,6 +28,7 @@ from wgshade.gpu import layout
 from wgshade.gpu.bindings import wgsl_numbers
 from wgshade.model.illumination import POWER_TABLE_SIZE
 from wgshade.resources import packaged_folder
+from wgshade.scene.textures import TEXTURE_KINDS
 from wgshade.trace.offsets import RAY_OFFSET_SHARE
 
 _DIRECTIVE = re.compile(r"^//!\s*(\w+)\s*(.*?)\s*$", re.M)
@@ -190,11 +191,15 @@ def composed_modules(requested: Sequence[str], choices: Mapping[str, str] | None
 @cache
 def _constants() -> dict[str, str]:
     """What every module may read: the bind groups' and bindings' numbers, the numbering of
-    light kinds and normalisations, and the size of the table of powers."""
+    light kinds and normalisations, the size of the table of powers, and the solid textures'
+    buffer layout and kinds."""
     return {**wgsl_numbers(),
             "LIGHT_KINDS": layout.wgsl_constants(layout.LIGHT_KINDS),
             "NORMALISE_MODES": layout.wgsl_constants(layout.NORMALISE_MODES),
             "POWER_TABLE_SIZE": str(POWER_TABLE_SIZE),
+            "TEXTURE_LAYOUT": layout.wgsl_constants(layout.TEXTURE_LAYOUT) + "\n" +
+            layout.wgsl_constants({f"TEXTURE_{kind.upper()}": number + 1
+                                   for number, kind in enumerate(TEXTURE_KINDS)}),
             "RAY_OFFSET_SHARE": f"{RAY_OFFSET_SHARE:.10f}"}
 
 

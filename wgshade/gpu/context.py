@@ -51,6 +51,10 @@ class GpuContext:
         # cos^n tabulated per object for `power table`, and the powers it was made for
         self.power_table = self.upload(np.zeros(4, np.float32), usage.STORAGE)
         self.table_powers: tuple[float, ...] = ()
+        # Rayshade's noise tables and the scene's solid textures (gpu/solid_textures.py), and
+        # the bytes they were made of
+        self.solid_textures = self.upload(np.zeros(4, np.float32), usage.STORAGE)
+        self.texture_bytes = b""
         self.empty_group = gpu.create_bind_group(layout=self.pipelines.empty_layout, entries=[])
         # glTF's defaults: linear filtering, repeating beyond 0..1.
         self._sampler = gpu.create_sampler(address_mode_u="repeat", address_mode_v="repeat",
@@ -139,14 +143,16 @@ class GpuContext:
                          "size": layout.dtype(layout.MATERIAL).itemsize},
             "positions": {"buffer": positions}, "indices": {"buffer": indices},
             "colours": {"buffer": colours}, "uvs": {"buffer": uvs},
-            "power_table": {"buffer": self.power_table}})
+            "power_table": {"buffer": self.power_table},
+            "solid_textures": {"buffer": self.solid_textures}})
 
     def lighting_group(self) -> Any:
         """Frame, lights and materials for the output pass of deferred lighting."""
         return self.buffer_group(self._lighting_groups, "lighting", self.pipelines.lighting_layout, {
             "frame": {"buffer": self.frame_buffer}, "lights": {"buffer": self.lights},
             "materials": {"buffer": self.material_table},
-            "power_table": {"buffer": self.power_table}})
+            "power_table": {"buffer": self.power_table},
+            "solid_textures": {"buffer": self.solid_textures}})
 
     def keep_textures(self, textures: list[np.ndarray | None]) -> None:
         """Drop the bind groups of textures that none of `textures` is any more."""

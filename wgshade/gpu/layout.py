@@ -82,6 +82,13 @@ NORMALISE_MODES: dict[str, int] = {"NORMALISE_SATURATE": 0, "NORMALISE_CLAMP": 1
                                    "NORMALISE_MAX": 2, "NORMALISE_FRAME": 3,
                                    "NORMALISE_SEQUENCE": 4}
 
+# The solid textures' buffer (solid_textures, an array of f32; wgshade/gpu/solid_textures.py):
+# Rayshade's noise tables at fixed places, then each textured object's records (a texture
+# each, TEXTURE_RECORD floats), the checkers' surfaces (a Material's floats each) and the
+# colour maps (256 RGBA entries each).
+TEXTURE_LAYOUT: dict[str, int] = {"NOISE_HASH": 0, "NOISE_RANDOM": 4096,
+                                  "TEXTURE_RECORDS": 4096 + 272, "TEXTURE_RECORD": 24}
+
 
 def normalise_mode_id(mode: str) -> int:
     return NORMALISE_MODES[f"NORMALISE_{mode.upper()}"]

@@ -92,6 +92,7 @@ class Model:
     fresnel: str = "exact"
     radiosity: bool = False   # vertex colours are a radiosity solution (RADIOSITY)
     translucent: bool = False   # some surface lets lights behind it through (TRANSLUCENT)
+    texture_kinds: int = 0   # bit k: some object has a solid texture of kind k (TEXTURE_KINDS)
 
     def constants(self) -> dict[str, float]:
         return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
@@ -103,7 +104,8 @@ class Model:
                                           and self.specular == "blinn") else 0,
                 "FRESNEL_SCHLICK": 1 if self.fresnel == "schlick" else 0,
                 "RADIOSITY": 1 if self.radiosity else 0,
-                "TRANSLUCENT": 1 if self.translucent else 0}
+                "TRANSLUCENT": 1 if self.translucent else 0,
+                "TEXTURE_KINDS": self.texture_kinds}
 
 
 # The model the passes that light nothing are compiled with (covered_runs.wgsl's finders): no

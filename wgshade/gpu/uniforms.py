@@ -14,9 +14,12 @@ from wgshade.gpu.geometry import Draw, SceneGeometry
 from wgshade.gpu.kept import KeptByIdentity
 from wgshade.gpu.layout import LIGHT_KINDS, MATERIAL_STRIDE, MAX_DEFERRED_OBJECTS, MAX_LIGHTS
 from wgshade.gpu.shaders import Model, light_capacity
+from wgshade.gpu.solid_textures import texture_data, texture_kinds, texture_starts
 from wgshade.model.illumination import power_table
+from wgshade.model.textures import checker_surfaces
 from wgshade.scene.camera import Camera
 from wgshade.scene.errors import InputError
+from wgshade.scene.materials import Material
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import RenderOptions
 from wgshade.trace.offsets import RAY_OFFSET_SHARE
@@ -43,7 +46,13 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
     return Model(light_kinds(scene), options.specular, options.power, options.viewer,
                  options.normalise == "clamp", options.model, options.fresnel,
                  options.radiosity,
-                 any(obj.material.translucency > 0.0 for obj in scene.objects))
+                 any(material.translucency > 0.0 for material in scene_surfaces(scene)),
+                 texture_kinds(scene))
+
+
+def scene_surfaces(scene: Scene) -> list[Material]:
+    """Every surface the scene's objects may show: their materials and their checkers'."""
+    return [surface for obj in scene.objects for surface in checker_surfaces(obj.material)]
 
 
 def depth_span_offset(camera: Camera, near: float, far: float) -> float:
@@ -152,22 +161,30 @@ def light_rows(scene: Scene, origin: np.ndarray) -> np.ndarray:
 def material_rows(scene: Scene, geometry: SceneGeometry) -> np.ndarray:
     """Each object's material row (at least one row)."""
     table = np.zeros(max(len(scene.objects), 1), layout.dtype(layout.MATERIAL))
+    starts = texture_starts(scene)
     for index, (row, obj) in enumerate(zip(table, scene.objects)):
-        # w: the object's index, which the colour pass's object output reads
-        row["ambient"] = (*obj.material.ambient, float(index))
-        # w: the object's first face, by which surface_faces.wgsl tells objects apart
-        row["diffuse"] = (*obj.material.diffuse, float(geometry.draws[index].first_face))
-        row["specular"] = (*obj.material.specular, obj.material.specpow)
-        row["surface"] = (float(obj.material.shadowed), obj.material.reflect,
-                          obj.material.transp, obj.material.index)
-        row["body"] = (*obj.material.body, obj.material.extinct)
-        n, k = obj.material.complex_index()
-        row["physical"] = (*n, obj.material.roughness)
-        row["extinction"] = (*k, float(obj.material.conductor is not None))
-        diffuse_through, highlight_through = obj.material.translucent_light
-        row["translucent"] = (*diffuse_through, obj.material.stexp)
-        row["transmitted"] = (*highlight_through, 0.0)
+        fill_material_row(row, obj.material, index, geometry.draws[index].first_face,
+                          starts[index])
     return table
+
+
+def fill_material_row(row: np.ndarray, material: Material, index: int, first_face: int,
+                      textures: int) -> None:
+    """One material's row: `index` the object's (the colour pass's object output and the
+    table of powers read it), `first_face` its first face (by which surface_faces.wgsl tells
+    objects apart), `textures` where its solid textures begin in solid_textures (0: none)."""
+    row["ambient"] = (*material.ambient, float(index))
+    row["diffuse"] = (*material.diffuse, float(first_face))
+    row["specular"] = (*material.specular, material.specpow)
+    row["surface"] = (float(material.shadowed), material.reflect, material.transp,
+                      material.index)
+    row["body"] = (*material.body, material.extinct)
+    n, k = material.complex_index()
+    row["physical"] = (*n, material.roughness)
+    row["extinction"] = (*k, float(material.conductor is not None))
+    diffuse_through, highlight_through = material.translucent_light
+    row["translucent"] = (*diffuse_through, material.stexp)
+    row["transmitted"] = (*highlight_through, float(textures))
 
 
 def write_scene_data(context: GpuContext, scene: Scene, geometry: SceneGeometry,
@@ -186,6 +203,10 @@ def write_scene_data(context: GpuContext, scene: Scene, geometry: SceneGeometry,
     context.write_uniform(context.materials, slots)
     if len(table) <= MAX_DEFERRED_OBJECTS:
         context.write_uniform(context.material_table, table)
+    textures = texture_data(scene, geometry)
+    if textures.tobytes() != context.texture_bytes:
+        context.solid_textures = context.upload(textures, context.wgpu.BufferUsage.STORAGE)
+        context.texture_bytes = textures.tobytes()
     powers = tuple(obj.material.specpow for obj in scene.objects)
     if power == "table" and powers != context.table_powers:
         context.power_table = context.upload(power_table(powers),

@@ -12,6 +12,7 @@ import numpy as np
 
 from wgshade.scene.errors import RGB, InputError, SceneWarning, _vec3
 from wgshade.scene.options import PHYSICAL_DEFAULT_INDEX
+from wgshade.scene.textures import SolidTexture
 
 
 @dataclass
@@ -21,7 +22,8 @@ class Material:
     `ambient`, `diffuse` and `specular` are the products Ka*Ca, Kd*Cd and Ks*Cs of the notes.
     `reflect` weights what a mirrored ray sees, in the trace mode (the raster modes cast none).
     `texture` (H, W, 3 or 4; 8-bit, or 0 to 1), row 0 the image's top: the surface's colour
-    over the mesh's uvs, which scales ambient and diffuse as vertex colours do.
+    over the mesh's uvs, which scales ambient and diffuse as vertex colours do. `textures`:
+    Rayshade's solid textures, evaluated at each shading point.
     The defaults are Rayshade's default surface (its surfdef.c), the one default of wgshade:
     for objects of scene files with no surface, bare mesh files and the API alike.
     """
@@ -54,8 +56,14 @@ class Material:
     translucency: float = 0.0
     translucent: RGB = (0.0, 0.0, 0.0)
     stexp: float = 0.0
+    # Rayshade's solid textures (`texture checker|marble|wood|fbm|bump|fbmbump ...`), applied
+    # in order at each shading point (wgshade/scene/textures.py).
+    textures: tuple[SolidTexture, ...] = field(default=(), compare=False, repr=False)
 
     def __post_init__(self) -> None:
+        self.textures = tuple(self.textures)
+        if not all(isinstance(texture, SolidTexture) for texture in self.textures):
+            raise InputError("a material's textures must be wgshade SolidTextures")
         if self.texture is not None:
             self.texture = _texture_texels(self.texture, self.name or "material")
         self.ambient = _vec3(self.ambient, "material ambient")

@@ -7,7 +7,10 @@
 // the pipeline's light count, and the material is chosen per draw by a dynamic offset.
 @group({{scene}}) @binding({{scene.frame}}) var<uniform> frame: Frame;
 @group({{scene}}) @binding({{scene.lights}}) var<uniform> lights: array<Light, {{LIGHT_CAPACITY}}>;
-@group({{scene}}) @binding({{scene.material}}) var<uniform> material: Material;
+@group({{scene}}) @binding({{scene.material}}) var<uniform> drawn_material: Material;
+// The material illuminate() reads: the drawn object's (each entry point begins with
+// `material = drawn_material`), or a solid texture's surface put in its place (textures.wgsl).
+var<private> material: Material;
 @group({{scene}}) @binding({{scene.positions}}) var<storage, read> positions: array<f32>;
 @group({{scene}}) @binding({{scene.indices}}) var<storage, read> indices: array<u32>;
 // Each vertex's own colour (a mesh's vertex colours, 1 where a mesh has none), read only by
@@ -19,6 +22,8 @@ override COLOURED: bool = false;
 @group({{scene}}) @binding({{scene.uvs}}) var<storage, read> uvs: array<f32>;
 // cos^n tabulated per object (illumination.power_table), read only with `power table`.
 @group({{scene}}) @binding({{scene.power_table}}) var<storage, read> power_table: array<f32>;
+// Rayshade's noise tables and the scene's solid textures (wgshade/gpu/solid_textures.py).
+@group({{scene}}) @binding({{scene.solid_textures}}) var<storage, read> solid_textures: array<f32>;
 @group({{texture}}) @binding({{texture.texture}}) var surface_texture: texture_2d<f32>;
 @group({{texture}}) @binding({{texture.sampler}}) var surface_sampler: sampler;
 override TEXTURED: bool = false;

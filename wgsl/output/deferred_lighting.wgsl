@@ -16,6 +16,8 @@
 // A uniform array, not a storage one: llvmpipe reads storage buffers one lane at a time.
 @group({{lighting}}) @binding({{lighting.materials}}) var<uniform> materials: array<Material, {{MATERIAL_CAPACITY}}>;
 @group({{lighting}}) @binding({{lighting.power_table}}) var<storage, read> power_table: array<f32>;
+// Rayshade's noise tables and the scene's solid textures (wgshade/gpu/solid_textures.py).
+@group({{lighting}}) @binding({{lighting.solid_textures}}) var<storage, read> solid_textures: array<f32>;
 // The scene's count of materials, up to PICKED_MATERIALS; one more stands for any more.
 const MATERIAL_COUNT: u32 = {{MATERIAL_COUNT}}u;
 
@@ -76,9 +78,10 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
                             select(vec3f(0.0), surface_normal(texel), depth_value > 0.0),
                             depth_value > 0.0);
     // plus, in the trace mode, what the mirror reflects (untraced.wgsl, trace.wgsl)
+    // (seen.colour: the solid textures' colour there, which scale ambient and diffuse)
     let colour = reflected(seen.point, seen.normal,
                            illuminate(seen.point, seen.normal,
-                                      pixel_colour(seen.point, seen.normal)));
+                                      pixel_colour(seen.point, seen.normal) * seen.colour));
     note_loop_limit();   // (the trace mode's: whether llvmpipe cut its loops short)
     return select(vec4f(0.0), vec4f(colour, 1.0), seen.covered);
 }

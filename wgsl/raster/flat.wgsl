@@ -1,4 +1,4 @@
-//! import common, illumination, lit
+//! import common, illumination, lit, textures
 // Constant shading: the model once per face, at its centroid, with its geometric normal.
 // Each face has a vertex of its own as its first corner, the provoking vertex of flat
 // interpolation, which carries the face's centroid and normal; the face's other corners are
@@ -13,10 +13,15 @@ fn vs_main(@location(0) position: vec3f, @location(1) centroid: vec3f,
     out.clip = to_clip(position);
     // Every vertex lights, branch-free: under a branch lavapipe lit the provoking vertices
     // more slowly than it lights them all (see normalise.wgsl).
-    out.front = illuminate(centroid, face_normal, colour);
+    // (each side's solid textures at the centroid: they may change the material and normal)
+    material = drawn_material;
+    let front = solid_textured(centroid, face_normal);
+    out.front = illuminate(centroid, front.normal, colour * front.colour);
     out.back = vec3f(0.0);
     if (TWO_SIDED) {
-        out.back = illuminate(centroid, -face_normal, colour);
+        material = drawn_material;
+        let back = solid_textured(centroid, -face_normal);
+        out.back = illuminate(centroid, back.normal, colour * back.colour);
     }
     lit_texture(&out, centroid, face_normal, vertex);
     return out;

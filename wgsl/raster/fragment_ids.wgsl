@@ -9,5 +9,6 @@ struct ShadedWithIds {
 @fragment
 fn fs_ids(vertex: {{VARYINGS}}, @builtin(front_facing) is_front: bool,
           @builtin(primitive_index) face: u32) -> ShadedWithIds {
+    material = drawn_material;
     return ShadedWithIds(shade(vertex, is_front), vec2i(i32(material.ambient.w), i32(face)));
 }

@@ -19,6 +19,7 @@ struct ScanVertex {
 
 @vertex
 fn vs_main(@builtin(vertex_index) corner_index: u32) -> ScanVertex {
+    material = drawn_material;
     var out: ScanVertex;
     let vertex = indices[corner_index];
     let polygon = polygons[corner_index / 3u];

@@ -1,4 +1,4 @@
-//! import lighting_bindings, deferred_lighting, covered_runs, bvh, solids, shapes
+//! import lighting_bindings, deferred_lighting, covered_runs, bvh, solids, shapes, textures
 //! provides rays
 // The trace mode's rays (through bvh.wgsl's hierarchies, solids.wgsl's scene): the scene's
 // corners and vertex normals.
@@ -189,6 +189,7 @@ struct Surface {
     facing: vec3f,
     entering: bool,
     colour: vec3f,   // illuminate()'s colour there: 1, or with radiosity the solution's
+    textured: vec3f,   // (of which the solid textures' colour)
 }
 
 fn trace_colour(vertex: u32) -> vec3f {
@@ -218,7 +219,9 @@ fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
         }
     }
     let entering = dot(shading, direction) < 0.0;
-    return Surface(at, select(-shading, shading, entering), entering, colour);
+    // (the solid textures at the hit, after the normal is turned, as Rayshade applies them)
+    let textured = solid_textured(at, select(-shading, shading, entering));
+    return Surface(at, textured.normal, entering, colour * textured.colour, textured.colour);
 }
 
 // illuminate()'s colour at a pixel's point: 1, or with radiosity the solution's there, found
@@ -398,11 +401,12 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
 // object in a solid (the raster modes draw their union), the nearest surface on the eye's ray
 // from there; in a scene with exact shapes (whose rims no tessellation draws), the nearest
 // surface on the pixel's ray from the eye (`point`: any point on that ray). `covered`:
-// whether it sees anything.
+// whether it sees anything; `colour`: the solid textures' there.
 struct Seen {
     point: vec3f,
     normal: vec3f,
     covered: bool,
+    colour: vec3f,
 }
 
 fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen {
@@ -419,20 +423,21 @@ fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen
         }
         let hit = nearest_hit(start, view_ray);
         if (hit.t >= MISSED) {
-            return Seen(point, vec3f(0.0), false);
+            return Seen(point, vec3f(0.0), false, vec3f(1.0));
         }
         let surface = hit_surface(start, view_ray, hit);
-        return Seen(surface.at, surface.facing, true);
+        return Seen(surface.at, surface.facing, true, surface.textured);
     }
     if (!SOLIDS || !covered || !in_a_solid(object)) {
-        return Seen(point, normal, covered);
+        let textured = solid_textured(point, normal);
+        return Seen(point, textured.normal, covered, textured.colour);
     }
     let view_ray = eye_ray(point);
     let start = point - view_ray * (2.0 * offset_at(point));
     let hit = nearest_hit(start, view_ray);
     if (hit.t >= MISSED) {
-        return Seen(point, vec3f(0.0), false);
+        return Seen(point, vec3f(0.0), false, vec3f(1.0));
     }
     let surface = hit_surface(start, view_ray, hit);
-    return Seen(surface.at, surface.facing, true);
+    return Seen(surface.at, surface.facing, true, surface.textured);
 }

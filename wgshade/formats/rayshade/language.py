@@ -11,6 +11,7 @@ from wgshade.formats.rayshade.tokens import Token
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Csg, Mesh
+from wgshade.scene.textures import SolidTexture
 
 SURFACE_PROPERTIES = {"ambient": 3, "diffuse": 3, "specular": 3, "specpow": 1, "reflect": 1,
                       "transp": 1, "index": 1, "body": 3, "extinct": 1, "translu": 5,
@@ -43,6 +44,11 @@ FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asi
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
              "dtor": math.radians, "rtod": math.degrees}
 NAMED_CONSTANTS = {"PI": math.pi, "pi": math.pi}
+# Rayshade's textures that wgshade parses and does not draw, with what the warning says.
+UNDRAWN_TEXTURES = {
+    "stripe": "it needs Rayshade's mappings", "cloud": "not yet", "sky": "not yet",
+    "blotch": "not yet", "windy": "not yet", "mount": "not yet",
+    "gloss": "its blur is not traced", "image": "image textures are not read"}
 # Rayshade's DefaultSurface (surfdef.c), for objects given no surface: the API's Material().
 DEFAULT_SURFACE = Material(name="default")
 # A surface statement starts from Rayshade's SurfaceCreate(): black, specpow 15.
@@ -70,6 +76,7 @@ class Part:
     plane: tuple[np.ndarray, np.ndarray] | None = None
     solid: FileSolid | None = None
     leaf: int = -1
+    textures: tuple[SolidTexture, ...] = ()   # its own first, then its containers'
 
     def with_surface(self, surface: Material | None) -> Part:
         """The part, with `surface` where it has none of its own."""

@@ -14,7 +14,9 @@ from wgshade.formats.rayshade.language import (
     BLOCK_STATEMENTS,
     CONTAINERS,
     PRIMITIVES,
+    STATEMENT_WORDS,
     TRANSFORMS,
+    UNDRAWN_TEXTURES,
     FileSolid,
     Part,
 )
@@ -26,6 +28,7 @@ from wgshade.scene import shapes
 from wgshade.scene.errors import InputError
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import CSG_OPERATIONS, MAX_CSG_OBJECTS, Csg, Mesh
+from wgshade.scene.textures import TEXTURE_KINDS, TEXTURE_VALUES, SolidTexture
 
 
 class ObjectReader(TokenReader):
@@ -273,53 +276,115 @@ class ObjectReader(TokenReader):
         return [replace(part, solid=solid, leaf=leaf) for leaf, part in enumerate(parts)]
 
     def transforms(self, parts: list[Part]) -> list[Part]:
-        """The transforms written after an object, applied to it. As in Rayshade's grammar,
-        those written after a `texture` belong to that texture (which is not drawn)."""
+        """The transforms written after an object, applied to it, then its textures. As in
+        Rayshade's grammar (Object Transforms Texture*), the transforms written after a
+        `texture` belong to that texture."""
         matrix = np.eye(4)
-        textured = False
-        while (token := self.peek()) is not None and token.text in TRANSFORMS + ("texture",):
+        while (token := self.peek()) is not None and token.text in TRANSFORMS:
             self.position += 1
-            step = np.eye(4)
-            if token.text == "translate":
-                step[:3, 3] = self.vector("translation")
-            elif token.text == "scale":
-                factors = self.vector("scale factors")
-                if np.any(factors == 0):
-                    raise ParseError(token, "scale factors must not be zero")
-                step[:3, :3] = np.diag(factors)
-            elif token.text == "rotate":
-                axis = self.vector("rotation axis")
-                angle = math.radians(self.number("rotation angle"))
-                if np.linalg.norm(axis) == 0:
-                    raise ParseError(token, "rotation axis must not be zero")
-                step[:3, :3] = rotation(axis / np.linalg.norm(axis), angle)
-            elif token.text == "transform":
-                values = self.numbers(9, "transform value")
-                step[:3, :3] = np.array(values).reshape(3, 3).T  # Rayshade: row vectors
-                if self.at_number():
-                    step[:3, 3] = self.vector("transform translation")
-                if abs(np.linalg.det(step[:3, :3])) < 1e-12:
-                    raise ParseError(token, "transform matrix is singular")
-            else:
-                self.warn_once("texture", token, "textures are not rendered")
-                self.skip_texture_arguments()
-                textured = True
-                continue
-            if not textured:
-                matrix = step @ matrix
-        if np.array_equal(matrix, np.eye(4)):
-            return parts
-        moved = []
-        for part in parts:
-            if part.plane is not None:
-                point, normal = part.plane
-                moved.append(replace(part, plane=(
-                    matrix[:3, :3] @ point + matrix[:3, 3],
-                    np.linalg.inv(matrix[:3, :3]).T @ normal)))
-            else:
-                assert part.mesh is not None
-                moved.append(replace(part, mesh=transformed(part.mesh, matrix)))
+            matrix = self.transform_step(token) @ matrix
+        textures: list[SolidTexture] = []
+        while (token := self.peek()) is not None and token.text == "texture":
+            self.position += 1
+            texture = self.texture(token)
+            if texture is not None:
+                textures.append(texture)
+        moved = parts if np.array_equal(matrix, np.eye(4)) else [
+            moved_part(part, matrix) for part in parts]
+        if textures:
+            moved = [replace(part, textures=part.textures + tuple(textures)) for part in moved]
         return moved
+
+    def transform_step(self, token: Token) -> np.ndarray:
+        """One transform's matrix (4 x 4)."""
+        step = np.eye(4)
+        if token.text == "translate":
+            step[:3, 3] = self.vector("translation")
+        elif token.text == "scale":
+            factors = self.vector("scale factors")
+            if np.any(factors == 0):
+                raise ParseError(token, "scale factors must not be zero")
+            step[:3, :3] = np.diag(factors)
+        elif token.text == "rotate":
+            axis = self.vector("rotation axis")
+            angle = math.radians(self.number("rotation angle"))
+            if np.linalg.norm(axis) == 0:
+                raise ParseError(token, "rotation axis must not be zero")
+            step[:3, :3] = rotation(axis / np.linalg.norm(axis), angle)
+        else:  # transform
+            values = self.numbers(9, "transform value")
+            step[:3, :3] = np.array(values).reshape(3, 3).T  # Rayshade: row vectors
+            if self.at_number():
+                step[:3, 3] = self.vector("transform translation")
+            if abs(np.linalg.det(step[:3, :3])) < 1e-12:
+                raise ParseError(token, "transform matrix is singular")
+        return step
+
+    def texture(self, start: Token) -> SolidTexture | None:
+        """`texture NAME ARGS... [TRANSFORMS]`: a solid texture in the space of the object it
+        follows (None for the textures that are parsed and not drawn, with a warning)."""
+        name = self.word("a texture name")
+        if name.text in UNDRAWN_TEXTURES:
+            self.warn_once(f"texture {name.text}", name,
+                           f"texture '{name.text}' is not drawn ({UNDRAWN_TEXTURES[name.text]})")
+            self.skip_texture_arguments()
+            while (token := self.peek()) is not None and token.text in TRANSFORMS:
+                self.position += 1
+                self.transform_step(token)
+            return None
+        if name.text not in TEXTURE_KINDS:
+            raise ParseError(name, f"unknown texture {name.text!r}; choose one of "
+                                   f"{', '.join(TEXTURE_KINDS + tuple(UNDRAWN_TEXTURES))}")
+        surface = self.surface_spec(required=True) if name.text == "checker" else None
+        values = [self.number(f"{name.text} {value}") for value in TEXTURE_VALUES[name.text]]
+        colormap = None
+        if name.text in ("marble", "fbm") and (token := self.peek()) is not None and (
+                token.kind == "string" or (token.kind == "word"
+                                           and token.text not in STATEMENT_WORDS)):
+            self.position += 1
+            colormap = read_colormap(token)
+        matrix = np.eye(4)
+        while (token := self.peek()) is not None and token.text in TRANSFORMS:
+            self.position += 1
+            matrix = self.transform_step(token) @ matrix
+        try:
+            return SolidTexture(name.text, np.linalg.inv(matrix), tuple(values), surface,
+                                colormap)
+        except InputError as error:
+            raise ParseError(name, str(error)) from None
+
+
+def moved_part(part: Part, matrix: np.ndarray) -> Part:
+    """A part moved by `matrix` (4 x 4), its textures with it."""
+    textures = tuple(texture.moved(matrix) for texture in part.textures)
+    if part.plane is not None:
+        point, normal = part.plane
+        return replace(part, textures=textures, plane=(
+            matrix[:3, :3] @ point + matrix[:3, 3], np.linalg.inv(matrix[:3, :3]).T @ normal))
+    assert part.mesh is not None
+    return replace(part, textures=textures, mesh=transformed(part.mesh, matrix))
+
+
+def read_colormap(token: Token) -> np.ndarray:
+    """A colour map file (textaux.c's ColormapRead): up to 256 lines of R G B, 0 to 255,
+    relative to the scene file; the entries it leaves out are black."""
+    name = token.text[1:-1] if token.kind == "string" else token.text
+    path = os.path.join(os.path.dirname(token.file), name)
+    colours = np.zeros((256, 3))
+    try:
+        with open(path, encoding="utf-8", errors="replace") as stream:
+            lines = stream.readlines()
+    except OSError as error:
+        raise ParseError(token, f"cannot read colour map {name!r} ({error.strerror})") from None
+    for number, line in enumerate(lines[:256]):
+        try:
+            colours[number] = [int(word) for word in line.split()[:3]]
+            if len(line.split()) < 3:
+                raise ValueError
+        except ValueError:
+            raise ParseError(token, f"colour map {name!r}, line {number + 1}: expected three "
+                                    f"whole numbers R G B") from None
+    return colours / 255.0
 
 
 def placed_anew(parts: list[Part]) -> list[Part]:

@@ -259,8 +259,7 @@ class TokenReader:
             self.position += 1
 
     def skip_texture_arguments(self) -> None:
-        """A texture's name and arguments, whatever they are (numbers, words, file names
-        quoted or not), up to the next statement, transform or texture."""
-        self.next("a texture name")
+        """A texture's arguments (after its name), whatever they are (numbers, words, file
+        names quoted or not), up to the next statement, transform or texture."""
         while (token := self.peek()) is not None and token.text not in STATEMENT_WORDS:
             self.position += 1

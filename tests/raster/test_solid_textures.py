@@ -1,0 +1,121 @@
+"""Rayshade's solid textures on the device (wgsl/model/textures.wgsl, noise.wgsl) against their
+numpy twins (wgshade/model/textures.py) evaluated at the points the numpy ray caster finds:
+per pixel in Phong (deferred, and lit in the render pass) and the trace mode, per vertex in
+Gouraud and per face in flat shading."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from reference import same_within
+
+from scenes import _facing, hits_for, quad_mesh, quad_scene
+from wgshade.geometry.mesh import face_normals
+from wgshade.geometry.refine import subdivided
+from wgshade.model.illumination import illuminate, to_pixels, view_vectors
+from wgshade.model.textures import checker_surfaces, textured
+from wgshade.scene.materials import Material
+from wgshade.scene.objects import Mesh, Object, Scene
+from wgshade.scene.textures import SolidTexture
+
+
+def _space(scale: float, shift: float = 0.0) -> np.ndarray:
+    """World to texture: scaled by `scale`, then moved by `shift` along every axis."""
+    matrix = np.diag([scale, scale, scale, 1.0])
+    matrix[:3, 3] = shift
+    return matrix
+
+
+BLUE = Material(ambient=(0.0, 0.05, 0.1), diffuse=(0.1, 0.3, 0.8), specular=(0.2, 0.2, 0.2),
+                specpow=5.0)
+TEXTURES = {
+    "checker": SolidTexture("checker", _space(2.5, 0.1), surface=BLUE),
+    "marble": SolidTexture("marble", _space(1.5)),
+    "wood": SolidTexture("wood", _space(1.5)),
+    "fbm": SolidTexture("fbm", _space(3.0), (0.5, 1.0, 0.5, 2.0, 4, -0.3)),
+    "fbm-map": SolidTexture("fbm", _space(3.0), (0.4, 1.0, 0.5, 2.0, 4, -0.3),
+                            colormap=np.linspace(0, 1, 256)[:, None] * [1.0, 0.6, 0.2]),
+    "bump": SolidTexture("bump", _space(3.0), (0.5,)),
+    "fbmbump": SolidTexture("fbmbump", _space(3.0), (0.0, 0.4, 0.5, 2.0, 3)),
+}
+
+
+def textured_scene(*textures: SolidTexture, mesh: Mesh | None = None, size: int = 96) -> Scene:
+    scene = quad_scene(size=size)
+    material = replace(scene.objects[0].material, textures=textures)
+    return replace(scene, objects=[Object(mesh or quad_mesh(), material)])
+
+
+def expected_light(scene: Scene, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """The model with the material's textures applied at each point, by the numpy twins."""
+    material = scene.objects[0].material
+    surface = textured(material, points, normals)
+    views = view_vectors(points, scene.camera, scene.options.viewer)
+    light = np.zeros(points.shape)
+    for index, shown in enumerate(checker_surfaces(material)):
+        lit = illuminate(points, surface.normal, views, shown, scene.lights, scene.ambient,
+                         colours=surface.colour)
+        light = np.where((surface.surface == index)[..., None], lit, light)
+    return light
+
+
+def checker_cells(scene: Scene, points: np.ndarray) -> np.ndarray:
+    """Each pixel's surface (0, or k for the k-th checker's), to keep off cells' edges."""
+    material = scene.objects[0].material
+    return textured(material, points, np.zeros(points.shape)).surface
+
+
+def assert_close(image: np.ndarray, expected: np.ndarray, mask: np.ndarray,
+                 share: float = 0.0) -> None:
+    """Within a level, but for `share` of the pixels (within 3 levels: noise's 32 bits)."""
+    assert mask.sum() > 500
+    difference = np.abs(image[..., :3].astype(int) - expected.astype(int)).max(axis=-1)[mask]
+    assert (difference > 1).mean() <= share, f"{(difference > 1).sum()} of {mask.sum()}"
+    assert difference.max() <= (1 if share == 0.0 else 3), difference.max()
+
+
+@pytest.mark.parametrize("name", sorted(TEXTURES))
+@pytest.mark.parametrize("mode", ["phong", "trace"])
+def test_a_texture_per_pixel(renderer, name, mode):
+    scene = textured_scene(TEXTURES[name])
+    hits = hits_for(scene)
+    mesh = scene.objects[0].mesh
+    normals = _facing(np.broadcast_to(mesh.normals[0], hits.points.shape), hits, scene,
+                      mesh.faces)
+    expected = to_pixels(expected_light(scene, hits.points, normals), 1.0)
+    mask = hits.interior() & same_within(checker_cells(scene, hits.points))
+    image = renderer.render(scene, mode=mode)
+    assert_close(image, expected, mask, share=0.0 if name == "checker" else 0.005)
+
+
+def test_phong_lit_in_the_render_pass_draws_them_alike(renderer):
+    """Vertex colours (white) make Phong light each fragment in the render pass."""
+    scene = textured_scene(TEXTURES["checker"], TEXTURES["marble"])
+    coloured = replace(quad_mesh(), colours=np.ones((4, 3)))
+    forward = replace(scene, objects=[replace(scene.objects[0], mesh=coloured)])
+    hits = hits_for(scene)
+    mask = hits.interior() & same_within(checker_cells(scene, hits.points))
+    deferred = renderer.render(scene)[..., :3].astype(int)
+    assert_close(renderer.render(forward), deferred, mask, share=0.005)
+    untextured = renderer.render(replace(scene, objects=[Object(quad_mesh(), BLUE)]))
+    assert np.abs(deferred - untextured[..., :3])[mask].max() > 40
+
+
+def test_checker_and_marble_per_vertex_and_per_face(renderer):
+    """Gouraud: the model (textures and all) at each vertex, interpolated; flat: at each
+    face's centroid with its normal."""
+    mesh = subdivided(quad_mesh(), 6)
+    scene = textured_scene(TEXTURES["checker"], TEXTURES["marble"], mesh=mesh)
+    hits = hits_for(scene)
+    face = np.maximum(hits.face, 0)
+    vertices, faces = mesh.vertices, mesh.faces
+    normals = np.broadcast_to([0.0, 0.0, 1.0], vertices.shape)
+    at_vertices = expected_light(scene, vertices, normals)   # the eye is above the quad
+    gouraud = np.sum(hits.weights[..., None] * at_vertices[faces[face]], axis=-2)
+    centroids = vertices[faces].mean(axis=1)
+    flat = expected_light(scene, centroids, face_normals(vertices, faces))[face]
+    mask = hits.interior()
+    for mode, expected in (("gouraud", gouraud), ("flat", flat)):
+        assert_close(renderer.render(scene, mode=mode), to_pixels(expected, 1.0), mask)

@@ -1,0 +1,93 @@
+"""The solid textures' buffer (solid_textures, read by wgsl/model/textures.wgsl): Rayshade's
+noise tables, then each textured object's textures, one record each, the checkers' surfaces
+and the colour maps, as 32-bit floats (indices are whole floats, exact below 2^24).
+
+A record (layout.TEXTURE_LAYOUT's TEXTURE_RECORD floats): its kind (1 + its index in
+TEXTURE_KINDS), 1 where it is its object's last, where its checker's surface begins, where
+its colour map begins (-1 for none); the 3 x 4 matrix that takes the device's points (relative
+to the scene's origin) into its texture space, row by row; its values (fbm's omega in place of
+h). A material row's transmitted.w is where its object's records begin (0: none).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from wgshade.gpu import layout
+from wgshade.model.noise import noise_tables
+from wgshade.scene.objects import Scene
+from wgshade.scene.textures import TEXTURE_KINDS, SolidTexture
+
+RECORDS = layout.TEXTURE_LAYOUT["TEXTURE_RECORDS"]
+RECORD = layout.TEXTURE_LAYOUT["TEXTURE_RECORD"]
+MATERIAL_FLOATS = layout.dtype(layout.MATERIAL).itemsize // 4
+COLORMAP_FLOATS = 256 * 4
+
+
+def texture_kinds(scene: Scene) -> int:
+    """Bit k set where some object has a texture of kind k + 1 (TEXTURE_KINDS' numbering)."""
+    kinds = {TEXTURE_KINDS.index(texture.kind) + 1
+             for obj in scene.objects for texture in obj.material.textures}
+    return sum(1 << kind for kind in kinds)
+
+
+def texture_starts(scene: Scene) -> list[int]:
+    """Where each object's records begin (0 for an object without textures)."""
+    starts, at = [], RECORDS
+    for obj in scene.objects:
+        count = len(obj.material.textures)
+        starts.append(at if count else 0)
+        at += RECORD * count
+    return starts
+
+
+def record_values(texture: SolidTexture) -> list[float]:
+    if texture.kind in ("fbm", "fbmbump"):
+        values = list(texture.values)
+        values[2] = texture.omega   # h's place
+        return values
+    return list(texture.values)
+
+
+def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """The whole buffer for the scene drawn from `geometry` (its origin, its draws' faces)."""
+    from wgshade.gpu.uniforms import fill_material_row
+
+    hashes, randoms = noise_tables()
+    starts = texture_starts(scene)
+    textures = [(index, texture, place == len(obj.material.textures) - 1)
+                for index, obj in enumerate(scene.objects)
+                for place, texture in enumerate(obj.material.textures)]
+    records = np.zeros((len(textures), RECORD))
+    surfaces = np.zeros(sum(texture.surface is not None for _, texture, _ in textures),
+                        layout.dtype(layout.MATERIAL))
+    colormaps = np.zeros((sum(texture.colormap is not None for _, texture, _ in textures),
+                          256, 4))
+    surfaces_at = RECORDS + RECORD * len(textures)
+    colormaps_at = surfaces_at + MATERIAL_FLOATS * len(surfaces)
+    origin = np.eye(4)
+    origin[:3, 3] = geometry.origin
+    surface_count = colormap_count = 0
+    for number, (index, texture, last) in enumerate(textures):
+        record = records[number]
+        record[0] = TEXTURE_KINDS.index(texture.kind) + 1
+        record[1] = float(last)
+        record[3] = -1.0
+        if texture.surface is not None:
+            fill_material_row(surfaces[surface_count], texture.surface, index,
+                              geometry.draws[index].first_face, starts[index])
+            record[2] = surfaces_at + MATERIAL_FLOATS * surface_count
+            surface_count += 1
+        if texture.colormap is not None:
+            colormaps[colormap_count, :, :3] = texture.colormap
+            record[3] = colormaps_at + COLORMAP_FLOATS * colormap_count
+            colormap_count += 1
+        record[4:16] = (texture.to_texture @ origin)[:3].reshape(-1)
+        values = record_values(texture)
+        record[16:16 + len(values)] = values
+    head = np.zeros(RECORDS)
+    head[:len(hashes)] = hashes
+    head[layout.TEXTURE_LAYOUT["NOISE_RANDOM"]:][:len(randoms)] = randoms
+    return np.concatenate([head, records.reshape(-1),
+                           surfaces.view(np.float32).reshape(-1).astype(np.float64),
+                           colormaps.reshape(-1)]).astype(np.float32)

@@ -40,7 +40,8 @@ BIND_GROUPS: dict[str, BindGroup] = {
     "scene": BindGroup(0, "render", (
         ("frame", UNIFORM), ("lights", UNIFORM), ("material", DYNAMIC_MATERIAL),
         ("positions", READ_ONLY), ("indices", READ_ONLY), ("colours", READ_ONLY),
-        ("uvs", READ_ONLY), ("power_table", READ_ONLY), ("solid_textures", READ_ONLY))),
+        ("uvs", READ_ONLY), ("power_table", READ_ONLY), ("solid_textures", READ_ONLY),
+        ("texture_head", UNIFORM))),
     # Screen-space and scan-line interpolation: vertex normals and each face's polygon corners.
     "polygons": BindGroup(1, "render", (("normals", READ_ONLY), ("polygons", READ_ONLY))),
     # The wire frame's bands along boundaries and silhouettes.
@@ -59,7 +60,8 @@ BIND_GROUPS: dict[str, BindGroup] = {
     # the noise's tables and the solid textures (solid_textures.py).
     "lighting": BindGroup(1, "compute", (
         ("frame", UNIFORM), ("lights", UNIFORM), ("materials", UNIFORM),
-        ("power_table", READ_ONLY), ("solid_textures", READ_ONLY))),
+        ("power_table", READ_ONLY), ("solid_textures", READ_ONLY),
+        ("texture_head", UNIFORM))),
     # The trace mode's hierarchy (nodes, triangles, their faces), the scene's vertex normals,
     # corners and colours, its trees and CSG solids, and its exact shapes (bvh.wgsl,
     # trace.wgsl, solids.wgsl, shapes.wgsl).

@@ -200,7 +200,8 @@ def _constants() -> dict[str, str]:
             "TEXTURE_LAYOUT": layout.wgsl_constants(layout.TEXTURE_LAYOUT) + "\n" +
             layout.wgsl_constants({f"TEXTURE_{kind.upper()}": number + 1
                                    for number, kind in enumerate(TEXTURE_KINDS)}),
-            "RAY_OFFSET_SHARE": f"{RAY_OFFSET_SHARE:.10f}"}
+            "RAY_OFFSET_SHARE": f"{RAY_OFFSET_SHARE:.10f}",
+            "TEXTURE_HEAD_WORDS": str(layout.TEXTURE_HEAD_FLOATS // 4)}
 
 
 def compose(requested: Sequence[str], substitutions: Mapping[str, str],

@@ -55,6 +55,9 @@ class GpuContext:
         # the bytes they were made of
         self.solid_textures = self.upload(np.zeros(4, np.float32), usage.STORAGE)
         self.texture_bytes = b""
+        # Its first 64 KiB again, as a uniform (textures.wgsl's texture_head): llvmpipe
+        # gathers a uniform array's words at once, a storage buffer's a lane at a time
+        self.texture_head = self.uniform(layout.TEXTURE_HEAD_FLOATS * 4)
         self.empty_group = gpu.create_bind_group(layout=self.pipelines.empty_layout, entries=[])
         # glTF's defaults: linear filtering, repeating beyond 0..1.
         self._sampler = gpu.create_sampler(address_mode_u="repeat", address_mode_v="repeat",
@@ -144,7 +147,8 @@ class GpuContext:
             "positions": {"buffer": positions}, "indices": {"buffer": indices},
             "colours": {"buffer": colours}, "uvs": {"buffer": uvs},
             "power_table": {"buffer": self.power_table},
-            "solid_textures": {"buffer": self.solid_textures}})
+            "solid_textures": {"buffer": self.solid_textures},
+            "texture_head": {"buffer": self.texture_head}})
 
     def lighting_group(self) -> Any:
         """Frame, lights and materials for the output pass of deferred lighting."""
@@ -152,7 +156,8 @@ class GpuContext:
             "frame": {"buffer": self.frame_buffer}, "lights": {"buffer": self.lights},
             "materials": {"buffer": self.material_table},
             "power_table": {"buffer": self.power_table},
-            "solid_textures": {"buffer": self.solid_textures}})
+            "solid_textures": {"buffer": self.solid_textures},
+            "texture_head": {"buffer": self.texture_head}})
 
     def keep_textures(self, textures: list[np.ndarray | None]) -> None:
         """Drop the bind groups of textures that none of `textures` is any more."""

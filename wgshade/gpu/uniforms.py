@@ -206,6 +206,9 @@ def write_scene_data(context: GpuContext, scene: Scene, geometry: SceneGeometry,
     textures = texture_data(scene, geometry)
     if textures.tobytes() != context.texture_bytes:
         context.solid_textures = context.upload(textures, context.wgpu.BufferUsage.STORAGE)
+        head = np.zeros(layout.TEXTURE_HEAD_FLOATS, np.float32)
+        head[:min(len(textures), len(head))] = textures[:len(head)]
+        context.write_uniform(context.texture_head, head)
         context.texture_bytes = textures.tobytes()
     powers = tuple(obj.material.specpow for obj in scene.objects)
     if power == "table" and powers != context.table_powers:

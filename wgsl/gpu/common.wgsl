@@ -24,6 +24,8 @@ override COLOURED: bool = false;
 @group({{scene}}) @binding({{scene.power_table}}) var<storage, read> power_table: array<f32>;
 // Rayshade's noise tables and the scene's solid textures (wgshade/gpu/solid_textures.py).
 @group({{scene}}) @binding({{scene.solid_textures}}) var<storage, read> solid_textures: array<f32>;
+// Its first TEXTURE_HEAD_FLOATS again, where llvmpipe gathers them at once (textures.wgsl).
+@group({{scene}}) @binding({{scene.texture_head}}) var<uniform> texture_head: array<vec4f, {{TEXTURE_HEAD_WORDS}}>;
 @group({{texture}}) @binding({{texture.texture}}) var surface_texture: texture_2d<f32>;
 @group({{texture}}) @binding({{texture.sampler}}) var surface_sampler: sampler;
 override TEXTURED: bool = false;

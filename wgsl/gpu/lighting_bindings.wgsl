@@ -8,3 +8,4 @@
 //! var material
 //! var power_table
 //! var solid_textures
+//! var texture_head

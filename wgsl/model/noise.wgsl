@@ -7,12 +7,15 @@
 {{TEXTURE_LAYOUT}}
 const LATTICE_OFFSET: i32 = 1000000;
 
+// (always in the buffer's head, which a uniform holds: see texture_value, textures.wgsl)
 fn noise_table(index: u32) -> u32 {
-    return u32(solid_textures[NOISE_HASH + index]);
+    let at = NOISE_HASH + index;
+    return u32(texture_head[at / 4u][at % 4u]);
 }
 
 fn noise_random(index: u32) -> f32 {
-    return solid_textures[NOISE_RANDOM + index];
+    let at = NOISE_RANDOM + index;
+    return texture_head[at / 4u][at % 4u];
 }
 
 // The point's lattice cell (offset as Rayshade's), its fraction in the cell, and the s-curves.

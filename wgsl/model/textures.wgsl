@@ -11,11 +11,20 @@ struct Textured {
     colour: vec3f,   // what scales the surface's ambient and diffuse colours
 }
 
+// The buffer's float at `at`: from the uniform that holds its head where it lies there
+// (llvmpipe gathers a uniform's words at once; a storage buffer it reads a lane at a time).
 fn texture_value(at: u32) -> f32 {
+    if (at < TEXTURE_HEAD_FLOATS) {
+        return texture_head[at / 4u][at % 4u];
+    }
     return solid_textures[at];
 }
 
+// The four floats from `at`, a multiple of 4 (every record, surface and colour map is).
 fn texture_vector(at: u32) -> vec4f {
+    if (at < TEXTURE_HEAD_FLOATS) {
+        return texture_head[at / 4u];
+    }
     return vec4f(solid_textures[at], solid_textures[at + 1u], solid_textures[at + 2u],
                  solid_textures[at + 3u]);
 }

@@ -18,6 +18,8 @@
 @group({{lighting}}) @binding({{lighting.power_table}}) var<storage, read> power_table: array<f32>;
 // Rayshade's noise tables and the scene's solid textures (wgshade/gpu/solid_textures.py).
 @group({{lighting}}) @binding({{lighting.solid_textures}}) var<storage, read> solid_textures: array<f32>;
+// Its first TEXTURE_HEAD_FLOATS again, where llvmpipe gathers them at once (textures.wgsl).
+@group({{lighting}}) @binding({{lighting.texture_head}}) var<uniform> texture_head: array<vec4f, {{TEXTURE_HEAD_WORDS}}>;
 // The scene's count of materials, up to PICKED_MATERIALS; one more stands for any more.
 const MATERIAL_COUNT: u32 = {{MATERIAL_COUNT}}u;
 

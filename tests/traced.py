@@ -14,7 +14,7 @@ from wgshade.model.illumination import illuminate, normalise, to_pixels, view_ve
 from wgshade.scene.camera import Camera
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
-from wgshade.scene.objects import Object, Scene
+from wgshade.scene.objects import Csg, Mesh, Object, Scene
 from wgshade.trace.offsets import RAY_OFFSET_SHARE
 
 BALL = Material(ambient=(0.1, 0.05, 0.05), diffuse=(0.8, 0.3, 0.2), specular=(0.5, 0.5, 0.5),
@@ -131,3 +131,119 @@ def nearest(origins: np.ndarray, directions: np.ndarray, vertices: np.ndarray,
         face = np.where(hit, index, face)
         weights[hit] = np.stack([u, v], axis=-1)[hit]
     return best, face, weights
+
+
+def ray_crossings(origins: np.ndarray, directions: np.ndarray, corners: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Each ray's (N) distance to each triangle (F, 3 corners, 3): t (N, F), inf where it
+    misses, and the barycentric (u, v) there. Only rays that meet the triangles' box are
+    tested."""
+    t = np.full((len(origins), len(corners)), np.inf)
+    u, v = np.zeros_like(t), np.zeros_like(t)
+    low, high = corners.min(axis=(0, 1)) - 1e-6, corners.max(axis=(0, 1)) + 1e-6
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slabs = np.stack([(low - origins) / directions, (high - origins) / directions])
+    near = np.nanmax(np.min(slabs, axis=0), axis=-1)
+    far = np.nanmin(np.max(slabs, axis=0), axis=-1)
+    rays = np.flatnonzero((near <= far) & (far > 0))
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    edge1, edge2 = b - a, c - a
+    for chunk in np.array_split(rays, max(1, len(rays) // 512)):
+        o, d = origins[chunk][:, None, :], directions[chunk][:, None, :]
+        p = np.cross(d, edge2[None])
+        det = np.sum(p * edge1[None], axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            s = o - a[None]
+            uu = np.sum(p * s, axis=-1) / det
+            q = np.cross(s, edge1[None])
+            vv = np.sum(d * q, axis=-1) / det
+            tt = np.sum(q * edge2[None], axis=-1) / det
+        hit = (np.abs(det) > 1e-12) & (uu >= 0) & (vv >= 0) & (uu + vv <= 1) & (tt > 1e-9)
+        t[chunk], u[chunk], v[chunk] = np.where(hit, tt, np.inf), uu, vv
+    return t, u, v
+
+
+def outward_normals(mesh: Mesh) -> np.ndarray:
+    """Each face's normal (F, 3), its winding's turned to agree with its corners' normals."""
+    corners = mesh.vertices[mesh.faces].astype(float)
+    winding = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    along = np.sum(winding * vertex_normals(mesh)[mesh.faces].sum(axis=1), axis=-1)
+    return np.where((along >= 0)[:, None], winding, -winding)
+
+
+def csg_holds(solid: Csg, held: list[np.ndarray]) -> np.ndarray:
+    """Whether the solid holds points, from whether each of its leaves (solid.leaves(), in
+    order) holds them."""
+    within, first = [], 0
+    for operand in solid.operands:
+        count = len(operand.leaves()) if isinstance(operand, Csg) else 1
+        part = held[first:first + count]
+        within.append(csg_holds(operand, part) if isinstance(operand, Csg) else part[0])
+        first += count
+    if solid.operation == "union":
+        return np.logical_or.reduce(within)
+    if solid.operation == "intersect":
+        return np.logical_and.reduce(within)
+    return within[0] & ~np.logical_or.reduce(within[1:])
+
+
+def csg_first_surfaces(origins: np.ndarray, directions: np.ndarray, meshes: Sequence[Mesh],
+                       solids: Sequence[Csg], reach: np.ndarray | float = np.inf
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The nearest surface on each ray before `reach` of the scene's meshes, CSG solids by
+    Rayshade's rule (csg.c): (t, object, face, (u, v), outward), object -1 where none;
+    outward -1 where the object's normal points into its solid. A leaf (an operand that is
+    not a solid: one object or a list) holds a point where its next hit on the ray goes out of
+    it (against that face's normal); a hit is the solid's surface where the solid, its other
+    leaves as they are there, holds the points on one side of the leaf and not on the other.
+    Found by every crossing of every triangle, sorted, and walked from the far end back."""
+    count = len(origins)
+    best = np.full(count, np.inf)
+    owner = np.full(count, -1)
+    face = np.zeros(count, int)
+    weights = np.zeros((count, 2))
+    outward = np.ones(count)
+    rows = np.arange(count)
+    in_solid = {index for solid in solids for index in solid.objects()}
+    for index, mesh in enumerate(meshes):
+        if index in in_solid:
+            continue
+        t, u, v = ray_crossings(origins, directions, mesh.vertices[mesh.faces].astype(float))
+        nearest = np.argmin(t, axis=1)
+        distance = t[rows, nearest]
+        better = distance < np.minimum(best, reach)
+        best[better], owner[better], face[better] = distance[better], index, nearest[better]
+        weights[better] = np.stack([u, v], -1)[rows, nearest][better]
+    for solid in solids:
+        columns = []   # per object: t, u, v, leaf, object, face, entering
+        for leaf, objects in enumerate(solid.leaves()):
+            for index in objects:
+                mesh = meshes[index]
+                t, u, v = ray_crossings(origins, directions,
+                                        mesh.vertices[mesh.faces].astype(float))
+                entering = directions @ outward_normals(mesh).T < 0
+                shape = t.shape
+                columns.append((t, u, v, np.full(shape, leaf), np.full(shape, index),
+                                np.broadcast_to(np.arange(shape[1]), shape), entering))
+        t, u, v, leaf, obj, faces, entering = (np.concatenate(parts, axis=1)
+                                               for parts in zip(*columns))
+        order = np.argsort(t, axis=1)
+        kept = max(1, int(np.isfinite(t).sum(axis=1).max()))
+        t, u, v, leaf, obj, faces, entering = (np.take_along_axis(a, order[:, :kept], 1)
+                                               for a in (t, u, v, leaf, obj, faces, entering))
+        held = [np.zeros(count, bool) for _ in solid.leaves()]
+        for column in reversed(range(kept)):
+            live = np.isfinite(t[:, column])
+            mine = leaf[:, column]
+            with_it = csg_holds(solid, [h | (mine == k) for k, h in enumerate(held)])
+            without = csg_holds(solid, [h & (mine != k) for k, h in enumerate(held)])
+            surface = live & (with_it != without) & (t[:, column] < np.minimum(best, reach))
+            # (walked from the far end: a nearer surface replaces a farther one)
+            best[surface], owner[surface] = t[surface, column], obj[surface, column]
+            face[surface] = faces[surface, column]
+            weights[surface] = np.stack([u[:, column], v[:, column]], -1)[surface]
+            outward[surface] = np.where(with_it, 1.0, -1.0)[surface]
+            for k in range(len(held)):
+                here = live & (mine == k)
+                held[k] = np.where(here, ~entering[:, column], held[k])
+    return best, owner, face, weights, outward

@@ -1,17 +1,17 @@
-"""CSG in the trace mode against an independent numpy ray tracer: every crossing of every
-object's triangles on each ray, found by testing them all, and whether a point is inside the
-solid from the objects' own shapes (in a box, a ball, a cylinder), tested between crossings.
-The device finds the same surface by each object's next hit through its own tree, the
-objects' insides from their normals, and a truth table."""
+"""CSG in the trace mode against an independent numpy ray tracer (tests/traced.py's
+csg_first_surfaces): every crossing of every object's triangles on each ray, found by testing
+them all, walked from the far end back by Rayshade's rule, and against Rayshade 4.0's own
+pictures. The device finds the same surface by each operand's next hit through its own tree
+and counts in each of the solid's operations."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
-from typing import Callable
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from reference import same_within, smooth_pixels, traced_like_rayshade
+from traced import csg_first_surfaces, csg_holds
 
 from wgshade import Camera, Csg, InputError, Light, Material, Mesh, Object, Scene
 from wgshade.formats.rayfile import parse_scene
@@ -19,6 +19,7 @@ from wgshade.formats.rayshade.tokens import SceneFileWarning
 from wgshade.geometry.mesh import vertex_normals
 from wgshade.geometry.primitives import box, cylinder, disc, icosphere
 from wgshade.model.illumination import illuminate, normalise, to_pixels, view_vectors
+from wgshade.trace.scene import solid_program
 
 RED = Material(ambient=(0.1, 0.03, 0.02), diffuse=(0.7, 0.2, 0.15), specular=(0.4, 0.4, 0.4),
                specpow=20.0)
@@ -28,169 +29,45 @@ GREEN = Material(ambient=(0.02, 0.1, 0.03), diffuse=(0.2, 0.7, 0.3))
 FLOOR = Material(ambient=(0.1, 0.1, 0.1), diffuse=(0.7, 0.7, 0.7))
 
 
-@dataclass
-class Shape:
-    """An object of the test's scene and the solid it bounds, for telling inside from out."""
-
-    item: Object
-    inside: Callable[[np.ndarray], np.ndarray]
-
-
-def in_box(low: tuple[float, ...], high: tuple[float, ...]) -> Callable[[np.ndarray], np.ndarray]:
-    return lambda p: np.all((p > np.array(low)) & (p < np.array(high)), axis=-1)
-
-
-def in_ball(centre: tuple[float, ...], radius: float) -> Callable[[np.ndarray], np.ndarray]:
-    return lambda p: np.linalg.norm(p - np.array(centre), axis=-1) < radius
-
-
-def in_rod(axis: int, centre: tuple[float, ...], radius: float
-           ) -> Callable[[np.ndarray], np.ndarray]:
-    """Inside an (endless) cylinder along a coordinate axis: the rods reach past the solid."""
-    others = [k for k in range(3) if k != axis]
-    return lambda p: np.linalg.norm(p[..., others] - np.array(centre)[others], axis=-1) < radius
-
-
 def rod(axis: int, centre: tuple[float, ...], radius: float, length: float,
-        material: Material) -> Shape:
-    """A closed cylinder: Rayshade's is an open tube, whose inside a ray leaving through an
-    open end cannot tell (Rayshade advises against CSG of such objects)."""
-    base, apex = np.array(centre, float), np.array(centre, float)
-    base[axis] -= length / 2
-    apex[axis] += length / 2
-    parts = [cylinder(radius, base, apex, 48), disc(radius, base, base - apex, 48),
-             disc(radius, apex, apex - base, 48)]
+        material: Material) -> Object:
+    """A closed cylinder, one mesh: Rayshade's is an open tube, whose inside a ray leaving
+    through an open end cannot tell (Rayshade advises against CSG of such objects)."""
+    parts = rod_parts(axis, centre, radius, length)
     offsets = np.cumsum([0] + [len(part.vertices) for part in parts[:-1]])
     mesh = Mesh(np.concatenate([part.vertices for part in parts]),
                 np.concatenate([part.faces + offset for part, offset in zip(parts, offsets)]),
                 np.concatenate([vertex_normals(part) for part in parts]))
-    return Shape(Object(mesh, material), in_rod(axis, centre, radius))
+    return Object(mesh, material)
 
 
-def classic_solid() -> tuple[list[Shape], Csg]:
+def rod_parts(axis: int, centre: tuple[float, ...], radius: float, length: float
+              ) -> list[Mesh]:
+    """An open tube along a coordinate axis and the two discs that close it."""
+    base, apex = np.array(centre, float), np.array(centre, float)
+    base[axis] -= length / 2
+    apex[axis] += length / 2
+    return [cylinder(radius, base, apex, 48), disc(radius, base, base - apex, 48),
+            disc(radius, apex, apex - base, 48)]
+
+
+def classic_solid() -> tuple[list[Object], Csg]:
     """The textbook CSG figure: (cube ∩ ball) less two rods, objects 0 to 3."""
-    shapes = [Shape(Object(box(np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 2.0])), RED),
-                    in_box((-1, -1, 0), (1, 1, 2))),
-              Shape(Object(icosphere(3, 1.3, (0.0, 0.0, 1.0)), BLUE),
-                    in_ball((0, 0, 1), 1.3)),
+    shapes = [Object(box(np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 2.0])), RED),
+              Object(icosphere(3, 1.3, (0.0, 0.0, 1.0)), BLUE),
               rod(0, (0.0, 0.0, 1.0), 0.55, 3.0, GREEN),
               rod(1, (0.0, 0.0, 1.0), 0.55, 3.0, GREEN)]
     return shapes, Csg("difference", (Csg("intersect", (0, 1)), Csg("union", (2, 3))))
 
 
-def crossings(origins: np.ndarray, directions: np.ndarray, mesh_corners: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Each ray's (N) distance to each triangle (F): t (N, F), inf where it misses, and the
-    barycentric (u, v) there. Only rays that meet the triangles' box are tested."""
-    t = np.full((len(origins), len(mesh_corners)), np.inf)
-    u, v = np.zeros_like(t), np.zeros_like(t)
-    low, high = mesh_corners.min(axis=(0, 1)) - 1e-6, mesh_corners.max(axis=(0, 1)) + 1e-6
-    with np.errstate(divide="ignore", invalid="ignore"):
-        slabs = np.stack([(low - origins) / directions, (high - origins) / directions])
-    near = np.nanmax(np.min(slabs, axis=0), axis=-1)
-    far = np.nanmin(np.max(slabs, axis=0), axis=-1)
-    rays = np.flatnonzero((near <= far) & (far > 0))
-    a, b, c = mesh_corners[:, 0], mesh_corners[:, 1], mesh_corners[:, 2]
-    edge1, edge2 = b - a, c - a
-    for chunk in np.array_split(rays, max(1, len(rays) // 512)):
-        o, d = origins[chunk][:, None, :], directions[chunk][:, None, :]
-        p = np.cross(d, edge2[None])
-        det = np.sum(p * edge1[None], axis=-1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = o - a[None]
-            uu = np.sum(p * s, axis=-1) / det
-            q = np.cross(s, edge1[None])
-            vv = np.sum(d * q, axis=-1) / det
-            tt = np.sum(q * edge2[None], axis=-1) / det
-        hit = (np.abs(det) > 1e-12) & (uu >= 0) & (vv >= 0) & (uu + vv <= 1) & (tt > 1e-9)
-        t[chunk], u[chunk], v[chunk] = np.where(hit, tt, np.inf), uu, vv
-    return t, u, v
-
-
-def holds(solid: Csg, insides: dict[int, np.ndarray]) -> np.ndarray:
-    """Whether points are in the solid, from whether they are in each of its objects."""
-    within = [holds(operand, insides) if isinstance(operand, Csg) else insides[operand]
-              for operand in solid.operands]
-    if solid.operation == "union":
-        return np.logical_or.reduce(within)
-    if solid.operation == "intersect":
-        return np.logical_and.reduce(within)
-    return within[0] & ~np.logical_or.reduce(within[1:])
-
-
-def first_surfaces(origins: np.ndarray, directions: np.ndarray, shapes: list[Shape],
+def first_surfaces(origins: np.ndarray, directions: np.ndarray, shapes: list[Object],
                    solids: list[Csg], reach: np.ndarray | float = np.inf
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The nearest surface on each ray before `reach`: (t, object, face, (u, v), outward),
-    object -1 where none; outward -1 where the object's normal points into its solid. A
-    solid's surface is the first crossing of one of its objects where a point just beyond is
-    in the solid and one just before is not, or the other way round; in or out is asked of
-    the objects' shapes midway between crossings."""
-    count = len(origins)
-    best = np.full(count, np.inf)
-    owner = np.full(count, -1)
-    face = np.zeros(count, int)
-    weights = np.zeros((count, 2))
-    outward = np.ones(count)
-    in_solid = {index for solid in solids for index in solid.objects()}
-    for index, shape in enumerate(shapes):
-        if index in in_solid:
-            continue
-        t, u, v = crossings(origins, directions, shape.item.mesh.vertices[shape.item.mesh.faces])
-        nearest = np.argmin(t, axis=1)
-        distance = t[np.arange(count), nearest]
-        better = distance < np.minimum(best, reach)
-        best[better], owner[better], face[better] = distance[better], index, nearest[better]
-        weights[better] = np.stack([u, v], -1)[np.arange(count), nearest][better]
-    for solid in solids:
-        objects = solid.objects()
-        found = [crossings(origins, directions,
-                           shapes[k].item.mesh.vertices[shapes[k].item.mesh.faces])
-                 for k in objects]
-        events = np.concatenate([t for t, _, _ in found], axis=1)
-        labels = np.concatenate([np.full(t.shape[1], k) for k, (t, _, _) in zip(objects, found)])
-        faces = np.concatenate([np.arange(t.shape[1]) for t, _, _ in found])
-        us = np.concatenate([u for _, u, _ in found], axis=1)
-        vs = np.concatenate([v for _, _, v in found], axis=1)
-        position = np.zeros(max(objects) + 1, int)
-        position[objects] = np.arange(len(objects))
-        order = np.argsort(events, axis=1)[:, :24]
-        events = np.take_along_axis(events, order, 1)
-
-        def insides(distance: np.ndarray) -> dict[int, np.ndarray]:
-            points = origins + directions * distance[:, None]
-            return {k: shapes[k].inside(points) for k in objects}
-
-        was_in = holds(solid, insides(np.where(np.isfinite(events[:, 0]), events[:, 0] / 2,
-                                               1.0)))
-        done = np.zeros(count, bool)
-        for column in range(events.shape[1]):
-            t = events[:, column]
-            following = events[:, column + 1] if column + 1 < events.shape[1] else t + 1.0
-            # midway to the next crossing (past a double crossing on a shared edge)
-            later = np.where(np.isfinite(following) & (following > t + 1e-6),
-                             (t + following) / 2, t + 1e-3)
-            live = ~done & np.isfinite(t) & (t < np.minimum(best, reach))
-            if not live.any():
-                break
-            beyond = insides(np.where(live, later, 0.0))
-            now_in = holds(solid, beyond)
-            flips = live & (now_in != was_in)
-            picked = order[:, column]
-            index = labels[picked]
-            best[flips], owner[flips] = t[flips], index[flips]
-            face[flips] = faces[picked][flips]
-            weights[flips] = np.stack([us[np.arange(count), picked],
-                                       vs[np.arange(count), picked]], -1)[flips]
-            into_object = np.stack([beyond[k] for k in objects])[position[index],
-                                                                  np.arange(count)]
-            outward[flips] = np.where(into_object == now_in, 1.0, -1.0)[flips]
-            done |= flips
-            was_in = np.where(live, now_in, was_in)
-    return best, owner, face, weights, outward
+    return csg_first_surfaces(origins, directions, [shape.mesh for shape in shapes], solids,
+                              reach)
 
 
-def csg_reference(scene: Scene, shapes: list[Shape]) -> tuple[np.ndarray, np.ndarray]:
+def csg_reference(scene: Scene, shapes: list[Object]) -> tuple[np.ndarray, np.ndarray]:
     """Expected pixels and a mask of those away from edges and shadow edges."""
     camera = scene.camera
     origin, directions = camera.pixel_rays()
@@ -202,7 +79,7 @@ def csg_reference(scene: Scene, shapes: list[Shape]) -> tuple[np.ndarray, np.nda
     normals = np.zeros_like(points)
     for index, shape in enumerate(shapes):
         mine = owner == index
-        mesh = shape.item.mesh
+        mesh = shape.mesh
         corner_normals = vertex_normals(mesh).astype(float)[mesh.faces[face[mine]]]
         u, v = weights[mine, 0], weights[mine, 1]
         normals[mine] = normalise((1 - u - v)[:, None] * corner_normals[:, 0]
@@ -233,7 +110,7 @@ def csg_reference(scene: Scene, shapes: list[Shape]) -> tuple[np.ndarray, np.nda
     for index, shape in enumerate(shapes):
         mine = hit & (owner == index)
         expected[mine] = illuminate(points[mine], normals[mine], views[mine],
-                                    shape.item.material, scene.lights, scene.ambient,
+                                    shape.material, scene.lights, scene.ambient,
                                     scene.options.specular, scene.options.power,
                                     visibility=[v[mine] for v in visible])
     expected[~hit] = scene.background
@@ -244,11 +121,10 @@ def csg_reference(scene: Scene, shapes: list[Shape]) -> tuple[np.ndarray, np.nda
     return to_pixels(expected.reshape(shape2d + (3,))), keep
 
 
-def classic_scene(size: int = 96) -> tuple[Scene, list[Shape]]:
+def classic_scene(size: int = 96) -> tuple[Scene, list[Object]]:
     shapes, solid = classic_solid()
-    shapes.append(Shape(Object(box(np.array([-3.0, -3.0, -0.1]), np.array([3.0, 3.0, 0.0])),
-                               FLOOR), in_box((-3, -3, -0.1), (3, 3, 0))))
-    scene = Scene(objects=[shape.item for shape in shapes],
+    shapes.append(Object(box(np.array([-3.0, -3.0, -0.1]), np.array([3.0, 3.0, 0.0])), FLOOR))
+    scene = Scene(objects=shapes,
                   lights=[Light.point((2.5, -3.0, 5.0), (0.9, 0.85, 0.8)),
                           Light.directional((-1.0, -0.6, 1.0), (0.3, 0.3, 0.35))],
                   camera=Camera(eye=(3.2, -5.5, 4.2), look=(0.0, 0.0, 0.8), fov=42.0,
@@ -273,11 +149,9 @@ def test_the_classic_solid_matches_the_numpy_ray_tracer(renderer):
 def test_each_operation_of_two_objects(renderer, operation):
     """A box and a ball, each operation alone, both sides of the subtracted ball shown
     (through a difference the ball's inside faces the eye)."""
-    shapes = [Shape(Object(box(np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 2.0])), RED),
-                    in_box((-1, -1, 0), (1, 1, 2))),
-              Shape(Object(icosphere(3, 1.1, (0.4, -0.6, 1.5)), BLUE),
-                    in_ball((0.4, -0.6, 1.5), 1.1))]
-    scene = Scene(objects=[shape.item for shape in shapes],
+    shapes = [Object(box(np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 2.0])), RED),
+              Object(icosphere(3, 1.1, (0.4, -0.6, 1.5)), BLUE)]
+    scene = Scene(objects=shapes,
                   lights=[Light.point((2.0, -4.0, 5.0))],
                   camera=Camera(eye=(3.0, -6.0, 4.0), look=(0.0, 0.0, 0.9), fov=40.0,
                                 width=80, height=64),
@@ -336,8 +210,8 @@ def test_csg_statements_make_solids():
         scene = parse_scene(text)
     assert len(scene.objects) == 10
     assert scene.solids == [
-        Csg("difference", (0, Csg("union", (1, 2)))),   # each placing its own solid
-        Csg("difference", (3, Csg("union", (4, 5)))),
+        Csg("difference", (0, (1, 2))),   # each placing its own solid; a list one operand
+        Csg("difference", (3, (4, 5))),
         Csg("intersect", (6, Csg("union", (7, 8))))]
     assert np.allclose(scene.objects[0].mesh.vertices.mean(axis=0), (-2, 0, 1))
     assert np.allclose(scene.objects[3].mesh.vertices.mean(axis=0), (2, 0, 1))
@@ -349,7 +223,9 @@ def test_csg_statements_make_solids():
 
 @pytest.mark.parametrize("body, message", [
     ("difference sphere 1 0 0 0 end", r"<scene>:1:1: CSG 'difference' needs at least two"),
-    ("union " + "sphere 1 0 0 0 " * 17 + "end", r"of 17 objects; at most 16"),
+    ("union " + "intersect sphere 1 0 0 0 sphere 1 0 0 1 end " * 64 + "end",
+     r"<scene>:1:1: CSG 'union' of 65 operations \(nested ones of one kind merged\); at most "
+     r"64"),
 ])
 def test_csg_errors_name_the_block(body, message):
     with pytest.raises(InputError, match=message):
@@ -366,16 +242,136 @@ def test_scene_checks_its_solids():
         Csg("intersect", (0,))
     with pytest.raises(InputError, match="unknown CSG operation"):
         Csg("xor", (0, 1))  # type: ignore[arg-type]
+    with pytest.raises(InputError, match="a CSG operand's list holds objects' indices"):
+        Csg("union", (0, ()))
+    deep = Csg("union", tuple(Csg("intersect", (2 * k, 2 * k + 1)) for k in range(64)))
+    with pytest.raises(InputError, match="of 65 operations"):
+        Scene(objects=[ball] * 128, solids=[deep])
 
 
-def test_truth_table_says_where_the_solid_is():
-    solid = Csg("difference", (0, Csg("union", (1, 2))))
-    table = int(solid.truth_table()[0])
-    inside = [state for state in range(8) if table >> state & 1]
-    assert inside == [0b001]   # in the first object, in neither of the others
-    wide = Csg("intersect", tuple(range(6)))
-    words = wide.truth_table()
-    assert len(words) == 2 and words[0] == 0 and words[1] == 1 << 31
+def program_holds(solid: Csg, held: list[bool]) -> bool:
+    """Whether the solid holds a point, from solid_program's words as solids.wgsl reads them:
+    each leaf that holds the point adds its weight to its operation's count, and each
+    operation that then holds it to its parent's."""
+    leaves, words = solid_program(solid)
+    operations = words.reshape(-1, 2)
+    counts = [0] * len(operations)
+
+    def holds(operation: int) -> bool:
+        low, high = operations[operation, 1] & 0xFFFF, operations[operation, 1] >> 16
+        return bool(low <= counts[operation] <= high)
+
+    # (the deepest operations first: each is numbered after its parent)
+    for leaf, link in enumerate(leaves):
+        if held[leaf]:
+            counts[link & 0xFFFF] += link >> 16
+    for operation in reversed(range(1, len(operations))):
+        link = operations[operation, 0]
+        counts[link & 0xFFFF] += (link >> 16) * holds(operation)
+    return holds(0)
+
+
+@pytest.mark.parametrize("solid", [
+    Csg("difference", (0, Csg("union", (1, 2)))),
+    Csg("intersect", (Csg("difference", (Csg("difference", (0, 1)), 2)), (3, 4), 5)),
+    Csg("union", (Csg("intersect", (0, Csg("union", (1, 2)))),
+                  Csg("difference", (3, Csg("intersect", (4, 5)), Csg("union", (6, 7)))))),
+])
+def test_programs_hold_what_their_solids_hold(solid):
+    """solid_program's counts, nested operations of one kind merged, against the solid's own
+    operations, for every way its leaves may hold a point or not."""
+    leaves = len(solid.leaves())
+    for state in range(1 << leaves):
+        held = [bool(state >> k & 1) for k in range(leaves)]
+        expected = csg_holds(solid, [np.array(h) for h in held])
+        assert program_holds(solid, held) == expected, (state, held)
+    assert solid.merged().leaves() == solid.leaves()
+
+
+def test_nested_operations_of_one_kind_merge():
+    solid = Csg("difference", (Csg("difference", (0, 1)), Csg("union", (2, Csg("union", (3,
+                                                                                     4)))),
+                               Csg("intersect", (5, 6))))
+    assert solid.merged() == Csg("difference", (0, 1, 2, 3, 4, Csg("intersect", (5, 6))))
+    assert solid.operation_count() == 5 and solid.merged().operation_count() == 2
+
+
+def test_a_list_is_one_operand_of_its_parts(renderer):
+    """A box less a list of an open tube and the two discs that close it, drilled through the
+    box (Rayshade's documentation builds its solids so): one bore, seen through to the floor,
+    as the numpy ray tracer has it. Each disc is one part of the operand, not an operand of
+    its own (crossing one would leave the ray inside it for good: a hole beside the bore)."""
+    parts = rod_parts(2, (0.2, -0.1, 1.0), 0.5, 3.0)
+    objects = [Object(box(np.array([-1.0, -1.0, 0.0]), np.array([1.0, 1.0, 2.0])), RED)]
+    objects += [Object(part, GREEN) for part in parts]
+    objects.append(Object(box(np.array([-3.0, -3.0, -0.1]), np.array([3.0, 3.0, 0.0])), FLOOR))
+    scene = Scene(objects=objects, lights=[Light.point((2.0, -3.0, 6.0))],
+                  camera=Camera(eye=(0.6, -1.4, 7.0), look=(0.1, 0.0, 0.8), fov=36.0,
+                                width=80, height=64),
+                  background=(0.1, 0.2, 0.3), solids=[Csg("difference", (0, (1, 2, 3)))])
+    traced = renderer.render(scene, mode="trace")[..., :3].astype(int)
+    expected, keep = csg_reference(scene, objects)
+    off = np.abs(traced - expected.astype(int)).max(axis=-1)
+    assert keep.sum() > 2000 and off[keep].max() <= 1, off[keep].max()
+    # the bore: the floor seen through the box's top, and only there
+    origin, directions = scene.camera.pixel_rays()
+    directions = directions.reshape(-1, 3).astype(float)
+    origins = np.broadcast_to(origin, directions.shape).astype(float)
+    owner = first_surfaces(origins, directions, objects, scene.solids)[1]
+    top = csg_first_surfaces(origins, directions, [objects[0].mesh], [])[0]
+    through = (owner == 4) & np.isfinite(top)
+    assert through.sum() > 20
+    # each disc an operand of its own: a hole where a ray leaves through the tube's wall
+    apart = replace(scene, solids=[Csg("difference", (0, Csg("union", (1, 2, 3))))])
+    assert (np.abs(renderer.render(apart, mode="trace")[..., :3].astype(int) - traced)
+            .max(axis=-1) > 20).sum() > 50
+
+
+def test_many_operands_past_what_one_walk_holds(renderer):
+    """A rod less 40 overlapping balls strung along it, seen down its length: eye rays meet
+    the boxes of far more operands than solids.wgsl keeps at once (the farthest left out and
+    asked again from where the ray has come to) and run inside the balls far past the first
+    16, and the numpy ray tracer's picture."""
+    balls = [Object(icosphere(2, 0.42, (0.35 * k, 0.0, 0.0)), BLUE) for k in range(40)]
+    objects = [Object(box(np.array([-0.2, -0.5, -0.5]), np.array([14.0, 0.5, 0.5])), RED)]
+    objects += balls
+    scene = Scene(objects=objects, lights=[Light.directional((-1.0, -0.4, 0.8))],
+                  camera=Camera(eye=(-3.0, 0.02, 0.01), look=(14.0, 0.0, 0.0), fov=8.0,
+                                width=64, height=48),
+                  background=(0.1, 0.2, 0.3),
+                  solids=[Csg("difference", (0, *range(1, 41)))])
+    traced = renderer.render(scene, mode="trace")[..., :3].astype(int)
+    expected, keep = csg_reference(scene, objects)
+    off = np.abs(traced - expected.astype(int)).max(axis=-1)
+    assert keep.sum() > 100 and off[keep].max() <= 1, (keep.sum(), off[keep].max())
+
+
+@pytest.mark.parametrize("name, smooth_share", [("csg_list", 0.8), ("csg_many", 0.5)])
+def test_csg_of_lists_and_of_100_objects_match_rayshades_own_pictures(renderer, name,
+                                                                       smooth_share):
+    """tests/rayshade/csg_list.png and csg_many.png, Rayshade 4.0's pictures (ray -S 1 -j) of
+    a box drilled by a list of a tube and two discs, a cone closed by discs cut by a ball and
+    a union of two lists, and of a slab less a union of 100 balls, against the trace mode's
+    (the principal point moved a pixel): within 8 levels but for 0.5% of the pixels, and
+    within a level away from edges."""
+    traced, rayshade = traced_like_rayshade(renderer, name)
+    off = np.abs(traced - rayshade).max(axis=-1)
+    smooth = smooth_pixels(rayshade, 12)
+    assert smooth.mean() > smooth_share
+    assert (off > 8).mean() < 0.005, (off > 8).mean()
+    assert off[smooth].max() <= 1, off[smooth].max()
+    # what the lists change: each part an operand of its own draws another picture
+    apart = traced_like_rayshade(renderer, name, lambda scene: replace(scene, solids=[
+        list_apart(solid) for solid in scene.solids]))[0]
+    assert (np.abs(apart - rayshade).max(axis=-1) > 8).mean() > 0.01 or name == "csg_many"
+
+
+def list_apart(solid: Csg) -> Csg:
+    """The solid with each list operand made the union of its parts (the rule before)."""
+    return Csg(solid.operation, tuple(
+        list_apart(operand) if isinstance(operand, Csg) else
+        Csg("union", operand) if isinstance(operand, tuple) else operand
+        for operand in solid.operands))
 
 
 def test_csg_matches_rayshades_own_picture(renderer):

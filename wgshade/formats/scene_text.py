@@ -192,10 +192,16 @@ def _object(index: int, obj: Object, name: str, texture_surfaces: list[str]) -> 
 
 
 def _solid(solid: Csg, written: Callable[[int], list[str]]) -> list[str]:
-    """A CSG block: each operand one statement (an object, or a block of its own)."""
+    """A CSG block: each operand one statement (an object, a list of objects, or a block of
+    its own)."""
     lines = [solid.operation]
     for operand in solid.operands:
-        lines += _solid(operand, written) if isinstance(operand, Csg) else written(operand)
+        if isinstance(operand, Csg):
+            lines += _solid(operand, written)
+        elif isinstance(operand, tuple):
+            lines += ["list"] + [line for index in operand for line in written(index)] + ["end"]
+        else:
+            lines += written(operand)
     return lines + ["end"]
 
 

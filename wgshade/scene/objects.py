@@ -5,7 +5,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Literal, Union
 
 import numpy as np
 
@@ -168,69 +168,87 @@ class Object:
 
 
 CSG_OPERATIONS: tuple[str, ...] = ("union", "intersect", "difference")
-# A solid's inside is a truth table over its objects' insides: 2^16 bits at most.
-MAX_CSG_OBJECTS = 16
+# The most operations of one solid, once nested operations of one kind are merged (a ray's
+# walk through a solid keeps a count for each: wgsl/trace/solids.wgsl's MAX_SOLID_OPERATIONS).
+MAX_CSG_OPERATIONS = 64
+
+CsgOperand = Union[int, tuple[int, ...], "Csg"]
+
+
+def _is_index(value: object) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value >= 0
 
 
 @dataclass(frozen=True)
 class Csg:
-    """Rayshade's constructive solid geometry of closed objects: the union, the intersection,
-    or the difference (the first less all the others) of its operands, each an index into
-    `scene.objects` or a nested Csg. The trace mode draws it exactly; the raster modes draw
-    the union of its objects."""
+    """Rayshade's constructive solid geometry: the union, the intersection, or the difference
+    (the first less all the others) of its operands, each an index into `scene.objects`, a
+    tuple of them (Rayshade's `list`: one operand of several parts, such as a cylinder and the
+    two discs that close it), or a nested Csg. A ray goes into or out of an operand where it
+    meets it, as the normal there says (Rayshade's csg.c), so an operand must enclose space
+    with its normals pointing out. The trace mode draws it exactly; the raster modes draw the
+    union of its objects."""
 
     operation: Literal["union", "intersect", "difference"]
-    operands: tuple[int | Csg, ...]
+    operands: tuple[CsgOperand, ...]
 
     def __post_init__(self) -> None:
         if self.operation not in CSG_OPERATIONS:
             raise InputError(f"unknown CSG operation {self.operation!r}; choose one of "
                              f"{', '.join(CSG_OPERATIONS)}")
-        operands = tuple(self.operands)
+        operands = tuple(tuple(operand) if isinstance(operand, (list, tuple)) else operand
+                         for operand in self.operands)
         object.__setattr__(self, "operands", operands)
         if len(operands) < 2:
             raise InputError(f"CSG {self.operation} needs at least two operands, got "
                              f"{len(operands)}")
         for operand in operands:
-            if not isinstance(operand, Csg) and not (
-                    isinstance(operand, (int, np.integer)) and not isinstance(operand, bool)
-                    and operand >= 0):
-                raise InputError(f"a CSG operand is an object's index or a Csg, got "
-                                 f"{operand!r}")
+            if isinstance(operand, tuple):
+                if not operand or not all(_is_index(index) for index in operand):
+                    raise InputError(f"a CSG operand's list holds objects' indices, got "
+                                     f"{operand!r}")
+            elif not isinstance(operand, Csg) and not _is_index(operand):
+                raise InputError(f"a CSG operand is an object's index, a tuple of them or a "
+                                 f"Csg, got {operand!r}")
+
+    def leaves(self) -> list[tuple[int, ...]]:
+        """The objects of each operand that is not a Csg, in order (nested solids' too)."""
+        return [leaf for operand in self.operands
+                for leaf in (operand.leaves() if isinstance(operand, Csg) else
+                             [operand if isinstance(operand, tuple) else (operand,)])]
 
     def objects(self) -> list[int]:
-        """The indices of its objects, in the order the truth table's bits take them."""
-        return [index for operand in self.operands
-                for index in (operand.objects() if isinstance(operand, Csg) else [operand])]
+        """The indices of its objects, in order."""
+        return [index for leaf in self.leaves() for index in leaf]
 
-    def contains(self, inside: dict[int, bool]) -> bool:
-        """Whether a point is in the solid, given whether it is in each of its objects."""
-        within = [operand.contains(inside) if isinstance(operand, Csg) else inside[operand]
-                  for operand in self.operands]
-        if self.operation == "union":
-            return any(within)
-        if self.operation == "intersect":
-            return all(within)
-        return within[0] and not any(within[1:])
+    def merged(self) -> Csg:
+        """The same solid with nested operations of one kind made one (a union in a union, an
+        intersection in an intersection, a difference first in a difference, a union
+        subtracted), its leaves in the same order."""
+        operands: list[CsgOperand] = []
+        for position, operand in enumerate(self.operands):
+            operand = operand.merged() if isinstance(operand, Csg) else operand
+            if isinstance(operand, Csg) and (
+                    operand.operation == self.operation != "difference"
+                    or self.operation == "difference" and (
+                        operand.operation == "difference" if position == 0
+                        else operand.operation == "union")):
+                operands += operand.operands
+            else:
+                operands.append(operand)
+        return Csg(self.operation, tuple(operands))
 
-    def truth_table(self) -> np.ndarray:
-        """Bit s of the table (uint32 words, least significant bit first) says whether the
-        solid holds a point that is inside its i-th object where bit i of s is set."""
-        objects = self.objects()
-        states = 1 << len(objects)
-        bits = np.array([self.contains({index: bool(state >> i & 1)
-                                        for i, index in enumerate(objects)})
-                         for state in range(states)], np.uint64)
-        words = np.zeros(max(1, states // 32), np.uint64)
-        np.add.at(words, np.arange(states) // 32,
-                  bits << (np.arange(states, dtype=np.uint64) % np.uint64(32)))
-        return words.astype(np.uint32)
+    def operation_count(self) -> int:
+        """How many operations it nests, itself included."""
+        return 1 + sum(operand.operation_count() for operand in self.operands
+                       if isinstance(operand, Csg))
 
     def renumbered(self, mapping: dict[int, int]) -> Csg:
-        """The same solid over other indices: operand i becomes mapping[i]."""
+        """The same solid over other indices: object i becomes mapping[i]."""
         return Csg(self.operation, tuple(
-            operand.renumbered(mapping) if isinstance(operand, Csg) else mapping[operand]
-            for operand in self.operands))
+            operand.renumbered(mapping) if isinstance(operand, Csg) else
+            tuple(mapping[index] for index in operand) if isinstance(operand, tuple) else
+            mapping[operand] for operand in self.operands))
 
 
 @dataclass
@@ -252,17 +270,18 @@ class Scene:
         self.check_solids()
 
     def check_solids(self) -> None:
-        """Each solid's objects are the scene's, each in one solid at most, at most
-        MAX_CSG_OBJECTS to a solid."""
+        """Each solid's objects are the scene's, each in one solid at most, and at most
+        MAX_CSG_OPERATIONS operations to a solid."""
         seen: set[int] = set()
         for solid in self.solids:
             if not isinstance(solid, Csg):
                 raise InputError(f"scene.solids holds wgshade.Csg solids, got a "
                                  f"{type(solid).__name__}")
+            operations = solid.merged().operation_count()
+            if operations > MAX_CSG_OPERATIONS:
+                raise InputError(f"a CSG solid of {operations} operations (nested ones of one "
+                                 f"kind merged); at most {MAX_CSG_OPERATIONS} are supported")
             objects = solid.objects()
-            if len(objects) > MAX_CSG_OBJECTS:
-                raise InputError(f"a CSG solid of {len(objects)} objects; at most "
-                                 f"{MAX_CSG_OBJECTS} are supported")
             for index in objects:
                 if index >= len(self.objects):
                     raise InputError(f"CSG operand {index} is not an object of the scene "

@@ -176,25 +176,28 @@ def build(triangles: np.ndarray, objects: np.ndarray | None = None,
 @dataclass
 class Forest:
     """Several hierarchies in one set of buffers: the scene's outside CSG solids first, then
-    one for each object in a solid (a solid's ray asks each of its objects for its next hit)."""
+    one for each operand of a solid, over its objects (a solid's ray asks each of its
+    operands for its next hit)."""
 
     hierarchy: Hierarchy    # the trees' nodes, slots and slot faces, one after another
     trees: np.ndarray       # (tree count, 4) uint32: first node, leaf count, first slot, and
-                            # the object (0 for the first tree)
+                            # the first of its objects (0 for the first tree)
 
 
-def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[int],
+def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[tuple[int, ...]],
                  sides: np.ndarray | None = None, faces: np.ndarray | None = None,
                  shapes: np.ndarray | None = None) -> Forest:
     """The scene's triangles (N, 3, 3), the n-th of object objects[n] (its winding's normal
     pointing out where sides[n] is 1), the scene's face faces[n] (n where not given), the
     stand-in of exact shape shapes[n] where that is not -1: one tree over those of objects
-    not in `apart`, then a tree for each object in `apart`, in that order."""
+    in no group of `apart`, then a tree for each group of objects in `apart`, in that
+    order."""
     triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
     objects = np.asarray(objects, np.int64)
     entries = np.arange(len(triangles))
-    chosen = [entries[~np.isin(objects, apart)]] + [entries[objects == index]
-                                                    for index in apart]
+    grouped = [index for group in apart for index in group]
+    chosen = [entries[~np.isin(objects, grouped)]] + [entries[np.isin(objects, group)]
+                                                      for group in apart]
     sides = np.ones(len(triangles), np.float32) if sides is None else np.asarray(sides)
     faces = entries if faces is None else np.asarray(faces)
     shapes = np.full(len(triangles), -1) if shapes is None else np.asarray(shapes)
@@ -202,8 +205,9 @@ def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[int],
                    shapes[picked]) for picked in chosen]
     first_nodes = np.cumsum([0] + [len(tree.nodes) // 2 for tree in trees[:-1]])
     first_slots = np.cumsum([0] + [len(tree.slot_faces) for tree in trees[:-1]])
+    owners = [0] + [group[0] for group in apart]
     table = np.array([[node, tree.leaf_count, slot, owner] for node, slot, tree, owner in
-                      zip(first_nodes, first_slots, trees, [0] + list(apart))], np.uint32)
+                      zip(first_nodes, first_slots, trees, owners)], np.uint32)
     return Forest(Hierarchy(np.concatenate([tree.nodes for tree in trees]),
                             np.concatenate([tree.triangles for tree in trees]),
                             sum(tree.leaf_count for tree in trees),

@@ -1,5 +1,5 @@
 """The scene as the trace mode's rays see it: the hierarchies over its triangles and exact
-shapes, its CSG solids' truth tables, and the bind group of both (group 2 of the traced output
+shapes, its CSG solids' programs (wgsl/trace/solids.wgsl), and the bind group of both (group 2 of the traced output
 pass and of ray queries)."""
 
 from __future__ import annotations
@@ -26,6 +26,59 @@ def side_of_winding(mesh: Mesh) -> np.ndarray:
     winding = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     along = np.sum(winding * vertex_normals(mesh)[mesh.faces].sum(axis=1), axis=-1)
     return np.where(along >= 0.0, 1.0, -1.0).astype(np.float32)
+
+
+# The parent of a solid's root operation.
+NO_PARENT = 0xFFFF
+# The most a union's count can reach (a point is in it from a count of 1).
+UNBOUNDED = 0xFFFF
+
+
+def solid_program(solid: Csg) -> tuple[np.ndarray, np.ndarray]:
+    """The solid as solids.wgsl walks it, its nested operations of one kind merged: a word for
+    each leaf (its operation, | its weight << 16), and two for each operation, numbered from
+    the root down (its parent and weight, as a leaf's; the range low | high << 16 of its count
+    within which it holds a point). An operation counts the weights of its operands that hold
+    the point: 1 each, but 2 for a difference's subtracted ones, so that a union holds a point
+    from a count of 1, an intersection at the count of its operands, a difference at 1."""
+    leaves: list[int] = []
+    operations: list[tuple[int, int]] = []
+
+    def place(csg: Csg, parent: int, weight: int) -> None:
+        number = len(operations)
+        count = len(csg.operands)
+        low, high = {"union": (1, UNBOUNDED), "intersect": (count, count),
+                     "difference": (1, 1)}[csg.operation]
+        operations.append((parent | weight << 16, low | high << 16))
+        for position, operand in enumerate(csg.operands):
+            weight = 2 if csg.operation == "difference" and position > 0 else 1
+            if isinstance(operand, Csg):
+                place(operand, number, weight)
+            else:
+                leaves.append(number | weight << 16)
+
+    place(solid.merged(), NO_PARENT, 0)
+    return np.array(leaves, np.uint32), np.array(operations, np.uint32).reshape(-1)
+
+
+def solid_tables(solids: Sequence[Csg], object_count: int, boxes: list[np.ndarray]
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """The `solids` entries (first tree, operand count, first word of its tables, operation
+    count) and the `tables` words: a bit for each object, set where it is in a solid; then
+    each solid's box (its low and high corners, `boxes`, as float32 bits), its leaves' words
+    and its operations' (solid_program)."""
+    words = [np.zeros(max(1, -(-object_count // 32)), np.uint32)]
+    for index in (index for solid in solids for index in solid.objects()):
+        words[0][index // 32] |= np.uint32(1 << index % 32)
+    entries = []
+    first_tree, first_word = 1, len(words[0])
+    for solid, box in zip(solids, boxes):
+        leaves, operations = solid_program(solid)
+        words += [np.asarray(box, np.float32).reshape(6).view(np.uint32), leaves, operations]
+        entries.append([first_tree, len(leaves), first_word, len(operations) // 2])
+        first_tree += len(leaves)
+        first_word += 6 + len(leaves) + len(operations)
+    return np.array(entries or [[0, 0, 0, 0]], np.uint32), np.concatenate(words)
 
 
 def exact_shape(mesh: Mesh) -> Shape | None:
@@ -60,10 +113,12 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
                 solids: Sequence[Csg]) -> TracedScene:
     """The hierarchies over the scene's triangles and exact shapes, in the device's
     coordinates (relative to the scene's origin): one over the objects outside CSG solids,
-    one for each object in one; built once per geometry and solids (kept on the geometry)."""
+    one for each operand of a solid (its objects); built once per geometry and solids (kept
+    on the geometry)."""
     key = tuple(solids)
     if geometry.trace_group is None or geometry.trace_group.solids != key:
-        in_solids = [index for solid in solids for index in solid.objects()]
+        operands = [leaf for solid in solids for leaf in solid.leaves()]
+        in_solids = {index for leaf in operands for index in leaf}
         first_faces = np.cumsum([0] + [draw.face_count for draw in geometry.draws])
         corners, objects, sides, faces, shape_of = [], [], [], [], []
         shapes: list[Shape] = []
@@ -93,17 +148,18 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
         def joined(parts: list, empty: np.ndarray) -> np.ndarray:
             return np.concatenate(parts) if parts else empty
 
-        forest = bvh.build_forest(joined(corners, np.zeros((0, 3, 3))).astype(np.float32),
-                                  joined(objects, np.zeros(0, np.int64)), in_solids,
+        triangles = joined(corners, np.zeros((0, 3, 3))).astype(np.float32)
+        owners = joined(objects, np.zeros(0, np.int64))
+        forest = bvh.build_forest(triangles, owners, operands,
                                   joined(sides, np.zeros(0, np.float32)),
                                   joined(faces, np.zeros(0, np.int64)),
                                   joined(shape_of, np.zeros(0, np.int64)))
-        tables = [solid.truth_table() for solid in solids]
-        first_words = np.cumsum([0] + [len(table) for table in tables[:-1]])
-        first_trees = np.cumsum([1] + [len(solid.objects()) for solid in solids[:-1]])
-        solid_entries = np.array([[tree, len(solid.objects()), word, 0] for tree, solid, word
-                                  in zip(first_trees, solids, first_words)]
-                                 or [[0, 0, 0, 0]], np.uint32)
+        # each solid's box: about its triangles and its shapes' stand-ins
+        mine = [triangles[np.isin(owners, solid.objects())].reshape(-1, 3) for solid in solids]
+        boxes = [np.concatenate([points.min(axis=0), points.max(axis=0)]) if len(points)
+                 else np.zeros(6) for points in mine]
+        solid_entries, tables = solid_tables(
+            solids, max((draw.object_index + 1 for draw in geometry.draws), default=0), boxes)
         usage = context.wgpu.BufferUsage.STORAGE
         hierarchy = forest.hierarchy
         buffers = {"nodes": context.upload(hierarchy.nodes, usage),
@@ -112,8 +168,7 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
                    "normals": geometry.normals(context), "indices": geometry.indices,
                    "colours": geometry.colours, "trees": context.upload(forest.trees, usage),
                    "solids": context.upload(solid_entries, usage),
-                   "tables": context.upload(np.concatenate(tables) if tables
-                                            else np.zeros(1, np.uint32), usage),
+                   "tables": context.upload(tables, usage),
                    "shapes": context.upload(shape_table(shapes, geometry.origin), usage)}
         geometry.trace_group = TracedScene(key, context.device.device.create_bind_group(
             layout=context.pipelines.trace_layout,

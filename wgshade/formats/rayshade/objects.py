@@ -27,7 +27,7 @@ from wgshade.geometry.primitives import transformed
 from wgshade.scene import shapes
 from wgshade.scene.errors import InputError
 from wgshade.scene.materials import Material
-from wgshade.scene.objects import CSG_OPERATIONS, MAX_CSG_OBJECTS, Csg, Mesh
+from wgshade.scene.objects import CSG_OPERATIONS, MAX_CSG_OPERATIONS, Csg, CsgOperand, Mesh
 from wgshade.scene.textures import TEXTURE_KINDS, TEXTURE_VALUES, SolidTexture
 
 
@@ -247,32 +247,35 @@ class ObjectReader(TokenReader):
 
     def solid(self, token: Token, operands: list[list[Part]]) -> list[Part]:
         """A CSG block's objects, made the leaves of one solid: each statement in it one
-        operand (a solid of its own, or the union of the objects it holds)."""
+        operand (an object, a solid of its own, or a list of objects: one operand whose
+        hits go in or out by their own normals, as Rayshade's list does)."""
         if len(operands) < 2:
             if not operands:
                 return []
             raise ParseError(token, f"CSG '{token.text}' needs at least two objects")
         parts: list[Part] = []
-        shapes: list[int | Csg] = []
+        shapes: list[CsgOperand] = []
         for operand in operands:
-            pieces: list[int | FileSolid] = []
+            plain: list[int] = []
             inner: dict[FileSolid, dict[int, int]] = {}   # an inner solid's leaves, renumbered
             for part in operand:
                 if part.solid is None:
-                    pieces.append(len(parts))
+                    plain.append(len(parts))
                 else:
-                    if part.solid not in inner:
-                        inner[part.solid] = {}
-                        pieces.append(part.solid)
-                    inner[part.solid][part.leaf] = len(parts)
+                    inner.setdefault(part.solid, {})[part.leaf] = len(parts)
                 parts.append(part)
-            shaped = [piece.shape.renumbered(inner[piece]) if isinstance(piece, FileSolid)
-                      else piece for piece in pieces]
-            shapes.append(shaped[0] if len(shaped) == 1 else Csg("union", tuple(shaped)))
-        if len(parts) > MAX_CSG_OBJECTS:
-            raise ParseError(token, f"CSG '{token.text}' of {len(parts)} objects; at most "
-                                    f"{MAX_CSG_OBJECTS} are supported")
-        solid = FileSolid(Csg(token.text, tuple(shapes)))  # type: ignore[arg-type]
+            pieces: list[CsgOperand] = [solid.shape.renumbered(mapping)
+                                        for solid, mapping in inner.items()]
+            if plain:
+                pieces.insert(0, plain[0] if len(plain) == 1 else tuple(plain))
+            # (a list that holds solids: the union of its objects and its solids)
+            shapes.append(pieces[0] if len(pieces) == 1 else Csg("union", tuple(pieces)))
+        shape = Csg(token.text, tuple(shapes))  # type: ignore[arg-type]
+        if (operations := shape.merged().operation_count()) > MAX_CSG_OPERATIONS:
+            raise ParseError(token, f"CSG '{token.text}' of {operations} operations (nested "
+                                    f"ones of one kind merged); at most "
+                                    f"{MAX_CSG_OPERATIONS} are supported")
+        solid = FileSolid(shape)
         return [replace(part, solid=solid, leaf=leaf) for leaf, part in enumerate(parts)]
 
     def transforms(self, parts: list[Part]) -> list[Part]:

@@ -186,29 +186,39 @@ class Forest:
 
 def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[tuple[int, ...]],
                  sides: np.ndarray | None = None, faces: np.ndarray | None = None,
-                 shapes: np.ndarray | None = None) -> Forest:
+                 shapes: np.ndarray | None = None, loose: np.ndarray | None = None) -> Forest:
     """The scene's triangles (N, 3, 3), the n-th of object objects[n] (its winding's normal
     pointing out where sides[n] is 1), the scene's face faces[n] (n where not given), the
     stand-in of exact shape shapes[n] where that is not -1: one tree over those of objects
     in no group of `apart`, then a tree for each group of objects in `apart`, in that
-    order."""
+    order. The shapes where loose[n] (unbounded planes outside the groups) are in no tree:
+    their slots come first, and the first tree's first slot is their count (solids.wgsl
+    meets them before the tree)."""
     triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
     objects = np.asarray(objects, np.int64)
     entries = np.arange(len(triangles))
     grouped = [index for group in apart for index in group]
-    chosen = [entries[~np.isin(objects, grouped)]] + [entries[np.isin(objects, group)]
-                                                      for group in apart]
     sides = np.ones(len(triangles), np.float32) if sides is None else np.asarray(sides)
     faces = entries if faces is None else np.asarray(faces)
     shapes = np.full(len(triangles), -1) if shapes is None else np.asarray(shapes)
+    loose = np.zeros(len(triangles), bool) if loose is None else np.asarray(loose, bool)
+    outside = ~np.isin(objects, grouped)
+    chosen = [entries[outside & ~loose]] + [entries[np.isin(objects, group)]
+                                            for group in apart]
     trees = [build(triangles[picked], objects[picked], faces[picked], sides[picked],
                    shapes[picked]) for picked in chosen]
+    apart_slots = entries[outside & loose]
+    loose_slots = np.zeros((3 * len(apart_slots), 4), np.float32)
+    loose_slots[0::3, 0] = shapes[apart_slots]
+    loose_slots[0::3, 3] = SHAPE_SLOT
+    loose_faces = np.stack([faces[apart_slots], objects[apart_slots]], axis=1).astype(np.uint32)
     first_nodes = np.cumsum([0] + [len(tree.nodes) // 2 for tree in trees[:-1]])
-    first_slots = np.cumsum([0] + [len(tree.slot_faces) for tree in trees[:-1]])
+    first_slots = np.cumsum([len(apart_slots)] + [len(tree.slot_faces) for tree in trees[:-1]])
     owners = [0] + [group[0] for group in apart]
     table = np.array([[node, tree.leaf_count, slot, owner] for node, slot, tree, owner in
                       zip(first_nodes, first_slots, trees, owners)], np.uint32)
     return Forest(Hierarchy(np.concatenate([tree.nodes for tree in trees]),
-                            np.concatenate([tree.triangles for tree in trees]),
+                            np.concatenate([loose_slots] + [tree.triangles for tree in trees]),
                             sum(tree.leaf_count for tree in trees),
-                            np.concatenate([tree.slot_faces for tree in trees])), table)
+                            np.concatenate([loose_faces] + [tree.slot_faces for tree in trees])),
+                  table)

@@ -120,7 +120,7 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
         operands = [leaf for solid in solids for leaf in solid.leaves()]
         in_solids = {index for leaf in operands for index in leaf}
         first_faces = np.cumsum([0] + [draw.face_count for draw in geometry.draws])
-        corners, objects, sides, faces, shape_of = [], [], [], [], []
+        corners, objects, sides, faces, shape_of, loose = [], [], [], [], [], []
         shapes: list[Shape] = []
         for mesh, draw, first in zip(geometry.meshes, geometry.draws, first_faces):
             shape = exact_shape(mesh)
@@ -131,6 +131,10 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
                 count, faces_here, shape_of_here = 1, [first], [len(shapes)]
                 shapes.append(shape)
                 sides.append(np.ones(1, np.float32))
+                # (a plane outside solids is met by every ray before the tree, as Rayshade
+                # meets its unbounded objects: in the tree its box would widen every box
+                # above it, and the siblings' boxes quantised in those frames)
+                loose.append([shape.kind == "plane" and draw.object_index not in in_solids])
             else:
                 corners.append(mesh.vertices[mesh.faces] - geometry.origin)
                 count = draw.face_count
@@ -141,6 +145,7 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
                 # not by the interpolated normal, which near a silhouette can face both ways)
                 sides.append(side_of_winding(mesh) if draw.object_index in in_solids
                              else np.ones(count, np.float32))
+                loose.append(np.zeros(count, bool))
             objects.append(np.full(count, draw.object_index))
             faces.append(faces_here)
             shape_of.append(shape_of_here)
@@ -153,7 +158,8 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
         forest = bvh.build_forest(triangles, owners, operands,
                                   joined(sides, np.zeros(0, np.float32)),
                                   joined(faces, np.zeros(0, np.int64)),
-                                  joined(shape_of, np.zeros(0, np.int64)))
+                                  joined(shape_of, np.zeros(0, np.int64)),
+                                  joined(loose, np.zeros(0, bool)))
         # each solid's box: about its triangles and its shapes' stand-ins
         mine = [triangles[np.isin(owners, solid.objects())].reshape(-1, 3) for solid in solids]
         boxes = [np.concatenate([points.min(axis=0), points.max(axis=0)]) if len(points)

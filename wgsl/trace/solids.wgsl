@@ -34,9 +34,30 @@ fn tree_of(index: u32) -> Tree {
     return Tree(entry.x, entry.y, entry.z);
 }
 
+// The nearest of the unbounded planes outside solids on the ray before `reach`, met one by
+// one as Rayshade meets its unbounded objects (their slots come before the first tree's,
+// whose first slot is their count).
+fn loose_nearest(origin: vec3f, direction: vec3f, reach: f32) -> Hit {
+    var best = Hit(reach, 0u, 0.0, 0.0, 1.0);
+    for (var slot = 0u; slot < bvh_trees[0].z; slot++) {
+        let found = slot_distance(slot, origin, direction, 0.0, best.t);
+        if (found.x < best.t) {
+            best = Hit(found.x, slot, 0.0, 0.0, 1.0);
+        }
+    }
+    if (best.t >= reach) {
+        return NO_HIT;
+    }
+    return best;
+}
+
 // The nearest hit on the ray of anything in the scene.
 fn nearest_hit(origin: vec3f, direction: vec3f) -> Hit {
-    var best = tree_nearest(tree_of(0u), origin, direction, 0.0, MISSED);
+    var best = loose_nearest(origin, direction, MISSED);
+    let in_tree = tree_nearest(tree_of(0u), origin, direction, 0.0, best.t);
+    if (in_tree.t < best.t) {
+        best = in_tree;
+    }
     if (SOLIDS) {
         for (var solid = 0u; solid < arrayLength(&csg_solids); solid++) {
             let hit = solid_hit(csg_solids[solid], origin, direction, best.t);
@@ -50,7 +71,8 @@ fn nearest_hit(origin: vec3f, direction: vec3f) -> Hit {
 
 // Whether anything in the scene lies on the ray before `reach`.
 fn occluded(origin: vec3f, direction: vec3f, reach: f32) -> bool {
-    if (tree_occluded(tree_of(0u), origin, direction, reach)) {
+    if (loose_nearest(origin, direction, reach).t < reach
+            || tree_occluded(tree_of(0u), origin, direction, reach)) {
         return true;
     }
     if (SOLIDS) {

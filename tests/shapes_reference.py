@@ -45,6 +45,18 @@ def shape_distances(shape: Shape, origins: np.ndarray, directions: np.ndarray) -
         far = np.nanmin(np.maximum(t0, t1), axis=-1)
         t = np.stack([near, far], axis=-1)
         return _first(t, (near <= far)[:, None])
+    if kind == "poly":   # the plane z = 0, inside by the crossings of a ray along x
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = -o[:, 2] / d[:, 2]
+        at = o[:, :2] + t[:, None] * d[:, :2]
+        corners = np.asarray(shape.outline)
+        inside = np.zeros(len(t), bool)
+        for a, b in zip(np.roll(corners, 1, axis=0), corners):
+            with np.errstate(divide="ignore", invalid="ignore"):
+                crossing = ((b[1] > at[:, 1]) != (a[1] > at[:, 1])) & (
+                    at[:, 0] < a[0] + (at[:, 1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]))
+            inside ^= crossing
+        return _first(t[:, None], (inside & np.isfinite(t))[:, None])
     if kind in ("disc", "plane"):
         with np.errstate(divide="ignore", invalid="ignore"):
             t = -o[:, 2] / d[:, 2]
@@ -90,7 +102,7 @@ def shape_normals(shape: Shape, points: np.ndarray) -> np.ndarray:
         axis = np.argmax(np.abs(p), axis=-1)
         n = np.zeros_like(p)
         n[np.arange(len(p)), axis] = np.sign(p[np.arange(len(p)), axis])
-    elif shape.kind in ("disc", "plane"):
+    elif shape.kind in ("disc", "plane", "poly"):
         n = np.tile([0.0, 0.0, 1.0], (len(p), 1))
     elif shape.kind == "cylinder":
         n = p * [1.0, 1.0, 0.0]

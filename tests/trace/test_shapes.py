@@ -33,6 +33,9 @@ PRIMITIVES = {
     "torus": "torus 1.1 0.35 0.1 0 0.2  0.4 0.3 1",
     "flat torus": "torus 1 0.3 0 0 0  0 0 1 scale 1 1 0.5",
     "plane": "plane 0.2 0.1 -0.3  0.2 -0.5 1",
+    "poly": "poly 1 0 0  0 1.2 0.3  -1 0.2 0.6  -0.3 -1 0 rotate 1 0 0 30",
+    "concave poly": "poly -1 -1 0  1 -1 0  1 1 0  0.2 1 0  0.2 -0.2 0  -1 -0.2 0",
+    "non-planar poly": "poly -1 -1 0  1 -1 0.2  1 1 0.9  -1 1 0.1",
 }
 
 

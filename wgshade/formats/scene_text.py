@@ -155,7 +155,7 @@ def _object(index: int, obj: Object, name: str, texture_surfaces: list[str]) -> 
     mesh = obj.mesh
     # (read back, a plane's quad is sized to the scene again, as it was)
     plane = mesh.shape is not None and mesh.shape.kind == "plane" and mesh.name == "plane"
-    polygon = _as_polygon(mesh) if mesh.shape is None else None   # (poly has no shape)
+    polygon = _as_polygon(mesh) if mesh.shape is None or mesh.shape.kind == "poly" else None
     left_out = [what for what, present in (
         ("vertex colours", mesh.colours is not None),
         ("face colours", mesh.face_colours is not None),

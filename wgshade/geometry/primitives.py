@@ -10,6 +10,7 @@ import numpy as np
 from wgshade.geometry.mesh import transform_mesh
 from wgshade.scene.errors import InputError
 from wgshade.scene.objects import Mesh
+from wgshade.scene.shapes import polygon_shape
 
 
 def _frame(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -161,26 +162,20 @@ def torus(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray,
 
 
 def polygon(points: np.ndarray) -> Mesh:
-    """A polygon, as a fan of triangles with its plane's normal. As Rayshade's poly.c has it,
-    the plane is Newell's (through the first corner, its normal the corners' mean cross
-    product): a polygon not in one plane is the outline seen along its normal's largest axis
-    drawn in that plane (Rayshade's point-in-polygon test drops that axis), each corner moved
-    along the axis onto it."""
+    """A polygon, as a fan of triangles with its plane's normal (Newell's: the corners' summed
+    cross products), carrying Rayshade's exact polygon (shapes.polygon_shape) for the trace
+    mode's rays."""
     points = np.asarray(points, np.float64)
     if len(points) < 3:
         raise InputError("a polygon needs at least 3 vertices")
-    normal = np.sum(np.cross(points, np.roll(points, -1, axis=0)), axis=0)   # (Newell's)
+    normal = np.sum(np.cross(points, np.roll(points, -1, axis=0)), axis=0)
     if np.linalg.norm(normal) == 0:
         raise InputError("degenerate polygon (zero area)")
     normal /= np.linalg.norm(normal)
-    axis = int(np.argmax(np.abs(normal)))
-    # (where the corners are in the plane to rounding, they are kept as written)
-    lift = (points - points[0]) @ normal / normal[axis]
-    if np.any(np.abs(lift) > 1e-12 * (1.0 + np.abs(points).max())):
-        points = points.copy()
-        points[:, axis] -= lift
     normals = np.tile(normal, (len(points), 1))
-    return Mesh.from_polygons(points, [list(range(len(points)))], normals, "poly")
+    mesh = Mesh.from_polygons(points, [list(range(len(points)))], normals, "poly")
+    mesh.shape = polygon_shape(points, normal)
+    return mesh
 
 
 def plane(point: np.ndarray, normal: np.ndarray, half_size: float) -> Mesh:

@@ -10,6 +10,10 @@ The canonical shapes, in their own coordinates:
   the origin, its wider end's radius 1)
 - torus: swept radius 1 about z, tube radius `parameter`
 - plane: z = 0 (its normal +z), without end
+- poly: z = 0 within `outline` (its corners in the shape's x, y; its normal +z): Rayshade's
+  polygon (poly.c), in its Newell plane through its first corner, inside where its
+  outline, seen along the normal's largest axis, holds the point; so a poly not in one plane
+  is its corners moved along that axis into the plane
 
 The raster modes draw the tessellated mesh that carries a Shape; the trace mode's rays meet the
 shape itself (wgsl/trace/shapes.wgsl). Polygons, triangles and meshes are exact as triangles.
@@ -21,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-SHAPE_KINDS: tuple[str, ...] = ("sphere", "box", "disc", "cylinder", "cone", "torus", "plane")
+SHAPE_KINDS: tuple[str, ...] = ("sphere", "box", "disc", "cylinder", "cone", "torus", "plane",
+                                 "poly")
 # An unbounded plane's box in the hierarchy: far beyond any ray's reach, short of float32's end.
 UNBOUNDED = 1e30
 
@@ -49,9 +54,11 @@ class Shape:
     kind: str
     to_world: np.ndarray
     parameter: float = 0.0
+    outline: np.ndarray | None = None   # a poly's corners (N, 2), in its own x, y
 
     def transformed(self, matrix: np.ndarray) -> Shape:
-        return Shape(self.kind, np.asarray(matrix, np.float64) @ self.to_world, self.parameter)
+        return Shape(self.kind, np.asarray(matrix, np.float64) @ self.to_world, self.parameter,
+                     self.outline)
 
     def to_shape(self) -> np.ndarray:
         """The 4 x 4 affine transform from the world into the shape's coordinates."""
@@ -66,6 +73,11 @@ class Shape:
             flat = np.abs(normal) >= np.linalg.norm(normal) * (1.0 - 1e-12)
             low[flat] = high[flat] = self.to_world[:3, 3][flat]
             return low, high
+        if self.kind == "poly":
+            assert self.outline is not None
+            corners = np.column_stack([self.outline, np.zeros(len(self.outline))])
+            world = corners @ self.to_world[:3, :3].T + self.to_world[:3, 3]
+            return world.min(axis=0), world.max(axis=0)
         reach = 1.0 + self.parameter
         low, high = {"sphere": ((-1, -1, -1), (1, 1, 1)), "box": ((-1, -1, -1), (1, 1, 1)),
                      "disc": ((-1, -1, 0), (1, 1, 0)), "cylinder": ((-1, -1, 0), (1, 1, 1)),
@@ -120,6 +132,19 @@ def cone_shape(base_radius: float, base: np.ndarray, apex_radius: float,
 
 def torus_shape(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray) -> Shape:
     return Shape("torus", _placed(_frame(normal) * swept, centre), tube / swept)
+
+
+def polygon_shape(points: np.ndarray, normal: np.ndarray) -> Shape:
+    """Rayshade's poly.c: the plane through the first corner with the Newell `normal` (unit),
+    the corners moved along the normal's largest axis into it (its point-in-polygon test
+    drops that axis), in the plane's own coordinates."""
+    points = np.asarray(points, np.float64)
+    axis = int(np.argmax(np.abs(normal)))
+    moved = points.copy()
+    moved[:, axis] -= (points - points[0]) @ normal / normal[axis]
+    frame = _frame(normal)
+    flat = (moved - points[0]) @ frame
+    return Shape("poly", _placed(frame, points[0]), float(len(points)), flat[:, :2].copy())
 
 
 def plane_shape(point: np.ndarray, normal: np.ndarray) -> Shape:

@@ -90,15 +90,24 @@ def exact_shape(mesh: Mesh) -> Shape | None:
 
 
 def shape_table(shapes: Sequence[Shape], origin: np.ndarray) -> np.ndarray:
-    """(4 x shape count, 4) float32 for shapes.wgsl: each shape's transform from the device's
-    coordinates (the world's less `origin`) into its own, three rows, then its kind and
-    parameter."""
-    table = np.zeros((4 * max(len(shapes), 1), 4), np.float32)
+    """(vec4 count, 4) float32 for shapes.wgsl: each shape's transform from the device's
+    coordinates (the world's less `origin`) into its own, three rows, then its kind, its
+    parameter and (a poly) where its outline begins; then the polys' outlines, two corners a
+    vec4."""
+    outlines = [shape.outline for shape in shapes if shape.outline is not None]
+    rows = 4 * max(len(shapes), 1) + sum(-(-len(outline) // 2) for outline in outlines)
+    table = np.zeros((rows, 4), np.float32)
+    at = 4 * max(len(shapes), 1)
     for index, shape in enumerate(shapes):
         to_shape = shape.to_shape()
         to_shape[:3, 3] += to_shape[:3, :3] @ origin
         table[4 * index:4 * index + 3] = to_shape[:3]
-        table[4 * index + 3, :2] = SHAPE_KINDS.index(shape.kind), shape.parameter
+        table[4 * index + 3, :3] = SHAPE_KINDS.index(shape.kind), shape.parameter, at
+        if shape.outline is not None:
+            corners = np.zeros((-(-len(shape.outline) // 2) * 2, 2))
+            corners[:len(shape.outline)] = shape.outline
+            table[at:at + len(corners) // 2] = corners.reshape(-1, 4)
+            at += len(corners) // 2
     return table
 
 

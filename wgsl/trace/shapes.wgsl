@@ -5,7 +5,8 @@
 // shape's own coordinates: the ray is moved there by the shape's inverse transform, its
 // direction not made unit again, so that a distance along it is the world's.
 // Each shape: three rows of the transform from the device's coordinates into its own, then
-// (kind, parameter, 0, 0). A slot that holds one has SHAPE_SLOT in its first corner's w and
+// (kind, parameter, where a poly's outline begins, 0); after them the polys' outlines, two
+// corners (x, y) a vec4. A slot that holds one has SHAPE_SLOT in its first corner's w and
 // the shape's index in its x.
 @group({{trace}}) @binding({{trace.shapes}}) var<storage, read> trace_shapes: array<vec4f>;
 // Which kinds of shape the scene has (bit k: kind k), 0 where every slot is a triangle: the
@@ -21,6 +22,7 @@ const CYLINDER: u32 = 3u;
 const CONE: u32 = 4u;
 const TORUS: u32 = 5u;
 const PLANE: u32 = 6u;
+const POLY: u32 = 7u;
 // Rayshade's edge-on test of discs and planes (EPSILON against the unit direction's cosine).
 const EDGE_ON: f32 = 1e-5;
 // A plane wins a tie with a surface in it (a box's face on the floor, a polygon laid on it), as
@@ -232,6 +234,34 @@ fn torus_distance(o_raw: vec3f, d_raw: vec3f, after: f32, tube: f32) -> f32 {
     return select(MISSED, (best + skip) / scale, best < MISSED);
 }
 
+fn outline_corner(first: u32, corner: u32) -> vec2f {
+    let pair = trace_shapes[first + corner / 2u];
+    return select(pair.xy, pair.zw, (corner & 1u) == 1u);
+}
+
+// Where the ray meets the poly's plane within its outline of `count` corners (from `first`):
+// the crossings of the outline's edges by a ray along x from the point, odd inside (a
+// concave outline too, as Rayshade's poly.c).
+fn poly_distance(o: vec3f, d: vec3f, after: f32, count: u32, first: u32) -> f32 {
+    let t = flat_distance(o, d, after, MISSED);
+    if (t >= MISSED) {
+        return MISSED;
+    }
+    let at = o.xy + t * d.xy;
+    var inside = false;
+    var previous = outline_corner(first, count - 1u);
+    for (var corner = 0u; corner < count; corner++) {
+        let next = outline_corner(first, corner);
+        if ((next.y > at.y) != (previous.y > at.y)
+                && at.x < previous.x + (at.y - previous.y) * (next.x - previous.x)
+                   / (next.y - previous.y)) {
+            inside = !inside;
+        }
+        previous = next;
+    }
+    return select(MISSED, t, inside);
+}
+
 // Where the ray meets the shape beyond `after` and before `reach`, else MISSED.
 fn shape_distance(shape: u32, origin: vec3f, direction: vec3f, after: f32, reach: f32) -> f32 {
     let o = into_shape(shape, origin, 1.0);
@@ -254,6 +284,8 @@ fn shape_distance(shape: u32, origin: vec3f, direction: vec3f, after: f32, reach
     } else if (has_kind(PLANE) && kind == PLANE) {
         t = flat_distance(o, d, after, MISSED);
         t -= select(0.0, PLANE_TIE * (t + length(origin)), t < MISSED);
+    } else if (has_kind(POLY) && kind == POLY) {
+        t = poly_distance(o, d, after, u32(form.y), u32(form.z));
     }
     return select(MISSED, t, t > after && t < reach);
 }
@@ -274,7 +306,7 @@ fn slot_distance(slot: u32, origin: vec3f, direction: vec3f, after: f32, reach: 
 // transform's transpose.
 fn shape_normal(shape: u32, point: vec3f) -> vec3f {
     let p = into_shape(shape, point, 1.0);
-    var n = vec3f(0.0, 0.0, 1.0);   // DISC, PLANE
+    var n = vec3f(0.0, 0.0, 1.0);   // DISC, PLANE, POLY
     switch (u32(trace_shapes[4u * shape + 3u].x)) {
         case SPHERE: { n = p; }
         case BOX: {

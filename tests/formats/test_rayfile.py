@@ -394,3 +394,17 @@ def test_a_file_that_ends_too_soon_names_the_line_where_it_ends():
     with pytest.raises(ParseError, match=r"^count\.ray:1:1: the file ends after .light., where "
                                          r"light intensity was expected"):
         parse_scene("light", "count.ray")
+
+
+@pytest.mark.parametrize("text, line", [("eyep 0 0 0\nlookp 0 0 0\nsphere 1 0 0 0\n", 2),
+                                        ("eyep 0 -10 0\nsphere 1 0 0 0\nup 0 1 0\n", 3)])
+def test_a_camera_that_cannot_be_names_its_statement(text, line):
+    """The eye on its look point, or an up along the view, names the last eyep, lookp or up
+    statement (it named no line, or the fov's)."""
+    with pytest.raises(InputError, match=rf"^cam.ray:{line}:1: camera "):
+        parse_scene(text, "cam.ray")
+
+
+def test_a_scene_with_no_objects_is_said():
+    with pytest.warns(SceneFileWarning, match="no objects"):
+        parse_scene("eyep 0 -10 0\n", "empty.ray")

@@ -183,3 +183,23 @@ def test_what_the_language_cannot_hold_is_named_in_a_comment():
     assert "residual 0.0001" in text and "elements 4" in text and "line_width 2.5" in text
     again = parse_scene(text, "written.ray")
     assert again.options.radiosity and len(again.lights) == 1
+
+
+def test_an_area_light_is_written_back_as_one(renderer):
+    """An area light's cells, written back as its one `area` statement: the same lights read
+    again, and (each sample moving them over their cells) the same soft shadows."""
+    text = ("eyep 0 -6 5 lookp 0 0 0 screen 64 48 sample 3\n"
+            "light 0.6 area -1 2 8  3 2 8 4  -1 5 8 3 noshadow\nlight 0.3 area 0 0 6  1 0 6 2"
+            "  0 1 6 2\nsphere 1 0 0 1\nplane 0 0 0  0 0 1\n")
+    scene = parse_scene(text, "area.ray", mode="trace")
+    written = scene_text(scene)
+    lights = [line for line in written.splitlines() if line.startswith("light")]
+    assert sum(" area " in line for line in lights) == 2
+    assert not any(" point " in line for line in lights)
+    again = parse_scene(written, "written.ray", mode="trace")
+    assert len(again.lights) == len(scene.lights) == 16
+    for before, after in zip(scene.lights, again.lights):
+        assert np.allclose(before.position, after.position) and before.cell == after.cell
+        assert np.allclose(before.colour, after.colour) and before.shadows == after.shadows
+    assert np.array_equal(renderer.render(scene, mode="trace"),
+                          renderer.render(again, mode="trace"))

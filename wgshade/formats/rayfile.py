@@ -48,7 +48,10 @@ def parse_scene(text: str, file: str = "<scene>",
     try:
         camera = Camera(**state.camera)  # type: ignore[arg-type]
     except InputError as error:
-        where = state.fov_token.where() if state.fov_token is not None else file
+        # (the statement the error is of: the eye, look point and up, or the fov)
+        posed = any(word in str(error) for word in ("eye", "look", "up vector"))
+        token = state.camera_token if posed else state.fov_token
+        where = token.where() if token is not None else file
         raise InputError(f"{where}: {error}") from None
     meshes = [part.mesh for part in state.parts if part.mesh is not None]
     low, high = (np.min([mesh.vertices.min(axis=0) for mesh in meshes], axis=0),
@@ -106,6 +109,9 @@ def parse_scene(text: str, file: str = "<scene>",
         warnings.warn(f"{state.soft_light_token.where()}: an extended light is drawn soft in "
                       "the trace mode, with several samples a pixel ('sample N', --samples N); "
                       "here as a point light at its centre", SceneFileWarning, stacklevel=2)
+    if not objects:   # (Rayshade: "Nothing to be rendered")
+        warnings.warn(f"{file}: the scene has no objects: its picture is the background",
+                      SceneFileWarning, stacklevel=2)
     if camera.aperture > 0.0 and (drawn_in != "trace" or options.samples < 2):
         warnings.warn(f"{file}: depth of field ('aperture') is drawn in the trace mode, with "
                       "several samples a pixel ('sample N', --samples N); here the picture is "

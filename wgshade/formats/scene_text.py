@@ -15,7 +15,7 @@ no statement (the wire frame's, radiosity's residual and element cut).
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 
@@ -32,6 +32,53 @@ from wgshade.scene.textures import SolidTexture
 
 def _numbers(values: Iterable[float]) -> str:
     return " ".join(repr(float(value)) for value in values)
+
+
+def _area(lights: Sequence[Light]) -> str | None:
+    """The `area` statement that makes these lights (one area light's, in the parser's order:
+    its cells row by row), or None where they are not one."""
+    first = lights[0]
+    assert first.cell is not None and first.position is not None
+    step_u, step_v = (np.asarray(edge) for edge in first.cell)
+    corner = np.asarray(first.position) - 0.5 * (step_u + step_v)
+    for count_u in range(1, len(lights) + 1):
+        if len(lights) % count_u:
+            continue
+        count_v = len(lights) // count_u
+        expected = [corner + (i + 0.5) * step_u + (j + 0.5) * step_v
+                    for j in range(count_v) for i in range(count_u)]
+        if all(np.allclose(light.position, point, rtol=1e-12, atol=1e-12)
+               for light, point in zip(lights, expected)):
+            colour = _numbers(np.asarray(first.colour) * len(lights))
+            return (f"light {colour} area {_numbers(corner)}  "
+                    f"{_numbers(corner + count_u * step_u)} {count_u}  "
+                    f"{_numbers(corner + count_v * step_v)} {count_v}"
+                    + ("" if first.shadows else " noshadow"))
+    return None
+
+
+def _lights(lights: Sequence[Light]) -> list[str]:
+    """Each light's statement; the lights of an area light (one cell, colour and shadows)
+    again as their one `area` statement."""
+    lines: list[str] = []
+    index = 0
+    while index < len(lights):
+        light = lights[index]
+        end = index + 1
+        if light.cell is not None:
+            while end < len(lights) and (lights[end].cell, lights[end].colour,
+                                         lights[end].shadows) == (light.cell, light.colour,
+                                                                  light.shadows):
+                end += 1
+            area = _area(lights[index:end])
+            if area is not None:
+                lines.append(area)
+                index = end
+                continue
+            end = index + 1
+        lines.append(_light(light))
+        index = end
+    return lines
 
 
 def _light(light: Light) -> str:
@@ -55,6 +102,8 @@ def _light(light: Light) -> str:
         text = f"light {colour} point {_numbers(light.position)}"
         if light.radius > 0.0:
             text += f" /* not written: its radius {light.radius!r} */"
+        if light.cell is not None:
+            text += " /* not written: its area light's cell */"
         if tuple(light.attenuation) != (1.0, 0.0, 0.0):
             text += f" attenuate {_numbers(light.attenuation)}"
     return text + ("" if light.shadows else " noshadow")
@@ -224,7 +273,7 @@ def scene_text(scene: Scene, title: str = "") -> str:
         lines.append(f"/* not written: the principal point {camera.principal} */")
     lines += [f"background {_numbers(scene.background)}",
               f"light {_numbers(scene.ambient)} ambient"]
-    lines += [_light(light) for light in scene.lights]
+    lines += _lights(scene.lights)
     surfaces: dict[str, Material] = {}
 
     def surface_name(material: Material, fallback: str) -> str:

@@ -107,6 +107,7 @@ class ParseState:
     options: dict[str, object] = field(default_factory=dict)
     parts: list[Part] = field(default_factory=list)
     fov_token: Token | None = None
+    camera_token: Token | None = None   # the last eyep, lookp or up
     shadow_token: Token | None = None   # the first light that casts shadows
     reflect_token: Token | None = None  # the first surface that reflects
     transp_token: Token | None = None   # the first surface that lets light through

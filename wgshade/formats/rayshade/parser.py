@@ -52,6 +52,7 @@ class SceneParser(ObjectReader):
         keyword = token.text
         state = self.state
         if keyword in ("eyep", "lookp", "up"):
+            state.camera_token = token
             state.camera[{"eyep": "eye", "lookp": "look", "up": "up"}[keyword]] = \
                 tuple(self.vector(f"{keyword} coordinates"))
         elif keyword == "fov":
@@ -194,6 +195,7 @@ class SceneParser(ObjectReader):
                 for j in range(v_count) for i in range(u_count)]
 
     def light(self, token: Token) -> None:
+        first = len(self.state.lights)
         intensity = [self.number("light intensity")]
         while self.at_number():
             intensity.append(self.number("light intensity"))
@@ -243,7 +245,8 @@ class SceneParser(ObjectReader):
         else:
             raise ParseError(kind, f"unknown light type {kind.text!r}")
         if self.peek() is not None and self.peek().text == "noshadow":
-            self.position += 1
-            self.state.lights[-1] = replace(self.state.lights[-1], shadows=False)
+            self.position += 1   # (every light of the statement: an area light's cells all)
+            self.state.lights[first:] = [replace(light, shadows=False)
+                                         for light in self.state.lights[first:]]
         elif self.state.shadow_token is None:
             self.state.shadow_token = token

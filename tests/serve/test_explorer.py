@@ -128,6 +128,9 @@ def test_bad_requests_say_why_and_change_nothing(server, tmp_path):
         ("/api/pick", json.dumps({"x": "a"}).encode(), "pick"),
         ("/api/upload?name=evil.sh", b"rm -rf /", "upload a scene or mesh file"),
         ("/api/upload?name=broken.ray", b"sphere 1 0 0\n", "broken.ray"),
+        # (a burst's random bytes that began with '#' were a scene of nothing, which the
+        # session then showed: the burst's test saw its object gone, now and then)
+        ("/api/upload?name=empty.ray", b"# \x01\x02 nothing here", "no objects"),
     ]
     for path, body, words in bad:
         status, answer = call(server, path, body)

@@ -391,6 +391,8 @@ class ExplorerHandler(BaseHTTPRequestHandler):
                 stream.write(body)
             template = self.server.explorer
             explorer = Explorer(path, template.renderer, lock=template.lock, confine=folder)
+            if not explorer.base.objects:   # (a file of comments: nothing to explore)
+                raise InputError(f"{name}: the scene has no objects")
         except BaseException:   # a broken file: the session keeps its scene
             shutil.rmtree(folder, ignore_errors=True)
             raise

@@ -205,14 +205,16 @@ class Renderer:
                        outputs: tuple[str, ...] | None) -> Any:
         """The picture as the mean of samples x samples pictures, each drawn with the camera
         moved by a sub-pixel offset (sample_offsets); other outputs from the pixel centres.
-        With an aperture, in the trace mode, the k-th sample's rays leave from the k-th cell
-        of the lens square, as Rayshade's (UnitCirclePoint), at a point jittered apart."""
+        In the trace mode, with an aperture or soft lights, the k-th sample's point of the unit
+        square (its k-th cell, at a point jittered apart, as Rayshade's sample number) is where
+        its rays leave the lens, its shadow rays aim on extended lights and its area lights'
+        cells put their lights."""
         single = replace(options, samples=1)
         total = None
+        sampled = options.mode == "trace" and (scene.camera.aperture > 0.0 or any(
+            light.radius > 0.0 or light.cell is not None for light in scene.lights))
         lenses = [(2.0 * x, 2.0 * y) for x, y in sample_offsets(
-            options.samples, options.jitter, LENS_SEED)] \
-            if options.mode == "trace" and (scene.camera.aperture > 0.0 or any(
-                light.radius > 0.0 or light.cell is not None for light in scene.lights)) \
+            options.samples, options.jitter, LENS_SEED)] if sampled \
             else [(0.0, 0.0)] * options.samples ** 2
         for (dx, dy), lens in zip(sample_offsets(options.samples, options.jitter), lenses):
             cx, cy = scene.camera.principal or ((scene.camera.width - 1) / 2.0,
@@ -220,12 +222,7 @@ class Renderer:
             # moving the principal point by -s samples each pixel at its centre + s
             moved = replace(scene, camera=replace(scene.camera, principal=(cx - dx, cy - dy),
                                                   lens=lens),
-                            lights=[light if light.cell is None or light.position is None
-                                    else replace(light, position=tuple(
-                                        np.add(light.position, 0.5 * lens[0] * np.asarray(
-                                            light.cell[0]) + 0.5 * lens[1] * np.asarray(
-                                            light.cell[1])).tolist()))
-                                    for light in scene.lights])
+                            lights=[light.at_sample(lens) for light in scene.lights])
             picture = self._render_frame(moved, single).astype(np.float64)
             total = picture if total is None else total + picture
         assert total is not None

@@ -54,7 +54,8 @@ def fov_camera() -> Camera:
 INTRINSICS = (150.0, 140.0, 57.3, 50.1)
 
 
-def intrinsics_camera(kind: str = "camera_to_world", convention: str = "opencv") -> Camera:
+def camera_pose(kind: str, convention: str) -> np.ndarray:
+    """The pose of the camera at EYE looking at LOOK, as `kind` and `convention` write it."""
     right, up, forward = look_at_basis(EYE, LOOK)
     pose = np.eye(4)
     pose[:3, :3] = np.column_stack([right, -up, forward] if convention == "opencv"
@@ -62,7 +63,12 @@ def intrinsics_camera(kind: str = "camera_to_world", convention: str = "opencv")
     pose[:3, 3] = EYE
     if kind == "world_to_camera":
         pose = np.linalg.inv(pose)
-    return Camera.from_intrinsics(*INTRINSICS, WIDTH, HEIGHT, pose, kind, convention)
+    return pose
+
+
+def intrinsics_camera(kind: str = "camera_to_world", convention: str = "opencv") -> Camera:
+    return Camera.from_intrinsics(*INTRINSICS, WIDTH, HEIGHT, camera_pose(kind, convention),
+                                  kind, convention)
 
 
 def intrinsics_rays():
@@ -96,15 +102,9 @@ ORTHOGRAPHIC_INTRINSICS = (28.0, 28.0, 62.0, 45.5)   # pixels per unit, principa
 
 def orthographic_intrinsics_camera(kind: str = "camera_to_world",
                                    convention: str = "opencv") -> Camera:
-    right, up, forward = look_at_basis(EYE, LOOK)
-    pose = np.eye(4)
-    pose[:3, :3] = np.column_stack([right, -up, forward] if convention == "opencv"
-                                   else [right, up, -forward])
-    pose[:3, 3] = EYE
-    if kind == "world_to_camera":
-        pose = np.linalg.inv(pose)
-    return Camera.from_intrinsics(*ORTHOGRAPHIC_INTRINSICS, WIDTH, HEIGHT, pose, kind,
-                                  convention, projection="orthographic")
+    return Camera.from_intrinsics(*ORTHOGRAPHIC_INTRINSICS, WIDTH, HEIGHT,
+                                  camera_pose(kind, convention), kind, convention,
+                                  projection="orthographic")
 
 
 def orthographic_intrinsics_rays():

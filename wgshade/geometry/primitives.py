@@ -10,16 +10,7 @@ import numpy as np
 from wgshade.geometry.mesh import transform_mesh
 from wgshade.scene.errors import InputError
 from wgshade.scene.objects import Mesh
-from wgshade.scene.shapes import polygon_shape
-
-
-def _frame(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Two unit vectors perpendicular to `axis` and to each other, then the unit axis."""
-    w = axis / np.linalg.norm(axis)
-    helper = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    u = np.cross(w, helper)
-    u /= np.linalg.norm(u)
-    return u, np.cross(w, u), w
+from wgshade.scene.shapes import perpendicular_frame, polygon_shape
 
 
 def _check_positive(value: float, what: str) -> None:
@@ -109,7 +100,7 @@ def cone(base_radius: float, base: np.ndarray, apex_radius: float, apex: np.ndar
         raise InputError(f"{name} base and apex coincide")
     if base_radius < 0 or apex_radius < 0 or base_radius == apex_radius == 0:
         raise InputError(f"{name} radii must be >= 0 and not both 0")
-    u, v, w = _frame(axis)
+    u, v, w = perpendicular_frame(axis).T
     angles = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
     around = np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v
     slope = (base_radius - apex_radius) / length
@@ -128,7 +119,7 @@ def disc(radius: float, centre: np.ndarray, normal: np.ndarray, segments: int) -
     _check_positive(radius, "disc radius")
     if np.linalg.norm(normal) == 0:
         raise InputError("disc normal must not be zero")
-    u, v, w = _frame(normal)
+    u, v, w = perpendicular_frame(normal).T
     angles = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
     rim = centre + radius * (np.cos(angles)[:, None] * u + np.sin(angles)[:, None] * v)
     vertices = np.vstack([centre, rim])
@@ -144,7 +135,7 @@ def torus(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray,
     _check_positive(tube, "torus tube radius")
     if np.linalg.norm(normal) == 0:
         raise InputError("torus normal must not be zero")
-    u, v, w = _frame(normal)
+    u, v, w = perpendicular_frame(normal).T
     around = np.linspace(0.0, 2.0 * math.pi, segments, endpoint=False)
     small = max(segments // 2, 8)
     tube_angles = np.linspace(0.0, 2.0 * math.pi, small, endpoint=False)
@@ -182,7 +173,7 @@ def plane(point: np.ndarray, normal: np.ndarray, half_size: float) -> Mesh:
     """The infinite plane, as a square `half_size` across each way around `point`."""
     if np.linalg.norm(normal) == 0:
         raise InputError("plane normal must not be zero")
-    u, v, w = _frame(normal)
+    u, v, w = perpendicular_frame(normal).T
     corners = [point + half_size * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1),
                                                                  (-1, 1))]
     return Mesh(np.array(corners), np.zeros((0, 3), int), np.tile(w, (4, 1)), name="plane",

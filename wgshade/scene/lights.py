@@ -83,6 +83,15 @@ class Light:
                 raise InputError("a directional light needs a non-zero direction")
             self.direction = _vec3(direction / length, "light direction")
 
+    def at_sample(self, point: tuple[float, float]) -> Light:
+        """The light as the sample at `point` of the unit square (-1 to 1 each way) sees it:
+        an area light's cell light moved to that point of its cell; any other as it is."""
+        if self.cell is None or self.position is None:
+            return self
+        offset = 0.5 * point[0] * np.asarray(self.cell[0]) + 0.5 * point[1] * np.asarray(
+            self.cell[1])
+        return replace(self, position=tuple(np.add(self.position, offset).tolist()))
+
     @classmethod
     def point(cls, position: Vec3, colour: RGB = (1.0, 1.0, 1.0),
               attenuation: Vec3 | str = (1.0, 0.0, 0.0)) -> Light:

@@ -31,8 +31,9 @@ SHAPE_KINDS: tuple[str, ...] = ("sphere", "box", "disc", "cylinder", "cone", "to
 UNBOUNDED = 1e30
 
 
-def _frame(axis: np.ndarray) -> np.ndarray:
-    """Columns: two unit vectors perpendicular to `axis` and to each other, then the unit axis."""
+def perpendicular_frame(axis: np.ndarray) -> np.ndarray:
+    """Columns: two unit vectors perpendicular to `axis` and to each other, then the unit axis
+    (the frame every primitive is placed in, tessellated or exact)."""
     w = np.asarray(axis, np.float64) / np.linalg.norm(axis)
     helper = np.array([1.0, 0.0, 0.0]) if abs(w[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
     u = np.cross(w, helper)
@@ -107,7 +108,7 @@ def box_shape(low: np.ndarray, high: np.ndarray) -> Shape | None:
 
 
 def disc_shape(radius: float, centre: np.ndarray, normal: np.ndarray) -> Shape:
-    frame = _frame(normal)
+    frame = perpendicular_frame(normal)
     return Shape("disc", _placed(frame * np.array([radius, radius, 1.0]), centre))
 
 
@@ -119,7 +120,7 @@ def cone_shape(base_radius: float, base: np.ndarray, apex_radius: float,
     length = float(np.linalg.norm(apex - base))
     if apex_radius < base_radius:
         base, apex, base_radius, apex_radius = apex, base, apex_radius, base_radius
-    frame = _frame(apex - base)
+    frame = perpendicular_frame(apex - base)
     if apex_radius - base_radius <= 1e-12 * max(apex_radius, 1e-300):
         return Shape("cylinder", _placed(frame * np.array([base_radius, base_radius,
                                                             length]), base))
@@ -131,7 +132,7 @@ def cone_shape(base_radius: float, base: np.ndarray, apex_radius: float,
 
 
 def torus_shape(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray) -> Shape:
-    return Shape("torus", _placed(_frame(normal) * swept, centre), tube / swept)
+    return Shape("torus", _placed(perpendicular_frame(normal) * swept, centre), tube / swept)
 
 
 def polygon_shape(points: np.ndarray, normal: np.ndarray) -> Shape:
@@ -142,10 +143,10 @@ def polygon_shape(points: np.ndarray, normal: np.ndarray) -> Shape:
     axis = int(np.argmax(np.abs(normal)))
     moved = points.copy()
     moved[:, axis] -= (points - points[0]) @ normal / normal[axis]
-    frame = _frame(normal)
+    frame = perpendicular_frame(normal)
     flat = (moved - points[0]) @ frame
     return Shape("poly", _placed(frame, points[0]), float(len(points)), flat[:, :2].copy())
 
 
 def plane_shape(point: np.ndarray, normal: np.ndarray) -> Shape:
-    return Shape("plane", _placed(_frame(normal), point))
+    return Shape("plane", _placed(perpendicular_frame(normal), point))

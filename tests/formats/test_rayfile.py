@@ -352,6 +352,33 @@ def test_transforms_after_a_texture_belong_to_the_texture():
     assert all(not obj.material.textures for obj in scene.objects[1:])   # image: not drawn
 
 
+def test_stripe_and_its_mappings_as_rayshades_grammar_has_them():
+    """stripe Surface Width Bump [map uv | spherical | cylindrical | planar [C Up U]], then
+    its transforms; bad input names its file and line."""
+    scene = parse_scene("surface red diffuse 1 0 0\n"
+                        "sphere 1 0 0 0 texture stripe red 0.1 0.5 scale 2 2 2\n"
+                        "sphere 1 0 0 0 texture stripe diffuse 0 1 0 0.2 0 map planar\n"
+                        "sphere 1 0 0 0 texture stripe red 0.1 0 map spherical 1 2 3 0 0 1 "
+                        "1 0 0 translate 1 0 0\n"
+                        "plane 0 0 0 0 0 1 texture stripe red 0.1 0 map cylindrical\n")
+    first, planar, spherical, cylindrical = (obj.material.textures[0] for obj in scene.objects)
+    assert first.kind == "stripe" and first.values == (0.1, 0.5)
+    assert first.mapping.kind == "uv" and first.surface.diffuse == (1.0, 0.0, 0.0)
+    np.testing.assert_allclose(first.own, np.diag([0.5, 0.5, 0.5, 1.0]))
+    assert planar.mapping.kind == "planar" and planar.mapping.up == (0.0, 1.0, 0.0)
+    assert planar.surface.diffuse == (0.0, 1.0, 0.0)
+    assert spherical.mapping.centre == (1.0, 2.0, 3.0) and spherical.mapping.uaxis == (1, 0, 0)
+    np.testing.assert_allclose(spherical.to_texture @ [1, 0, 0, 1], [0, 0, 0, 1])
+    assert cylindrical.mapping.kind == "cylindrical"
+    for text, message in (("texture stripe 0.1 0.5", "surface"),
+                          ("texture stripe red 0.1", "stripe bump"),
+                          ("texture stripe red 0.1 0 map conical", "unknown mapping"),
+                          ("texture stripe red 0.1 0 map planar 0 0 0 1 0 0 1 0 0", "parallel"),
+                          ("texture stripe red 0.1 0 map spherical 0 0 0 0 0 1", "u axis")):
+        with pytest.raises(InputError, match=rf"<scene>:2:\d+: .*{message}"):
+            parse_scene(f"surface red diffuse 1 0 0\nsphere 1 0 0 0 {text}")
+
+
 def test_rayshades_other_spellings_and_three_value_cutoff():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

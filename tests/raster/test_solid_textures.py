@@ -18,7 +18,7 @@ from wgshade.model.illumination import illuminate, to_pixels, view_vectors
 from wgshade.model.textures import checker_surfaces, textured
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Mesh, Object, Scene
-from wgshade.scene.textures import SolidTexture
+from wgshade.scene.textures import Mapping, SolidTexture
 
 
 def _space(scale: float, shift: float = 0.0) -> np.ndarray:
@@ -39,6 +39,12 @@ TEXTURES = {
                             colormap=np.linspace(0, 1, 256)[:, None] * [1.0, 0.6, 0.2]),
     "bump": SolidTexture("bump", _space(3.0), (0.5,)),
     "fbmbump": SolidTexture("fbmbump", _space(3.0), (0.0, 0.4, 0.5, 2.0, 3)),
+    # (a mesh's uv is its triangles'; planar mappings' in model space, turned by the texture's
+    # own transform: uv and dpdu, dpdv)
+    "stripe": SolidTexture("stripe", _space(2.5, 0.1), (0.1, 0.4), BLUE,
+                           mapping=Mapping("planar", up=(0.2, 1.0, 0.0)),
+                           own=np.array([[2.0, 1.0, 0, 0.1], [-1.0, 2.0, 0, 0.2], [0, 0, 2.5, 0],
+                                         [0, 0, 0, 1]])),
 }
 
 
@@ -87,7 +93,7 @@ def test_a_texture_per_pixel(renderer, name, mode):
     expected = to_pixels(expected_light(scene, hits.points, normals), 1.0)
     mask = hits.interior() & same_within(checker_cells(scene, hits.points))
     image = renderer.render(scene, mode=mode)
-    assert_close(image, expected, mask, share=0.0 if name == "checker" else 0.005)
+    assert_close(image, expected, mask, share=0.0 if name in ("checker", "stripe") else 0.005)
 
 
 def test_phong_lit_in_the_render_pass_draws_them_alike(renderer):
@@ -103,11 +109,15 @@ def test_phong_lit_in_the_render_pass_draws_them_alike(renderer):
     assert np.abs(deferred - untextured[..., :3])[mask].max() > 40
 
 
-def test_checker_and_marble_per_vertex_and_per_face(renderer):
+def test_stripe_per_vertex_and_per_face(renderer):
+    test_checker_and_marble_per_vertex_and_per_face(renderer, ("stripe",))
+
+
+def test_checker_and_marble_per_vertex_and_per_face(renderer, textures=("checker", "marble")):
     """Gouraud: the model (textures and all) at each vertex, interpolated; flat: at each
     face's centroid with its normal."""
     mesh = subdivided(quad_mesh(), 6)
-    scene = textured_scene(TEXTURES["checker"], TEXTURES["marble"], mesh=mesh)
+    scene = textured_scene(*(TEXTURES[name] for name in textures), mesh=mesh)
     hits = hits_for(scene)
     face = np.maximum(hits.face, 0)
     vertices, faces = mesh.vertices, mesh.faces

@@ -1,6 +1,7 @@
 """Rayshade's solid textures against Rayshade 4.0's own pictures (tests/rayshade/*.png, ray -S 1
 -j) of scenes in the style of its texture examples: one texture a scene, on a plane, a sphere
-and a box, each texture with transforms of its own."""
+and a box, each texture with transforms of its own (stripe: with each of Rayshade's mappings,
+on a cylinder, disc, cone, torus and poly too)."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ import pytest
 from reference import traced_like_rayshade
 
 
-@pytest.mark.parametrize("name", ["checker", "marble", "wood", "fbm", "bump"])
+@pytest.mark.parametrize("name", ["checker", "marble", "wood", "fbm", "bump", "stripe",
+                                  "stripe_axes"])
 def test_textured_scenes_match_rayshades_pictures(renderer, name):
     traced, rayshade = traced_like_rayshade(renderer, name)
     difference = np.abs(traced - rayshade).max(axis=-1)

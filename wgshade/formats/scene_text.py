@@ -210,6 +210,8 @@ def _object(index: int, obj: Object, name: str, texture_surfaces: list[str]) -> 
         ("face colours", mesh.face_colours is not None),
         ("texture", obj.material.texture is not None),
         ("colour maps", any(texture.colormap is not None for texture in obj.material.textures)),
+        ("mapped textures (stripe)", any(texture.mapping is not None
+                                         for texture in obj.material.textures)),
         ("polygons (written as their triangles)", mesh.face_polygon is not None
          and polygon is None and not plane
          and len(np.unique(mesh.face_polygon)) < len(mesh.faces)),
@@ -220,6 +222,8 @@ def _object(index: int, obj: Object, name: str, texture_surfaces: list[str]) -> 
     surfaces = iter(texture_surfaces)
     textures = [_texture(texture, next(surfaces) if texture.surface is not None else None)
                 for texture in obj.material.textures]
+    textures = [text for text, texture in zip(textures, obj.material.textures)
+                if texture.mapping is None]
     if polygon is not None:
         return lines + [f"poly {name} " + "  ".join(_numbers(point) for point in polygon)
                         ] + textures

@@ -1,12 +1,22 @@
 """The solid textures' buffer (solid_textures, read by wgsl/model/textures.wgsl): Rayshade's
-noise tables, then each textured object's textures, one record each, the checkers' surfaces
-and the colour maps, as 32-bit floats (indices are whole floats, exact below 2^24).
+noise tables, then each textured object's textures, one record each, the checkers' and
+stripes' surfaces, the colour maps and the mappings, as 32-bit floats (indices are whole
+floats, exact below 2^24).
 
 A record (layout.TEXTURE_LAYOUT's TEXTURE_RECORD floats): its kind (1 + its index in
 TEXTURE_KINDS), 1 where it is its object's last, where its checker's surface begins, where
 its colour map begins (-1 for none); the 3 x 4 matrix that takes the device's points (relative
 to the scene's origin) into its texture space, row by row; its values (fbm's omega in place of
-h). A material row's transmitted.w is where its object's records begin (0: none).
+h), and for a texture with a mapping, where its mapping begins after them. A material row's
+transmitted.w is where its object's records begin (0: none).
+
+A mapping (MAPPING_FLOATS, read by wgsl/model/mappings.wgsl): (its kind's index in MAPPINGS,
+the primitive's in SHAPE_KINDS or -1 for a mesh, the primitive's parameter, 0); three rows
+taking the device's points into model space; three rows taking model points into the
+mapping's axes, or for uv the device's points into the shape's; three rows of the shape's
+placement (into primitive space); three of the linear map from primitive directions to the
+world's; the texture's own transform's first two columns (how dpdu and dpdv mix); and two
+rows of its inverse (u, v) -> (u, v): (r0, r1, r3, 0).
 """
 
 from __future__ import annotations
@@ -14,14 +24,17 @@ from __future__ import annotations
 import numpy as np
 
 from wgshade.gpu import layout
+from wgshade.model.mappings import primitive_kind, primitive_point, primitive_to_world
 from wgshade.model.noise import noise_tables
 from wgshade.scene.objects import Scene
-from wgshade.scene.textures import TEXTURE_KINDS, SolidTexture
+from wgshade.scene.shapes import Shape
+from wgshade.scene.textures import MAPPINGS, TEXTURE_KINDS, SolidTexture
 
 RECORDS = layout.TEXTURE_LAYOUT["TEXTURE_RECORDS"]
 RECORD = layout.TEXTURE_LAYOUT["TEXTURE_RECORD"]
 MATERIAL_FLOATS = layout.dtype(layout.MATERIAL).itemsize // 4
 COLORMAP_FLOATS = 256 * 4
+MAPPING_FLOATS = 68
 
 
 def texture_kinds(scene: Scene) -> int:
@@ -49,6 +62,31 @@ def record_values(texture: SolidTexture) -> list[float]:
     return list(texture.values)
 
 
+def mapping_block(texture: SolidTexture, shape: Shape | None, origin: np.ndarray) -> np.ndarray:
+    """The texture's mapping on `shape`, for points relative to the scene's `origin` (4 x 4)."""
+    assert texture.mapping is not None
+    block = np.zeros(MAPPING_FLOATS)
+    to_model = texture.to_model() @ origin
+    block[0] = MAPPINGS.index(texture.mapping.kind)
+    block[1] = primitive_kind(shape)
+    block[2] = 0.0 if shape is None else shape.parameter
+    block[4:16] = to_model[:3].reshape(-1)
+    if texture.mapping.kind == "uv":
+        if shape is not None:
+            assert shape.placement is not None
+            to_shape = np.linalg.inv(shape.placement) @ primitive_point(texture, shape)
+            block[16:28] = (to_shape @ origin)[:3].reshape(-1)
+            block[28:40] = shape.placement[:3].reshape(-1)
+    else:
+        block[16:28] = texture.mapping.rows().reshape(-1)
+    block[40:52] = primitive_to_world(shape)[:3].reshape(-1)
+    forward = np.linalg.inv(texture.own)
+    block[52:55], block[56:59] = forward[:3, 0], forward[:3, 1]
+    block[60:63] = texture.own[0, [0, 1, 3]]
+    block[64:67] = texture.own[1, [0, 1, 3]]
+    return block
+
+
 def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyped-def]
     """The whole buffer for the scene drawn from `geometry` (its origin, its draws' faces)."""
     from wgshade.gpu.uniforms import fill_material_row
@@ -65,6 +103,8 @@ def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyp
                           256, 4))
     surfaces_at = RECORDS + RECORD * len(textures)
     colormaps_at = surfaces_at + MATERIAL_FLOATS * len(surfaces)
+    mappings: list[np.ndarray] = []
+    mappings_at = colormaps_at + COLORMAP_FLOATS * len(colormaps)
     origin = np.eye(4)
     origin[:3, 3] = geometry.origin
     surface_count = colormap_count = 0
@@ -85,9 +125,12 @@ def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyp
         record[4:16] = (texture.to_texture @ origin)[:3].reshape(-1)
         values = record_values(texture)
         record[16:16 + len(values)] = values
+        if texture.mapping is not None:
+            record[16 + len(values)] = mappings_at + MAPPING_FLOATS * len(mappings)
+            mappings.append(mapping_block(texture, scene.objects[index].mesh.shape, origin))
     head = np.zeros(RECORDS)
     head[:len(hashes)] = hashes
     head[layout.TEXTURE_LAYOUT["NOISE_RANDOM"]:][:len(randoms)] = randoms
     return np.concatenate([head, records.reshape(-1),
                            surfaces.view(np.float32).reshape(-1).astype(np.float64),
-                           colormaps.reshape(-1)]).astype(np.float32)
+                           colormaps.reshape(-1), *mappings]).astype(np.float32)

@@ -1,8 +1,8 @@
 """Rayshade's solid textures in numpy (libtext's checker.c, marble.c, wood.c, fbm.c, bump.c,
-fbmbump.c and textaux.c): the reference the tests trust; its twin is wgsl/model/textures.wgsl.
+fbmbump.c, stripe.c and textaux.c; the mappings in mappings.py): the reference the tests trust; its twin is wgsl/model/textures.wgsl.
 
 A material's textures, applied in order at a point, leave the surface there as three things:
-which surface it is (0: the object's own, k: the k-th checker's), the colour that scales its
+which surface it is (0: the object's own, k: the k-th checker's or stripe's), the colour that scales its
 ambient and diffuse colours (the model's `colour`, 1 where nothing scales them) and the
 shading normal.
 """
@@ -13,9 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from wgshade.model.mappings import Mapped, mapped_uv
 from wgshade.model.noise import chaos, dnoise3, fbm, vfbm
 from wgshade.scene.materials import Material
-from wgshade.scene.textures import SolidTexture
+from wgshade.scene.shapes import Shape
+from wgshade.scene.textures import SURFACE_KINDS, SolidTexture
 
 
 def texture_points(texture: SolidTexture, points: np.ndarray) -> np.ndarray:
@@ -67,6 +69,32 @@ def mapped(texture: SolidTexture, value: np.ndarray) -> np.ndarray:
     return texture.colormap[index]
 
 
+def stripe_bump(texture: SolidTexture, mapped: Mapped) -> tuple[np.ndarray, np.ndarray,
+                                                                np.ndarray]:
+    """stripe.c at each point: (on its surface, fu, fv). Each unit cell of (u, v) has the
+    stripe's surface where u or v (their fractions) is below the width; beyond it, a bump of
+    height `bump` (the slope fu or fv by the side of it: up the low sides, down the high)
+    along the edges, to 2 widths in from the low sides and 1 from the high ones; flat
+    within."""
+    width, bump = texture.value("width"), texture.value("bump")
+    u, v = mapped.u - np.floor(mapped.u), mapped.v - np.floor(mapped.v)
+    flat = (u > 2 * width) & (v > 2 * width) & (u <= 1.0 - width) & (v <= 1.0 - width)
+    stripe = ~flat & ((u < width) | (v < width))
+    u, v = (u - width) / (1.0 - width), (v - width) / (1.0 - width)
+    below, left = v < u, v < 1.0 - u
+    fu = np.where(below, np.where(left, 0.0, bump), np.where(left, -bump, 0.0))
+    fv = np.where(below, np.where(left, -bump, 0.0), np.where(left, 0.0, bump))
+    edge = ~flat & ~stripe
+    return stripe, np.where(edge, fu, 0.0), np.where(edge, fv, 0.0)
+
+
+def make_bump(normal: np.ndarray, mapped: Mapped, fu: np.ndarray, fv: np.ndarray
+              ) -> np.ndarray:
+    """vecmath.c's MakeBump: n + fu (n x dpdv) - fv (n x dpdu), made unit."""
+    return unit(normal + fu[..., None] * np.cross(normal, mapped.dpdv)
+                - fv[..., None] * np.cross(normal, mapped.dpdu))
+
+
 @dataclass
 class TexturedSurface:
     """What a material's textures leave at each point."""
@@ -79,12 +107,14 @@ class TexturedSurface:
 def checker_surfaces(material: Material) -> list[Material]:
     """The surfaces a material's textures may put in place of its own: its own first."""
     return [material] + [texture.surface for texture in material.textures
-                         if texture.kind == "checker"]  # type: ignore[misc]
+                         if texture.kind in SURFACE_KINDS]  # type: ignore[misc]
 
 
-def textured(material: Material, points: np.ndarray, normals: np.ndarray) -> TexturedSurface:
+def textured(material: Material, points: np.ndarray, normals: np.ndarray,
+             shape: Shape | None = None) -> TexturedSurface:
     """The material's textures applied in order at world `points` with shading `normals`
-    (..., 3), as Rayshade's TextApply applies them."""
+    (..., 3) facing the ray, as Rayshade's TextApply applies them, on the primitive `shape`
+    (None: a mesh's triangles)."""
     points = np.asarray(points, np.float64)
     surface = np.zeros(points.shape[:-1], np.int64)
     colour = np.ones(points.shape)
@@ -105,6 +135,14 @@ def textured(material: Material, points: np.ndarray, normals: np.ndarray) -> Tex
             colour = colour * mapped(texture, fbm_value(texture, at))
         elif texture.kind == "bump":
             normal = unit(normal + texture.value("size") * dnoise3(at))
+        elif texture.kind == "stripe":
+            checkers += 1
+            found = mapped_uv(texture, points, normals, shape)
+            stripe, fu, fv = stripe_bump(texture, found)
+            surface = np.where(stripe, checkers, surface)
+            colour = np.where(stripe[..., None], 1.0, colour)
+            bumped = make_bump(normal, found, fu, fv)
+            normal = np.where(stripe[..., None], normal, bumped)
         elif texture.kind == "fbmbump":
             displacement = vfbm(at, texture.omega, texture.value("lambda"),
                                 int(texture.value("octaves")))

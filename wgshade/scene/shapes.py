@@ -41,6 +41,34 @@ def perpendicular_frame(axis: np.ndarray) -> np.ndarray:
     return np.column_stack([u, np.cross(w, u), w])
 
 
+def rayshade_frame(axis: np.ndarray) -> np.ndarray:
+    """Columns: the frame Rayshade's CoordSysTransform (transform.c) places a cylinder, cone or
+    torus in, its third the unit `axis`: the rotation about (y, -x, 0) (x where the axis lies
+    along z) that takes z to the axis. Their (u, v) (cylinder.c and the rest) are measured in it."""
+    up = np.asarray(axis, np.float64) / np.linalg.norm(axis)
+    turn = np.array([1.0, 0.0, 0.0]) if 1.0 - abs(up[2]) < 1e-5 else np.array([up[1], -up[0], 0.0])
+    x, y, z = turn / np.linalg.norm(turn)
+    angle = -np.arccos(np.clip(up[2], -1.0, 1.0))
+    c, s = np.cos(angle), np.sin(angle)
+    # (RotationMatrix's rows, for row vectors: each the image of an axis)
+    rows = np.array([
+        [x * x + (1 - x * x) * c, x * y * (1 - c) + z * s, x * z * (1 - c) - y * s],
+        [x * y * (1 - c) - z * s, y * y + (1 - y * y) * c, y * z * (1 - c) + x * s],
+        [x * z * (1 - c) + y * s, y * z * (1 - c) - x * s, z * z + (1 - z * z) * c]])
+    return rows.T
+
+
+def coordsys_frame(normal: np.ndarray) -> np.ndarray:
+    """Columns: the axes Rayshade's VecCoordSys (vecmath.c) gives a plane's normal (a plane's
+    (u, v) in plane.c): u = (-ny, nx, 0) made unit (else (nz, 0, -nx)), v = n x u, then n."""
+    n = np.asarray(normal, np.float64) / np.linalg.norm(normal)
+    u = np.array([-n[1], n[0], 0.0])
+    if np.linalg.norm(u) == 0.0:
+        u = np.array([n[2], 0.0, -n[0]])
+    u /= np.linalg.norm(u)
+    return np.column_stack([u, np.cross(n, u), n])
+
+
 def _placed(linear: np.ndarray, origin: np.ndarray) -> np.ndarray:
     matrix = np.eye(4)
     matrix[:3, :3], matrix[:3, 3] = linear, origin
@@ -50,16 +78,28 @@ def _placed(linear: np.ndarray, origin: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True, eq=False)
 class Shape:
     """A canonical shape of `kind` (SHAPE_KINDS) moved into the world by `to_world` (4 x 4
-    affine, its linear part invertible)."""
+    affine, its linear part invertible); `placement` takes its coordinates into Rayshade's
+    primitive space, where its (u, v) are measured (the primitive before the transforms
+    written after it): to_world as made, kept as the shape is moved."""
 
     kind: str
     to_world: np.ndarray
     parameter: float = 0.0
     outline: np.ndarray | None = None   # a poly's corners (N, 2), in its own x, y
+    placement: np.ndarray | None = None   # None: to_world
+
+    def __post_init__(self) -> None:
+        if self.placement is None:
+            object.__setattr__(self, "placement", np.asarray(self.to_world, np.float64))
 
     def transformed(self, matrix: np.ndarray) -> Shape:
         return Shape(self.kind, np.asarray(matrix, np.float64) @ self.to_world, self.parameter,
-                     self.outline)
+                     self.outline, self.placement)
+
+    def to_primitive(self) -> np.ndarray:
+        """The 4 x 4 affine transform from the world into Rayshade's primitive space."""
+        assert self.placement is not None
+        return self.placement @ self.to_shape()
 
     def to_shape(self) -> np.ndarray:
         """The 4 x 4 affine transform from the world into the shape's coordinates."""
@@ -120,7 +160,7 @@ def cone_shape(base_radius: float, base: np.ndarray, apex_radius: float,
     length = float(np.linalg.norm(apex - base))
     if apex_radius < base_radius:
         base, apex, base_radius, apex_radius = apex, base, apex_radius, base_radius
-    frame = perpendicular_frame(apex - base)
+    frame = rayshade_frame(apex - base)
     if apex_radius - base_radius <= 1e-12 * max(apex_radius, 1e-300):
         return Shape("cylinder", _placed(frame * np.array([base_radius, base_radius,
                                                             length]), base))
@@ -132,7 +172,7 @@ def cone_shape(base_radius: float, base: np.ndarray, apex_radius: float,
 
 
 def torus_shape(swept: float, tube: float, centre: np.ndarray, normal: np.ndarray) -> Shape:
-    return Shape("torus", _placed(perpendicular_frame(normal) * swept, centre), tube / swept)
+    return Shape("torus", _placed(rayshade_frame(normal) * swept, centre), tube / swept)
 
 
 def polygon_shape(points: np.ndarray, normal: np.ndarray) -> Shape:
@@ -149,4 +189,4 @@ def polygon_shape(points: np.ndarray, normal: np.ndarray) -> Shape:
 
 
 def plane_shape(point: np.ndarray, normal: np.ndarray) -> Shape:
-    return Shape("plane", _placed(perpendicular_frame(normal), point))
+    return Shape("plane", _placed(coordsys_frame(normal), point))

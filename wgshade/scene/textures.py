@@ -5,7 +5,8 @@ the inverse of the texture's own transforms), in the order Rayshade applies them
 What each does (wgshade/model/textures.py in numpy, wgsl/model/textures.wgsl on the device):
 `checker` puts its surface in every other unit cube; `marble`, `wood` and `fbm` scale the
 ambient and diffuse colours (by a value, or a colour of a colour map); `bump` and `fbmbump`
-perturb the shading normal.
+perturb the shading normal; `stripe` (with a Mapping of the point to (u, v)) puts its surface in
+stripes along each cell's low u and v edges and bumps the normal beside them.
 """
 
 from __future__ import annotations
@@ -21,7 +22,8 @@ if TYPE_CHECKING:
     from wgshade.scene.materials import Material
 
 # The kinds drawn, numbered from 1 as WGSL numbers them (bit 1 << k of Model.texture_kinds).
-TEXTURE_KINDS: tuple[str, ...] = ("checker", "marble", "wood", "fbm", "bump", "fbmbump")
+TEXTURE_KINDS: tuple[str, ...] = ("checker", "marble", "wood", "fbm", "bump", "fbmbump",
+                                   "stripe")
 # The values each kind takes (Rayshade's grammar), in order.
 TEXTURE_VALUES: dict[str, tuple[str, ...]] = {
     "checker": (),
@@ -30,22 +32,83 @@ TEXTURE_VALUES: dict[str, tuple[str, ...]] = {
     "fbm": ("offset", "scale", "h", "lambda", "octaves", "thresh"),
     "bump": ("size",),
     "fbmbump": ("offset", "scale", "h", "lambda", "octaves"),
+    "stripe": ("width", "bump"),
 }
+# The kinds that put a surface of their own in place of the object's, and those that need one.
+SURFACE_KINDS = ("checker", "stripe")
+# Rayshade's mappings of a point to (u, v) (mapping.c), as the scene language names them.
+MAPPINGS = ("uv", "spherical", "cylindrical", "planar")
 # Octaves beyond this add nothing a picture of 8 bits shows, and bound the shader's loops.
 MAX_OCTAVES = 32
+
+
+@dataclass(frozen=True, eq=False)
+class Mapping:
+    """How a texture finds (u, v) at a point (Rayshade's mapping.c). `uv`: the primitive's own
+    (u, v), in its primitive space. The others in the texture's model space (its object's,
+    before the texture's own transforms): `spherical` and `cylindrical` about `centre`, `up`
+    their axis and `uaxis` where u = 0; `planar`: u and v the point's coordinates along `uaxis`
+    and `up` (its v axis), with their cross product the third (Rayshade leaves its centre
+    out: the point is taken as a vector). Unwritten, up is z (planar: y), uaxis x."""
+
+    kind: str = "uv"
+    centre: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    up: tuple[float, float, float] | None = None
+    uaxis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        if self.kind not in MAPPINGS:
+            raise InputError(f"unknown mapping {self.kind!r}; choose one of {', '.join(MAPPINGS)}")
+        if self.up is None:
+            object.__setattr__(self, "up", (0.0, 1.0, 0.0) if self.kind == "planar"
+                               else (0.0, 0.0, 1.0))
+        for name in ("centre", "up", "uaxis"):
+            vector = np.asarray(getattr(self, name), np.float64)
+            if vector.shape != (3,) or not np.all(np.isfinite(vector)):
+                raise InputError(f"a mapping's {name} must be 3 finite numbers")
+            object.__setattr__(self, name, tuple(float(value) for value in vector))
+        if self.kind == "planar":
+            if abs(np.linalg.det(self.planar_axes())) < 1e-12:
+                raise InputError("a planar mapping's axes must not be parallel")
+        elif np.linalg.norm(self.up) == 0.0 or np.linalg.norm(np.cross(self.up, self.uaxis)) == 0.0:
+            raise InputError("degenerate mapping vector (up zero, or along uaxis)")
+
+    def planar_axes(self) -> np.ndarray:
+        """Columns: uaxis, v axis and their cross product: (u, v, w) of p solve A (u, v, w) = p."""
+        return np.column_stack([self.uaxis, self.up, np.cross(self.uaxis, self.up)])
+
+    def rows(self) -> np.ndarray:
+        """3 x 4: takes a model point (x, y, z, 1) to (nx, ny, nz) in the mapping's axes about
+        its centre (spherical, cylindrical: unit rows u, v, up, as mapping.c makes them), or to
+        (u, v, w) (planar)."""
+        matrix = np.zeros((3, 4))
+        if self.kind == "planar":
+            matrix[:, :3] = np.linalg.inv(self.planar_axes())
+            return matrix
+        up = np.array(self.up) / np.linalg.norm(self.up)   # type: ignore[arg-type]
+        vaxis = np.cross(up, self.uaxis)
+        vaxis /= np.linalg.norm(vaxis)
+        uaxis = np.cross(vaxis, up)
+        matrix[:, :3] = [uaxis / np.linalg.norm(uaxis), vaxis, up]
+        matrix[:, 3] = -matrix[:, :3] @ np.array(self.centre)
+        return matrix
 
 
 @dataclass
 class SolidTexture:
     """One of Rayshade's solid textures: its kind, `to_texture` (4 x 4) taking world points
-    into its texture space, its values (TEXTURE_VALUES), the checker's other surface and a
-    colour map (256 x 3, 0 to 1) where one is given."""
+    into its texture space, its values (TEXTURE_VALUES), the checker's or stripe's other surface,
+    a colour map (256 x 3, 0 to 1) where one is given, its mapping (the kinds that take (u, v))
+    and `own`, the inverse of its own transforms (model space into texture space: to_texture
+    is own after the object's world-to-model)."""
 
     kind: str
     to_texture: np.ndarray = field(default_factory=lambda: np.eye(4))
     values: tuple[float, ...] = ()
     surface: Material | None = None
     colormap: np.ndarray | None = field(default=None, repr=False)
+    mapping: Mapping | None = None
+    own: np.ndarray = field(default_factory=lambda: np.eye(4))
 
     def __post_init__(self) -> None:
         if self.kind not in TEXTURE_KINDS:
@@ -63,11 +126,15 @@ class SolidTexture:
             if octaves != int(octaves) or not 0 <= octaves <= MAX_OCTAVES:
                 raise InputError(f"texture {self.kind}: octaves must be a whole number 0 to "
                                  f"{MAX_OCTAVES}, got {octaves:g}")
-        if self.kind == "checker" and self.surface is None:
-            raise InputError("texture checker needs a surface")
+        if self.kind in SURFACE_KINDS and self.surface is None:
+            raise InputError(f"texture {self.kind} needs a surface")
+        if self.kind == "stripe" and self.mapping is None:
+            self.mapping = Mapping()
         self.to_texture = np.asarray(self.to_texture, np.float64)
-        if self.to_texture.shape != (4, 4) or not np.all(np.isfinite(self.to_texture)):
-            raise InputError("a texture's transform must be a finite 4 x 4 matrix")
+        self.own = np.asarray(self.own, np.float64)
+        for matrix in (self.to_texture, self.own):
+            if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
+                raise InputError("a texture's transform must be a finite 4 x 4 matrix")
         if self.colormap is not None:
             self.colormap = np.asarray(self.colormap, np.float64)
             if self.colormap.shape != (256, 3):
@@ -79,6 +146,10 @@ class SolidTexture:
     def moved(self, matrix: np.ndarray) -> SolidTexture:
         """The texture of an object moved by `matrix` (4 x 4): it moves with the object."""
         return replace(self, to_texture=self.to_texture @ np.linalg.inv(matrix))
+
+    def to_model(self) -> np.ndarray:
+        """4 x 4: world points into the texture's model space (where mappings work)."""
+        return np.linalg.inv(self.own) @ self.to_texture
 
     @property
     def omega(self) -> float:

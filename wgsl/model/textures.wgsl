@@ -1,6 +1,6 @@
-//! import lighting_bindings, noise
+//! import lighting_bindings, noise, mappings
 // Rayshade's solid textures (libtext's checker.c, marble.c, wood.c, fbm.c, bump.c,
-// fbmbump.c), applied in order at a shading point, as its TextApply applies them: each at the
+// fbmbump.c, stripe.c), applied in order at a shading point, as its TextApply applies them: each at the
 // point in its own texture space. Its twin, the reference the tests trust, is
 // wgshade/model/textures.py; the records are laid out by wgshade/gpu/solid_textures.py.
 // TEXTURE_KINDS (bit k: kind k is in the scene) folds away the kinds a scene has not.
@@ -89,6 +89,28 @@ fn mapped(at: u32, value: f32) -> vec3f {
     return texture_vector(u32(map) + 4u * index).rgb;
 }
 
+// stripe.c at (u, v): (on its surface: 1 or 0, fu, fv), as wgshade/model/textures.py's
+// stripe_bump.
+fn stripe_bump(width: f32, bump: f32, uv_raw: vec2f) -> vec3f {
+    let uv = uv_raw - floor(uv_raw);
+    if (all(uv > vec2f(2.0 * width)) && all(uv <= vec2f(1.0 - width))) {
+        return vec3f(0.0);
+    }
+    if (any(uv < vec2f(width))) {
+        return vec3f(1.0, 0.0, 0.0);
+    }
+    let p = (uv - width) / (1.0 - width);
+    if (p.y < p.x) {
+        return select(vec3f(0.0, bump, 0.0), vec3f(0.0, 0.0, -bump), p.y < 1.0 - p.x);
+    }
+    return select(vec3f(0.0, 0.0, bump), vec3f(0.0, -bump, 0.0), p.y < 1.0 - p.x);
+}
+
+// vecmath.c's MakeBump.
+fn make_bump(normal: vec3f, found: Mapped, fu: f32, fv: f32) -> vec3f {
+    return unit_or_zero(normal + fu * cross(normal, found.dpdv) - fv * cross(normal, found.dpdu));
+}
+
 fn unit_or_zero(v: vec3f) -> vec3f {
     let length_squared = dot(v, v);
     return select(vec3f(0.0), v * inverseSqrt(length_squared), length_squared > 0.0);
@@ -121,6 +143,16 @@ fn solid_textured(point: vec3f, normal: vec3f) -> Textured {
             result.colour *= mapped(at, fbm_value(at, p));
         } else if (has_texture(TEXTURE_BUMP) && kind == TEXTURE_BUMP) {
             result.normal = unit_or_zero(result.normal + texture_value(at + 16u) * dnoise3(p));
+        } else if (has_texture(TEXTURE_STRIPE) && kind == TEXTURE_STRIPE) {
+            let values = texture_vector(at + 16u);   // width, bump, where its mapping is
+            let found = texture_uv(u32(values.z), point, normal);
+            let stripe = stripe_bump(values.x, values.y, found.uv);
+            if (stripe.x != 0.0) {
+                material = texture_surface(u32(texture_value(at + 2u)));
+                result.colour = vec3f(1.0);
+            } else {
+                result.normal = make_bump(result.normal, found, stripe.y, stripe.z);
+            }
         } else if (has_texture(TEXTURE_FBMBUMP) && kind == TEXTURE_FBMBUMP) {
             let values = texture_vector(at + 16u);   // offset, scale, omega, lambda
             let octaves = u32(texture_value(at + 20u));

@@ -28,7 +28,14 @@ from wgshade.scene import shapes
 from wgshade.scene.errors import InputError
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import CSG_OPERATIONS, MAX_CSG_OPERATIONS, Csg, CsgOperand, Mesh
-from wgshade.scene.textures import TEXTURE_KINDS, TEXTURE_VALUES, SolidTexture
+from wgshade.scene.textures import (
+    MAPPINGS,
+    SURFACE_KINDS,
+    TEXTURE_KINDS,
+    TEXTURE_VALUES,
+    Mapping,
+    SolidTexture,
+)
 
 
 class ObjectReader(TokenReader):
@@ -338,8 +345,9 @@ class ObjectReader(TokenReader):
         if name.text not in TEXTURE_KINDS:
             raise ParseError(name, f"unknown texture {name.text!r}; choose one of "
                                    f"{', '.join(TEXTURE_KINDS + tuple(UNDRAWN_TEXTURES))}")
-        surface = self.surface_spec(required=True) if name.text == "checker" else None
+        surface = self.surface_spec(required=True) if name.text in SURFACE_KINDS else None
         values = [self.number(f"{name.text} {value}") for value in TEXTURE_VALUES[name.text]]
+        mapping = self.mapping() if name.text == "stripe" else None
         colormap = None
         if name.text in ("marble", "fbm") and (token := self.peek()) is not None and (
                 token.kind == "string" or (token.kind == "word"
@@ -352,9 +360,29 @@ class ObjectReader(TokenReader):
             matrix = self.transform_step(token) @ matrix
         try:
             return SolidTexture(name.text, np.linalg.inv(matrix), tuple(values), surface,
-                                colormap)
+                                colormap, mapping, np.linalg.inv(matrix))
         except InputError as error:
             raise ParseError(name, str(error)) from None
+
+    def mapping(self) -> Mapping | None:
+        """An optional `map uv | spherical | cylindrical | planar`, the last three with an
+        optional centre, up (planar: v axis) and u axis (None where none is written)."""
+        if (token := self.peek()) is None or token.text != "map":
+            return None
+        self.position += 1
+        kind = self.word("a mapping (" + ", ".join(MAPPINGS) + ")")
+        if kind.text not in MAPPINGS:
+            raise ParseError(kind, f"unknown mapping {kind.text!r}; choose one of "
+                                   f"{', '.join(MAPPINGS)}")
+        if kind.text == "uv" or not self.at_number():
+            return Mapping(kind.text)
+        centre = self.vector(f"{kind.text} mapping centre")
+        up = self.vector(f"{kind.text} mapping {'v axis' if kind.text == 'planar' else 'up'}")
+        uaxis = self.vector(f"{kind.text} mapping u axis")
+        try:
+            return Mapping(kind.text, tuple(centre), tuple(up), tuple(uaxis))
+        except InputError as error:
+            raise ParseError(kind, str(error)) from None
 
 
 def moved_part(part: Part, matrix: np.ndarray) -> Part:

@@ -88,16 +88,24 @@ def small(scene: Scene) -> Scene:
 
 
 POLYGONS_LEFT_OUT = "polygons (written as their triangles)"
+MAPPED_LEFT_OUT = "mapped textures (stripe)"
 
 
 def as_written(scene: Scene, text: str) -> Scene:
     """The scene as its text says it holds it: the objects whose polygons it names as not
-    written (the language's `triangles` block has none) as their triangles."""
-    named = {int(index) for index in re.findall(
-        rf"/\* object (\d+) [^*]*not written: [^*]*{re.escape(POLYGONS_LEFT_OUT)}", text)}
+    written (the language's `triangles` block has none) as their triangles, those whose
+    mapped textures it names without them."""
+    def named(what: str) -> set[int]:
+        return {int(index) for index in re.findall(
+            rf"/\* object (\d+) [^*]*not written: [^*]*{re.escape(what)}", text)}
+
+    polygons, mapped = named(POLYGONS_LEFT_OUT), named(MAPPED_LEFT_OUT)
+    objects = [replace(obj, mesh=replace(obj.mesh, face_polygon=None, quads=None))
+               if index in polygons else obj for index, obj in enumerate(scene.objects)]
     return replace(scene, objects=[
-        replace(obj, mesh=replace(obj.mesh, face_polygon=None, quads=None))
-        if index in named else obj for index, obj in enumerate(scene.objects)])
+        replace(obj, material=replace(obj.material, textures=tuple(
+            texture for texture in obj.material.textures if texture.mapping is None)))
+        if index in mapped else obj for index, obj in enumerate(objects)])
 
 
 @pytest.mark.parametrize("path", ROUND_TRIP_SCENES, ids=lambda path: os.path.relpath(
@@ -113,10 +121,14 @@ def test_every_scene_written_back_draws_the_same_pictures_in_every_mode(renderer
         scene = small(load_scene(path))
         text = scene_text(scene, os.path.basename(path))
         written = as_written(scene, text)
-        assert text.count("not written") == text.count(POLYGONS_LEFT_OUT)
+        left_out = re.findall(r"not written: ([^*]*) \*/", text)
+        assert text.count("not written") == len(left_out) and all(
+            item in (POLYGONS_LEFT_OUT, MAPPED_LEFT_OUT)
+            for items in left_out for item in items.split(", "))
         again = parse_scene(text, "written.ray")
         assert len(again.objects) == len(scene.objects) and again.solids == scene.solids
-        assert [obj.material for obj in again.objects] == [obj.material for obj in scene.objects]
+        assert [obj.material for obj in again.objects] == [obj.material
+                                                           for obj in written.objects]
         for before, after in zip(written.objects, again.objects):   # no polygon lost unsaid
             polygons = [None if mesh.face_polygon is None or len(np.unique(mesh.face_polygon))
                         == len(mesh.faces) else mesh.face_polygon

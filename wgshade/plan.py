@@ -17,6 +17,7 @@ from wgshade.raster.attribute_pass import AttributeCopies, AttributePass
 from wgshade.raster.colour_pass import ColourPass, scene_textured
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import RenderOptions
+from wgshade.scene.textures import may_transmit
 from wgshade.trace.light_groups import groups_of
 
 Window = tuple[int, int, int, int]
@@ -113,7 +114,7 @@ def plan_tile(scene: Scene, options: RenderOptions, geometry: SceneGeometry, win
                and options.normalise in ("saturate", "clamp") and options.gamma == 1.0)
     traced = None
     if options.mode == "trace":
-        traced = TracedLights(any(obj.material.transp > 0.0 for obj in scene.objects),
+        traced = TracedLights(any(may_transmit(obj.material) for obj in scene.objects),
                               bool(scene.solids), tuple(groups_of(geometry, scene)))
     passes: list[Pass] = [ColourPass()] + ([] if picture else [OutputPass()])
     return TilePlan(

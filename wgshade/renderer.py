@@ -26,6 +26,7 @@ from wgshade.radiosity.elements import Solution
 from wgshade.scene.errors import InputError, SceneWarning, check_size
 from wgshade.scene.objects import Scene
 from wgshade.scene.options import RenderOptions
+from wgshade.scene.textures import has_gloss
 from wgshade.trace.light_groups import within_loop_limit
 from wgshade.trace.queries import RayHits, cast_rays
 
@@ -205,14 +206,15 @@ class Renderer:
                        outputs: tuple[str, ...] | None) -> Any:
         """The picture as the mean of samples x samples pictures, each drawn with the camera
         moved by a sub-pixel offset (sample_offsets); other outputs from the pixel centres.
-        In the trace mode, with an aperture or soft lights, the k-th sample's point of the unit
-        square (its k-th cell, at a point jittered apart, as Rayshade's sample number) is where
-        its rays leave the lens, its shadow rays aim on extended lights and its area lights'
-        cells put their lights."""
+        In the trace mode, with an aperture or soft lights, or in any mode with a gloss texture,
+        the k-th sample's point of the unit square (its k-th cell, at a point jittered apart,
+        as Rayshade's sample number) is where its rays leave the lens, its shadow rays aim on
+        extended lights, its area lights' cells put their lights and gloss moves normals."""
         single = replace(options, samples=1)
         total = None
-        sampled = options.mode == "trace" and (scene.camera.aperture > 0.0 or any(
-            light.radius > 0.0 or light.cell is not None for light in scene.lights))
+        sampled = has_gloss(scene) or options.mode == "trace" and (
+            scene.camera.aperture > 0.0 or any(light.radius > 0.0 or light.cell is not None
+                                               for light in scene.lights))
         lenses = [(2.0 * x, 2.0 * y) for x, y in sample_offsets(
             options.samples, options.jitter, LENS_SEED)] if sampled \
             else [(0.0, 0.0)] * options.samples ** 2

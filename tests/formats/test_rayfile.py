@@ -131,7 +131,7 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
                             "light 1 spot 0 0 5 0 0 0 10\nlight 1 extended 0.5 1 1 1\n"
                             "difference sphere glass 1 0 0 0 sphere 0.5 0 0 1 end\n"
                             "intersect sphere 1 0 0 0 sphere 1 0 0 1 end\n"
-                            "sphere 1 0 0 0 texture gloss 0.5\n", "w.ray")
+                            "sphere 1 0 0 0 texture image face.rle\n", "w.ray")
     messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
     for word in ("transp", "shadows", "extended", "CSG", "texture", "reflect"):
         assert sum(word in message for message in messages) == 1, (word, messages)
@@ -377,6 +377,49 @@ def test_stripe_and_its_mappings_as_rayshades_grammar_has_them():
                           ("texture stripe red 0.1 0 map spherical 0 0 0 0 0 1", "u axis")):
         with pytest.raises(InputError, match=rf"<scene>:2:\d+: .*{message}"):
             parse_scene(f"surface red diffuse 1 0 0\nsphere 1 0 0 0 {text}")
+
+
+def test_the_noise_textures_take_rayshades_arguments():
+    """Rayshade's grammar: blotch Expr Surface, cloud 7 values (octaves an IExpr), sky 6,
+    windy 8, mount Filename Expr Expr, gloss Expr; each with transforms of its own."""
+    folder = os.path.join(os.path.dirname(__file__), "..", "rayshade")
+    scene = parse_scene("surface red diffuse 1 0 0\n"
+                        "sphere 1 0 0 0 translate 1 0 0 texture blotch 0.2 red scale 2 2 2\n"
+                        "sphere 1 0 0 0 texture cloud 0.5 0.5 2 6 0.4 0.6 0.3 scale 0.5 0.5 0.5\n"
+                        "sphere 1 0 0 0 texture sky 0.8 0.5 2 5 0.6 0.45\n"
+                        "sphere 1 0 0 0 texture windy 0.6 0.5 1 0.5 4 2 0.5 0.3\n"
+                        "sphere 1 0 0 0 texture mount mount.map 0.3 0.4\n"
+                        "sphere 1 0 0 0 texture gloss 0.9\n",
+                        os.path.join(folder, "noise.ray"))
+    textures = [obj.material.textures[0] for obj in scene.objects]
+    assert [t.kind for t in textures] == ["blotch", "cloud", "sky", "windy", "mount", "gloss"]
+    blotch, cloud, sky, windy, mount, gloss = textures
+    assert blotch.values == (0.2,) and blotch.surface.diffuse == (1.0, 0.0, 0.0)
+    # the point: in the moved sphere's space, by the texture's scale's inverse; the ray
+    # (cloud's): back through the sphere's translate, then by the scale itself (TextRayToPrim)
+    np.testing.assert_allclose(blotch.to_texture @ [5, 0, 0, 1], [2.5, 0, 0, 1])
+    np.testing.assert_allclose(blotch.to_ray @ [5, 0, 0, 1], [8, 0, 0, 1])
+    np.testing.assert_allclose(cloud.to_ray @ [2, 0, 0, 1], [1, 0, 0, 1])
+    assert cloud.value("transcale") == 0.3 and cloud.value("octaves") == 6
+    assert sky.value("lthresh") == 0.45 and windy.value("offset") == 0.3
+    assert mount.value("slope") == 0.4 and mount.colormap.shape == (256, 3)
+    assert gloss.value("glossiness") == 0.9
+
+
+@pytest.mark.parametrize("text,words", [
+    ("texture blotch 0.2 nosuch", "nosuch"),
+    ("texture cloud 0.5 0.5 2 6.5 0.4 0.6 0.3", "octaves must be a whole number"),
+    ("texture sky 0.8 0.5 2 5 0.6", "sky lthresh"),
+    ("texture windy 0.6 0.5 1 0.5 4 2 0.5 x", "windy offset"),
+    ("texture mount nowhere.map 0.3 0.4", "cannot read colour map"),
+    ("texture gloss", "gloss glossiness"),
+])
+def test_a_bad_noise_texture_argument_names_its_line(text, words):
+    with pytest.raises(ParseError) as caught:
+        parse_scene(f"surface red diffuse 1 0 0\nsphere 1 0 0 0 {text}\n",
+                    "bad.ray")
+    message = str(caught.value)
+    assert message.startswith("bad.ray:2:") and words in message and "\n" not in message
 
 
 def test_rayshades_other_spellings_and_three_value_cutoff():

@@ -16,11 +16,16 @@ import pytest
 from wgshade.model import noise
 from wgshade.model.textures import (
     checker_odd,
+    cloud_value,
     fbm_value,
+    glossed,
     mapped,
     marble_value,
+    mount_index,
+    sky_value,
     texture_points,
     textured,
+    windy_bump,
     wood_colour,
 )
 from wgshade.scene.materials import Material
@@ -185,7 +190,9 @@ def test_textures_apply_in_order_each_in_its_own_space():
     assert result.surface.tolist() == [1, 0, 1]   # (-0.25: 1 + 0 + 0), (0.25: 0), (1.5: 1+1+1)
     np.testing.assert_allclose(texture_points(material.textures[1], points),
                                points + [0, 0, 3])
-    np.testing.assert_allclose(result.colour[:, 0], marble_value(points + [0, 0, 3]))
+    diffuse = np.where(result.surface[:, None] == 1, red.diffuse, material.diffuse)
+    np.testing.assert_allclose(result.at.diffuse,
+                               diffuse * marble_value(points + [0, 0, 3])[:, None])
     np.testing.assert_allclose(result.normal, normals)
 
 
@@ -197,3 +204,108 @@ def test_bump_adds_scaled_dnoise_to_the_normal():
     np.testing.assert_allclose(textured(bump, points, normal).normal,
                                expected / np.linalg.norm(expected))
     assert math.isclose(np.linalg.norm(textured(bump, points, normal).normal), 1.0)
+
+
+def test_blotch_blends_its_surface_by_noise_above_mix():
+    """SurfaceBlend(surf, blotch, 1 - v, v), v = (Noise3 - mix) / (1 - mix) above mix: at a
+    lattice point Noise3 is R[m]/2, so the weight is worked out from the table."""
+    hashes, randoms = noise.noise_tables()
+    points = np.array([[float(x), 0.0, 0.0] for x in range(12)])
+    ix = (points[:, 0].astype(int) + 1000000) & 0xFFF
+    iy = iz = 1000000 & 0xFFF
+    halves = randoms[hashes[hashes[hashes[ix] ^ iy] ^ iz] & 0xFF] / 2
+    red = Material(ambient=(0.3, 0, 0), diffuse=(1, 0, 0), specular=(0, 0, 0), specpow=40)
+    own = Material(ambient=(0, 0, 0.1), diffuse=(0, 0, 0.5), specular=(1, 1, 1), specpow=10)
+    mix = 0.1
+    weight = np.where(halves > mix, (halves - mix) / (1 - mix), 0.0)
+    assert 0 < (weight > 0).sum() < len(points)   # some points each side of mix
+    result = textured(Material(own.ambient, own.diffuse, own.specular, own.specpow, textures=(
+        SolidTexture("blotch", values=(mix,), surface=red),)), points, np.zeros(points.shape))
+    w = weight[:, None]
+    np.testing.assert_allclose(result.at.diffuse, (1 - w) * [0, 0, 0.5] + w * [1, 0, 0])
+    np.testing.assert_allclose(result.at.specpow, (1 - weight) * 10 + weight * 40)
+
+
+def test_sky_maps_fbm_between_its_thresholds():
+    """sky.c: It = ((maxval + fBm) / (2 maxval) - lthresh) / (cthresh - lthresh), clamped,
+    to the power scale, maxval = 1 / (1 - omega); transp 1 - It, ambient and diffuse x It."""
+    points = np.random.default_rng(5).uniform(-3, 3, (40, 3))
+    sky = SolidTexture("sky", values=(2.0, 0.5, 2.0, 3, 0.6, 0.4))
+    omega = 0.5   # 2^-(1 + 2 x 0.5)/2
+    maxval = 1 / (1 - omega)
+    raw = noise.noise3(points) + 0.5 * noise.noise3(2 * points) + 0.25 * noise.noise3(4 * points)
+    value = np.clip(((maxval + raw) / (2 * maxval) - 0.4) / 0.2, 0, 1) ** 2
+    np.testing.assert_allclose(sky_value(sky, points), value)
+    result = textured(Material(textures=(sky,)), points, np.zeros(points.shape))
+    np.testing.assert_allclose(result.at.transp, 1 - value)
+    np.testing.assert_allclose(result.at.ambient, 0.1 * value[:, None] * [1, 1, 1])
+
+
+def test_clouds_limb_term():
+    """cloud.c: from (0, 0, 3) (distance 3 from the unit sphere's centre), a ray aimed at the
+    centre has limb 1: transp 1 - (It - cthresh) / transcale; one along the sphere's limb
+    (at angle asin(1/3) off the centre) limb 0: 1 - (It - lthresh) / transcale; a ray from
+    inside the sphere sees it clear (transp 1, no ambient or diffuse)."""
+    cloud = SolidTexture("cloud", values=(0.5, 0.5, 2.0, 2, 0.4, 0.6, 0.5))
+    points = np.array([[0.2, 0.3, 0.1], [0.5, 0.1, 0.7]])
+    raw = noise.noise3(points) + 0.5 * noise.noise3(2 * points)
+    maxval = 1 / (1 - 2.0)   # 1 / (1 - beta), beta = 1 + 2h
+    it = np.clip((maxval + raw) / (2 * maxval), 0, 1)
+    origins = np.array([[0.0, 0.0, 3.0]] * 2)
+    angle = math.asin(1 / 3)
+    directions = np.array([[0, 0, -1.0], [math.sin(angle), 0, -math.cos(angle)]])
+    transp, value = cloud_value(cloud, points, origins, directions)
+    np.testing.assert_allclose(value, it)
+    np.testing.assert_allclose(transp, np.clip(1 - (it - [0.4, 0.6]) / 0.5, 0, 1))
+    inside, _ = cloud_value(cloud, points, origins * 0.3, directions)
+    np.testing.assert_allclose(inside, 1.0)
+    seen = textured(Material(textures=(cloud,)), points, np.zeros(points.shape),
+                    origins=origins * 0.3)
+    assert np.all(seen.at.ambient == 0) and np.all(seen.at.diffuse == 0)
+
+
+def test_windy_is_wind_scaled_octaves_of_dnoise():
+    """textaux.c's Windy with cscale 0 (a field of 1), bscale 0.5, two octaves of tscale 2,
+    hscale 0.5, offset 0.25: (0.5 D(p) + D(2p) + 0.5 D(4p)) x 1.25; with cscale 2 the field is
+    2 Chaos(wscale p, 7)."""
+    points = np.random.default_rng(9).uniform(-2, 2, (30, 3))
+    d = noise.dnoise3
+    calm = SolidTexture("windy", values=(1.0, 0.3, 0.0, 0.5, 2, 2.0, 0.5, 0.25))
+    np.testing.assert_allclose(windy_bump(calm, points),
+                               (0.5 * d(points) + d(2 * points) + 0.5 * d(4 * points)) * 1.25)
+    windy = SolidTexture("windy", values=(1.0, 0.3, 2.0, 0.5, 1, 2.0, 0.5, 0.25))
+    field = 2 * noise.chaos(0.3 * points, 7)
+    np.testing.assert_allclose(windy_bump(windy, points),
+                               (0.5 * d(points) + field[:, None] * d(2 * points))
+                               * (field + 0.25)[:, None])
+
+
+def test_mount_takes_the_entry_at_its_noisy_height():
+    """mount.c: entry int(256 (z + turb Chaos(p, 7) - slope (1 - n_z))), clamped; it scales
+    the ambient, diffuse and specular colours."""
+    colours = np.linspace(0, 1, 256)[:, None] * [1.0, 0.5, 0.25]
+    mount = SolidTexture("mount", values=(0.0, 0.5), colormap=colours)
+    points = np.array([[0, 0, 0.25], [0, 0, 0.25], [0, 0, -0.3], [0, 0, 2.0], [0, 0, 0.1]])
+    normals = np.array([[0, 0, 1], [1, 0, 0], [0, 0, 1], [0, 0, 1], [0, 0, -1.0]])
+    # 256 x 0.25 = 64; less 0.5 x 1 = 0.5 of height: 64 - 128 < 0; clamped; 2 x 256; 25.6 - 256
+    assert mount_index(mount, points, normals).tolist() == [64, 0, 0, 255, 0]
+    bumpy = SolidTexture("mount", values=(0.4, 0.0), colormap=colours)
+    at = np.array([[0.3, 0.2, 0.5]])
+    height = 0.5 + 0.4 * noise.chaos(at, 7)[0]
+    assert mount_index(bumpy, at, normals[:1])[0] == int(height * 256)
+    result = textured(Material(specular=(0.5, 0.5, 0.5), textures=(mount,)), points, normals)
+    np.testing.assert_allclose(result.at.specular[0], 0.5 * colours[64])
+
+
+def test_gloss_moves_the_normal_by_the_samples_point():
+    """gloss.c: n + (1 - glossiness)(x u + y v), u = (-n_y, n_x, 0) unit (for n along z,
+    (n_z, 0, -n_x)), v = n x u; made unit."""
+    gloss = SolidTexture("gloss", values=(0.8,))
+    up = np.array([[0.0, 0.0, 1.0]])
+    # u = (1, 0, 0), v = z x u = (0, 1, 0): n + 0.2 (0.5, -1, 0)
+    expected = np.array([0.1, -0.2, 1.0]) / np.linalg.norm([0.1, -0.2, 1.0])
+    np.testing.assert_allclose(glossed(gloss, up, (0.5, -1.0))[0], expected)
+    side = np.array([[1.0, 0.0, 0.0]])   # u = (0, 1, 0), v = x x y = z
+    np.testing.assert_allclose(glossed(gloss, side, (1.0, 1.0))[0],
+                               np.array([1, 0.2, 0.2]) / np.linalg.norm([1, 0.2, 0.2]))
+    np.testing.assert_allclose(glossed(gloss, up, (0.0, 0.0)), up)   # one unjittered sample

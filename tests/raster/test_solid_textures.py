@@ -15,7 +15,7 @@ from scenes import _facing, hits_for, quad_mesh, quad_scene
 from wgshade.geometry.mesh import face_normals
 from wgshade.geometry.refine import subdivided
 from wgshade.model.illumination import illuminate, to_pixels, view_vectors
-from wgshade.model.textures import checker_surfaces, textured
+from wgshade.model.textures import textured
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Mesh, Object, Scene
 from wgshade.scene.textures import Mapping, SolidTexture
@@ -45,6 +45,14 @@ TEXTURES = {
                            mapping=Mapping("planar", up=(0.2, 1.0, 0.0)),
                            own=np.array([[2.0, 1.0, 0, 0.1], [-1.0, 2.0, 0, 0.2], [0, 0, 2.5, 0],
                                          [0, 0, 0, 1]])),
+    "blotch": SolidTexture("blotch", _space(3.0), (0.1,), surface=BLUE),
+    "sky": SolidTexture("sky", _space(3.0), (0.8, 0.5, 2.0, 4, 0.6, 0.4)),
+    "cloud": SolidTexture("cloud", _space(3.0), (0.5, 0.5, 2.0, 4, 0.4, 0.6, 0.4),
+                          to_ray=_space(0.4)),
+    "windy": SolidTexture("windy", _space(3.0), (0.5, 0.4, 1.0, 0.5, 3, 2.0, 0.5, 0.3)),
+    "mount": SolidTexture("mount", _space(1.0, 0.4), (0.3, 0.2),
+                          colormap=np.linspace(0, 1, 256)[:, None] * [0.4, 1.0, 0.7]),
+    "gloss": SolidTexture("gloss", _space(1.0), (0.5,)),   # (one sample: its point is 0)
 }
 
 
@@ -57,14 +65,11 @@ def textured_scene(*textures: SolidTexture, mesh: Mesh | None = None, size: int 
 def expected_light(scene: Scene, points: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """The model with the material's textures applied at each point, by the numpy twins."""
     material = scene.objects[0].material
-    surface = textured(material, points, normals)
+    surface = textured(material, points, normals,
+                       origins=np.broadcast_to(scene.camera.eye, points.shape))
     views = view_vectors(points, scene.camera, scene.options.viewer)
-    light = np.zeros(points.shape)
-    for index, shown in enumerate(checker_surfaces(material)):
-        lit = illuminate(points, surface.normal, views, shown, scene.lights, scene.ambient,
-                         colours=surface.colour)
-        light = np.where((surface.surface == index)[..., None], lit, light)
-    return light
+    return illuminate(points, surface.normal, views, surface.at,  # type: ignore[arg-type]
+                      scene.lights, scene.ambient)
 
 
 def checker_cells(scene: Scene, points: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ from reference import traced_like_rayshade
 
 
 @pytest.mark.parametrize("name", ["checker", "marble", "wood", "fbm", "bump", "stripe",
-                                  "stripe_axes"])
+                                  "stripe_axes", "blotch", "cloud", "sky", "windy", "mount"])
 def test_textured_scenes_match_rayshades_pictures(renderer, name):
     traced, rayshade = traced_like_rayshade(renderer, name)
     difference = np.abs(traced - rayshade).max(axis=-1)

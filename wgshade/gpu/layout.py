@@ -87,7 +87,7 @@ NORMALISE_MODES: dict[str, int] = {"NORMALISE_SATURATE": 0, "NORMALISE_CLAMP": 1
 # each, TEXTURE_RECORD floats), the checkers' surfaces (a Material's floats each) and the
 # colour maps (256 RGBA entries each).
 TEXTURE_LAYOUT: dict[str, int] = {"NOISE_HASH": 0, "NOISE_RANDOM": 4096,
-                                  "TEXTURE_RECORDS": 4096 + 272, "TEXTURE_RECORD": 24,
+                                  "TEXTURE_RECORDS": 4096 + 272, "TEXTURE_RECORD": 36,
                                   "TEXTURE_HEAD_FLOATS": 16384}
 # The buffer's first floats, which a uniform holds as well (64 KiB, the largest binding).
 TEXTURE_HEAD_FLOATS = TEXTURE_LAYOUT["TEXTURE_HEAD_FLOATS"]

@@ -4,11 +4,13 @@ stripes' surfaces, the colour maps and the mappings, as 32-bit floats (indices a
 floats, exact below 2^24).
 
 A record (layout.TEXTURE_LAYOUT's TEXTURE_RECORD floats): its kind (1 + its index in
-TEXTURE_KINDS), 1 where it is its object's last, where its checker's surface begins, where
-its colour map begins (-1 for none); the 3 x 4 matrix that takes the device's points (relative
-to the scene's origin) into its texture space, row by row; its values (fbm's omega in place of
-h), and for a texture with a mapping, where its mapping begins after them. A material row's
-transmitted.w is where its object's records begin (0: none).
+TEXTURE_KINDS), 1 where it is its object's last, where its checker's, stripe's or blotch's
+surface begins, where its colour map begins (-1 for none); the 3 x 4 matrix that takes the
+device's points (relative to the scene's origin) into its texture space, row by row; its 8
+values (omega in place of h; cloud's maxval, 1 / (1 - (1 + 2h)), after them), and for a
+texture with a mapping, where its mapping begins after them; the 3 x 4 matrix that takes the
+device's rays where cloud reads them (SolidTexture.to_ray). A material row's transmitted.w is
+where its object's records begin (0: none).
 
 A mapping (MAPPING_FLOATS, read by wgsl/model/mappings.wgsl): (its kind's index in MAPPINGS,
 the primitive's in SHAPE_KINDS or -1 for a mesh, the primitive's parameter, 0); three rows
@@ -28,7 +30,7 @@ from wgshade.model.mappings import primitive_kind, primitive_point, primitive_to
 from wgshade.model.noise import noise_tables
 from wgshade.scene.objects import Scene
 from wgshade.scene.shapes import Shape
-from wgshade.scene.textures import MAPPINGS, TEXTURE_KINDS, SolidTexture
+from wgshade.scene.textures import MAPPINGS, TEXTURE_KINDS, TEXTURE_VALUES, SolidTexture
 
 RECORDS = layout.TEXTURE_LAYOUT["TEXTURE_RECORDS"]
 RECORD = layout.TEXTURE_LAYOUT["TEXTURE_RECORD"]
@@ -55,11 +57,13 @@ def texture_starts(scene: Scene) -> list[int]:
 
 
 def record_values(texture: SolidTexture) -> list[float]:
-    if texture.kind in ("fbm", "fbmbump"):
-        values = list(texture.values)
-        values[2] = texture.omega   # h's place
-        return values
-    return list(texture.values)
+    values = list(texture.values)
+    names = TEXTURE_VALUES[texture.kind]
+    if "h" in names:
+        values[names.index("h")] = texture.omega
+    if texture.kind == "cloud":
+        values.append(1.0 / (1.0 - (1.0 + 2.0 * texture.value("h"))))   # cloud.c's maxval
+    return values
 
 
 def mapping_block(texture: SolidTexture, shape: Shape | None, origin: np.ndarray) -> np.ndarray:
@@ -128,6 +132,7 @@ def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyp
         if texture.mapping is not None:
             record[16 + len(values)] = mappings_at + MAPPING_FLOATS * len(mappings)
             mappings.append(mapping_block(texture, scene.objects[index].mesh.shape, origin))
+        record[24:36] = (texture.to_ray @ origin)[:3].reshape(-1)
     head = np.zeros(RECORDS)
     head[:len(hashes)] = hashes
     head[layout.TEXTURE_LAYOUT["NOISE_RANDOM"]:][:len(randoms)] = randoms

@@ -16,7 +16,7 @@ from wgshade.gpu.layout import LIGHT_KINDS, MATERIAL_STRIDE, MAX_DEFERRED_OBJECT
 from wgshade.gpu.shaders import Model, light_capacity
 from wgshade.gpu.solid_textures import texture_data, texture_kinds, texture_starts
 from wgshade.model.illumination import power_table
-from wgshade.model.textures import checker_surfaces
+from wgshade.model.textures import texture_surfaces
 from wgshade.scene.camera import Camera
 from wgshade.scene.errors import InputError
 from wgshade.scene.materials import Material
@@ -51,8 +51,8 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
 
 
 def scene_surfaces(scene: Scene) -> list[Material]:
-    """Every surface the scene's objects may show: their materials and their checkers'."""
-    return [surface for obj in scene.objects for surface in checker_surfaces(obj.material)]
+    """Every surface the scene's objects may show: their materials and their textures' surfaces."""
+    return [surface for obj in scene.objects for surface in texture_surfaces(obj.material)]
 
 
 def depth_span_offset(camera: Camera, near: float, far: float) -> float:

@@ -3,10 +3,16 @@ its own 3-D texture space (the point in the space of the object it was written a
 the inverse of the texture's own transforms), in the order Rayshade applies them.
 
 What each does (wgshade/model/textures.py in numpy, wgsl/model/textures.wgsl on the device):
-`checker` puts its surface in every other unit cube; `marble`, `wood` and `fbm` scale the
-ambient and diffuse colours (by a value, or a colour of a colour map); `bump` and `fbmbump`
-perturb the shading normal; `stripe` (with a Mapping of the point to (u, v)) puts its surface in
-stripes along each cell's low u and v edges and bumps the normal beside them.
+`checker` puts its surface in every other unit cube and `blotch` blends its surface with the
+material where noise is above its mix; `marble`, `wood` and `fbm` scale the ambient and
+diffuse colours (by a value, or a colour of a colour map), `mount` the ambient, diffuse and
+specular colours by its colour map's entry at a noisy height; `sky` and `cloud` make the
+surface transparent where fBm is low (`cloud` also by the ray's nearness to the limb of the
+unit sphere in the object's space); `bump`, `fbmbump` and `windy` perturb the shading normal,
+`gloss` by the sample's point of the unit square (blurring what it reflects and transmits
+when the picture is sampled);
+`stripe` (with a Mapping of the point to (u, v)) puts its surface in stripes along each
+cell's low u and v edges and bumps the normal beside them.
 """
 
 from __future__ import annotations
@@ -20,10 +26,12 @@ from wgshade.scene.errors import InputError
 
 if TYPE_CHECKING:
     from wgshade.scene.materials import Material
+    from wgshade.scene.objects import Scene
 
 # The kinds drawn, numbered from 1 as WGSL numbers them (bit 1 << k of Model.texture_kinds).
 TEXTURE_KINDS: tuple[str, ...] = ("checker", "marble", "wood", "fbm", "bump", "fbmbump",
-                                   "stripe")
+                                   "stripe", "blotch", "cloud", "sky", "windy", "mount",
+                                   "gloss")
 # The values each kind takes (Rayshade's grammar), in order.
 TEXTURE_VALUES: dict[str, tuple[str, ...]] = {
     "checker": (),
@@ -33,9 +41,19 @@ TEXTURE_VALUES: dict[str, tuple[str, ...]] = {
     "bump": ("size",),
     "fbmbump": ("offset", "scale", "h", "lambda", "octaves"),
     "stripe": ("width", "bump"),
+    "blotch": ("mix",),
+    "cloud": ("scale", "h", "lambda", "octaves", "cthresh", "lthresh", "transcale"),
+    "sky": ("scale", "h", "lambda", "octaves", "cthresh", "lthresh"),
+    "windy": ("scale", "wscale", "cscale", "bscale", "octaves", "tscale", "hscale", "offset"),
+    "mount": ("turb", "slope"),
+    "gloss": ("glossiness",),
 }
-# The kinds that put a surface of their own in place of the object's, and those that need one.
-SURFACE_KINDS = ("checker", "stripe")
+# The kinds that take a surface of their own (put in place of the object's, or blended with
+# it), and those that need a colour map.
+SURFACE_KINDS = ("checker", "stripe", "blotch")
+COLORMAP_KINDS = ("mount",)
+# The kinds that may make a surface let light through (the trace mode then traces it).
+TRANSPARENT_KINDS = ("cloud", "sky")
 # Rayshade's mappings of a point to (u, v) (mapping.c), as the scene language names them.
 MAPPINGS = ("uv", "spherical", "cylindrical", "planar")
 # Octaves beyond this add nothing a picture of 8 bits shows, and bound the shader's loops.
@@ -97,10 +115,13 @@ class Mapping:
 @dataclass
 class SolidTexture:
     """One of Rayshade's solid textures: its kind, `to_texture` (4 x 4) taking world points
-    into its texture space, its values (TEXTURE_VALUES), the checker's or stripe's other surface,
-    a colour map (256 x 3, 0 to 1) where one is given, its mapping (the kinds that take (u, v))
-    and `own`, the inverse of its own transforms (model space into texture space: to_texture
-    is own after the object's world-to-model)."""
+    into its texture space, its values (TEXTURE_VALUES), the checker's, stripe's or blotch's
+    other surface, a colour map (256 x 3, 0 to 1) where one is given, its mapping (the kinds
+    that take (u, v)) and `own`, the inverse of its own transforms (model space into texture
+    space: to_texture is own after the object's world-to-model). `to_ray` (4 x 4) takes world
+    rays where Rayshade's TextRayToPrim puts cloud's: back through the object's own transforms
+    into its primitive's space, then moved by the texture's own transforms (not their inverse,
+    as the point is: Rayshade's prim2text.itrans)."""
 
     kind: str
     to_texture: np.ndarray = field(default_factory=lambda: np.eye(4))
@@ -109,6 +130,7 @@ class SolidTexture:
     colormap: np.ndarray | None = field(default=None, repr=False)
     mapping: Mapping | None = None
     own: np.ndarray = field(default_factory=lambda: np.eye(4))
+    to_ray: np.ndarray = field(default_factory=lambda: np.eye(4))
 
     def __post_init__(self) -> None:
         if self.kind not in TEXTURE_KINDS:
@@ -130,9 +152,12 @@ class SolidTexture:
             raise InputError(f"texture {self.kind} needs a surface")
         if self.kind == "stripe" and self.mapping is None:
             self.mapping = Mapping()
+        if self.kind in COLORMAP_KINDS and self.colormap is None:
+            raise InputError(f"texture {self.kind} needs a colour map")
         self.to_texture = np.asarray(self.to_texture, np.float64)
         self.own = np.asarray(self.own, np.float64)
-        for matrix in (self.to_texture, self.own):
+        self.to_ray = np.asarray(self.to_ray, np.float64)
+        for matrix in (self.to_texture, self.own, self.to_ray):
             if matrix.shape != (4, 4) or not np.all(np.isfinite(matrix)):
                 raise InputError("a texture's transform must be a finite 4 x 4 matrix")
         if self.colormap is not None:
@@ -145,7 +170,8 @@ class SolidTexture:
 
     def moved(self, matrix: np.ndarray) -> SolidTexture:
         """The texture of an object moved by `matrix` (4 x 4): it moves with the object."""
-        return replace(self, to_texture=self.to_texture @ np.linalg.inv(matrix))
+        inverse = np.linalg.inv(matrix)
+        return replace(self, to_texture=self.to_texture @ inverse, to_ray=self.to_ray @ inverse)
 
     def to_model(self) -> np.ndarray:
         """4 x 4: world points into the texture's model space (where mappings work)."""
@@ -153,5 +179,21 @@ class SolidTexture:
 
     @property
     def omega(self) -> float:
-        """fBm's weight from octave to octave, lambda^-(1 + 2h)/2 (fbm.c)."""
+        """fBm's weight from octave to octave, lambda^-(1 + 2h)/2 (fbm.c, sky.c, cloud.c)."""
         return float(self.value("lambda") ** (-0.5 * (1.0 + 2.0 * self.value("h"))))
+
+
+def may_transmit(material: Material) -> bool:
+    """Whether the surface may let light through: its transp, or a texture that makes it
+    transparent (TRANSPARENT_KINDS) or puts in a surface of its own that is."""
+    return material.transp > 0.0 or any(
+        texture.kind in TRANSPARENT_KINDS
+        or (texture.surface is not None and texture.surface.transp > 0.0)
+        for texture in material.textures)
+
+
+def has_gloss(scene: Scene) -> bool:
+    """Whether some object of the scene has a gloss texture (whose normals each sample
+    moves)."""
+    return any(texture.kind == "gloss" for obj in scene.objects
+               for texture in obj.material.textures)

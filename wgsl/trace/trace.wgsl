@@ -219,7 +219,9 @@ fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
         }
     }
     let entering = dot(shading, direction) < 0.0;
-    // (the solid textures at the hit, after the normal is turned, as Rayshade applies them)
+    // (the solid textures at the hit, after the normal is turned, as Rayshade applies them,
+    // with the ray that met it)
+    ray_start = vec4f(origin, 1.0);
     let textured = solid_textured(at, select(-shading, shading, entering));
     return Surface(at, textured.normal, entering, colour * textured.colour, textured.colour);
 }
@@ -371,8 +373,11 @@ fn light_visibility(point: vec3f, normal: vec3f, to_light: vec3f, distance: f32,
             done = true;
             break;
         }
+        // (as Rayshade's shadow.c, a surface opaque before its textures blocks the light)
+        let opaque = materials[min(bvh_slot_faces[hit.slot].y,
+                                   {{MATERIAL_CAPACITY}}u - 1u)].surface.z < EPSILON;
         let surface = hit_surface(origin, way, hit);
-        if (material.surface.z < EPSILON) {
+        if (opaque || material.surface.z < EPSILON) {
             seen = vec3f(0.0);
             done = true;
             break;
@@ -429,6 +434,7 @@ fn seen_surface(object: u32, point: vec3f, normal: vec3f, covered: bool) -> Seen
         return Seen(surface.at, surface.facing, true, surface.textured);
     }
     if (!SOLIDS || !covered || !in_a_solid(object)) {
+        ray_start = vec4f(0.0);   // (the eye's ray)
         let textured = solid_textured(point, normal);
         return Seen(point, textured.normal, covered, textured.colour);
     }

@@ -46,9 +46,7 @@ FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asi
 NAMED_CONSTANTS = {"PI": math.pi, "pi": math.pi}
 # Rayshade's textures that wgshade parses and does not draw, with what the warning says.
 UNDRAWN_TEXTURES = {
-    "cloud": "not yet", "sky": "not yet",
-    "blotch": "not yet", "windy": "not yet", "mount": "not yet",
-    "gloss": "its blur is not traced", "image": "image textures are not read"}
+    "image": "image textures are not read"}
 # Rayshade's DefaultSurface (surfdef.c), for objects given no surface: the API's Material().
 DEFAULT_SURFACE = Material(name="default")
 # A surface statement starts from Rayshade's SurfaceCreate(): black, specpow 15.

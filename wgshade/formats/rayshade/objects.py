@@ -29,8 +29,8 @@ from wgshade.scene.errors import InputError
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import CSG_OPERATIONS, MAX_CSG_OPERATIONS, Csg, CsgOperand, Mesh
 from wgshade.scene.textures import (
+    COLORMAP_KINDS,
     MAPPINGS,
-    SURFACE_KINDS,
     TEXTURE_KINDS,
     TEXTURE_VALUES,
     Mapping,
@@ -298,7 +298,10 @@ class ObjectReader(TokenReader):
             self.position += 1
             texture = self.texture(token)
             if texture is not None:
-                textures.append(texture)
+                # (cloud's ray, as Rayshade's TextRayToPrim: back through the object's own
+                # transforms into its primitive's space)
+                ray_space = texture.to_ray @ np.linalg.inv(matrix)
+                textures.append(replace(texture, to_ray=ray_space))
         moved = parts if np.array_equal(matrix, np.eye(4)) else [
             moved_part(part, matrix) for part in parts]
         if textures:
@@ -345,10 +348,15 @@ class ObjectReader(TokenReader):
         if name.text not in TEXTURE_KINDS:
             raise ParseError(name, f"unknown texture {name.text!r}; choose one of "
                                    f"{', '.join(TEXTURE_KINDS + tuple(UNDRAWN_TEXTURES))}")
-        surface = self.surface_spec(required=True) if name.text in SURFACE_KINDS else None
-        values = [self.number(f"{name.text} {value}") for value in TEXTURE_VALUES[name.text]]
-        mapping = self.mapping() if name.text == "stripe" else None
+        # (checker, stripe: Surface first; blotch: Expr Surface; mount: Filename Expr Expr)
+        surface = self.surface_spec(required=True) if name.text in ("checker", "stripe") else None
         colormap = None
+        if name.text in COLORMAP_KINDS:
+            colormap = read_colormap(self.next(f"{name.text}'s colour map file"))
+        values = [self.number(f"{name.text} {value}") for value in TEXTURE_VALUES[name.text]]
+        if name.text == "blotch":
+            surface = self.surface_spec(required=True)
+        mapping = self.mapping() if name.text == "stripe" else None
         if name.text in ("marble", "fbm") and (token := self.peek()) is not None and (
                 token.kind == "string" or (token.kind == "word"
                                            and token.text not in STATEMENT_WORDS)):
@@ -360,7 +368,7 @@ class ObjectReader(TokenReader):
             matrix = self.transform_step(token) @ matrix
         try:
             return SolidTexture(name.text, np.linalg.inv(matrix), tuple(values), surface,
-                                colormap, mapping, np.linalg.inv(matrix))
+                                colormap, mapping, np.linalg.inv(matrix), to_ray=matrix)
         except InputError as error:
             raise ParseError(name, str(error)) from None
 

@@ -75,7 +75,10 @@ def test_emit_and_radiosity_statements_read_and_write_back():
 
 ROUND_TRIP_SCENES = sorted(
     [os.path.join(SCENES, name) for name in os.listdir(SCENES) if name.endswith(".ray")]
-    + [os.path.join(RAYSHADE, name) for name in os.listdir(RAYSHADE) if name.endswith(".ray")])
+    + [os.path.join(RAYSHADE, name) for name in os.listdir(RAYSHADE) if name.endswith(".ray")
+       # (the language holds neither a colour map nor cloud's ray space apart from its point's:
+       # the text says so, test_what_the_language_cannot_hold_is_named_in_a_comment)
+       and name not in ("mount.ray", "cloud.ray")])
 MODES = ("wireframe", "flat", "gouraud", "phong", "trace")
 
 
@@ -215,3 +218,13 @@ def test_an_area_light_is_written_back_as_one(renderer):
         assert np.allclose(before.colour, after.colour) and before.shadows == after.shadows
     assert np.array_equal(renderer.render(scene, mode="trace"),
                           renderer.render(again, mode="trace"))
+
+
+def test_mount_and_clouds_ray_space_are_named_as_not_written():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for name, words in (("mount", "colour maps, mount textures"),
+                            ("cloud", "cloud's ray space")):
+            text = scene_text(load_scene(os.path.join(RAYSHADE, f"{name}.ray")))
+            assert words in text
+            parse_scene(text, "written.ray")   # (what is written reads back)

@@ -6,7 +6,7 @@ scene (a tessellated sphere, a mesh file, one built in Python) comes back as dra
 `poly`; CSG solids as their `union`, `intersect` and `difference` blocks. What the language
 cannot hold is left out and said so in a comment: a mesh's vertex colours, face colours and
 image textures and colour maps (solid textures are written after their objects, each with
-its own transform), the polygons of a mesh of several (written as their triangles: flat mode lights
+its own transform; so mount, which needs one, is left out; cloud's ray space is its point's), the polygons of a mesh of several (written as their triangles: flat mode lights
 each triangle on its own, and the wire frame draws their diagonals), an object's `cull`, a
 spot light's attenuation, a calibrated camera's principal point, and the options that have
 no statement (the wire frame's, radiosity's residual and element cut).
@@ -27,7 +27,7 @@ from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Csg, Mesh, Object, Scene
 from wgshade.scene.options import RenderOptions
-from wgshade.scene.textures import SolidTexture
+from wgshade.scene.textures import COLORMAP_KINDS, SolidTexture
 
 
 def _numbers(values: Iterable[float]) -> str:
@@ -194,8 +194,8 @@ def _texture(texture: SolidTexture, surface_name: str | None) -> str:
     values, and its own transform, the inverse of its world-to-texture matrix (row vectors,
     as Rayshade's `transform` takes them)."""
     matrix = np.linalg.inv(texture.to_texture)
-    words = ["texture", texture.kind] + ([surface_name] if surface_name else [])
-    words += [_numbers(texture.values)] if texture.values else []
+    words = ["texture", texture.kind] + ([_numbers(texture.values)] if texture.values else [])
+    words += [surface_name] if surface_name else []   # (checker SURFACE, blotch MIX SURFACE)
     return (" ".join(words) + f" transform {_numbers(matrix[:3, :3].T.ravel())} "
             f"{_numbers(matrix[:3, 3])}")
 
@@ -212,6 +212,11 @@ def _object(index: int, obj: Object, name: str, texture_surfaces: list[str]) -> 
         ("colour maps", any(texture.colormap is not None for texture in obj.material.textures)),
         ("mapped textures (stripe)", any(texture.mapping is not None
                                          for texture in obj.material.textures)),
+        ("mount textures", any(texture.kind in COLORMAP_KINDS
+                               for texture in obj.material.textures)),
+        ("cloud's ray space", any(texture.kind == "cloud" and not np.allclose(
+            texture.to_ray, np.linalg.inv(texture.to_texture))
+            for texture in obj.material.textures)),
         ("polygons (written as their triangles)", mesh.face_polygon is not None
          and polygon is None and not plane
          and len(np.unique(mesh.face_polygon)) < len(mesh.faces)),
@@ -220,10 +225,12 @@ def _object(index: int, obj: Object, name: str, texture_surfaces: list[str]) -> 
     lines = [f"/* object {index} ({mesh.name or 'mesh'}): not written: {', '.join(left_out)} */"
              ] if left_out else []
     surfaces = iter(texture_surfaces)
+    # (a texture that needs a colour map cannot be written without one)
     textures = [_texture(texture, next(surfaces) if texture.surface is not None else None)
                 for texture in obj.material.textures]
+    # (a mapped texture, or one that needs a colour map, is not written)
     textures = [text for text, texture in zip(textures, obj.material.textures)
-                if texture.mapping is None]
+                if texture.mapping is None and texture.kind not in COLORMAP_KINDS]
     if polygon is not None:
         return lines + [f"poly {name} " + "  ".join(_numbers(point) for point in polygon)
                         ] + textures

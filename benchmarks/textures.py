@@ -55,12 +55,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=15)
     parser.add_argument("--size", type=int, default=512)
+    parser.add_argument("--only", nargs="*", default=None,
+                        help="the textures to time (their names' first words), with none's")
     args = parser.parse_args()
     import warnings
 
     warnings.simplefilter("ignore")
     renderer = wgshade.Renderer()
-    scenes = {name: scene(textures, args.size) for name, textures in TEXTURES.items()}
+    scenes = {name: scene(textures, args.size) for name, textures in TEXTURES.items()
+              if args.only is None or name == "none" or name.split()[0] in args.only}
     times: dict[str, list[float]] = {name: [] for name in scenes}
     for drawn in scenes.values():
         renderer.render(drawn)
@@ -71,11 +74,12 @@ def main() -> None:
             times[name].append(time.perf_counter() - start)
             del picture
     print(f"{cpu_name()}, Phong at {args.size}x{args.size}, "
-          f"median of {args.repeats} warm frames")
-    base = statistics.median(times["none"])
+          f"median (and fastest) of {args.repeats} warm frames")
+    base, fastest = statistics.median(times["none"]), min(times["none"])
     for name, seconds in times.items():
         median = statistics.median(seconds)
-        print(f"  {name:16s} {median * 1000:7.1f} ms  {median / base:5.2f}x")
+        print(f"  {name:16s} {median * 1000:7.1f} ms  {median / base:5.2f}x"
+              f"   ({min(seconds) * 1000:5.1f} ms  {min(seconds) / fastest:5.2f}x)")
 
 
 if __name__ == "__main__":

@@ -86,8 +86,9 @@ NORMALISE_MODES: dict[str, int] = {"NORMALISE_SATURATE": 0, "NORMALISE_CLAMP": 1
 # Rayshade's noise tables at fixed places, then each textured object's records (a texture
 # each, TEXTURE_RECORD floats), the checkers' surfaces (a Material's floats each) and the
 # colour maps (256 RGBA entries each).
-TEXTURE_LAYOUT: dict[str, int] = {"NOISE_HASH": 0, "NOISE_RANDOM": 4096,
-                                  "TEXTURE_RECORDS": 4096 + 272, "TEXTURE_RECORD": 36,
+TEXTURE_LAYOUT: dict[str, int] = {"NOISE_HASH": 0, "NOISE_PAIRS": 4096,
+                                  "NOISE_CORNERS": 4096 + 272,
+                                  "TEXTURE_RECORDS": 4096 + 272 + 2 * 4096, "TEXTURE_RECORD": 36,
                                   "TEXTURE_HEAD_FLOATS": 16384}
 # The buffer's first floats, which a uniform holds as well (64 KiB, the largest binding).
 TEXTURE_HEAD_FLOATS = TEXTURE_LAYOUT["TEXTURE_HEAD_FLOATS"]

@@ -91,11 +91,22 @@ def mapping_block(texture: SolidTexture, shape: Shape | None, origin: np.ndarray
     return block
 
 
+def noise_words() -> tuple[np.ndarray, np.ndarray]:
+    """The noise tables as noise.wgsl reads them, each RTable value as its 16-bit CRC (R =
+    crc / 32768 - 1): NOISE_PAIRS' word i holds CRCs i and i + 1 (low half first); NOISE_CORNERS'
+    words 2j, 2j + 1 hold CRCs m .. m + 3 for m = hashTable[j] & 0xFF."""
+    hashes, randoms = noise_tables()
+    crcs = np.round((np.append(randoms, -1.0) + 1.0) * 32768.0).astype(np.uint32)
+    pairs = crcs[:-1] | crcs[1:] << 16
+    m = hashes & 0xFF
+    return pairs, np.stack([pairs[m], pairs[m + 2]], -1).reshape(-1)
+
+
 def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyped-def]
     """The whole buffer for the scene drawn from `geometry` (its origin, its draws' faces)."""
     from wgshade.gpu.uniforms import fill_material_row
 
-    hashes, randoms = noise_tables()
+    hashes, _ = noise_tables()
     starts = texture_starts(scene)
     textures = [(index, texture, place == len(obj.material.textures) - 1)
                 for index, obj in enumerate(scene.objects)
@@ -133,9 +144,10 @@ def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyp
             record[16 + len(values)] = mappings_at + MAPPING_FLOATS * len(mappings)
             mappings.append(mapping_block(texture, scene.objects[index].mesh.shape, origin))
         record[24:36] = (texture.to_ray @ origin)[:3].reshape(-1)
-    head = np.zeros(RECORDS)
+    head = np.zeros(RECORDS, np.float32)
     head[:len(hashes)] = hashes
-    head[layout.TEXTURE_LAYOUT["NOISE_RANDOM"]:][:len(randoms)] = randoms
-    return np.concatenate([head, records.reshape(-1),
-                           surfaces.view(np.float32).reshape(-1).astype(np.float64),
-                           colormaps.reshape(-1), *mappings]).astype(np.float32)
+    for name, words in zip(("NOISE_PAIRS", "NOISE_CORNERS"), noise_words()):
+        head[layout.TEXTURE_LAYOUT[name]:][:len(words)] = words.view(np.float32)
+    return np.concatenate([head, np.concatenate([
+        records.reshape(-1), surfaces.view(np.float32).reshape(-1).astype(np.float64),
+        colormaps.reshape(-1), *mappings]).astype(np.float32)])

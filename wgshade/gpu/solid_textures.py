@@ -56,6 +56,15 @@ def texture_starts(scene: Scene) -> list[int]:
     return starts
 
 
+def texture_floats(scene: Scene) -> int:
+    """The length of the scene's buffer (texture_data's): its head and records, then a surface,
+    colour map and mapping for each texture that has one."""
+    textures = [texture for obj in scene.objects for texture in obj.material.textures]
+    return RECORDS + sum(RECORD + MATERIAL_FLOATS * (texture.surface is not None)
+                         + COLORMAP_FLOATS * (texture.colormap is not None)
+                         + MAPPING_FLOATS * (texture.mapping is not None) for texture in textures)
+
+
 def record_values(texture: SolidTexture) -> list[float]:
     values = list(texture.values)
     names = TEXTURE_VALUES[texture.kind]
@@ -148,6 +157,8 @@ def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyp
     head[:len(hashes)] = hashes
     for name, words in zip(("NOISE_PAIRS", "NOISE_CORNERS"), noise_words()):
         head[layout.TEXTURE_LAYOUT[name]:][:len(words)] = words.view(np.float32)
-    return np.concatenate([head, np.concatenate([
+    data = np.concatenate([head, np.concatenate([
         records.reshape(-1), surfaces.view(np.float32).reshape(-1).astype(np.float64),
         colormaps.reshape(-1), *mappings]).astype(np.float32)])
+    assert len(data) == texture_floats(scene)   # (which decides the pipelines' storage reads)
+    return data

@@ -14,7 +14,7 @@ from wgshade.gpu.geometry import Draw, SceneGeometry
 from wgshade.gpu.kept import KeptByIdentity
 from wgshade.gpu.layout import LIGHT_KINDS, MATERIAL_STRIDE, MAX_DEFERRED_OBJECTS, MAX_LIGHTS
 from wgshade.gpu.shaders import Model, light_capacity
-from wgshade.gpu.solid_textures import texture_data, texture_kinds, texture_starts
+from wgshade.gpu.solid_textures import texture_data, texture_floats, texture_kinds, texture_starts
 from wgshade.model.illumination import power_table
 from wgshade.model.textures import texture_surfaces
 from wgshade.scene.camera import Camera
@@ -47,7 +47,7 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
                  options.normalise == "clamp", options.model, options.fresnel,
                  options.radiosity,
                  any(material.translucency > 0.0 for material in scene_surfaces(scene)),
-                 texture_kinds(scene))
+                 texture_kinds(scene), texture_floats(scene) <= layout.TEXTURE_HEAD_FLOATS)
 
 
 def scene_surfaces(scene: Scene) -> list[Material]:

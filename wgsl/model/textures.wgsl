@@ -5,6 +5,9 @@
 // wgshade/model/textures.py; the records are laid out by wgshade/gpu/solid_textures.py.
 // TEXTURE_KINDS (bit k: kind k is in the scene) folds away the kinds a scene has not.
 override TEXTURE_KINDS: u32 = 0u;
+// The scene's whole buffer lies in the head: the storage reads fold away (llvmpipe reads them
+// even where no lane needs them).
+override TEXTURES_IN_HEAD: bool = false;
 
 // Where the ray that meets the shading point began (w 1), which cloud reads: hit_surface sets
 // it; elsewhere (w 0) the ray is the eye's.
@@ -18,7 +21,7 @@ struct Textured {
 // The buffer's float at `at`: from the uniform that holds its head where it lies there
 // (llvmpipe gathers a uniform's words at once; a storage buffer it reads a lane at a time).
 fn texture_value(at: u32) -> f32 {
-    if (at < TEXTURE_HEAD_FLOATS) {
+    if (TEXTURES_IN_HEAD || at < TEXTURE_HEAD_FLOATS) {
         return texture_head[at / 4u][at % 4u];
     }
     return solid_textures[at];
@@ -26,7 +29,7 @@ fn texture_value(at: u32) -> f32 {
 
 // The four floats from `at`, a multiple of 4 (every record, surface and colour map is).
 fn texture_vector(at: u32) -> vec4f {
-    if (at < TEXTURE_HEAD_FLOATS) {
+    if (TEXTURES_IN_HEAD || at < TEXTURE_HEAD_FLOATS) {
         return texture_head[at / 4u];
     }
     return vec4f(solid_textures[at], solid_textures[at + 1u], solid_textures[at + 2u],

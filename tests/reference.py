@@ -139,12 +139,12 @@ def raycast(camera: Camera, vertices: np.ndarray, faces: np.ndarray,
     return Hits(face_of, weights, points, screen)
 
 
-def traced_like_rayshade(renderer, name: str, edit=None, **load_options: object
-                         ) -> tuple[np.ndarray, np.ndarray]:
+def traced_like_rayshade(renderer, name: str, edit=None, folder: str = RAYSHADE,
+                         **load_options: object) -> tuple[np.ndarray, np.ndarray]:
     """The trace mode's picture of tests/rayshade/NAME.ray (changed by `edit(scene)` where
     given), sampled as Rayshade samples (pixel i at i - 0.5: the principal point moved a
     pixel), and Rayshade 4.0's own picture of it, NAME.png (ray -S 1 -j: one sample a pixel,
-    no jitter), as ints."""
+    no jitter), as ints; both from `folder`."""
     import os
     from dataclasses import replace
 
@@ -152,7 +152,6 @@ def traced_like_rayshade(renderer, name: str, edit=None, **load_options: object
 
     from wgshade.formats.rayfile import load_scene
 
-    folder = RAYSHADE
     scene = load_scene(os.path.join(folder, f"{name}.ray"), mode="trace",
                        **load_options)  # type: ignore[arg-type]
     if edit is not None:

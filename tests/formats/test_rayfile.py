@@ -8,7 +8,7 @@ import warnings
 
 import numpy as np
 import pytest
-from paths import SCENES
+from paths import RAYSHADE, SCENES
 
 from wgshade.formats.rayfile import load_scene, parse_scene
 from wgshade.formats.rayshade.language import Tessellation
@@ -131,9 +131,9 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
                             "light 1 spot 0 0 5 0 0 0 10\nlight 1 extended 0.5 1 1 1\n"
                             "difference sphere glass 1 0 0 0 sphere 0.5 0 0 1 end\n"
                             "intersect sphere 1 0 0 0 sphere 1 0 0 1 end\n"
-                            "sphere 1 0 0 0 texture image face.rle\n", "w.ray")
+                            "sphere 1 0 0 0\n", "w.ray")
     messages = [str(w.message) for w in caught if issubclass(w.category, SceneFileWarning)]
-    for word in ("transp", "shadows", "extended", "CSG", "texture", "reflect"):
+    for word in ("transp", "shadows", "extended", "CSG", "reflect"):
         assert sum(word in message for message in messages) == 1, (word, messages)
     assert scene.options.maxdepth == 4 and scene.options.samples == 3   # kept
     assert not any("spot" in message for message in messages)   # spot lights are drawn
@@ -336,10 +336,10 @@ def test_transforms_after_a_texture_belong_to_the_texture():
         scene = parse_scene("surface red diffuse 1 0 0\n"
                             "sphere 1 0 0 0 translate 1 0 0 texture checker red translate 5 0 0 "
                             "scale 2 2 2 texture wood rotate 0 0 1 90\n"
-                            "sphere 1 0 0 0 texture image IMAGES/face.rle translate 0 9 0\n"
-                            '#define PIC IMAGES/face.rle\nsphere 1 0 0 0 texture image PIC\n'
-                            'sphere 1 0 0 0 texture image "face.rle" map cylindrical\n'
-                            "sphere 0.5 0 0 3")
+                            "sphere 1 0 0 0 texture image tiles.img translate 0 9 0\n"
+                            "sphere 1 0 0 0 texture image tiles.png smooth\n"
+                            'sphere 1 0 0 0 texture image "tiles.img" map cylindrical\n'
+                            "sphere 0.5 0 0 3", os.path.join(RAYSHADE, "t.ray"))
     centres = [obj.mesh.vertices.mean(axis=0) for obj in scene.objects]
     np.testing.assert_allclose(centres, [[1, 0, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0],
                                          [0, 0, 3]], atol=1e-9)
@@ -349,7 +349,11 @@ def test_transforms_after_a_texture_belong_to_the_texture():
     np.testing.assert_allclose(checker.to_texture @ [12, 0, 0, 1], [1, 0, 0, 1])  # 12/2 - 5
     np.testing.assert_allclose(wood.to_texture @ [0, 1, 0, 1], [1, 0, 0, 1], atol=1e-12)
     assert checker.surface.diffuse == (1.0, 0.0, 0.0)
-    assert all(not obj.material.textures for obj in scene.objects[1:])   # image: not drawn
+    moved, smooth, mapped = (obj.material.textures[0] for obj in scene.objects[1:4])
+    np.testing.assert_allclose(moved.to_texture @ [0, 9, 0, 1], [0, 0, 0, 1])
+    assert smooth.value("smooth") == 1.0 and mapped.mapping.kind == "cylindrical"
+    assert moved.image is mapped.image   # (read once)
+    assert not scene.objects[4].material.textures
 
 
 def test_stripe_and_its_mappings_as_rayshades_grammar_has_them():
@@ -377,6 +381,47 @@ def test_stripe_and_its_mappings_as_rayshades_grammar_has_them():
                           ("texture stripe red 0.1 0 map spherical 0 0 0 0 0 1", "u axis")):
         with pytest.raises(InputError, match=rf"<scene>:2:\d+: .*{message}"):
             parse_scene(f"surface red diffuse 1 0 0\nsphere 1 0 0 0 {text}")
+
+
+def test_image_textures_options_as_rayshades_grammar_has_them(tmp_path):
+    """image Filename, then in any order component NAME, tile U V, textsurf Surface, range HI
+    LO, smooth, map ...; then its transforms. Bad input: a one-line error naming the file and
+    line."""
+    import imageio.v3 as iio
+
+    grey = np.arange(12, dtype=np.uint8).reshape(3, 4) * 20
+    iio.imwrite(tmp_path / "grey.png", grey)
+    (tmp_path / "rgb.img").write_bytes(b"2 1\n" + bytes([1, 2, 3, 4, 5, 6]))
+    file = str(tmp_path / "t.ray")
+    scene = parse_scene("surface red diffuse 1 0 0\nsphere 1 0 0 0\n"
+                        "  texture image grey.png component reflective range 2 0.5 tile 1 -2 "
+                        "smooth map planar scale 2 2 2\n"
+                        "sphere 1 0 0 0 texture image rgb.img textsurf red component diffuse "
+                        "component specular\nsphere 1 0 0 0 texture image rgb.img", file)
+    grey_texture, rgb_texture, plain = (obj.material.textures[0] for obj in scene.objects)
+    assert grey_texture.component == "reflect" and grey_texture.mapping.kind == "planar"
+    assert (grey_texture.value("hi"), grey_texture.value("lo")) == (2.0, 0.5)
+    assert (grey_texture.value("tileu"), grey_texture.value("tilev")) == (1.0, -2.0)
+    assert grey_texture.value("smooth") == 1.0
+    np.testing.assert_allclose(grey_texture.to_texture @ [2, 0, 0, 1], [1, 0, 0, 1])
+    # (the PNG's bottom row first; the raw file's rows as they come)
+    np.testing.assert_array_equal(grey_texture.image.colours[0, :, 0], grey[-1])
+    np.testing.assert_array_equal(rgb_texture.image.colours, [[[1, 2, 3], [4, 5, 6]]])
+    assert rgb_texture.component == "specular" and rgb_texture.surface.diffuse == (1, 0, 0)
+    assert plain.component == "colour" and plain.mapping.kind == "uv"
+    assert (plain.value("hi"), plain.value("lo"), plain.value("smooth")) == (1.0, 0.0, 0.0)
+    (tmp_path / "short.img").write_bytes(b"2 2\n" + bytes(6))
+    (tmp_path / "junk.png").write_bytes(b"not a picture")
+    for text, message in (("texture image nosuch.png", "cannot read image 'nosuch.png'"),
+                          ("texture image short.img", "12 bytes"),
+                          ("texture image junk.png", "cannot read image 'junk.png'"),
+                          ("texture image rgb.img component shiny", "unknown image component"),
+                          ("texture image rgb.img component bump", "must have 1 channel"),
+                          ("texture image rgb.img tile 1", "the file ends"),
+                          ("texture image rgb.img range 1 zz", "range low")):
+        with pytest.raises(InputError, match=rf"t.ray:2:\d+: .*{message}") as raised:
+            parse_scene(f"surface red diffuse 1 0 0\nsphere 1 0 0 0 {text}", file)
+        assert "\n" not in str(raised.value)
 
 
 def test_the_noise_textures_take_rayshades_arguments():

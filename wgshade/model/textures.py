@@ -1,6 +1,6 @@
 """Rayshade's solid textures in numpy (libtext's checker.c, marble.c, wood.c, fbm.c, bump.c,
 fbmbump.c, stripe.c, blotch.c, cloud.c, sky.c, windy.c, mount.c, gloss.c and textaux.c; the
-mappings in mappings.py): the reference the tests trust; its twin is wgsl/model/textures.wgsl.
+mappings in mappings.py, image textures' lookup in images.py): the reference the tests trust; its twin is wgsl/model/textures.wgsl.
 
 A material's textures, applied in order at a point, leave the surface there (SurfaceAt: its
 colours, specpow, transparency, ...), which surface it began from (0: the object's own, k: the
@@ -13,6 +13,7 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from wgshade.model.images import image_values
 from wgshade.model.mappings import Mapped, mapped_uv
 from wgshade.model.noise import chaos, dnoise3, fbm, noise3, vfbm
 from wgshade.scene.materials import Material
@@ -233,6 +234,12 @@ class SurfaceAt:
                                                            self.shadowed | other.shadowed))
         return SurfaceAt(**values, shadowed=shadowed)
 
+    def times(self, factors: dict[str, np.ndarray]) -> SurfaceAt:
+        """Its values named in `factors` scaled by them (colours by (..., 3), numbers by
+        (...,))."""
+        return replace(self, **{name: getattr(self, name) * factor
+                                for name, factor in factors.items()})
+
     def scaled(self, ambient: np.ndarray, diffuse: np.ndarray,
                specular: np.ndarray | None = None) -> SurfaceAt:
         """Its ambient, diffuse (and specular) colours scaled by (..., 3) factors."""
@@ -321,7 +328,30 @@ def textured(material: Material, points: np.ndarray, normals: np.ndarray,
             normal = unit(normal + texture.value("scale") * windy_bump(texture, p))
         elif texture.kind == "gloss":
             normal = glossed(texture, normal, sample)
+        elif texture.kind == "image":
+            found = mapped_uv(texture, points, normals, shape)
+            applied, colours, alpha, slopes = image_values(texture, found.u, found.v)
+            if texture.component == "bump":
+                bumped = make_bump(normal, found, slopes[..., 0], slopes[..., 1])
+                normal = np.where(applied[..., None], bumped, normal)
+                continue
+            replaced = texture.component == "colour" and texture.surface is not None
+            changed = (own if replaced else at).times(image_factors(texture.component, colours))
+            # (partial coverage blends the changed surface in by alpha, SurfaceBlend)
+            at = at.blended(changed, np.where(applied, np.where(alpha < 0.999, alpha, 1.0), 0.0))
+            if replaced:
+                surface = np.where(applied, surfaces, surface)
     return TexturedSurface(surface, at, normal)
+
+
+def image_factors(component: str, colours: np.ndarray) -> dict[str, np.ndarray]:
+    """What an image texture's component scales by its pixel's colours (..., 3): the colour
+    component the ambient, diffuse and specular colours; a number its first channel."""
+    if component == "colour":
+        return {"ambient": colours, "diffuse": colours, "specular": colours}
+    if component in SURFACE_COLOURS:
+        return {component: colours}
+    return {component: colours[..., 0]}
 
 
 def unit(vectors: np.ndarray) -> np.ndarray:

@@ -12,7 +12,9 @@ unit sphere in the object's space); `bump`, `fbmbump` and `windy` perturb the sh
 `gloss` by the sample's point of the unit square (blurring what it reflects and transmits
 when the picture is sampled);
 `stripe` (with a Mapping of the point to (u, v)) puts its surface in stripes along each
-cell's low u and v edges and bumps the normal beside them.
+cell's low u and v edges and bumps the normal beside them; `image` (mapped likewise) scales
+a surface value by an image's pixel at (u, v) (the colours, or one of them, or one number:
+its `component`), or bumps the normal by the image's slopes.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ if TYPE_CHECKING:
 # The kinds drawn, numbered from 1 as WGSL numbers them (bit 1 << k of Model.texture_kinds).
 TEXTURE_KINDS: tuple[str, ...] = ("checker", "marble", "wood", "fbm", "bump", "fbmbump",
                                    "stripe", "blotch", "cloud", "sky", "windy", "mount",
-                                   "gloss")
+                                   "gloss", "image")
 # The values each kind takes (Rayshade's grammar), in order.
 TEXTURE_VALUES: dict[str, tuple[str, ...]] = {
     "checker": (),
@@ -47,13 +49,27 @@ TEXTURE_VALUES: dict[str, tuple[str, ...]] = {
     "windy": ("scale", "wscale", "cscale", "bscale", "octaves", "tscale", "hscale", "offset"),
     "mount": ("turb", "slope"),
     "gloss": ("glossiness",),
+    # (component: its index in IMAGE_COMPONENTS; smooth 1 for bilinear; tile: TileValue's)
+    "image": ("component", "hi", "lo", "smooth", "tileu", "tilev"),
 }
+# What an image texture scales (imagetext.c): `colour`, Rayshade's default, the ambient, diffuse
+# and specular colours by the pixel's (no range; in place of the texture's own surface where
+# it has one, textsurf); each other the one value named by the pixel taken into the range
+# lo..hi; `bump` moves the normal by the slopes to the next pixels. The last five need images
+# of one channel.
+IMAGE_COMPONENTS = ("colour", "ambient", "diffuse", "specular", "body", "reflect", "transp",
+                    "specpow", "bump", "index")
+ONE_CHANNEL_COMPONENTS = IMAGE_COMPONENTS[5:]
+# The most pixels one image may have (a float each on the device, two with alpha).
+MAX_IMAGE_PIXELS = 2048 * 2048
 # The kinds that take a surface of their own (put in place of the object's, or blended with
 # it), and those that need a colour map.
 SURFACE_KINDS = ("checker", "stripe", "blotch")
 COLORMAP_KINDS = ("mount",)
 # The kinds that may make a surface let light through (the trace mode then traces it).
 TRANSPARENT_KINDS = ("cloud", "sky")
+# The kinds that find (u, v) by a Mapping (uv where none is given).
+MAPPED_KINDS = ("stripe", "image")
 # Rayshade's mappings of a point to (u, v) (mapping.c), as the scene language names them.
 MAPPINGS = ("uv", "spherical", "cylindrical", "planar")
 # Octaves beyond this add nothing a picture of 8 bits shows, and bound the shader's loops.
@@ -112,12 +128,42 @@ class Mapping:
         return matrix
 
 
+@dataclass(frozen=True, eq=False)
+class TextureImage:
+    """An image texture's pixels as Rayshade holds them: `colours` (H, W, 1 or 3) bytes, row 0
+    at v = 0 (the image's bottom row as it is seen), and `alpha` (H, W) bytes where it has
+    coverage. `name`: its file, as errors name it."""
+
+    colours: np.ndarray = field(repr=False)
+    alpha: np.ndarray | None = field(default=None, repr=False)
+    name: str = ""
+
+    def __post_init__(self) -> None:
+        colours = np.asarray(self.colours)
+        if colours.ndim != 3 or colours.shape[2] not in (1, 3) or colours.dtype != np.uint8:
+            raise InputError(f"image {self.name!r}: expected H x W x 1 or 3 bytes, got "
+                             f"{colours.shape} {colours.dtype}")
+        height, width = colours.shape[:2]
+        if width < 1 or height < 1:
+            raise InputError(f"image {self.name!r} has no pixels")
+        if width * height > MAX_IMAGE_PIXELS:
+            raise InputError(f"image {self.name!r} has {width} x {height} pixels; at most "
+                             f"{MAX_IMAGE_PIXELS} are supported (scale it down)")
+        if self.alpha is not None and (np.asarray(self.alpha).shape != (height, width)
+                                       or np.asarray(self.alpha).dtype != np.uint8):
+            raise InputError(f"image {self.name!r}: its alpha must be H x W bytes")
+
+    @property
+    def channels(self) -> int:
+        return int(self.colours.shape[2])
+
+
 @dataclass
 class SolidTexture:
     """One of Rayshade's solid textures: its kind, `to_texture` (4 x 4) taking world points
     into its texture space, its values (TEXTURE_VALUES), the checker's, stripe's or blotch's
     other surface, a colour map (256 x 3, 0 to 1) where one is given, its mapping (the kinds
-    that take (u, v)) and `own`, the inverse of its own transforms (model space into texture
+    that take (u, v)), the image of an image texture, and `own`, the inverse of its own transforms (model space into texture
     space: to_texture is own after the object's world-to-model). `to_ray` (4 x 4) takes world
     rays where Rayshade's TextRayToPrim puts cloud's: back through the object's own transforms
     into its primitive's space, then moved by the texture's own transforms (not their inverse,
@@ -131,6 +177,7 @@ class SolidTexture:
     mapping: Mapping | None = None
     own: np.ndarray = field(default_factory=lambda: np.eye(4))
     to_ray: np.ndarray = field(default_factory=lambda: np.eye(4))
+    image: TextureImage | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in TEXTURE_KINDS:
@@ -150,8 +197,10 @@ class SolidTexture:
                                  f"{MAX_OCTAVES}, got {octaves:g}")
         if self.kind in SURFACE_KINDS and self.surface is None:
             raise InputError(f"texture {self.kind} needs a surface")
-        if self.kind == "stripe" and self.mapping is None:
+        if self.kind in MAPPED_KINDS and self.mapping is None:
             self.mapping = Mapping()
+        if self.kind == "image":
+            self.check_image()
         if self.kind in COLORMAP_KINDS and self.colormap is None:
             raise InputError(f"texture {self.kind} needs a colour map")
         self.to_texture = np.asarray(self.to_texture, np.float64)
@@ -164,6 +213,23 @@ class SolidTexture:
             self.colormap = np.asarray(self.colormap, np.float64)
             if self.colormap.shape != (256, 3):
                 raise InputError(f"a colour map has 256 RGB entries, got {self.colormap.shape}")
+
+    def check_image(self) -> None:
+        """An image texture's image and component (imagetext.c's ImageTextSetComponent)."""
+        if self.image is None:
+            raise InputError("texture image needs an image")
+        component = self.value("component")
+        if component != int(component) or not 0 <= component < len(IMAGE_COMPONENTS):
+            raise InputError(f"texture image: component must be one of "
+                             f"{', '.join(IMAGE_COMPONENTS)}")
+        if self.component in ONE_CHANNEL_COMPONENTS and self.image.channels != 1:
+            raise InputError(f"image {self.image.name!r} must have 1 channel for component "
+                             f"{self.component} (it has {self.image.channels})")
+
+    @property
+    def component(self) -> str:
+        """An image texture's component (IMAGE_COMPONENTS)."""
+        return IMAGE_COMPONENTS[int(self.value("component"))]
 
     def value(self, name: str) -> float:
         return self.values[TEXTURE_VALUES[self.kind].index(name)]

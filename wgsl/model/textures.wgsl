@@ -1,6 +1,7 @@
-//! import lighting_bindings, noise, mappings
+//! import lighting_bindings, noise, mappings, images
 // Rayshade's solid textures (libtext's checker.c, marble.c, wood.c, fbm.c, bump.c,
-// fbmbump.c, blotch.c, cloud.c, sky.c, windy.c, mount.c, gloss.c, stripe.c), applied in order at a shading point, as its TextApply applies them: each at the
+// fbmbump.c, blotch.c, cloud.c, sky.c, windy.c, mount.c, gloss.c, stripe.c; imagetext.c's in
+// images.wgsl), applied in order at a shading point, as its TextApply applies them: each at the
 // point in its own texture space. Its twin, the reference the tests trust, is
 // wgshade/model/textures.py; the records are laid out by wgshade/gpu/solid_textures.py.
 // TEXTURE_KINDS (bit k: kind k is in the scene) folds away the kinds a scene has not.
@@ -243,7 +244,7 @@ fn glossed(at: u32, normal: vec3f) -> vec3f {
 // The current material's textures at `point` (the device's coordinates) with shading normal
 // `normal`: a checker's odd cells make its surface the current material, blotch blends its
 // surface into it, mount, sky and cloud change its colours (and sky and cloud its
-// transparency); the others scale the colour returned, which blotch first folds into it.
+// transparency), image the value its component names (or the normal); the others scale the colour returned, which blotch first folds into it.
 fn solid_textured(point: vec3f, normal: vec3f) -> Textured {
     var result = Textured(normal, vec3f(1.0));
     if (TEXTURE_KINDS == 0u) {
@@ -311,6 +312,12 @@ fn solid_textured(point: vec3f, normal: vec3f) -> Textured {
             material.specular *= colour;
         } else if (has_texture(TEXTURE_GLOSS) && kind == TEXTURE_GLOSS) {
             result.normal = glossed(at, result.normal);
+        } else if (has_texture(TEXTURE_IMAGE) && kind == TEXTURE_IMAGE) {
+            // (the colour so far folded in first: the image may put its surface in place)
+            material.ambient *= vec4f(result.colour, 1.0);
+            material.diffuse *= vec4f(result.colour, 1.0);
+            result.colour = vec3f(1.0);
+            result.normal = image_textured(at, point, normal, result.normal);
         }
         if (texture_value(at + 1u) != 0.0) {
             break;

@@ -11,7 +11,7 @@ from wgshade.formats.rayshade.tokens import Token
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Csg, Mesh
-from wgshade.scene.textures import SolidTexture
+from wgshade.scene.textures import SolidTexture, TextureImage
 
 SURFACE_PROPERTIES = {"ambient": 3, "diffuse": 3, "specular": 3, "specpow": 1, "reflect": 1,
                       "transp": 1, "index": 1, "body": 3, "extinct": 1, "translu": 5,
@@ -45,8 +45,7 @@ FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asi
              "dtor": math.radians, "rtod": math.degrees}
 NAMED_CONSTANTS = {"PI": math.pi, "pi": math.pi}
 # Rayshade's textures that wgshade parses and does not draw, with what the warning says.
-UNDRAWN_TEXTURES = {
-    "image": "image textures are not read"}
+UNDRAWN_TEXTURES: dict[str, str] = {}
 # Rayshade's DefaultSurface (surfdef.c), for objects given no surface: the API's Material().
 DEFAULT_SURFACE = Material(name="default")
 # A surface statement starts from Rayshade's SurfaceCreate(): black, specpow 15.
@@ -112,5 +111,6 @@ class ParseState:
     csg_token: Token | None = None      # the first CSG intersect or difference
     soft_light_token: Token | None = None   # the first extended light
     warned: set[str] = field(default_factory=set)
+    images: dict[str, TextureImage] = field(default_factory=dict)   # by path: read once
     averaged_normals: bool = False
     crease: float | None = None   # degrees; None: the notes' plain averaging

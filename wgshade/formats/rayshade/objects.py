@@ -15,6 +15,7 @@ from wgshade.formats.rayshade.language import (
     CONTAINERS,
     PRIMITIVES,
     STATEMENT_WORDS,
+    SURFACE_SYNONYMS,
     TRANSFORMS,
     UNDRAWN_TEXTURES,
     FileSolid,
@@ -22,6 +23,7 @@ from wgshade.formats.rayshade.language import (
 )
 from wgshade.formats.rayshade.reader import TokenReader
 from wgshade.formats.rayshade.tokens import MAX_NESTING, ParseError, Token
+from wgshade.formats.texture_images import read_texture_image
 from wgshade.geometry import primitives
 from wgshade.geometry.primitives import transformed
 from wgshade.scene import shapes
@@ -30,11 +32,14 @@ from wgshade.scene.materials import Material
 from wgshade.scene.objects import CSG_OPERATIONS, MAX_CSG_OPERATIONS, Csg, CsgOperand, Mesh
 from wgshade.scene.textures import (
     COLORMAP_KINDS,
+    IMAGE_COMPONENTS,
     MAPPINGS,
+    ONE_CHANNEL_COMPONENTS,
     TEXTURE_KINDS,
     TEXTURE_VALUES,
     Mapping,
     SolidTexture,
+    TextureImage,
 )
 
 
@@ -348,15 +353,21 @@ class ObjectReader(TokenReader):
         if name.text not in TEXTURE_KINDS:
             raise ParseError(name, f"unknown texture {name.text!r}; choose one of "
                                    f"{', '.join(TEXTURE_KINDS + tuple(UNDRAWN_TEXTURES))}")
-        # (checker, stripe: Surface first; blotch: Expr Surface; mount: Filename Expr Expr)
-        surface = self.surface_spec(required=True) if name.text in ("checker", "stripe") else None
-        colormap = None
-        if name.text in COLORMAP_KINDS:
-            colormap = read_colormap(self.next(f"{name.text}'s colour map file"))
-        values = [self.number(f"{name.text} {value}") for value in TEXTURE_VALUES[name.text]]
-        if name.text == "blotch":
-            surface = self.surface_spec(required=True)
-        mapping = self.mapping() if name.text == "stripe" else None
+        image = None
+        if name.text == "image":
+            image, values, surface, mapping = self.image_options()
+            colormap = None
+        else:
+            # (checker, stripe: Surface first; blotch: Expr Surface; mount: Filename Expr Expr)
+            surface = (self.surface_spec(required=True) if name.text in ("checker", "stripe")
+                       else None)
+            colormap = None
+            if name.text in COLORMAP_KINDS:
+                colormap = read_colormap(self.next(f"{name.text}'s colour map file"))
+            values = [self.number(f"{name.text} {value}") for value in TEXTURE_VALUES[name.text]]
+            if name.text == "blotch":
+                surface = self.surface_spec(required=True)
+            mapping = self.mapping() if name.text == "stripe" else None
         if name.text in ("marble", "fbm") and (token := self.peek()) is not None and (
                 token.kind == "string" or (token.kind == "word"
                                            and token.text not in STATEMENT_WORDS)):
@@ -368,9 +379,63 @@ class ObjectReader(TokenReader):
             matrix = self.transform_step(token) @ matrix
         try:
             return SolidTexture(name.text, np.linalg.inv(matrix), tuple(values), surface,
-                                colormap, mapping, np.linalg.inv(matrix), to_ray=matrix)
+                                colormap, mapping, np.linalg.inv(matrix), to_ray=matrix,
+                                image=image)
         except InputError as error:
             raise ParseError(name, str(error)) from None
+
+    def image_options(self) -> tuple[TextureImage, list[float], Material | None,
+                                     Mapping | None]:
+        """`image FILE` and its options in any order (Rayshade's ImageTextOption): component
+        NAME, tile U V, textsurf SURFACE, range HI LO, smooth, map ...; the texture's
+        values (TEXTURE_VALUES' order), textsurf and mapping."""
+        image = self.image_file(self.next("an image file name"))
+        values = {"component": 0.0, "hi": 1.0, "lo": 0.0, "smooth": 0.0, "tileu": 0.0,
+                  "tilev": 0.0}
+        surface = mapping = None
+        while (token := self.peek()) is not None:
+            if token.text == "component":
+                self.position += 1
+                word = self.word("a surface component (" + ", ".join(IMAGE_COMPONENTS[1:]) + ")")
+                component = SURFACE_SYNONYMS.get(word.text, word.text)
+                if component not in IMAGE_COMPONENTS[1:]:
+                    raise ParseError(word, f"unknown image component {word.text!r}; choose one "
+                                           f"of {', '.join(IMAGE_COMPONENTS[1:])}")
+                if component in ONE_CHANNEL_COMPONENTS and image.channels != 1:
+                    raise ParseError(word, f"image {image.name!r} must have 1 channel for "
+                                           f"component {component} (it has {image.channels})")
+                values["component"] = float(IMAGE_COMPONENTS.index(component))
+            elif token.text == "tile":
+                self.position += 1
+                values["tileu"], values["tilev"] = (self.number("image tile u"),
+                                                    self.number("image tile v"))
+            elif token.text == "textsurf":
+                self.position += 1
+                surface = self.surface_spec(required=True)
+            elif token.text == "range":
+                self.position += 1
+                values["hi"], values["lo"] = (self.number("image range high"),
+                                              self.number("image range low"))
+            elif token.text == "smooth":
+                self.position += 1
+                values["smooth"] = 1.0
+            elif token.text == "map":
+                mapping = self.mapping()
+            else:
+                break
+        return image, [values[name] for name in TEXTURE_VALUES["image"]], surface, mapping
+
+    def image_file(self, token: Token) -> TextureImage:
+        """The image a texture names (relative to the scene file), read once however many
+        textures name it (image.c's ImageFind)."""
+        name = token.text[1:-1] if token.kind == "string" else token.text
+        path = os.path.normpath(os.path.join(os.path.dirname(token.file), name))
+        if path not in self.state.images:
+            try:
+                self.state.images[path] = read_texture_image(path, name)
+            except InputError as error:
+                raise ParseError(token, str(error)) from None
+        return self.state.images[path]
 
     def mapping(self) -> Mapping | None:
         """An optional `map uv | spherical | cylindrical | planar`, the last three with an

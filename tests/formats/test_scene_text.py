@@ -91,7 +91,7 @@ def small(scene: Scene) -> Scene:
 
 
 POLYGONS_LEFT_OUT = "polygons (written as their triangles)"
-MAPPED_LEFT_OUT = "mapped textures (stripe)"
+MAPPED_LEFT_OUT = "mapped textures (stripe and image)"
 
 
 def as_written(scene: Scene, text: str) -> Scene:

@@ -15,10 +15,10 @@ from scenes import _facing, hits_for, quad_mesh, quad_scene
 from wgshade.geometry.mesh import face_normals
 from wgshade.geometry.refine import subdivided
 from wgshade.model.illumination import illuminate, to_pixels, view_vectors
-from wgshade.model.textures import textured
+from wgshade.model.textures import texture_points, textured
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Mesh, Object, Scene
-from wgshade.scene.textures import Mapping, SolidTexture
+from wgshade.scene.textures import Mapping, SolidTexture, TextureImage
 
 
 def _space(scale: float, shift: float = 0.0) -> np.ndarray:
@@ -28,6 +28,9 @@ def _space(scale: float, shift: float = 0.0) -> np.ndarray:
     return matrix
 
 
+_PIXELS = np.random.default_rng(5).integers(0, 256, (5, 6, 3)).astype(np.uint8)
+IMAGE = TextureImage(_PIXELS, name="random")
+IMAGE_ALPHA = TextureImage(_PIXELS, _PIXELS[..., 0], name="random alpha")
 BLUE = Material(ambient=(0.0, 0.05, 0.1), diffuse=(0.1, 0.3, 0.8), specular=(0.2, 0.2, 0.2),
                 specpow=5.0)
 TEXTURES = {
@@ -53,6 +56,12 @@ TEXTURES = {
     "mount": SolidTexture("mount", _space(1.0, 0.4), (0.3, 0.2),
                           colormap=np.linspace(0, 1, 256)[:, None] * [0.4, 1.0, 0.7]),
     "gloss": SolidTexture("gloss", _space(1.0), (0.5,)),   # (one sample: its point is 0)
+    # (component diffuse through a range, smooth; the colour component in place of a surface
+    # of its own, by alpha, with tile -1 -1: the image all round one copy)
+    "image": SolidTexture("image", _space(0.7, 0.3), (2, 1.5, 0.2, 1, 0, 0),
+                          mapping=Mapping("planar"), image=IMAGE),
+    "image-nearest": SolidTexture("image", _space(0.6, 0.5), (0, 1, 0, 0, -1, -1), BLUE,
+                                  mapping=Mapping("planar"), image=IMAGE_ALPHA),
 }
 
 
@@ -73,9 +82,17 @@ def expected_light(scene: Scene, points: np.ndarray, normals: np.ndarray) -> np.
 
 
 def checker_cells(scene: Scene, points: np.ndarray) -> np.ndarray:
-    """Each pixel's surface (0, or k for the k-th checker's), to keep off cells' edges."""
+    """Each pixel's surface (0, or k for the k-th checker's) and, with an image texture not
+    smooth, the image's pixel (planar: by the texture point's x and y), to keep off cells'
+    edges."""
     material = scene.objects[0].material
-    return textured(material, points, np.zeros(points.shape)).surface
+    cells = textured(material, points, np.zeros(points.shape)).surface
+    for texture in material.textures:
+        if texture.kind == "image" and texture.value("smooth") == 0.0:
+            height, width = texture.image.colours.shape[:2]
+            uv = texture_points(texture, points)[..., :2] * [width, height]
+            cells = cells + 1000 * (np.floor(uv[..., 0]) + 1000 * np.floor(uv[..., 1]))
+    return cells
 
 
 def assert_close(image: np.ndarray, expected: np.ndarray, mask: np.ndarray,
@@ -98,7 +115,8 @@ def test_a_texture_per_pixel(renderer, name, mode):
     expected = to_pixels(expected_light(scene, hits.points, normals), 1.0)
     mask = hits.interior() & same_within(checker_cells(scene, hits.points))
     image = renderer.render(scene, mode=mode)
-    assert_close(image, expected, mask, share=0.0 if name in ("checker", "stripe") else 0.005)
+    exact = ("checker", "stripe", "image-nearest")
+    assert_close(image, expected, mask, share=0.0 if name in exact else 0.005)
 
 
 def test_phong_lit_in_the_render_pass_draws_them_alike(renderer):
@@ -116,6 +134,10 @@ def test_phong_lit_in_the_render_pass_draws_them_alike(renderer):
 
 def test_stripe_per_vertex_and_per_face(renderer):
     test_checker_and_marble_per_vertex_and_per_face(renderer, ("stripe",))
+
+
+def test_image_per_vertex_and_per_face(renderer):
+    test_checker_and_marble_per_vertex_and_per_face(renderer, ("image",))
 
 
 def test_checker_and_marble_per_vertex_and_per_face(renderer, textures=("checker", "marble")):

@@ -210,7 +210,7 @@ def _object(index: int, obj: Object, name: str, texture_surfaces: list[str]) -> 
         ("face colours", mesh.face_colours is not None),
         ("texture", obj.material.texture is not None),
         ("colour maps", any(texture.colormap is not None for texture in obj.material.textures)),
-        ("mapped textures (stripe)", any(texture.mapping is not None
+        ("mapped textures (stripe and image)", any(texture.mapping is not None
                                          for texture in obj.material.textures)),
         ("mount textures", any(texture.kind in COLORMAP_KINDS
                                for texture in obj.material.textures)),

@@ -29,6 +29,7 @@ from wgshade.scene.options import RenderOptions
 from wgshade.scene.textures import has_gloss
 from wgshade.trace.light_groups import within_loop_limit
 from wgshade.trace.queries import RayHits, cast_rays
+from wgshade.trace.scene import triangles_mapped_uv
 
 LARGEST_TILE_SIDE = 4096
 
@@ -172,6 +173,10 @@ class Renderer:
                           "frame it with wgshade.frame(), which adds the default ones)",
                           SceneWarning, stacklevel=3)
         warn_of_radiosity(scenes[0], options)
+        if options.mode in ("flat", "gouraud", "phong") and triangles_mapped_uv(scenes[0]):
+            warnings.warn("map uv on triangles and meshes is drawn in the trace mode only: the "
+                          f"{options.mode} mode gives them (u, v) = (0, 0)", SceneWarning,
+                          stacklevel=3)
         if peak is not None and not (math.isfinite(peak) and peak >= 0.0):
             raise InputError(f"peak must be a finite number of at least 0 (a sequence_peak), "
                              f"got {peak!r}")

@@ -97,6 +97,20 @@ def test_primitives_and_transforms():
     assert np.ptp(scene.objects[9].mesh.vertices[:, 0]) > 1000  # the plane fills the view
 
 
+def test_triangleuv_keeps_each_corners_normal_and_uv():
+    """triangleuv V1 N1 UV1 V2 N2 UV2 V3 N3 UV3 (yacc.y): a Phong triangle with its uvs."""
+    scene = parse_scene("""
+        triangleuv 0 0 0  0 0 2  0.1 0.2
+                   1 0 0  0 0 1  0.9 0.2
+                   0 1 0  0 0 1  0.1 0.8 translate 0 0 1
+    """)
+    mesh = scene.objects[0].mesh
+    np.testing.assert_allclose(mesh.vertices, [[0, 0, 1], [1, 0, 1], [0, 1, 1]])
+    np.testing.assert_allclose(mesh.normals, [[0, 0, 1]] * 3, atol=1e-12)
+    np.testing.assert_allclose(mesh.uvs, [[0.1, 0.2], [0.9, 0.2], [0.1, 0.8]])
+    np.testing.assert_array_equal(mesh.faces, [[0, 1, 2]])
+
+
 def test_named_objects_lists_and_surface_inheritance():
     scene = parse_scene("""
         surface red diffuse 1 0 0
@@ -153,6 +167,9 @@ def test_what_a_rasteriser_cannot_draw_is_reported_once_per_kind():
     ("sphere 1 (1 / 0) 0 0", 1, 13, ["division by zero"]),
     ("sphere 1 1e999 0 0", 1, 10, ["finite"]),
     ("triangle 0 0 0 1 0 0", 1, 1, ["9 numbers"]),
+    ("triangleuv 0 0 0 0 0 1 0 0\n1 0 0 0 0 1 1 0", 1, 1, ["24 numbers", "got 16"]),
+    ("triangleuv 0 0 0 0 0 1 0 0 1 0 0 0 0 1 1 0 0 1 0 0 0 1 0", 1, 1, ["24 numbers",
+                                                                        "got 23"]),
     ("mesh missing.obj", 1, 6, ["no such mesh file"]),
     ('#include "missing.ray"', 1, 1, ["not found"]),
     ("triangles v 0 0 0 t 0 1 2 end", 1, 23, ["out of range"]),

@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from wgshade.model.mappings import mapped_uv
+from wgshade.model.mappings import mapped_uv, triangle_uv
 from wgshade.model.textures import stripe_bump, textured
 from wgshade.scene import shapes
 from wgshade.scene.errors import InputError
@@ -68,6 +68,28 @@ def test_cylinder_disc_plane_poly_and_box_uv():
     assert uv_of(texture, [0.5, 0.7, 1], poly) == pytest.approx((0.5, 0.7))
     box = shapes.box_shape(np.zeros(3), np.ones(3))   # no UV function: (0, 0)
     assert uv_of(texture, [0.5, 0.5, 1], box) == pytest.approx((0.0, 0.0))
+
+
+def test_a_triangles_uv_by_its_barycentrics():
+    """triangle.c's TriangleUV: the weights normalised; without vertex uvs v is the third
+    corner's weight and u = b1 / (b0 + b1) (0 at the third corner); with them, their blend."""
+    weights = np.array([[0.2, 0.3, 0.5], [0.4, 0.6, 1.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0],
+                        [0.0, 1.0, 0.0], [0.25, 0.75, 0.0]])
+    u, v = triangle_uv(weights)
+    np.testing.assert_allclose(u, [0.6, 0.6, 0.0, 0.0, 1.0, 0.75])
+    np.testing.assert_allclose(v, [0.5, 0.5, 1.0, 0.0, 0.0, 0.0])
+    corners = np.array([[0.1, 0.2], [0.9, 0.2], [0.1, 0.8]])
+    u, v = triangle_uv(weights[:3], np.broadcast_to(corners, (3, 3, 2)))
+    # 0.2 * 0.1 + 0.3 * 0.9 + 0.5 * 0.1 = 0.34; 0.2 * 0.2 + 0.3 * 0.2 + 0.5 * 0.8 = 0.5
+    np.testing.assert_allclose(u, [0.34, 0.34, 0.1])
+    np.testing.assert_allclose(v, [0.5, 0.5, 0.8])
+    # map uv on a mesh's triangle reads it (moved by the texture's own transform, which here
+    # doubles (u, v)), (0, 0) where not given
+    own = np.diag([2.0, 2.0, 1.0, 1.0])
+    texture = stripe(Mapping("uv"), own)
+    found = mapped_uv(texture, np.zeros((1, 3)), UP, None, (np.array([0.3]), np.array([0.5])))
+    assert (float(found.u[0]), float(found.v[0])) == pytest.approx((0.6, 1.0))
+    assert uv_of(stripe(Mapping("uv")), [0.3, 0.2, 0.0]) == (0.0, 0.0)
 
 
 def test_cone_and_torus_uv():

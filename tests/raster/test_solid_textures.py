@@ -156,3 +156,36 @@ def test_checker_and_marble_per_vertex_and_per_face(renderer, textures=("checker
     mask = hits.interior()
     for mode, expected in (("gouraud", gouraud), ("flat", flat)):
         assert_close(renderer.render(scene, mode=mode), to_pixels(expected, 1.0), mask)
+
+
+@pytest.mark.parametrize("uvs", [None, np.array([[0.1, 0.2], [0.9, 0.1], [0.8, 0.9], [0.2, 0.7]])])
+def test_map_uv_on_a_meshs_triangles_in_the_trace_mode(renderer, uvs):
+    """TriangleUV at each hit: the corners' uvs blended, or without them Rayshade's rule from
+    the barycentrics; the raster modes say they give (0, 0)."""
+    from wgshade.model.mappings import triangle_uv
+    from wgshade.scene.errors import SceneWarning
+
+    texture = SolidTexture("image", np.eye(4), (0, 1, 0, 0, 0, 0), mapping=Mapping("uv"),
+                           image=IMAGE)
+    mesh = replace(quad_mesh(), uvs=uvs)
+    scene = textured_scene(texture, mesh=mesh)
+    hits = hits_for(scene)
+    face = np.maximum(hits.face, 0)
+    corners = None if uvs is None else uvs[mesh.faces[face]]
+    # (missed pixels: the first corner's weight)
+    weights = np.where(hits.face[..., None] >= 0, hits.weights, [1.0, 0.0, 0.0])
+    triangle = triangle_uv(weights, corners)
+    normals = _facing(np.broadcast_to(mesh.normals[0], hits.points.shape), hits, scene,
+                      mesh.faces)
+    material = scene.objects[0].material
+    surface = textured(material, hits.points, normals, triangle=triangle,
+                       origins=np.broadcast_to(scene.camera.eye, hits.points.shape))
+    views = view_vectors(hits.points, scene.camera, scene.options.viewer)
+    expected = to_pixels(illuminate(hits.points, surface.normal, views, surface.at,
+                                    scene.lights, scene.ambient), 1.0)
+    height, width = IMAGE.colours.shape[:2]
+    cells = np.floor(triangle[0] * width) + 1000 * np.floor(triangle[1] * height)
+    mask = hits.interior() & same_within(cells)
+    assert_close(renderer.render(scene, mode="trace"), expected, mask)
+    with pytest.warns(SceneWarning, match="trace mode only"):
+        renderer.render(scene, mode="phong")

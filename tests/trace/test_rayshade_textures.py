@@ -13,7 +13,7 @@ from reference import traced_like_rayshade
 
 @pytest.mark.parametrize("name", ["checker", "marble", "wood", "fbm", "bump", "stripe",
                                   "stripe_axes", "blotch", "cloud", "sky", "windy", "mount",
-                                  "image", "image_components"])
+                                  "image", "image_components", "triangle_uv"])
 def test_textured_scenes_match_rayshades_pictures(renderer, name):
     traced, rayshade = traced_like_rayshade(renderer, name)
     difference = np.abs(traced - rayshade).max(axis=-1)

@@ -63,13 +63,13 @@ BIND_GROUPS: dict[str, BindGroup] = {
         ("power_table", READ_ONLY), ("solid_textures", READ_ONLY),
         ("texture_head", UNIFORM))),
     # The trace mode's hierarchy (nodes, triangles, their faces), the scene's vertex normals,
-    # corners and colours, its trees and CSG solids, and its exact shapes (bvh.wgsl,
+    # corners, colours and uvs, its trees and CSG solids, and its exact shapes (bvh.wgsl,
     # trace.wgsl, solids.wgsl, shapes.wgsl).
     "trace": BindGroup(2, "compute", (
         ("nodes", READ_ONLY), ("triangles", READ_ONLY), ("slot_faces", READ_ONLY),
         ("normals", READ_ONLY), ("indices", READ_ONLY), ("colours", READ_ONLY),
         ("trees", READ_ONLY), ("solids", READ_ONLY), ("tables", READ_ONLY),
-        ("shapes", READ_ONLY))),
+        ("shapes", READ_ONLY), ("uvs", READ_ONLY))),
     # The traced output pass's group of lights, the count of pixels whose loops were cut
     # short, the sums of the groups lit so far (trace.wgsl).
     "light_group": BindGroup(3, "compute", (

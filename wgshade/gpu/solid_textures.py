@@ -98,14 +98,16 @@ def record_values(texture: SolidTexture) -> list[float]:
     return values
 
 
-def mapping_block(texture: SolidTexture, shape: Shape | None, origin: np.ndarray) -> np.ndarray:
-    """The texture's mapping on `shape`, for points relative to the scene's `origin` (4 x 4)."""
+def mapping_block(texture: SolidTexture, shape: Shape | None, origin: np.ndarray,
+                  uvs: bool = False) -> np.ndarray:
+    """The texture's mapping on `shape` (None: a mesh's triangles, with vertex `uvs` or
+    not), for points relative to the scene's `origin` (4 x 4)."""
     assert texture.mapping is not None
     block = np.zeros(MAPPING_FLOATS)
     to_model = texture.to_model() @ origin
     block[0] = MAPPINGS.index(texture.mapping.kind)
     block[1] = primitive_kind(shape)
-    block[2] = 0.0 if shape is None else shape.parameter
+    block[2] = float(uvs) if shape is None else shape.parameter
     block[4:16] = to_model[:3].reshape(-1)
     if texture.mapping.kind == "uv":
         if shape is not None:
@@ -193,7 +195,8 @@ def texture_data(scene: Scene, geometry) -> np.ndarray:  # type: ignore[no-untyp
         record[16:16 + len(values)] = values
         if texture.mapping is not None:
             record[16 + len(values)] = mappings_at + MAPPING_FLOATS * len(mappings)
-            mappings.append(mapping_block(texture, scene.objects[index].mesh.shape, origin))
+            mesh = scene.objects[index].mesh
+            mappings.append(mapping_block(texture, mesh.shape, origin, mesh.uvs is not None))
         record[24:36] = (texture.to_ray @ origin)[:3].reshape(-1)
     if images_at > MAX_TEXTURE_FLOATS:
         raise InputError(f"the scene's images and textures take {images_at} floats; at most "

@@ -1,6 +1,6 @@
 """Rayshade's mappings of a shading point to a texture's (u, v) in numpy (mapping.c, texture.c's
 TextToUV and each primitive's UV function: sphere.c, disc.c, cylinder.c, cone.c, torus.c,
-plane.c, poly.c; box.c has none: (0, 0)): the reference the tests trust; its twin is
+plane.c, poly.c, triangle.c; box.c has none: (0, 0)): the reference the tests trust; its twin is
 wgsl/model/mappings.wgsl.
 
 (u, v) come with dpdu and dpdv, the surface's directions of growing u and v, which bumps
@@ -56,6 +56,24 @@ def sphere_uv(n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         u = around(n[..., 0] / np.sin(phi), n[..., 1] <= 0.0)
     pole = (np.abs(v) < EPSILON) | (np.abs(v - 1.0) < EPSILON)
     return np.where(pole, 0.0, u), v
+
+
+def triangle_uv(weights: np.ndarray, corner_uvs: np.ndarray | None = None
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """triangle.c's TriangleUV from each point's barycentric `weights` (..., 3) of the
+    triangle's corners as written: the corners' (u, v) `corner_uvs` (..., 3, 2) blended by
+    them, or without those v the third corner's weight and u the second's share of the first
+    two's (0 where v is 1)."""
+    b = weights / np.sum(weights, axis=-1, keepdims=True)
+    if corner_uvs is not None:
+        blended = np.sum(b[..., None] * corner_uvs, axis=-2)
+        return blended[..., 0], blended[..., 1]
+    v = b[..., 2]
+    first_two = b[..., 0] + b[..., 1]
+    apex = np.abs(v - 1.0) < EPSILON
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(apex, 0.0, b[..., 1] / np.where(apex, 1.0, first_two))
+    return u, v
 
 
 def primitive_point(texture: SolidTexture, shape: Shape) -> np.ndarray:
@@ -154,16 +172,20 @@ def object_uv(texture: SolidTexture, model: np.ndarray
 
 
 def mapped_uv(texture: SolidTexture, points: np.ndarray, facing: np.ndarray,
-              shape: Shape | None = None) -> Mapped:
+              shape: Shape | None = None,
+              triangle: tuple[np.ndarray, np.ndarray] | None = None) -> Mapped:
     """TextToUV: the texture's (u, v) at world `points` (..., 3) on the primitive `shape`
-    (None: a mesh's triangle, as a primitive without a UV function), with `facing` the normals
-    there facing the ray; dpdu and dpdv unit in the world."""
+    (None: a mesh's triangle, whose (u, v) there is `triangle`, triangle_uv's: (0, 0) where
+    not given), with `facing` the normals there facing the ray; dpdu and dpdv unit in the
+    world (a triangle's: the world's x and y, not Rayshade's)."""
     assert texture.mapping is not None
     to_model = texture.to_model()
     model = affine(to_model, points)
     if texture.mapping.kind == "uv":
         to_primitive = np.eye(4) if shape is None else primitive_point(texture, shape)
         u, v, dpdu, dpdv = primitive_uv(shape, to_primitive, points, facing)
+        if shape is None and triangle is not None:
+            u, v = np.broadcast_to(triangle[0], u.shape), np.broadcast_to(triangle[1], v.shape)
     else:
         u, v, dpdu, dpdv = object_uv(texture, model)
     # (Rayshade moves either's directions from primitive space into model space)

@@ -266,10 +266,12 @@ def texture_surfaces(material: Material) -> list[Material]:
 
 def textured(material: Material, points: np.ndarray, normals: np.ndarray,
              shape: Shape | None = None, origins: np.ndarray | None = None,
-             sample: tuple[float, float] = (0.0, 0.0)) -> TexturedSurface:
+             sample: tuple[float, float] = (0.0, 0.0),
+             triangle: tuple[np.ndarray, np.ndarray] | None = None) -> TexturedSurface:
     """The material's textures applied in order at world `points` with shading `normals`
     (..., 3) facing the ray, as Rayshade's TextApply applies them, on the primitive `shape`
-    (None: a mesh's triangles), met by rays from `origins` (cloud's; the origin where not
+    (None: a mesh's triangles, whose (u, v) at the points map uv reads from `triangle`:
+    mappings.triangle_uv's), met by rays from `origins` (cloud's; the origin where not
     given), of the sample whose point of the unit square is `sample` (gloss's)."""
     points = np.asarray(points, np.float64)
     origins = np.zeros(points.shape) if origins is None else np.asarray(origins, np.float64)
@@ -313,7 +315,7 @@ def textured(material: Material, points: np.ndarray, normals: np.ndarray,
         elif texture.kind == "bump":
             normal = unit(normal + texture.value("size") * dnoise3(p))
         elif texture.kind == "stripe":
-            found = mapped_uv(texture, points, normals, shape)
+            found = mapped_uv(texture, points, normals, shape, triangle)
             stripe, fu, fv = stripe_bump(texture, found)
             surface = np.where(stripe, surfaces, surface)
             at = at.where(stripe, own)
@@ -329,7 +331,7 @@ def textured(material: Material, points: np.ndarray, normals: np.ndarray,
         elif texture.kind == "gloss":
             normal = glossed(texture, normal, sample)
         elif texture.kind == "image":
-            found = mapped_uv(texture, points, normals, shape)
+            found = mapped_uv(texture, points, normals, shape, triangle)
             applied, colours, alpha, slopes = image_values(texture, found.u, found.v)
             if texture.component == "bump":
                 bumped = make_bump(normal, found, slopes[..., 0], slopes[..., 1])

@@ -11,7 +11,7 @@ from wgshade.gpu.passes import Tile
 from wgshade.gpu.pipelines import COVERED_RUNS, Rays, output_workgroups
 from wgshade.gpu.shaders import Model
 from wgshade.trace.light_groups import buffers, light_group_binding, light_group_table
-from wgshade.trace.scene import trace_group
+from wgshade.trace.scene import trace_group, triangles_mapped_uv
 
 INDIRECT_ENTRY_POINTS = ("light_runs", "colour_runs", "encode_runs")
 
@@ -39,7 +39,8 @@ class OutputPass:
             traced = (scene.group, Rays(transparent=plan.traced.transparent,
                                         solids=plan.traced.solids, shape_kinds=scene.shape_kinds,
                                         eye_rays=scene.shape_kinds != 0
-                                        or tile.scene.camera.aperture > 0.0,
+                                        or tile.scene.camera.aperture > 0.0
+                                        or triangles_mapped_uv(tile.scene),
                                         grouped=groups > 1))
         entry_points = list(plan.outputs)
         if deferred and ("reduce_peak" in entry_points or groups > 1):

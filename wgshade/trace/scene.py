@@ -14,7 +14,7 @@ from wgshade.geometry.mesh import vertex_normals
 from wgshade.gpu.bindings import group_entries
 from wgshade.gpu.context import GpuContext
 from wgshade.gpu.geometry import SceneGeometry
-from wgshade.scene.objects import Csg, Mesh
+from wgshade.scene.objects import Csg, Mesh, Scene
 from wgshade.scene.shapes import SHAPE_KINDS, Shape
 from wgshade.trace import bvh
 
@@ -87,6 +87,14 @@ def exact_shape(mesh: Mesh) -> Shape | None:
     if mesh.colours is not None or mesh.uvs is not None or mesh.face_colours is not None:
         return None
     return mesh.shape
+
+
+def triangles_mapped_uv(scene: Scene) -> bool:
+    """Whether a texture maps uv on a mesh's triangles, whose (u, v) only the trace mode's
+    hits carry (its eye's rays are cast for them)."""
+    return any(texture.mapping is not None and texture.mapping.kind == "uv"
+               and exact_shape(obj.mesh) is None
+               for obj in scene.objects for texture in obj.material.textures)
 
 
 def shape_table(shapes: Sequence[Shape], origin: np.ndarray) -> np.ndarray:
@@ -181,7 +189,7 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
                    "triangles": context.upload(hierarchy.triangles, usage),
                    "slot_faces": context.upload(hierarchy.slot_faces, usage),
                    "normals": geometry.normals(context), "indices": geometry.indices,
-                   "colours": geometry.colours, "trees": context.upload(forest.trees, usage),
+                   "colours": geometry.colours, "uvs": geometry.uvs, "trees": context.upload(forest.trees, usage),
                    "solids": context.upload(solid_entries, usage),
                    "tables": context.upload(tables, usage),
                    "shapes": context.upload(shape_table(shapes, geometry.origin), usage)}

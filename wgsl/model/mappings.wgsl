@@ -30,6 +30,23 @@ struct PrimitiveUv {
     dpdv: vec3f,
 }
 
+// The mesh triangle at the shading point, which the trace mode's hits set (the raster modes
+// leave them: (0, 0)): the point's weights of its second and third corners, and its corners'
+// (u, v) where its mesh has them.
+var<private> triangle_weights: vec2f;
+var<private> triangle_corners: array<vec2f, 3>;
+
+// triangle.c's TriangleUV (wgshade/model/mappings.py's triangle_uv): the corners' (u, v)
+// blended, or without them v the third corner's weight and u the second's share of the
+// first two's.
+fn triangle_uv(blended: bool) -> vec2f {
+    let b = vec3f(1.0 - triangle_weights.x - triangle_weights.y, triangle_weights);
+    if (blended) {
+        return b.x * triangle_corners[0] + b.y * triangle_corners[1] + b.z * triangle_corners[2];
+    }
+    return vec2f(select(b.y / (b.x + b.y), 0.0, abs(b.z - 1.0) < MAP_EPSILON), b.z);
+}
+
 // Three rows from `at` applied to (p, w).
 fn rows_applied(at: u32, p: vec3f, w: f32) -> vec3f {
     let q = vec4f(p, w);
@@ -65,7 +82,10 @@ fn primitive_uv(at: u32, point: vec3f, facing: vec3f) -> PrimitiveUv {
     let kind = i32(head.y);
     let e_x = vec3f(1.0, 0.0, 0.0);
     let e_y = vec3f(0.0, 1.0, 0.0);
-    if (kind < 0 || kind == 1) {   // a mesh or a box
+    if (kind < 0) {   // a mesh's triangle (z: whether its mesh has uvs)
+        return PrimitiveUv(triangle_uv(head.z > 0.0), e_x, e_y);
+    }
+    if (kind == 1) {   // a box
         return PrimitiveUv(vec2f(0.0), e_x, e_y);
     }
     let c = rows_applied(at + 16u, point, 1.0);

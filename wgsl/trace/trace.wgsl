@@ -6,6 +6,8 @@
 @group({{trace}}) @binding({{trace.indices}}) var<storage, read> trace_indices: array<u32>;
 // Each vertex's colour: with radiosity, what the solution adds to the lights' direct light.
 @group({{trace}}) @binding({{trace.colours}}) var<storage, read> trace_colours: array<f32>;
+// Each vertex's (u, 1 - v) (gpu/geometry.py's texture_coordinates), which map uv blends.
+@group({{trace}}) @binding({{trace.uvs}}) var<storage, read> trace_uvs: array<f32>;
 
 // llvmpipe (Mesa 22.3) leaves every loop of an invocation, without a word, once its loops
 // have run 65,535 steps in all (LP_MAX_TGSI_LOOP_ITERATIONS, counted per SIMD vector): a
@@ -197,6 +199,10 @@ fn trace_colour(vertex: u32) -> vec3f {
                  trace_colours[3u * vertex + 2u]);
 }
 
+fn trace_uv(vertex: u32) -> vec2f {
+    return vec2f(trace_uvs[2u * vertex], 1.0 - trace_uvs[2u * vertex + 1u]);
+}
+
 // (an exact shape's normal is its surface's own, a triangle's its corners' interpolated)
 fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
     let ids = bvh_slot_faces[hit.slot];
@@ -213,6 +219,9 @@ fn hit_surface(origin: vec3f, direction: vec3f, hit: Hit) -> Surface {
         shading = hit.outward * safe_normalise((1.0 - hit.u - hit.v) * vertex_normal(corners.x)
                                                + hit.u * vertex_normal(corners.y)
                                                + hit.v * vertex_normal(corners.z));
+        triangle_weights = vec2f(hit.u, hit.v);
+        triangle_corners = array<vec2f, 3>(trace_uv(corners.x), trace_uv(corners.y),
+                                           trace_uv(corners.z));
         if (RADIOSITY) {
             colour = (1.0 - hit.u - hit.v) * trace_colour(corners.x)
                 + hit.u * trace_colour(corners.y) + hit.v * trace_colour(corners.z);

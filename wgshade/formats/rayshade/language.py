@@ -18,7 +18,7 @@ SURFACE_PROPERTIES = {"ambient": 3, "diffuse": 3, "specular": 3, "specpow": 1, "
                       "noshadow": 0, "roughness": 1, "conductor": 6, "emit": 3}
 # Rayshade's lexer's other spellings of surface properties (lex.l).
 SURFACE_SYNONYMS = {"reflective": "reflect", "transparent": "transp", "translucency": "translu"}
-PRIMITIVES = ("sphere", "triangle", "poly", "polygon", "plane", "box", "cylinder", "cone",
+PRIMITIVES = ("sphere", "triangle", "triangleuv", "poly", "polygon", "plane", "box", "cylinder", "cone",
               "disc", "torus", "mesh", "triangles", "list", "grid", "object", "union",
               "intersect", "difference", "blob", "heightfield")
 TRANSFORMS = ("translate", "scale", "rotate", "transform")

@@ -113,6 +113,8 @@ class ObjectReader(TokenReader):
                 mesh.shape = shapes.torus_shape(swept, tube, centre, normal)
             elif keyword == "triangle":
                 mesh = self.triangle(token)
+            elif keyword == "triangleuv":
+                mesh = self.triangle_uv(token)
             elif keyword in ("poly", "polygon"):
                 points = []
                 while self.at_number():
@@ -156,6 +158,18 @@ class ObjectReader(TokenReader):
             return Mesh(data[:, 0], np.array([[0, 1, 2]]), data[:, 1], name="triangle")
         raise ParseError(token, f"triangle needs 9 numbers (V1 V2 V3) or 18 (V1 N1 V2 N2 V3 "
                                 f"N3), got {len(values)}")
+
+    def triangle_uv(self, token: Token) -> Mesh:
+        """triangleuv: each corner's position, normal and (u, v), which map uv blends."""
+        values = []
+        while self.at_number() and len(values) < 24:
+            values.append(self.number("triangleuv coordinate"))
+        if len(values) != 24:
+            raise ParseError(token, f"triangleuv needs 24 numbers (V1 N1 UV1 V2 N2 UV2 V3 N3 "
+                                    f"UV3), got {len(values)}")
+        corners = np.array(values).reshape(3, 8)
+        return Mesh(corners[:, :3], np.array([[0, 1, 2]]), corners[:, 3:6],
+                    name="triangleuv", uvs=corners[:, 6:])
 
     def mesh_file(self) -> Mesh:
         token = self.next("a mesh file name")

@@ -59,6 +59,68 @@ def test_an_axis_ray_from_a_box_plane_meets_the_sphere_in_front_of_it(renderer):
     np.testing.assert_allclose(hits.distance, expected, atol=1e-5)
 
 
+def split_grid(corner: np.ndarray, across: np.ndarray, up: np.ndarray, count: int
+               ) -> tuple[np.ndarray, Mesh, Mesh]:
+    """A grid of count x count quads from `corner` along `across` and `up`, each cut by its
+    diagonal into a lower and an upper triangle, as two meshes: every edge inside the grid
+    lies between a lower triangle and an upper one (its vertices are returned first)."""
+    i, j = np.meshgrid(np.arange(count + 1), np.arange(count + 1), indexing="ij")
+    vertices = corner + i.reshape(-1, 1) * across + j.reshape(-1, 1) * up
+    at = (np.arange(count)[:, None] * (count + 1) + np.arange(count)[None, :]).ravel()
+    lower = np.column_stack([at, at + count + 1, at + 1])
+    upper = np.column_stack([at + count + 1, at + count + 2, at + 1])
+    return vertices, Mesh(vertices, lower), Mesh(vertices, upper)
+
+
+def exactly_one_side(renderer, lower: Mesh, upper: Mesh, origins: np.ndarray,
+                     directions: np.ndarray) -> np.ndarray:
+    """Whether each ray meets exactly one of the two meshes (each a scene alone, both with
+    the same extent, so the device sees the same corners)."""
+    camera = Camera(eye=(0, -3, 2), look=(0, 0, 0))
+    met = [renderer.cast_rays(Scene([Object(mesh)], [], camera), origins, directions).hit
+           for mesh in (lower, upper)]
+    return met[0] ^ met[1]
+
+
+def test_rays_through_shared_edges_and_vertices_meet_exactly_one_triangle(renderer):
+    """Woop, Benthin and Wald's watertight test: a ray through an edge two triangles share
+    meets one of them, never neither and never both, from any direction; and so does one
+    through a vertex that six share."""
+    rng = np.random.default_rng(35)
+    count = 6
+    vertices, lower, upper = split_grid(np.array([-0.9, -1.1, -0.3]),
+                                        np.array([0.31, 0.02, 0.07]),
+                                        np.array([-0.03, 0.37, 0.11]), count)
+    edges = np.concatenate([lower.faces[:, [0, 1]], lower.faces[:, [1, 2]],
+                            lower.faces[:, [2, 0]]])
+    grid = vertices.reshape(count + 1, count + 1, 3)
+    border = np.zeros((count + 1, count + 1), bool)
+    border[[0, -1], :] = border[:, [0, -1]] = True
+    edges = edges[~(border.ravel()[edges[:, 0]] & border.ravel()[edges[:, 1]])]
+    along = rng.uniform(0.05, 0.95, (len(edges), 1))
+    on_edges = (1 - along) * vertices[edges[:, 0]] + along * vertices[edges[:, 1]]
+    inner = grid[1:-1, 1:-1].reshape(-1, 3)
+    targets = np.concatenate([on_edges, on_edges, inner, inner])
+    directions = rng.normal(size=targets.shape)
+    directions /= np.linalg.norm(directions, axis=1, keepdims=True)
+    origins = targets - 3.0 * directions
+    one = exactly_one_side(renderer, lower, upper, origins, directions)
+    assert one.all(), f"{(~one).sum()} of {len(one)} rays met neither or both sides"
+    # and straight down onto a level grid, where the rays pass exactly through its edges
+    _, lower, upper = split_grid(np.array([-1.0, -1.0, 0.0]), np.array([0.25, 0.0, 0.0]),
+                                 np.array([0.0, 0.25, 0.0]), 8)
+    ticks = np.linspace(-0.75, 0.75, 7)
+    x, y = np.meshgrid(ticks, np.linspace(-0.9, 0.9, 37))
+    lines = np.column_stack([x.ravel(), y.ravel()])
+    x, y = np.meshgrid(ticks, ticks)
+    points = np.concatenate([lines, lines[:, ::-1], np.column_stack([x.ravel(), y.ravel()]),
+                             np.column_stack([ticks[1:], 0.25 - ticks[1:]])])   # (a diagonal)
+    origins = np.column_stack([points, np.ones(len(points))])
+    down = np.broadcast_to([0.0, 0.0, -1.0], origins.shape)
+    one = exactly_one_side(renderer, lower, upper, origins, down)
+    assert one.all(), f"{(~one).sum()} of {len(one)} rays met neither or both sides"
+
+
 def stack_scene(slabs: int, lid: bool) -> Scene:
     """A floor lit by a point light straight above a stack of `slabs` transparent slabs (each
     a closed box: two crossings) under an opaque lid, all floating high over it; the floor under

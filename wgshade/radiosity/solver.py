@@ -93,8 +93,7 @@ OCCLUDER_GROUPS = 32
 
 
 def _occluder_groups(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
-    """The occluders (T, 3, 3) for radiosity.wgsl: each triangle's first corner and its two
-    edges from it (3 T, 4), ordered so that each group of `size` consecutive ones lies close
+    """The occluders (T, 3, 3) for radiosity.wgsl: each triangle's corners (3 T, 4), ordered so that each group of `size` consecutive ones lies close
     together (split in halves across the widest side of their centroids' bounds); each group's
     bounds and, for groups of one, its plane (3 G, 4); and `size`. (One unused row each where
     there are none.)"""
@@ -102,8 +101,7 @@ def _occluder_groups(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray, int
     order = _spatial_order(triangles.mean(axis=1), np.arange(len(triangles)), size)
     triangles = triangles[order]
     rows = np.zeros((max(len(triangles), 1), 3, 4), np.float32)
-    rows[:len(triangles), 0, :3] = triangles[:, 0]
-    rows[:len(triangles), 1:, :3] = triangles[:, 1:] - triangles[:, :1]
+    rows[:len(triangles), :, :3] = triangles
     count = -(-len(triangles) // size)
     groups = np.zeros((max(count, 1), 3, 4), np.float32)
     for group in range(count):

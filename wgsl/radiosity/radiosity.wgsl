@@ -103,7 +103,6 @@ override PROBED_LIGHT: f32 = 0.0;
 const TESTED_ONE_BY_ONE: u32 = 32u;
 // (of a point's magnitude: the rounding of a height above a plane)
 const PLANE_ROUNDING: f32 = 1e-6;
-const OCCLUDER_EDGE_MARGIN: f32 = 1e-6;
 const SELECT_SIZE: u32 = 256u;
 var<workgroup> most_energy: array<f32, SELECT_SIZE>;
 var<workgroup> listed: atomic<u32>;
@@ -239,21 +238,12 @@ fn sees(origin: vec3f, point: vec3f, normal: vec3f, size: f32, blocking: u32) ->
     return !occluded(origin, ray / max(reach, 1e-30), reach, blocking);
 }
 
-// Whether the ray meets the occluder at 0 < t < reach, either side (Moller-Trumbore, a
-// hair wider than the triangle: no ray slips between two that share an edge).
+// Whether the ray meets the occluder at 0 < t < reach, either side (bvh.wgsl's watertight
+// test: no ray slips between two that share an edge).
 fn meets_occluder(index: u32, origin: vec3f, direction: vec3f, reach: f32) -> bool {
-    let edge1 = occluders[3u * index + 1u].xyz;
-    let edge2 = occluders[3u * index + 2u].xyz;
-    let p = cross(direction, edge2);
-    let det = dot(p, edge1);
-    let inverse = 1.0 / det;
-    let s = origin - occluders[3u * index].xyz;
-    let u = dot(p, s) * inverse;
-    let q = cross(s, edge1);
-    let v = dot(direction, q) * inverse;
-    let t = dot(q, edge2) * inverse;
-    return abs(det) > 1e-30 && min(u, v) >= -OCCLUDER_EDGE_MARGIN
-        && u + v <= 1.0 + OCCLUDER_EDGE_MARGIN && t > 0.0 && t < reach;
+    return triangle_crossing(occluders[3u * index].xyz, occluders[3u * index + 1u].xyz,
+                             occluders[3u * index + 2u].xyz, origin, direction, 0.0,
+                             reach).x < MISSED;
 }
 
 // Whether an occluder of the groups in `blocking` lies on the ray before `reach`: each met

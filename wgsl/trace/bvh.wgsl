@@ -13,7 +13,6 @@
 @group({{trace}}) @binding({{trace.slot_faces}}) var<storage, read> bvh_slot_faces: array<vec2u>;
 const MISSED: f32 = 1e30;
 const LEAF_SIZE: u32 = {{LEAF_SIZE}}u;
-const EDGE_MARGIN: f32 = 1e-6;
 
 // Where a tree lies in the buffers: its root's node, its count of leaves, its first slot.
 struct Tree {
@@ -93,24 +92,45 @@ fn meets_node(tree: Tree, node: u32, origin: vec3f, inverse: vec3f, reach: f32) 
 }
 
 // (t, u, v) where the ray meets the slot's triangle, either side, at after < t < reach, else
-// t = MISSED (Moller-Trumbore).
+// t = MISSED: Woop, Benthin and Wald's watertight test (JCGT 2013). The corners, relative to
+// the origin, are sheared so that the ray runs down the z axis; the edge functions at the
+// origin then depend only on the edge's two corners, computed alike for both triangles that
+// share it, so a ray through an edge meets exactly one of them: never neither, and where the
+// edge passes exactly through the origin, the one a fixed direction (+x, then +y) leads into.
 fn triangle_distance(slot: u32, origin: vec3f, direction: vec3f, after: f32,
                      reach: f32) -> vec3f {
-    let a = bvh_triangles[3u * slot].xyz;
-    let edge1 = bvh_triangles[3u * slot + 1u].xyz - a;
-    let edge2 = bvh_triangles[3u * slot + 2u].xyz - a;
-    let p = cross(direction, edge2);
-    let det = dot(p, edge1);
-    let inverse = 1.0 / det;
-    let s = origin - a;
-    let u = dot(p, s) * inverse;
-    let q = cross(s, edge1);
-    let v = dot(direction, q) * inverse;
-    let t = dot(q, edge2) * inverse;
-    // (a hair wider than the triangle: no ray slips between two that share an edge)
-    let hit = abs(det) > 1e-30 && min(u, v) >= -EDGE_MARGIN && u + v <= 1.0 + EDGE_MARGIN
-        && t > after && t < reach;
-    return vec3f(select(MISSED, t, hit), u, v);
+    return triangle_crossing(bvh_triangles[3u * slot].xyz, bvh_triangles[3u * slot + 1u].xyz,
+                             bvh_triangles[3u * slot + 2u].xyz, origin, direction, after, reach);
+}
+
+// (t, u, v) where the ray meets the triangle of corners a, b and c, as triangle_distance.
+fn triangle_crossing(corner_a: vec3f, corner_b: vec3f, corner_c: vec3f, origin: vec3f,
+                     direction: vec3f, after: f32, reach: f32) -> vec3f {
+    let size = abs(direction);
+    let kz = select(select(2u, 1u, size.y > size.z), 0u, size.x > size.y && size.x > size.z);
+    let kx = select(kz + 1u, 0u, kz == 2u);
+    let ky = select(kx + 1u, 0u, kx == 2u);
+    let shear = vec3f(direction[kx], direction[ky], 1.0) / direction[kz];
+    let a = sheared(corner_a - origin, kx, ky, kz, shear);
+    let b = sheared(corner_b - origin, kx, ky, kz, shear);
+    let c = sheared(corner_c - origin, kx, ky, kz, shear);
+    // (the edge functions opposite a, b and c: twice the signed areas the origin makes)
+    let edges = vec3f(c.x * b.y - c.y * b.x, a.x * c.y - a.y * c.x, b.x * a.y - b.y * a.x);
+    let det = edges.x + edges.y + edges.z;
+    let side = sign(det);
+    let rise = vec3f(c.y - b.y, a.y - c.y, b.y - a.y) * side;
+    let run = vec3f(b.x - c.x, c.x - a.x, a.x - b.x) * side;
+    let on_edge_inside = select(run > vec3f(0.0), rise > vec3f(0.0), rise != vec3f(0.0));
+    let inside = all((edges * side > vec3f(0.0)) | ((edges == vec3f(0.0)) & on_edge_inside));
+    let t = dot(edges, vec3f(a.z, b.z, c.z)) / det;
+    let hit = det != 0.0 && inside && t > after && t < reach;
+    return vec3f(select(MISSED, t, hit), edges.y / det, edges.z / det);
+}
+
+// A corner relative to the ray's origin in the ray's sheared frame: x and y across the ray,
+// z its distance along it.
+fn sheared(p: vec3f, kx: u32, ky: u32, kz: u32, shear: vec3f) -> vec3f {
+    return vec3f(p[kx] - shear.x * p[kz], p[ky] - shear.y * p[kz], shear.z * p[kz]);
 }
 
 struct Hit {

@@ -1,10 +1,12 @@
 """A bounding volume hierarchy over a scene's triangles for the trace mode's rays (wgsl/trace/trace.wgsl).
 
-A linear BVH: the triangles sorted by size class and then along a 30-bit Morton curve of their
-centroids, cut into leaves of LEAF_SIZE in that order, with a complete binary tree over the
-leaves (padded to a power of two) stored breadth first: node i's children are 2i + 1 and
-2i + 2, so the tree needs no pointers and is built level by level in vectorised numpy. Each
-node holds its children's boxes quantised in its own frame (quantised_nodes).
+A complete binary tree over leaves of LEAF_SIZE slots (their count a power of two), stored
+breadth first: node i's children are 2i + 1 and 2i + 2, so the tree needs no pointers. Which
+triangles go down which side is chosen top down by the surface area heuristic (sah_placement),
+level by level in vectorised numpy; a subtree holds at most its slots, and the slots a split
+leaves over stay empty. Over SAH_LIMIT triangles the build takes the Morton order instead
+(sorted_order), to build millions in a second or two. Each node holds its children's boxes
+quantised in its own frame (quantised_nodes).
 """
 
 from __future__ import annotations
@@ -14,6 +16,11 @@ from dataclasses import dataclass
 import numpy as np
 
 LEAF_SIZE = 4
+# Up to this many triangles the surface area heuristic places them; beyond, the Morton order.
+SAH_LIMIT = 1 << 18
+# The split positions a node's heuristic weighs on each axis: as many count quantiles of its
+# triangles (all positions in nodes that have fewer slots).
+SAH_CANDIDATES = 32
 # Where an empty leaf's box sits: beyond any ray's reach, so that no ray enters it.
 EMPTY_BOX = 3e30
 
@@ -130,6 +137,111 @@ def sorted_order(triangles: np.ndarray) -> np.ndarray:
     return np.lexsort((morton_codes(triangles.mean(axis=1)), -size_class))
 
 
+def leaf_placement(triangles: np.ndarray) -> np.ndarray:
+    """Each slot's triangle (-1 for none) for triangles (N, 3, 3): the leaves' slots, leaf
+    after leaf, their count the smallest power of two that holds them all."""
+    count = len(triangles)
+    leaf_count = 1 << (max(1, -(-count // LEAF_SIZE)) - 1).bit_length()
+    if count <= SAH_LIMIT:
+        return sah_placement(triangles, leaf_count)
+    placed = np.full(leaf_count * LEAF_SIZE, -1, np.int64)
+    placed[:count] = sorted_order(triangles)
+    return placed
+
+
+def half_area(low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """Half the surface area of boxes low..high (3, ...), 0 for an empty one."""
+    size = np.maximum(high - low, np.float32(0.0))
+    return size[0] * (size[1] + size[2]) + size[1] * size[2]
+
+
+def running(ufunc: np.ufunc, values: np.ndarray, reverse: bool = False) -> np.ndarray:
+    """ufunc (minimum or maximum) of values along their last axis up to each position (from
+    the end where `reverse`), in log2 of its length vectorised passes (ufunc.accumulate goes
+    an element at a time)."""
+    done = values[..., ::-1] if reverse else values
+    step = 1
+    while step < done.shape[-1]:
+        next_done = done.copy()
+        ufunc(done[..., step:], done[..., :-step], out=next_done[..., step:])
+        done, step = next_done, 2 * step
+    return done[..., ::-1] if reverse else done
+
+
+def sah_split(items: np.ndarray, counts: np.ndarray, low: np.ndarray, high: np.ndarray,
+              centres: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For nodes each holding counts[r] triangles in the row items[r] (R, W slots; -1 for
+    none, last), and each child W / 2 slots: each row ordered along the axis chosen and how
+    many of its first go left, the split the surface area heuristic finds cheapest (children's
+    areas times their counts) among SAH_CANDIDATES positions on each axis. low, high and
+    centres (3, N + 1) are the triangles' boxes and centres, the last an empty one's."""
+    rows, width = items.shape
+    half = width // 2
+    least, most = np.maximum(1, counts - half), np.minimum(counts - 1, half)
+    if width - 1 <= SAH_CANDIDATES:
+        positions = np.broadcast_to(np.arange(1, width), (rows, width - 1))
+    else:
+        steps = np.arange(SAH_CANDIDATES) / (SAH_CANDIDATES - 1)
+        positions = np.rint(least[:, None] + (most - least)[:, None] * steps).astype(np.int64)
+    usable = (positions >= least[:, None]) & (positions <= most[:, None])
+    # (bin k runs from position k - 1 to position k; the first from 0, the last to the end)
+    starts = np.concatenate([np.zeros((rows, 1), np.int64), positions], axis=1)
+    empty_bin = np.diff(starts, axis=1, append=width) == 0
+    flat_starts = (starts + width * np.arange(rows)[:, None]).reshape(-1)
+    best_cost = np.full(rows, np.inf, np.float32)
+    best_split = counts.copy()
+    best_items = items
+    for axis in range(3):
+        ordered = np.take_along_axis(items, np.argsort(centres[axis][items], axis=1), axis=1)
+        bins_low = np.minimum.reduceat(low[:, ordered].reshape(3, -1), flat_starts, axis=1)
+        bins_high = np.maximum.reduceat(high[:, ordered].reshape(3, -1), flat_starts, axis=1)
+        bins_low = np.where(empty_bin.reshape(-1), np.inf, bins_low).reshape(3, rows, -1)
+        bins_high = np.where(empty_bin.reshape(-1), -np.inf, bins_high).reshape(3, rows, -1)
+        left = half_area(running(np.minimum, bins_low), running(np.maximum, bins_high))
+        right = half_area(running(np.minimum, bins_low, reverse=True),
+                          running(np.maximum, bins_high, reverse=True))
+        cost = np.where(usable, left[:, :-1] * positions
+                        + right[:, 1:] * (counts[:, None] - positions), np.inf)
+        chosen = cost.argmin(axis=1)
+        lowest = cost[np.arange(rows), chosen]
+        better = lowest < best_cost
+        best_cost = np.where(better, lowest, best_cost)
+        best_split = np.where(better, positions[np.arange(rows), chosen], best_split)
+        best_items = np.where(better[:, None], ordered, best_items)
+    return best_items, best_split
+
+
+def sah_placement(triangles: np.ndarray, leaf_count: int) -> np.ndarray:
+    """leaf_placement's slots by the surface area heuristic: from the root down, each node's
+    triangles split between its children as sah_split finds cheapest, each child's at the
+    start of its slots; a node of at most LEAF_SIZE keeps them all on its left."""
+    count = len(triangles)
+    items = np.full((1, leaf_count * LEAF_SIZE), -1, np.int64)
+    items[0, :count] = np.arange(count)
+    low = np.full((3, count + 1), np.inf, np.float32)
+    high = np.full((3, count + 1), -np.inf, np.float32)
+    low[:, :count] = triangles.min(axis=1).T
+    high[:, :count] = triangles.max(axis=1).T
+    centres = np.full((3, count + 1), np.inf, np.float32)
+    centres[:, :count] = low[:, :count] + high[:, :count]
+    while items.shape[1] > LEAF_SIZE:
+        rows, width = items.shape
+        counts = (items >= 0).sum(axis=1)
+        splitting = np.flatnonzero(counts > LEAF_SIZE)
+        if not len(splitting):
+            break
+        ordered, split = items.copy(), counts.copy()
+        ordered[splitting], split[splitting] = sah_split(items[splitting], counts[splitting],
+                                                         low, high, centres)
+        place = np.arange(width // 2)
+        left = np.where(place < split[:, None], ordered[:, :width // 2], -1)
+        beyond = split[:, None] + place
+        right = np.where(beyond < counts[:, None],
+                         np.take_along_axis(ordered, np.minimum(beyond, width - 1), axis=1), -1)
+        items = np.stack([left, right], axis=1).reshape(2 * rows, width // 2)
+    return items.reshape(-1)
+
+
 def build(triangles: np.ndarray, objects: np.ndarray | None = None,
           faces: np.ndarray | None = None, sides: np.ndarray | None = None,
           shapes: np.ndarray | None = None) -> Hierarchy:
@@ -140,15 +252,16 @@ def build(triangles: np.ndarray, objects: np.ndarray | None = None,
     shape's stand-in (shape_stand_ins), its slot the shape's."""
     triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
     count = len(triangles)
-    leaves = max(1, -(-count // LEAF_SIZE))
-    leaf_count = 1 << (leaves - 1).bit_length()
-    order = sorted_order(triangles)
-    slots = np.zeros((leaf_count * LEAF_SIZE, 3, 3), np.float32)
-    slots[:count] = triangles[order]
+    placed = leaf_placement(triangles)
+    leaf_count = len(placed) // LEAF_SIZE
+    filled = placed >= 0
+    order = placed[filled]
+    at = np.flatnonzero(filled)
+    slots = np.zeros((len(placed), 3, 3), np.float32)
+    slots[at] = triangles[order]
     # Each leaf's box over its filled slots; an empty leaf's far out of every ray's way.
-    filled = (np.arange(leaf_count * LEAF_SIZE) < count).reshape(leaf_count, LEAF_SIZE)
     corners = slots.reshape(leaf_count, LEAF_SIZE, 3, 3)
-    mask = filled[:, :, None, None]
+    mask = filled.reshape(leaf_count, LEAF_SIZE)[:, :, None, None]
     low = np.where(mask, corners, np.inf).min(axis=(1, 2))
     high = np.where(mask, corners, -np.inf).max(axis=(1, 2))
     levels = [(low, high)]   # (an empty leaf's box: inf to -inf, taken by no union)
@@ -160,16 +273,17 @@ def build(triangles: np.ndarray, objects: np.ndarray | None = None,
                             np.concatenate([level[1] for level in reversed(levels)]))
     corners_out = np.zeros((len(slots) * 3, 4), np.float32)
     corners_out[:, :3] = slots.reshape(-1, 3)
-    corners_out[0:3 * count:3, 3] = 1.0 if sides is None else np.asarray(sides)[order]
+    corners_out[3 * at, 3] = 1.0 if sides is None else np.asarray(sides)[order]
     if shapes is not None:
-        shape_slots = np.flatnonzero(np.asarray(shapes)[order] >= 0)
+        shape_of = np.asarray(shapes)[order]
+        shape_slots = at[shape_of >= 0]
         corners_out[3 * shape_slots[:, None] + np.arange(3)] = 0.0
-        corners_out[3 * shape_slots, 0] = np.asarray(shapes)[order][shape_slots]
+        corners_out[3 * shape_slots, 0] = shape_of[shape_of >= 0]
         corners_out[3 * shape_slots, 3] = SHAPE_SLOT
     slot_faces = np.full((len(slots), 2), EMPTY_SLOT, np.uint32)
-    slot_faces[:count, 0] = order if faces is None else np.asarray(faces, np.uint32)[order]
-    slot_faces[:count, 1] = (np.zeros(count, np.uint32) if objects is None
-                             else np.asarray(objects, np.uint32)[order])
+    slot_faces[at, 0] = order if faces is None else np.asarray(faces, np.uint32)[order]
+    slot_faces[at, 1] = (np.zeros(count, np.uint32) if objects is None
+                         else np.asarray(objects, np.uint32)[order])
     return Hierarchy(nodes, corners_out, leaf_count, slot_faces)
 
 

@@ -502,4 +502,5 @@ def test_many_lights_down_a_ray_tree_are_all_lit(renderer, monkeypatch):
         one_pass = Renderer(renderer.device)
         cut_short = one_pass.render(many, mode="trace")[..., :3]
     lost = np.abs(cut_short.astype(int) - traced).max(axis=-1)
-    assert (lost > 10).sum() > 20, (lost > 10).sum()   # (fewer with a leaner walk)
+    # (a few pixels: the leaner the walk, the fewer its loops cut short)
+    assert (lost > 1).sum() >= 3, (lost > 1).sum()

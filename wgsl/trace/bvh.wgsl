@@ -34,12 +34,15 @@ fn slab_inverse(direction: vec3f) -> vec3f {
 }
 
 // Where the ray enters the box low..high (0 from inside it), or MISSED where it does not meet
-// it before `reach` (the slab test).
+// it before `reach` (the slab test). The far distance is widened by its rounding (Pharr,
+// Jakob and Humphreys' 1 + 2 gamma(3)): a ray that grazes the box, through a triangle's edge
+// or corner on its face, is not lost to a distance rounded short.
+const SLAB_ROUNDING: f32 = 1.0 + 2.0 * 3.0 * 5.96e-8 / (1.0 - 3.0 * 5.96e-8);
 fn box_entry(low: vec3f, high: vec3f, origin: vec3f, inverse: vec3f, reach: f32) -> f32 {
     let t0 = (low - origin) * inverse;
     let t1 = (high - origin) * inverse;
     let near = max(max(min(t0.x, t1.x), min(t0.y, t1.y)), min(t0.z, t1.z));
-    let far = min(min(max(t0.x, t1.x), max(t0.y, t1.y)), max(t0.z, t1.z));
+    let far = min(min(max(t0.x, t1.x), max(t0.y, t1.y)), max(t0.z, t1.z)) * SLAB_ROUNDING;
     return select(MISSED, max(near, 0.0), near <= far && far >= 0.0 && near <= reach);
 }
 

@@ -76,10 +76,16 @@ class Rays:
     transparent: bool = False
     solids: bool = False
     shape_kinds: int = 0   # bit k: the scene has exact shapes of kind k (SHAPE_KINDS)
+    solid_arrays: tuple[int, int] = (1, 1)   # wgshade.trace.scene.solid_arrays
     eye_rays: bool = False   # each pixel's first ray cast from the eye (shapes, a lens)
     # the lights lit a group a pass (trace.wgsl's light_group), where one pass with all of
     # them ran past llvmpipe's loop limit
     grouped: bool = False
+
+
+def solid_array_sizes(solid_arrays: tuple[int, int]) -> dict[str, str]:
+    """solids.wgsl's array sizes (Rays.solid_arrays) as the composer substitutes them."""
+    return {"SOLID_OPERATIONS": str(solid_arrays[0]), "MET_OPERANDS": str(solid_arrays[1])}
 
 
 @dataclass(frozen=True)
@@ -293,16 +299,18 @@ class PipelineCache:
             fragment=fragment,
         )
 
-    def ray_query(self, entry_point: str, solids: bool, shape_kinds: int) -> Any:
+    def ray_query(self, entry_point: str, solids: bool, shape_kinds: int,
+                  solid_arrays: tuple[int, int]) -> Any:
         """The pass that casts rays on request (wgsl/trace/ray_queries.wgsl): `nearest_hits` or
-        `any_hits`, through the trace mode's hierarchies, following CSG solids and meeting
-        exact shapes where the scene has them."""
-        return self._queries.get_or_build((entry_point, solids, shape_kinds),
+        `any_hits`, through the trace mode's hierarchies, following CSG solids (with arrays
+        `solid_arrays` in size) and meeting exact shapes where the scene has them."""
+        return self._queries.get_or_build((entry_point, solids, shape_kinds, solid_arrays),
                                           self._build_ray_query)
 
-    def _build_ray_query(self, key: tuple[str, bool, int]) -> Any:
-        entry_point, solids, shape_kinds = key
-        code = compose(("ray_queries",), {"LEAF_SIZE": str(LEAF_SIZE)}, TRACED_SLOTS)
+    def _build_ray_query(self, key: tuple[str, bool, int, tuple[int, int]]) -> Any:
+        entry_point, solids, shape_kinds, solid_arrays = key
+        code = compose(("ray_queries",), {"LEAF_SIZE": str(LEAF_SIZE),
+                                          **solid_array_sizes(solid_arrays)}, TRACED_SLOTS)
         module = self.device.create_shader_module(label="wgshade ray queries", code=code)
         return self.device.create_compute_pipeline(
             label=f"wgshade ray queries {key}",
@@ -363,6 +371,7 @@ class PipelineCache:
                        **(TRACED_SLOTS if traced else {})}
             code = compose(DEFERRED_OUTPUT, {
                 "LEAF_SIZE": str(LEAF_SIZE),
+                **solid_array_sizes(rays.solid_arrays if traced else (1, 1)),
                 "STRUCTS": layout.wgsl_structs({**layout.RENDER_STRUCTS,
                                                 **layout.OUTPUT_STRUCTS}),
                 "MATERIAL_COUNT": str(material_count),

@@ -38,6 +38,7 @@ class OutputPass:
             scene = trace_group(context, tile.geometry, tile.scene.solids)
             traced = (scene.group, Rays(transparent=plan.traced.transparent,
                                         solids=plan.traced.solids, shape_kinds=scene.shape_kinds,
+                                        solid_arrays=scene.solid_arrays,
                                         eye_rays=scene.shape_kinds != 0
                                         or tile.scene.camera.aperture > 0.0
                                         or triangles_mapped_uv(tile.scene),

@@ -73,7 +73,8 @@ def cast_rays(context: GpuContext, geometry_of: Callable[[Scene], SceneGeometry]
         encoder = gpu.create_command_encoder()
         compute_pass = encoder.begin_compute_pass()
         compute_pass.set_pipeline(context.pipelines.ray_query(
-            "any_hits" if any_hit else "nearest_hits", bool(scene.solids), traced.shape_kinds))
+            "any_hits" if any_hit else "nearest_hits", bool(scene.solids), traced.shape_kinds,
+            traced.solid_arrays))
         compute_pass.set_bind_group(0, group)
         compute_pass.set_bind_group(1, context.empty_group)
         compute_pass.set_bind_group(2, traced.group)

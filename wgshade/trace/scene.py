@@ -119,11 +119,26 @@ def shape_table(shapes: Sequence[Shape], origin: np.ndarray) -> np.ndarray:
     return table
 
 
+# The most operands of a solid whose next hits a ray keeps at once (more wait: solids.wgsl).
+MAX_MET_OPERANDS = 16
+
+
+def solid_arrays(solids: Sequence[Csg]) -> tuple[int, int]:
+    """The sizes of solids.wgsl's arrays for the solids: their most operations, and the most
+    operands a ray keeps (at most MAX_MET_OPERANDS), each rounded up to a power of two (so that
+    few variants of the shader are compiled)."""
+    programs = [solid_program(solid) for solid in solids]
+    operations = max((len(program[1]) // 2 for program in programs), default=1)
+    operands = min(max((len(program[0]) for program in programs), default=1), MAX_MET_OPERANDS)
+    return 1 << (operations - 1).bit_length(), 1 << (operands - 1).bit_length()
+
+
 @dataclass(frozen=True)
 class TracedScene:
     solids: tuple[Csg, ...]
     group: Any      # the trace group
     shape_kinds: int   # which kinds of exact shape rays meet (shapes.wgsl's SHAPE_KINDS)
+    solid_arrays: tuple[int, int] = (1, 1)   # (solid_arrays)
 
 
 def trace_group(context: GpuContext, geometry: SceneGeometry,
@@ -197,5 +212,6 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
             layout=context.pipelines.trace_layout,
             entries=group_entries("trace", {name: {"buffer": buffer}
                                             for name, buffer in buffers.items()})),
-            sum(1 << kind for kind in {SHAPE_KINDS.index(shape.kind) for shape in shapes}))
+            sum(1 << kind for kind in {SHAPE_KINDS.index(shape.kind) for shape in shapes}),
+            solid_arrays(solids))
     return geometry.trace_group

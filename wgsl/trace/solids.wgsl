@@ -16,11 +16,12 @@
 @group({{trace}}) @binding({{trace.tables}}) var<storage, read> csg_tables: array<u32>;
 // Whether the scene has CSG solids (else the scene's rays see its one tree alone).
 override SOLIDS: bool = false;
-// The most operations of a solid (wgshade.scene.objects.MAX_CSG_OPERATIONS), and the most of
-// its operands whose next hits a ray keeps at once (more wait: solid_hit; beyond 16 arrays
-// that llvmpipe indexes go to memory, and the frame takes twice as long).
-const MAX_SOLID_OPERATIONS: u32 = 64u;
-const MAX_MET_OPERANDS: u32 = 16u;
+// The most operations of the scene's solids, and the most of their operands whose next hits a
+// ray keeps at once (more wait: solid_hit), each a power of two, as wgshade.trace.scene's
+// solid_arrays sizes them: llvmpipe keeps a private array a lane at a time in memory, and
+// a frame of small solids took 2.6 times as long with arrays of 64 and 16.
+const MAX_SOLID_OPERATIONS: u32 = {{SOLID_OPERATIONS}}u;
+const MAX_MET_OPERANDS: u32 = {{MET_OPERANDS}}u;
 // The most crossings of a solid's operands that one ray follows.
 const MAX_CROSSINGS: u32 = 128u;
 const NO_PARENT: u32 = 0xFFFFu;

@@ -291,7 +291,9 @@ def build(triangles: np.ndarray, objects: np.ndarray | None = None,
 class Forest:
     """Several hierarchies in one set of buffers: the scene's outside CSG solids first, then
     one for each operand of a solid, over its objects (a solid's ray asks each of its
-    operands for its next hit)."""
+    operands for its next hit), then one for each solid over its operands' boxes, each slot's
+    face its operand's place in the solid (a solid's ray asks only the operands whose boxes
+    it meets)."""
 
     hierarchy: Hierarchy    # the trees' nodes, slots and slot faces, one after another
     trees: np.ndarray       # (tree count, 4) uint32: first node, leaf count, first slot, and
@@ -300,13 +302,15 @@ class Forest:
 
 def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[tuple[int, ...]],
                  sides: np.ndarray | None = None, faces: np.ndarray | None = None,
-                 shapes: np.ndarray | None = None, loose: np.ndarray | None = None) -> Forest:
+                 shapes: np.ndarray | None = None, loose: np.ndarray | None = None,
+                 solid_operands: tuple[int, ...] = ()) -> Forest:
     """The scene's triangles (N, 3, 3), the n-th of object objects[n] (its winding's normal
     pointing out where sides[n] is 1), the scene's face faces[n] (n where not given), the
     stand-in of exact shape shapes[n] where that is not -1: one tree over those of objects
     in no group of `apart`, then a tree for each group of objects in `apart`, in that
-    order. The shapes where loose[n] (unbounded planes outside the groups) are in no tree:
-    their slots come first, and the first tree's first slot is their count (solids.wgsl
+    order; then, for each solid of `solid_operands[s]` of those groups in turn, a tree over
+    their boxes. The shapes where loose[n] (unbounded planes outside the groups) are in no
+    tree: their slots come first, and the first tree's first slot is their count (solids.wgsl
     meets them before the tree)."""
     triangles = np.asarray(triangles, np.float32).reshape(-1, 3, 3)
     objects = np.asarray(objects, np.int64)
@@ -321,6 +325,14 @@ def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[tuple[i
                                             for group in apart]
     trees = [build(triangles[picked], objects[picked], faces[picked], sides[picked],
                    shapes[picked]) for picked in chosen]
+    boxes = [(triangles[picked].reshape(-1, 3).min(axis=0), triangles[picked].reshape(-1, 3)
+              .max(axis=0)) if len(picked) else (np.zeros(3), np.zeros(3))
+             for picked in chosen[1:]]
+    first = 0
+    for count in solid_operands:
+        low, high = (np.array(corner) for corner in zip(*boxes[first:first + count]))
+        trees.append(build(shape_stand_ins(low, high), faces=np.arange(count)))
+        first += count
     apart_slots = entries[outside & loose]
     loose_slots = np.zeros((3 * len(apart_slots), 4), np.float32)
     loose_slots[0::3, 0] = shapes[apart_slots]
@@ -328,7 +340,7 @@ def build_forest(triangles: np.ndarray, objects: np.ndarray, apart: list[tuple[i
     loose_faces = np.stack([faces[apart_slots], objects[apart_slots]], axis=1).astype(np.uint32)
     first_nodes = np.cumsum([0] + [len(tree.nodes) // 2 for tree in trees[:-1]])
     first_slots = np.cumsum([len(apart_slots)] + [len(tree.slot_faces) for tree in trees[:-1]])
-    owners = [0] + [group[0] for group in apart]
+    owners = [0] + [group[0] for group in apart] + [0] * len(solid_operands)
     table = np.array([[node, tree.leaf_count, slot, owner] for node, slot, tree, owner in
                       zip(first_nodes, first_slots, trees, owners)], np.uint32)
     return Forest(Hierarchy(np.concatenate([tree.nodes for tree in trees]),

@@ -65,19 +65,22 @@ def solid_tables(solids: Sequence[Csg], object_count: int, boxes: list[np.ndarra
                  ) -> tuple[np.ndarray, np.ndarray]:
     """The `solids` entries (first tree, operand count, first word of its tables, operation
     count) and the `tables` words: a bit for each object, set where it is in a solid; then
-    each solid's box (its low and high corners, `boxes`, as float32 bits), its leaves' words
-    and its operations' (solid_program)."""
+    each solid's box (its low and high corners, `boxes`, as float32 bits), the tree over its
+    operands' boxes (bvh.build_forest's), its leaves' words and its operations'
+    (solid_program)."""
     words = [np.zeros(max(1, -(-object_count // 32)), np.uint32)]
     for index in (index for solid in solids for index in solid.objects()):
         words[0][index // 32] |= np.uint32(1 << index % 32)
     entries = []
     first_tree, first_word = 1, len(words[0])
-    for solid, box in zip(solids, boxes):
+    operand_tree = 1 + sum(len(solid.leaves()) for solid in solids)
+    for number, (solid, box) in enumerate(zip(solids, boxes)):
         leaves, operations = solid_program(solid)
-        words += [np.asarray(box, np.float32).reshape(6).view(np.uint32), leaves, operations]
+        words += [np.asarray(box, np.float32).reshape(6).view(np.uint32),
+                  np.array([operand_tree + number], np.uint32), leaves, operations]
         entries.append([first_tree, len(leaves), first_word, len(operations) // 2])
         first_tree += len(leaves)
-        first_word += 6 + len(leaves) + len(operations)
+        first_word += 7 + len(leaves) + len(operations)
     return np.array(entries or [[0, 0, 0, 0]], np.uint32), np.concatenate(words)
 
 
@@ -191,7 +194,8 @@ def trace_group(context: GpuContext, geometry: SceneGeometry,
                                   joined(sides, np.zeros(0, np.float32)),
                                   joined(faces, np.zeros(0, np.int64)),
                                   joined(shape_of, np.zeros(0, np.int64)),
-                                  joined(loose, np.zeros(0, bool)))
+                                  joined(loose, np.zeros(0, bool)),
+                                  tuple(len(solid.leaves()) for solid in solids))
         # each solid's box: about its triangles and its shapes' stand-ins
         mine = [triangles[np.isin(owners, solid.objects())].reshape(-1, 3) for solid in solids]
         boxes = [np.concatenate([points.min(axis=0), points.max(axis=0)]) if len(points)

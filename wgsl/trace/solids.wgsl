@@ -8,9 +8,10 @@
 // they are there: each of the solid's operations counts its operands that hold the point
 // (wgshade.trace.scene.solid_program), and a hit asks the operations above its operand.
 // bvh_trees: the scene's tree outside solids, then each solid's operands' trees: (first node,
-// leaf count, first slot, first object). csg_solids: (first tree, operand count, first word
-// of its tables, operation count). csg_tables: a bit for each object, set where it is in a
-// solid; then each solid's box (low, high corners), its leaves' words and its operations'.
+// leaf count, first slot, first object), then each solid's tree over its operands' boxes.
+// csg_solids: (first tree, operand count, first word of its tables, operation count).
+// csg_tables: a bit for each object, set where it is in a solid; then each solid's box (low,
+// high corners), its tree over its operands, its leaves' words and its operations'.
 @group({{trace}}) @binding({{trace.trees}}) var<storage, read> bvh_trees: array<vec4u>;
 @group({{trace}}) @binding({{trace.solids}}) var<storage, read> csg_solids: array<vec4u>;
 @group({{trace}}) @binding({{trace.tables}}) var<storage, read> csg_tables: array<u32>;
@@ -25,7 +26,8 @@ const MAX_MET_OPERANDS: u32 = {{MET_OPERANDS}}u;
 // The most crossings of a solid's operands that one ray follows.
 const MAX_CROSSINGS: u32 = 128u;
 const NO_PARENT: u32 = 0xFFFFu;
-const HELD: u32 = 0x80000000u;   // (a met operand's bit: it holds the point)
+const HELD: u32 = 0x80000000u;
+const EMPTY_SLOT: u32 = 0xFFFFFFFFu;   // (a slot that holds nothing: bvh.EMPTY_SLOT)   // (a met operand's bit: it holds the point)
 // Each operation's count of the weights of its operands that hold the point, on the ray
 // solid_hit() follows.
 var<private> solid_counts: array<u32, MAX_SOLID_OPERATIONS>;
@@ -177,7 +179,9 @@ fn solid_hit(solid: vec4u, origin: vec3f, direction: vec3f, reach: f32) -> Hit {
     if (!meets_solid_box(solid.z, origin, inverse, reach)) {
         return NO_HIT;
     }
-    let leaves = solid.z + 6u;
+    let operands = tree_of(csg_tables[solid.z + 6u]);
+    let first_leaf = operands.leaf_count - 1u;
+    let leaves = solid.z + 7u;
     let operations = leaves + solid.y;
     // The operands the ray meets past `after` (their boxes, then their trees): each one's
     // next hit, and which operand it is (| HELD where it holds the point, that hit going out
@@ -194,36 +198,52 @@ fn solid_hit(solid: vec4u, origin: vec3f, direction: vec3f, reach: f32) -> Hit {
         }
         var count = 0u;
         var horizon = MISSED;   // the nearest next hit of an operand left out
-        for (var operand = 0u; operand < solid.y; operand++) {
-            if (!meets_node(tree_of(solid.x + operand), 0u, origin, inverse, reach)) {
-                continue;
+        // (the operands whose boxes the ray meets: the leaves of the tree over them met in
+        // turn, as tree_occluded() walks a tree, to its end)
+        var node = 0u;
+        var trail = 0u;
+        var met_box = meets_node(operands, 0u, origin, inverse, reach);
+        loop {
+            while (met_box && node < first_leaf) {
+                met_box = descend(operands, &node, &trail, origin, inverse, reach);
             }
-            let hit = operand_hit(solid.x + operand, origin, direction, after);
-            if (hit.t >= MISSED) {
-                continue;
-            }
-            let entry = operand | select(HELD, 0u, enters_object(hit, origin, direction));
-            if (count == MAX_MET_OPERANDS) {
-                // the farthest next hit of one that holds no point, the new one's too, is
-                // left out (where every one holds a point, the new one is not seen)
-                var out = MAX_MET_OPERANDS;
-                var far = select(hit.t, -1.0, entry >= HELD);
-                for (var k = 0u; k < MAX_MET_OPERANDS; k++) {
-                    if (met[k] < HELD && hits[k].t > far) {
-                        out = k;
-                        far = hits[k].t;
+            for (var k = 0u; met_box && k < LEAF_SIZE; k++) {
+                let operand = bvh_slot_faces[operands.first_slot
+                                             + (node - first_leaf) * LEAF_SIZE + k].x;
+                if (operand == EMPTY_SLOT) {
+                    break;   // (a leaf's operands fill its first slots)
+                }
+                let hit = operand_hit(solid.x + operand, origin, direction, after);
+                if (hit.t >= MISSED) {
+                    continue;
+                }
+                let entry = operand | select(HELD, 0u, enters_object(hit, origin, direction));
+                if (count == MAX_MET_OPERANDS) {
+                    // the farthest next hit of one that holds no point, the new one's too, is
+                    // left out (where every one holds a point, the new one is not seen)
+                    var out = MAX_MET_OPERANDS;
+                    var far = select(hit.t, -1.0, entry >= HELD);
+                    for (var j = 0u; j < MAX_MET_OPERANDS; j++) {
+                        if (met[j] < HELD && hits[j].t > far) {
+                            out = j;
+                            far = hits[j].t;
+                        }
                     }
+                    horizon = select(horizon, min(horizon, far), far >= 0.0);
+                    if (out < MAX_MET_OPERANDS) {
+                        hits[out] = hit;
+                        met[out] = entry;
+                    }
+                    continue;
                 }
-                horizon = select(horizon, min(horizon, far), far >= 0.0);
-                if (out < MAX_MET_OPERANDS) {
-                    hits[out] = hit;
-                    met[out] = entry;
-                }
-                continue;
+                hits[count] = hit;
+                met[count] = entry;
+                count++;
             }
-            hits[count] = hit;
-            met[count] = entry;
-            count++;
+            if (!next_pending(&node, &trail)) {
+                break;
+            }
+            met_box = true;   // (its box met the ray when its sibling was chosen)
         }
         for (var k = 0u; k < count; k++) {
             if (met[k] >= HELD) {

@@ -154,6 +154,12 @@ fn polished(root: f32, c: vec4f) -> f32 {
     return u;
 }
 
+// The root polished (polished()) where it is one beyond `nearest_allowed`, else MISSED.
+fn torus_root(root: f32, c: vec4f, nearest_allowed: f32) -> f32 {
+    let u = polished(root, c);
+    return select(MISSED, u, u == u && u > nearest_allowed && abs(torus_value(u, c)) < 1e-3);
+}
+
 // The real roots of y^2 + p y + q (NaN where none).
 fn quadratic_roots(p: f32, q: f32) -> vec2f {
     let discriminant = 0.25 * p * p - q;
@@ -211,26 +217,24 @@ fn torus_distance(o_raw: vec3f, d_raw: vec3f, after: f32, tube: f32) -> f32 {
             m = max(m - value / slope, 0.0);
         }
     }
-    var roots: array<f32, 4>;
+    // (the four roots in two pairs: four values, not an array, which llvmpipe would keep in
+    // memory a lane at a time)
+    var first: vec2f;
+    var second: vec2f;
     if (m * 2.0 < 1e-12) {   // q is 0: y^4 + p y^2 + r, a quadratic in y^2
         let squares = quadratic_roots(p, r);
-        let outer = sqrt(squares.y);
-        let inner = sqrt(squares.x);
-        roots = array<f32, 4>(-outer, outer, -inner, inner);
+        first = vec2f(-1.0, 1.0) * sqrt(squares.y);
+        second = vec2f(-1.0, 1.0) * sqrt(squares.x);
     } else {
         let s = sqrt(2.0 * m);
-        let first = quadratic_roots(-s, 0.5 * p + m + 0.5 * q / s);
-        let second = quadratic_roots(s, 0.5 * p + m - 0.5 * q / s);
-        roots = array<f32, 4>(first.x, first.y, second.x, second.y);
+        first = quadratic_roots(-s, 0.5 * p + m + 0.5 * q / s);
+        second = quadratic_roots(s, 0.5 * p + m - 0.5 * q / s);
     }
-    var best = MISSED;
     let nearest_allowed = after * scale - skip;
-    for (var k = 0u; k < 4u; k++) {
-        let u = polished(roots[k] - shift, c);
-        if (u == u && u > nearest_allowed && abs(torus_value(u, c)) < 1e-3) {
-            best = min(best, u);
-        }
-    }
+    let best = min(min(torus_root(first.x - shift, c, nearest_allowed),
+                       torus_root(first.y - shift, c, nearest_allowed)),
+                   min(torus_root(second.x - shift, c, nearest_allowed),
+                       torus_root(second.y - shift, c, nearest_allowed)));
     return select(MISSED, (best + skip) / scale, best < MISSED);
 }
 

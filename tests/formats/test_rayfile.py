@@ -540,3 +540,45 @@ def test_a_camera_that_cannot_be_names_its_statement(text, line):
 def test_a_scene_with_no_objects_is_said():
     with pytest.warns(SceneFileWarning, match="no objects"):
         parse_scene("eyep 0 -10 0\n", "empty.ray")
+
+
+def write_height_field(path, heights: np.ndarray, size: int | None = None) -> None:
+    """Rayshade's height field file: its size as an int, then its rows of floats."""
+    with open(path, "wb") as stream:
+        np.array([len(heights) if size is None else size], np.int32).tofile(stream)
+        np.asarray(heights, np.float32).tofile(stream)
+
+
+def test_a_height_field_is_rayshades_cells_of_two_flat_triangles(tmp_path):
+    """hf.c: heights[y][x] at (x, y) / (N - 1); each cell (x, y) (x+1, y) (x, y+1) and
+    (x+1, y) (x+1, y+1) (x, y+1); a cell's triangle with an unset corner (<= -1000) is left
+    out; each triangle flat; the field moved by the transforms after it."""
+    heights = np.array([[0.0, 1.0, 2.0], [0.5, -1000.0, 0.0], [1.0, 1.0, 1.0]])
+    write_height_field(tmp_path / "field.hf", heights)
+    (tmp_path / "s.ray").write_text("heightfield field.hf translate 0 0 5\n")
+    mesh = load_scene(str(tmp_path / "s.ray")).objects[0].mesh
+    corners = mesh.vertices[mesh.faces]
+    # 8 triangles in 4 cells, less the 6 that touch (1, 1): the first cell's lower one, and
+    # the last cell's upper one
+    assert len(corners) == 2
+    np.testing.assert_allclose(corners[0], [[0, 0, 5], [0.5, 0, 6], [0, 0.5, 5.5]])
+    np.testing.assert_allclose(corners[1], [[1, 0.5, 5], [1, 1, 6], [0.5, 1, 6]])
+    normal = np.cross(corners[0, 1] - corners[0, 0], corners[0, 2] - corners[0, 0])
+    np.testing.assert_allclose(mesh.normals[mesh.faces[0]],
+                               np.tile(normal / np.linalg.norm(normal), (3, 1)))
+
+
+@pytest.mark.parametrize("heights,size,words", [
+    (None, None, "cannot read height field 'field.hf'"),
+    (np.zeros((3, 3)), 1, "size must be 2 to"),
+    (np.zeros((2, 3)), 3, "3 x 3 heights need 40 bytes, the file has 28"),
+    (np.full((2, 2), -1000.0), None, "no cell whose corners are all set"),
+])
+def test_a_bad_height_field_names_its_line(tmp_path, heights, size, words):
+    if heights is not None:
+        write_height_field(tmp_path / "field.hf", heights, size)
+    (tmp_path / "s.ray").write_text("sphere 1 0 0 0\nheightfield field.hf\n")
+    with pytest.raises(ParseError) as caught:
+        load_scene(str(tmp_path / "s.ray"))
+    message = str(caught.value)
+    assert ":2:" in message and words in message and "\n" not in message

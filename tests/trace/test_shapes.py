@@ -95,7 +95,8 @@ def test_an_exact_spheres_silhouette_is_the_spheres_own(renderer):
     assert (raster != expected).sum() > 20   # the tessellation's rim falls short
 
 
-@pytest.mark.parametrize("name", ["primitives", "glassy", "mirrors", "nonplanar", "nested"])
+@pytest.mark.parametrize("name", ["primitives", "glassy", "mirrors", "nonplanar", "nested",
+                                  "heightfield"])
 def test_the_trace_mode_draws_rayshades_primitives_as_rayshade_does(renderer, name):
     """tests/rayshade/NAME.png are Rayshade 4.0's pictures (ray -S 1 -j) of scenes written as
     its documentation writes them: primitives.ray a sphere, an ellipsoid, an open cylinder
@@ -106,7 +107,9 @@ def test_the_trace_mode_draws_rayshades_primitives_as_rayshade_does(renderer, na
     corner is off the plane of the first three, which Rayshade draws in its Newell plane
     (9% of the pixels were off where it was fanned into triangles as written); nested.ray a
     glass sphere inside another, whose media nest as Rayshade's stack (6.4% of the pixels
-    were off where a ray leaving the inner one was taken to be in air). Within a level but at a few pixels of
+    were off where a ray leaving the inner one was taken to be in air); heightfield.ray a
+    17 x 17 height field (hf.c's cells of two flat triangles, one height unset: its cells
+    left out) scaled and turned, which was skipped. Within a level but at a few pixels of
     silhouettes and shadow edges, where one sample a pixel falls either side of the edge
     (with tessellated primitives 254 and 738 of primitives.ray's and glassy.ray's 43,200
     pixels were more than a level off, 8, 56 and 4 now)."""

@@ -295,6 +295,33 @@ def blob(threshold: float, balls: np.ndarray, cells: int) -> Mesh:
 
 
 
+# Rayshade's heights at or below this are unset (hf.h's HF_UNSET): no triangle uses them.
+HEIGHT_UNSET = -1000.0
+
+
+def height_field(heights: np.ndarray) -> Mesh:
+    """Rayshade's height field (hf.c) over the unit square: heights[y, x] (N x N, N >= 2) at
+    (x, y) / (N - 1), each cell two triangles, (x, y) (x+1, y) (x, y+1) and (x+1, y) (x+1, y+1)
+    (x, y+1), those with an unset corner left out; each triangle flat, with its own normal, as
+    Rayshade's (its corners apart)."""
+    size = len(heights)
+    y, x = np.meshgrid(np.arange(size), np.arange(size), indexing="ij")
+    points = np.column_stack([x.ravel() / (size - 1), y.ravel() / (size - 1),
+                              np.asarray(heights, np.float64).ravel()])
+    corner = (y[:-1, :-1] * size + x[:-1, :-1]).ravel()
+    triangles = np.concatenate([np.column_stack([corner, corner + 1, corner + size]),
+                                np.column_stack([corner + 1, corner + size + 1,
+                                                 corner + size])])
+    triangles = triangles[np.all(points[triangles, 2] > HEIGHT_UNSET, axis=1)]
+    if not len(triangles):
+        raise InputError("height field has no cell whose corners are all set")
+    corners = points[triangles]
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return Mesh(corners.reshape(-1, 3), np.arange(3 * len(triangles)).reshape(-1, 3),
+                np.repeat(normals, 3, axis=0), name="heightfield")
+
+
 def transformed(mesh: Mesh, transform: np.ndarray) -> Mesh:
     """The mesh moved by a 4x4 affine transform, its polygons and colours kept."""
     vertices, faces, normals = transform_mesh(mesh.vertices, mesh.faces, mesh.normals, transform)

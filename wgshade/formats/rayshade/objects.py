@@ -42,6 +42,9 @@ from wgshade.scene.textures import (
     TextureImage,
 )
 
+# The largest height field read (N x N heights: two triangles a cell, three corners each).
+MAX_HEIGHT_FIELD = 2048
+
 
 class ObjectReader(TokenReader):
     """The statements that make objects (parts), read within any statement."""
@@ -138,9 +141,7 @@ class ObjectReader(TokenReader):
                                   *self.vector("metaball centre")])
                 mesh = primitives.blob(threshold, np.array(balls), tess.segments)
             else:  # heightfield
-                self.warn_once(keyword, token, f"'{keyword}' cannot be rasterised; skipped")
-                self.skip_to_keyword()
-                return []
+                mesh = self.height_field_file()
         except ParseError:
             raise
         except InputError as error:
@@ -179,6 +180,34 @@ class ObjectReader(TokenReader):
             return load_mesh_file(path)
         except InputError as error:
             raise ParseError(token, str(error)) from None
+
+    def height_field_file(self) -> Mesh:
+        """`heightfield FILE`: Rayshade's binary height field (hf.c), relative to the scene
+        file: its size N as a native int, then N rows of N native floats, row y's heights
+        from x = 0."""
+        token = self.next("a height field file name")
+        name = token.text[1:-1] if token.kind == "string" else token.text
+        path = os.path.join(os.path.dirname(token.file), name)
+        try:
+            with open(path, "rb") as stream:
+                data = stream.read()
+        except OSError as error:
+            raise ParseError(token, f"cannot read height field {name!r} "
+                                    f"({error.strerror})") from None
+        size = int(np.frombuffer(data[:4], np.int32)[0]) if len(data) >= 4 else 0
+        if not 2 <= size <= MAX_HEIGHT_FIELD:
+            raise ParseError(token, f"height field {name!r}: its size must be 2 to "
+                                    f"{MAX_HEIGHT_FIELD}, got {size}")
+        if len(data) < 4 + 4 * size * size:
+            raise ParseError(token, f"height field {name!r}: {size} x {size} heights need "
+                                    f"{4 + 4 * size * size} bytes, the file has {len(data)}")
+        heights = np.frombuffer(data, np.float32, size * size, 4).reshape(size, size)
+        if not np.all(np.isfinite(heights)):
+            raise ParseError(token, f"height field {name!r}: heights must be finite")
+        try:
+            return primitives.height_field(heights)
+        except InputError as error:
+            raise ParseError(token, f"height field {name!r}: {error}") from None
 
     def triangle_list(self, start: Token) -> Mesh:
         """The notes' inline list: v X Y Z, n X Y Z (the normal of the vertex before it),

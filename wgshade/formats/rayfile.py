@@ -116,8 +116,13 @@ def parse_scene(text: str, file: str = "<scene>",
         warnings.warn(f"{file}: depth of field ('aperture') is drawn in the trace mode, with "
                       "several samples a pixel ('sample N', --samples N); here the picture is "
                       "in focus", SceneFileWarning, stacklevel=2)
+    if state.atmosphere_token is not None and drawn_in not in ("trace", "phong"):
+        warnings.warn(f"{state.atmosphere_token.where()}: 'atmosphere' (fog, mist, fogdeck) is "
+                      "drawn in the trace mode and Phong shading only", SceneFileWarning,
+                      stacklevel=2)
     return Scene(objects=objects, lights=lights, camera=camera, ambient=state.ambient,
-                 background=state.background, options=options, solids=solids)
+                 background=state.background, options=options, solids=solids,
+                 atmosphere=state.atmosphere)
 
 
 def rayshade_surface(surface: Material) -> Material:

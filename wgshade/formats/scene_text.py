@@ -22,6 +22,7 @@ import numpy as np
 from wgshade.formats.rayshade.language import NEW_SURFACE, RAYSHADE_EPSILON, STATEMENT_WORDS
 from wgshade.geometry import primitives
 from wgshade.geometry.mesh import vertex_normals
+from wgshade.scene.atmosphere import Atmosphere, Fog, Mist
 from wgshade.scene.errors import InputError
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
@@ -141,6 +142,22 @@ def _surface(name: str, material: Material) -> str:
     if max(material.emit) > 0.0:
         lines.append(f"    emit {_numbers(material.emit)}")
     return "\n".join(lines)
+
+
+def _atmosphere(atmosphere: Atmosphere) -> str:
+    """The atmosphere statement: its index (a whole number, as Rayshade reads it) and effects."""
+    words = ["atmosphere", f"{atmosphere.index!r}"]
+    for effect in atmosphere.effects:
+        if isinstance(effect, Fog):
+            words.append(f"fog {_numbers(effect.colour)} {_numbers(effect.trans)}")
+        elif isinstance(effect, Mist):
+            words.append(f"mist {_numbers(effect.colour)} {_numbers(effect.trans)} "
+                         f"{effect.zero!r} {effect.scale!r}")
+        else:
+            words.append(f"fogdeck {effect.altitude!r} {effect.offset!r} "
+                         f"{_numbers(effect.scale)} {effect.chaos_scale!r} {effect.octaves} "
+                         f"{_numbers(effect.colour)} {_numbers(effect.trans)}")
+    return " ".join(words)
 
 
 def _options(options: RenderOptions) -> list[str]:
@@ -269,6 +286,8 @@ def scene_text(scene: Scene, title: str = "") -> str:
     camera = scene.camera
     lines = [f"/* {title or 'a scene'}, written by wgshade */", ""]
     lines += _options(scene.options)
+    if scene.atmosphere is not None:
+        lines.append(_atmosphere(scene.atmosphere))
     lines += ["", f"eyep {_numbers(camera.eye)}", f"lookp {_numbers(camera.look)}",
               f"up {_numbers(camera.up)}",
               f"fov {camera.fov!r}" + (f" {camera.vfov!r}" if camera.vfov is not None else ""),

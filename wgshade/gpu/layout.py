@@ -14,6 +14,7 @@ _TYPES: dict[str, tuple[tuple[str, tuple[int, ...]], int, int]] = {
     "vec4f": (("<f4", (4,)), 16, 16),
     "vec4u": (("<u4", (4,)), 16, 16),
     "mat4x4f": (("<f4", (4, 4)), 64, 16),
+    "array<vec4f, 16>": (("<f4", (16, 4)), 256, 16),
 }
 
 Fields = tuple[tuple[str, str], ...]
@@ -40,6 +41,11 @@ FRAME: Fields = (
     # trace: this sample's point of the unit square (-1 to 1 each way), Rayshade's sample
     # number: where on an extended light its shadow rays aim
     ("sample_point", "vec4f"),
+    # Rayshade's atmosphere (atmosphere.wgsl): x its effects' count, y the air's index of
+    # refraction; the effects, EFFECT_FLOATS each (wgshade/scene/atmosphere.py, packed)
+    ("atmosphere", "vec4f"),
+    ("effects", "array<vec4f, 16>"),
+    ("world_origin", "vec4f"),     # the world's point at the frame's origin (its coordinates')
 )
 
 LIGHT: Fields = (

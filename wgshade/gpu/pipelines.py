@@ -332,7 +332,9 @@ class PipelineCache:
         if entry_point in UNLIT_RUNS:
             # (a traced scene with exact shapes lists every run: its rays from the eye may
             # meet a shape where the raster pass drew nothing)
-            every_run = rays is not None and rays.eye_rays
+            # (and one with an atmosphere, whose background each pixel's ray sees through it)
+            every_run = (rays is not None and rays.eye_rays) or (model is not None
+                                                                 and model.atmosphere)
             key = (entry_point, normalise_mode, apply_gamma, UNLIT_MODEL, 1, faces,
                    every_run, quads, OUTPUT_PIXELS_PER_INVOCATION[entry_point, True])
             return self._output.get_or_build(key, self._build_output)

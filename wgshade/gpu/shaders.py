@@ -94,6 +94,7 @@ class Model:
     translucent: bool = False   # some surface lets lights behind it through (TRANSLUCENT)
     texture_kinds: int = 0   # bit k: some object has a solid texture of kind k (TEXTURE_KINDS)
     textures_in_head: bool = False   # the solid textures' buffer lies in its uniform head
+    atmosphere: bool = False   # the scene has atmospheric effects (ATMOSPHERE)
 
     def constants(self) -> dict[str, float]:
         return {"SPECULAR_MODEL": 0 if self.specular == "phong" else 1,
@@ -107,7 +108,8 @@ class Model:
                 "RADIOSITY": 1 if self.radiosity else 0,
                 "TRANSLUCENT": 1 if self.translucent else 0,
                 "TEXTURE_KINDS": self.texture_kinds,
-                "TEXTURES_IN_HEAD": 1 if self.textures_in_head else 0}
+                "TEXTURES_IN_HEAD": 1 if self.textures_in_head else 0,
+                "ATMOSPHERE": 1 if self.atmosphere else 0}
 
 
 # The model the passes that light nothing are compiled with (covered_runs.wgsl's finders): no

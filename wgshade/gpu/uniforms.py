@@ -17,6 +17,7 @@ from wgshade.gpu.shaders import Model, light_capacity
 from wgshade.gpu.solid_textures import texture_data, texture_floats, texture_kinds, texture_starts
 from wgshade.model.illumination import power_table
 from wgshade.model.textures import texture_surfaces
+from wgshade.scene.atmosphere import Atmosphere
 from wgshade.scene.camera import Camera
 from wgshade.scene.errors import InputError
 from wgshade.scene.materials import Material
@@ -47,7 +48,8 @@ def scene_model(scene: Scene, options: RenderOptions) -> Model:
                  options.normalise == "clamp", options.model, options.fresnel,
                  options.radiosity,
                  any(material.translucency > 0.0 for material in scene_surfaces(scene)),
-                 texture_kinds(scene), texture_floats(scene) <= layout.TEXTURE_HEAD_FLOATS)
+                 texture_kinds(scene), texture_floats(scene) <= layout.TEXTURE_HEAD_FLOATS,
+                 scene.atmosphere is not None and bool(scene.atmosphere.effects))
 
 
 def scene_surfaces(scene: Scene) -> list[Material]:
@@ -233,7 +235,8 @@ class FrameUniforms:
                None if camera.principal is None else tuple(camera.principal), window,
                tuple(scene.ambient), tuple(scene.background), len(scene.lights),
                tuple(options.wire_colour), options.line_width, tuple(options.cutoff),
-               options.maxdepth, camera.aperture, camera.focaldist, camera.lens)
+               options.maxdepth, camera.aperture, camera.focaldist, camera.lens,
+               scene.atmosphere)
         return self._last.get((geometry,), key,
                               lambda: frame_uniform(scene, options, geometry, window))
 
@@ -265,6 +268,10 @@ def frame_uniform(scene: Scene, options: RenderOptions, geometry: SceneGeometry,
     frame["drawn"] = drawn_rectangle(scene.camera, geometry.draws, near, far, window)
     frame["lens"] = lens_row(scene.camera)
     frame["sample_point"] = (*scene.camera.lens, 0.0, 0.0)
+    atmosphere = scene.atmosphere or Atmosphere()
+    frame["atmosphere"] = (len(atmosphere.effects), atmosphere.index, 0.0, 0.0)
+    frame["effects"] = atmosphere.packed().reshape(-1, 4)
+    frame["world_origin"] = (*geometry.origin, 0.0)
     return frame
 
 

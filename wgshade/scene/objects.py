@@ -17,6 +17,7 @@ from wgshade.geometry.mesh import (
     position_ids,
     validate_mesh,
 )
+from wgshade.scene.atmosphere import Atmosphere
 from wgshade.scene.camera import Camera
 from wgshade.scene.errors import RGB, InputError, _vec3
 from wgshade.scene.lights import Light
@@ -263,6 +264,8 @@ class Scene:
     options: RenderOptions = field(default_factory=RenderOptions)
     # CSG solids over the objects (each object in one at most): exact in the trace mode
     solids: list[Csg] = field(default_factory=list)
+    # Rayshade's atmosphere: the air's index of refraction and its fog, mist or fog decks
+    atmosphere: Atmosphere | None = None
 
     def __post_init__(self) -> None:
         self.ambient = _vec3(self.ambient, "ambient light")

@@ -1,4 +1,4 @@
-//! import lighting_bindings, physical, rays
+//! import lighting_bindings, physical, rays, atmosphere
 // The notes' illumination model, evaluated by every shading mode. Its twin, the
 // reference the tests trust, is wgshade/model/illumination.py:
 //   I = Ia*Ka*Ca + sum_i fatt_i * Ip_i * [Kd*Cd*max(N.L, 0) + Ks*Cs*spec_i]

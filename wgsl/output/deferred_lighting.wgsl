@@ -58,6 +58,18 @@ fn world_point(pixel: vec2u, depth_value: f32) -> vec3f {
     return world.xyz / world.w;
 }
 
+// The way of the pixel's ray from the eye: for a perspective camera, from its point at
+// infinity (depth 0), as a point near the eye loses the way to rounding.
+fn pixel_way(pixel: vec2u) -> vec3f {
+    if (frame.orthographic > 0.0) {
+        return -frame.view_direction.xyz;
+    }
+    let centre = vec2f(pixel) + frame.viewport.zw + 0.5;
+    let far = frame.pixel_to_world * vec4f(centre, 0.0, 1.0);
+    let way = far.xyz - far.w * frame.eye.xyz;
+    return safe_normalise(select(-way, way, dot(way, frame.view_direction.xyz) < 0.0));
+}
+
 // Branch-free (see normalise.wgsl): background is lit too, as nonsense, and then dropped.
 // Background is where nothing was drawn: depth 0, its clear value. (The surface target is not
 // cleared: there it holds whatever the pixel had before.)
@@ -85,6 +97,12 @@ fn linear_pixel(pixel: vec2u) -> vec4f {
                            illuminate(seen.point, seen.normal,
                                       pixel_colour(seen.point, seen.normal) * seen.colour));
     note_loop_limit();   // (the trace mode's: whether llvmpipe cut its loops short)
+    if (ATMOSPHERE) {   // the eye's ray through the air: the background too (atmosphere.wgsl)
+        let background = unlit_share() * output.background.rgb;
+        return vec4f(seen_through_air(seen.point, pixel_way(pixel), seen.covered,
+                                      select(background, colour, seen.covered),
+                                      unlit_share()), 1.0);
+    }
     return select(vec4f(0.0), vec4f(colour, 1.0), seen.covered);
 }
 

@@ -69,8 +69,6 @@ fn summed(pixel: vec2u, colour: vec4f) -> vec4f {
     }
     return vec4f(total, colour.a);
 }
-// Where Rayshade puts a ray that meets nothing, for extinction along it (vector.h).
-const FAR_AWAY: f32 = 1e14;
 // Whether some surface of the scene lets light through (else a shadow ray stops at any hit).
 override TRANSPARENT: bool = false;
 
@@ -96,16 +94,18 @@ struct PendingRay {
     share: vec3f,     // Rayshade's contribution, for the cutoff (weight before extinction)
     depth: u32,
     medium: vec2f,    // the index of refraction and extinct of what it travels through
-    outside: vec4f,   // the media round that one, the nearer in xy (AIR where none)
+    outside: vec4f,   // the media round that one, the nearer in xy (air where none)
+    nesting: u32,     // how many solids it is in: 0 in air, where the atmosphere acts on it
 }
 
 // Room for Rayshade's ray tree walked depth first: each ray adds at most one pending ray.
 const TREE_ROOM: u32 = 32u;
-const AIR: vec2f = vec2f(1.0, 1.0);
 // Media nest as Rayshade's (shade.c, TransmitRay): entering a solid pushes its medium, leaving
 // one pops back to the medium round it; three deep (a fourth forgets the outermost, taken to
-// be air).
-const NO_MEDIA: vec4f = vec4f(AIR, AIR);
+// be air). The air's index is the atmosphere's (1 unless the scene gives one), its extinct 1.
+fn air() -> vec2f {
+    return vec2f(frame.atmosphere.y, 1.0);
+}
 const EPSILON: f32 = 1e-5;
 const MAX_SHADOW_CROSSINGS: u32 = 1024u;
 
@@ -151,11 +151,13 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
                 let bent = kn * ray.direction + (kn * cos1 - sqrt(cos2)) * facing;
                 let medium = select(ray.outside.xy, vec2f(material.surface.w, material.body.w),
                                     entering);
-                let outside = select(vec4f(ray.outside.zw, AIR),
+                let outside = select(vec4f(ray.outside.zw, air()),
                                      vec4f(ray.medium, ray.outside.xy), entering);
+                // (leaving a solid while in none, as Rayshade's, it stays in air)
+                let nesting = select(max(ray.nesting, 1u) - 1u, ray.nesting + 1u, entering);
                 (*stack)[*top] = PendingRay(at - facing * offset_at(at), bent,
                                             ray.weight * intensity, ray.share * intensity,
-                                            ray.depth + 1u, medium, outside);
+                                            ray.depth + 1u, medium, outside, nesting);
                 *top += 1u;
             }
         }
@@ -165,7 +167,7 @@ fn spawn(stack: ptr<function, array<PendingRay, TREE_ROOM>>, top: ptr<function, 
         let mirrored = ray.direction - 2.0 * dot(ray.direction, facing) * facing;
         (*stack)[*top] = PendingRay(at + facing * offset_at(at), mirrored,
                                     ray.weight * reflectivity, ray.share * reflectivity,
-                                    ray.depth + 1u, ray.medium, ray.outside);
+                                    ray.depth + 1u, ray.medium, ray.outside, ray.nesting);
         *top += 1u;
     }
 }
@@ -264,6 +266,7 @@ fn pixel_colour(point: vec3f, normal: vec3f) -> vec3f {
 fn mirrored(point: vec3f, normal: vec3f, local: vec3f, view_ray: vec3f) -> vec3f {
     var colour = local;
     var weight = vec3f(1.0);
+    var fogged = vec3f(1.0);   // (what the atmosphere leaves of the weight: not the cutoff's)
     var at = point;
     var facing = normal;
     var direction = view_ray;
@@ -279,14 +282,19 @@ fn mirrored(point: vec3f, normal: vec3f, local: vec3f, view_ray: vec3f) -> vec3f
         direction -= 2.0 * dot(direction, facing) * facing;
         let start = at + facing * offset_at(at);
         let hit = nearest_hit(start, direction);
+        if (ATMOSPHERE) {
+            let air = atmospheric(start, direction, min(hit.t, FAR_AWAY));
+            colour += weight * fogged * unlit_share() * air.added;
+            fogged *= air.scale;
+        }
         if (hit.t >= MISSED) {
-            colour += weight * unlit_share() * output.background.rgb;
+            colour += weight * fogged * unlit_share() * output.background.rgb;
             break;
         }
         let surface = hit_surface(start, direction, hit);
         at = surface.at;
         facing = surface.facing;
-        colour += weight * illuminate_from(at, facing, surface.colour, -direction);
+        colour += weight * fogged * illuminate_from(at, facing, surface.colour, -direction);
     }
     return colour;
 }
@@ -294,7 +302,8 @@ fn mirrored(point: vec3f, normal: vec3f, local: vec3f, view_ray: vec3f) -> vec3f
 // The pixel's colour down Rayshade's ray tree, from its local colour at the primary point
 // (entered from the eye's side): each ray's hit lit by the one model seen along the ray, with
 // its own shadows, weighted by the ray's share and by extinct^distance inside a solid; a ray
-// that meets nothing sees the background.
+// that meets nothing sees the background. A ray in air goes through the atmosphere: what it
+// brings back (its hit's colour and its own rays') scaled, the effects' colour added.
 fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
     let view_ray = eye_ray(point);
     if (!TRANSPARENT) {   // a chain of mirrors, no tree: no stack to keep
@@ -304,13 +313,19 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
     var stack: array<PendingRay, TREE_ROOM>;
     var top = 0u;
     spawn(&stack, &top, point, normal, true,
-          PendingRay(point, view_ray, vec3f(1.0), vec3f(1.0), 0u, AIR, NO_MEDIA));
+          PendingRay(point, view_ray, vec3f(1.0), vec3f(1.0), 0u, air(), vec4f(air(), air()),
+                     0u));
     while (top > 0u) {
         top -= 1u;
         let ray = stack[top];
         let hit = nearest_hit(ray.origin, ray.direction);
         let travelled = min(hit.t, FAR_AWAY);
-        let weight = ray.weight * select(1.0, pow(ray.medium.y, travelled), ray.medium.y != 1.0);
+        var weight = ray.weight * select(1.0, pow(ray.medium.y, travelled), ray.medium.y != 1.0);
+        if (ATMOSPHERE && ray.nesting == 0u) {
+            let air = atmospheric(ray.origin, ray.direction, travelled);
+            colour += weight * unlit_share() * air.added;
+            weight *= air.scale;
+        }
         if (hit.t >= MISSED) {
             colour += weight * unlit_share() * output.background.rgb;
             continue;
@@ -320,7 +335,7 @@ fn reflected(point: vec3f, normal: vec3f, local: vec3f) -> vec3f {
                                            -ray.direction);
         spawn(&stack, &top, surface.at, surface.facing, surface.entering,
               PendingRay(surface.at, ray.direction, weight, ray.share, ray.depth, ray.medium,
-                         ray.outside));
+                         ray.outside, ray.nesting));
     }
     return colour;
 }

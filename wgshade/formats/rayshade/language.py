@@ -8,6 +8,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from wgshade.formats.rayshade.tokens import Token
+from wgshade.scene.atmosphere import Atmosphere
 from wgshade.scene.lights import Light
 from wgshade.scene.materials import Material
 from wgshade.scene.objects import Csg, Mesh
@@ -26,8 +27,10 @@ CONTAINERS = ("list", "grid", "union", "intersect", "difference")
 # The statements that Rayshade's grammar allows inside a list, grid or CSG block.
 BLOCK_STATEMENTS = ("surface", "applysurf", "name")
 # Words that can follow a primitive's keyword without being a surface name.
-RESERVED_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | {"end", "v", "n", "t", "name", "texture"}
-# Statements of Rayshade's that only a ray tracer uses, with the number of values they take.
+RESERVED_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | {"end", "v", "n", "t", "name", "texture",
+                                                      "cursurf"}
+# Statements of Rayshade's that only a ray tracer uses, with the number of values they take
+# (filter's: box or gauss, and perhaps a width).
 RAY_TRACER_OPTIONS = {"jittered": 0, "shadowtransp": 0, "contrast": 3,
                       "report": 0, "verbose": 0, "quiet": 0, "window": 4, "crop": 4,
                       "frames": 1, "starttime": 1, "shutter": 1, "framelength": 1,
@@ -38,7 +41,10 @@ STATEMENT_WORDS = set(PRIMITIVES) | set(TRANSFORMS) | set(RAY_TRACER_OPTIONS) | 
     "end", "light", "surface", "name", "texture", "eyep", "lookp", "up", "fov", "screen",
     "resolution", "define", "applysurf", "background", "projection", "shading", "specpower",
     "normalise", "viewer", "interpolation", "tessellation", "normals", "crease", "maxdepth",
-    "cutoff", "sample", "gamma", "model", "fresnel", "radiosity", "aperture", "focaldist"}
+    "cutoff", "sample", "gamma", "model", "fresnel", "radiosity", "aperture", "focaldist",
+    "atmosphere", "print"}
+# The effects an atmosphere statement lists (Rayshade's EffectType).
+ATMOSPHERIC_EFFECTS = ("fog", "mist", "fogdeck")
 FUNCTIONS = {"sin": math.sin, "cos": math.cos, "tan": math.tan, "asin": math.asin,
              "acos": math.acos, "atan": math.atan, "sqrt": math.sqrt, "abs": abs,
              "exp": math.exp, "log": math.log, "floor": math.floor, "ceil": math.ceil,
@@ -110,6 +116,8 @@ class ParseState:
     transp_token: Token | None = None   # the first surface that lets light through
     csg_token: Token | None = None      # the first CSG intersect or difference
     soft_light_token: Token | None = None   # the first extended light
+    atmosphere: Atmosphere | None = None      # the last atmosphere statement's
+    atmosphere_token: Token | None = None
     warned: set[str] = field(default_factory=set)
     images: dict[str, TextureImage] = field(default_factory=dict)   # by path: read once
     averaged_normals: bool = False

@@ -3,11 +3,14 @@ objects, into the state a Scene is made from (wgshade.formats.rayfile)."""
 
 from __future__ import annotations
 
+import sys
 from dataclasses import replace
 
 import numpy as np
 
 from wgshade.formats.rayshade.language import (
+    ATMOSPHERIC_EFFECTS,
+    DEFAULT_SURFACE,
     NEW_SURFACE,
     PRIMITIVES,
     RAY_TRACER_OPTIONS,
@@ -16,6 +19,7 @@ from wgshade.formats.rayshade.language import (
 )
 from wgshade.formats.rayshade.objects import ObjectReader
 from wgshade.formats.rayshade.tokens import ParseError, Token
+from wgshade.scene.atmosphere import Atmosphere, Effect, Fog, Fogdeck, Mist
 from wgshade.scene.camera import PROJECTIONS
 from wgshade.scene.errors import InputError
 from wgshade.scene.lights import Light
@@ -87,8 +91,12 @@ class SceneParser(ObjectReader):
             state.background = tuple(self.vector("background colour"))
         elif keyword == "surface":
             name = self.word("a surface name")
+            base = NEW_SURFACE
+            if self.peek() is not None and self.peek().text == "cursurf":  # a copy of it
+                self.position += 1
+                base = state.current_surfaces[-1] or DEFAULT_SURFACE
             state.surfaces[name.text] = self.surface_properties(
-                replace(NEW_SURFACE, name=name.text), name)
+                replace(base, name=name.text), name)
         elif keyword == "applysurf":
             state.current_surfaces[-1] = self.surface_spec(required=True)
         elif keyword == "light":
@@ -164,6 +172,18 @@ class SceneParser(ObjectReader):
             if self.at_number():
                 values += self.numbers(2, "cutoff value")
             state.options["cutoff"] = tuple(values * 3 if len(values) == 1 else values)
+        elif keyword == "atmosphere":
+            self.atmosphere(token)
+        elif keyword in ATMOSPHERIC_EFFECTS:
+            raise ParseError(token, f"{keyword!r} is an effect of an atmosphere statement: "
+                                    f"atmosphere [INDEX] {keyword} ...")
+        elif keyword == "print":     # Rayshade's: the value to stderr
+            print(f"{self.number('the value to print'):f}", file=sys.stderr)
+        elif keyword == "filter":    # filter box|gauss [WIDTH], Rayshade's pixel filter
+            self.choice(("box", "gauss"))
+            if self.at_number():
+                self.number("filter width")
+            self.warn_once(keyword, token, f"'{keyword}' is for a ray tracer; ignored")
         elif keyword in RAY_TRACER_OPTIONS:
             if keyword == "outfile":
                 self.next("a file name")
@@ -173,6 +193,54 @@ class SceneParser(ObjectReader):
             self.warn_once(keyword, token, f"'{keyword}' is for a ray tracer; ignored")
         else:
             raise ParseError(token, f"unknown keyword {keyword!r}")
+
+    def atmosphere(self, token: Token) -> None:
+        """atmosphere [INDEX] EFFECT...: the air's index of refraction (a whole number, as
+        Rayshade's IExpr reads it) and its effects, in place of any earlier statement's."""
+        index = 1.0
+        if self.at_number():
+            index_token = self.peek()
+            value = self.number("the air's index of refraction")
+            index = float(int(value))
+            if index <= 0.0:
+                raise ParseError(index_token, f"the air's index of refraction must be "
+                                              f"positive, got {value:g} (read as {index:g})")
+            if index != value:
+                self.warn_once("atmosphere index", index_token,
+                               f"Rayshade reads the air's index as a whole number: "
+                               f"{value:g} is {index:g}")
+        effects: list[Effect] = []
+        while self.peek() is not None and self.peek().text in ATMOSPHERIC_EFFECTS:
+            effects.append(self.effect(self.word("an effect")))
+        try:
+            self.state.atmosphere = Atmosphere(tuple(effects), index)
+        except InputError as error:
+            raise ParseError(token, str(error)) from None
+        self.state.atmosphere_token = token
+
+    def effect(self, token: Token) -> Effect:
+        """mist COLOUR TRANS ZERO SCALE, fog COLOUR TRANS, fogdeck ALTITUDE OFFSET SCALE
+        CHAOSSCALE OCTAVES COLOUR TRANS (Rayshade's EffectType)."""
+        name = token.text
+        try:
+            if name == "fog":
+                return Fog(tuple(self.vector("fog colour")),
+                           tuple(self.vector("fog transmissivity")))
+            if name == "mist":
+                colour, trans = self.vector("mist colour"), self.vector("mist transmissivity")
+                return Mist(tuple(colour), tuple(trans), self.number("mist zero"),
+                            self.number("mist scale"))
+            altitude, offset = self.number("fogdeck altitude"), self.number("fogdeck offset")
+            scale = tuple(self.vector("fogdeck scale"))
+            chaos_scale = self.number("fogdeck chaos scale")
+            octaves = int(self.number("fogdeck octaves"))
+            return Fogdeck(altitude, offset, scale, chaos_scale, octaves,  # type: ignore[arg-type]
+                           tuple(self.vector("fogdeck colour")),
+                           tuple(self.vector("fogdeck transmissivity")))
+        except InputError as error:
+            if isinstance(error, ParseError):
+                raise
+            raise ParseError(token, str(error)) from None
 
     def area_lights(self, colour: tuple[float, ...]) -> list[Light]:
         """Rayshade's area light (lightdef.c): its parallelogram from the corner to the two

@@ -10,6 +10,7 @@ from dataclasses import replace
 import numpy as np
 
 from wgshade.formats.rayshade.language import (
+    DEFAULT_SURFACE,
     FUNCTIONS,
     NAMED_CONSTANTS,
     NEW_SURFACE,
@@ -234,6 +235,10 @@ class TokenReader:
             if required:
                 raise ParseError(None, "expected a surface", self.file)
             return None
+        if token.text == "cursurf":   # the current surface (Rayshade's CopyCurSurf)
+            self.position += 1
+            return self.surface_properties(self.state.current_surfaces[-1] or DEFAULT_SURFACE,
+                                           token)
         if token.kind == "word" and token.text in self.state.surfaces:
             self.position += 1
             return self.surface_properties(self.state.surfaces[token.text], token)

@@ -475,6 +475,11 @@ def test_the_noise_textures_take_rayshades_arguments():
     ("texture windy 0.6 0.5 1 0.5 4 2 0.5 x", "windy offset"),
     ("texture mount nowhere.map 0.3 0.4", "cannot read colour map"),
     ("texture gloss", "gloss glossiness"),
+    ("texture fbm 0 1 0.5 0 6 0", "lambda 0 gives the octaves no finite weight"),
+    ("texture sky 0.5 0.25 -2 4 0.3 0.6", "lambda -2 gives the octaves no finite weight"),
+    ("texture checker", "the file ends after 'checker', where a surface was expected"),
+    ("texture checker red scale 1e-300 1e-300 1e-300", "degenerate scale 1e-300"),
+    ("scale 1e-6 1 1", "degenerate scale 1e-06 1 1"),
 ])
 def test_a_bad_noise_texture_argument_names_its_line(text, words):
     with pytest.raises(ParseError) as caught:
@@ -582,3 +587,18 @@ def test_a_bad_height_field_names_its_line(tmp_path, heights, size, words):
         load_scene(str(tmp_path / "s.ray"))
     message = str(caught.value)
     assert ":2:" in message and words in message and "\n" not in message
+
+
+def test_a_sky_or_cloud_is_said_to_let_light_through_in_the_trace_mode_only():
+    text = ("surface white diffuse 0.8 0.8 0.8\n"
+            "sphere white 2 0 0 0 texture cloud 0.4 0.4 2.1 5 0.4 0.55 0.4\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        parse_scene(text, "c.ray", mode="phong")
+        raster = [str(w.message) for w in caught]
+        caught.clear()
+        parse_scene(text, "c.ray", mode="trace")
+        traced = [str(w.message) for w in caught]
+    assert any(m.startswith("c.ray:2:") and "'cloud' lets light through in the trace mode only"
+               in m for m in raster), raster
+    assert not any("lets light through" in m for m in traced)

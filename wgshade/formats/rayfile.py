@@ -91,6 +91,11 @@ def parse_scene(text: str, file: str = "<scene>",
     if drawn_in != "trace" and state.transp_token is not None:
         warnings.warn(f"{state.transp_token.where()}: 'transp' (transparency and refraction) "
                       "is drawn in the trace mode only", SceneFileWarning, stacklevel=2)
+    if drawn_in != "trace" and state.see_through_texture is not None:
+        warnings.warn(f"{state.see_through_texture.where()}: texture "
+                      f"'{state.see_through_texture.text}' lets light through in the trace mode "
+                      "only: the raster modes draw its colours on an opaque surface",
+                      SceneFileWarning, stacklevel=2)
     if drawn_in != "trace" and state.csg_token is not None:
         warnings.warn(f"{state.csg_token.where()}: CSG '{state.csg_token.text}' is drawn "
                       "exactly in the trace mode only; the raster modes draw the union of its "

@@ -19,6 +19,7 @@ its `component`), or bumps the normal by the image's slopes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -195,6 +196,15 @@ class SolidTexture:
             if octaves != int(octaves) or not 0 <= octaves <= MAX_OCTAVES:
                 raise InputError(f"texture {self.kind}: octaves must be a whole number 0 to "
                                  f"{MAX_OCTAVES}, got {octaves:g}")
+        if "lambda" in wanted:
+            try:
+                omega = math.pow(self.value("lambda"), -0.5 * (1.0 + 2.0 * self.value("h")))
+            except (ValueError, ZeroDivisionError):
+                omega = math.nan
+            if not math.isfinite(omega):
+                raise InputError(f"texture {self.kind}: lambda {self.value('lambda'):g} gives "
+                                 f"the octaves no finite weight (lambda^-(1 + 2h)/2, h "
+                                 f"{self.value('h'):g})")
         if self.kind in SURFACE_KINDS and self.surface is None:
             raise InputError(f"texture {self.kind} needs a surface")
         if self.kind in MAPPED_KINDS and self.mapping is None:
@@ -246,7 +256,7 @@ class SolidTexture:
     @property
     def omega(self) -> float:
         """fBm's weight from octave to octave, lambda^-(1 + 2h)/2 (fbm.c, sky.c, cloud.c)."""
-        return float(self.value("lambda") ** (-0.5 * (1.0 + 2.0 * self.value("h"))))
+        return math.pow(self.value("lambda"), -0.5 * (1.0 + 2.0 * self.value("h")))
 
 
 def may_transmit(material: Material) -> bool:

@@ -114,6 +114,7 @@ class ParseState:
     shadow_token: Token | None = None   # the first light that casts shadows
     reflect_token: Token | None = None  # the first surface that reflects
     transp_token: Token | None = None   # the first surface that lets light through
+    see_through_texture: Token | None = None   # the first sky or cloud (which sets transp)
     csg_token: Token | None = None      # the first CSG intersect or difference
     soft_light_token: Token | None = None   # the first extended light
     atmosphere: Atmosphere | None = None      # the last atmosphere statement's

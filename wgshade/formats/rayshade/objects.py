@@ -42,6 +42,8 @@ from wgshade.scene.textures import (
     TextureImage,
 )
 
+# Rayshade refuses a scale factor smaller than this in size (yacc.y's "Degenerate scale").
+DEGENERATE_SCALE = 1e-5
 # The largest height field read (N x N heights: two triangles a cell, three corners each).
 MAX_HEIGHT_FIELD = 2048
 
@@ -363,8 +365,10 @@ class ObjectReader(TokenReader):
             step[:3, 3] = self.vector("translation")
         elif token.text == "scale":
             factors = self.vector("scale factors")
-            if np.any(factors == 0):
-                raise ParseError(token, "scale factors must not be zero")
+            if np.any(np.abs(factors) < DEGENERATE_SCALE):
+                raise ParseError(token, f"degenerate scale {' '.join(f'{f:g}' for f in factors)}: "
+                                        f"each factor must be at least {DEGENERATE_SCALE:g} in "
+                                        f"size (as Rayshade's)")
             step[:3, :3] = np.diag(factors)
         elif token.text == "rotate":
             axis = self.vector("rotation axis")
@@ -397,6 +401,8 @@ class ObjectReader(TokenReader):
             raise ParseError(name, f"unknown texture {name.text!r}; choose one of "
                                    f"{', '.join(TEXTURE_KINDS + tuple(UNDRAWN_TEXTURES))}")
         image = None
+        if name.text in ("sky", "cloud") and self.state.see_through_texture is None:
+            self.state.see_through_texture = name
         if name.text == "image":
             image, values, surface, mapping = self.image_options()
             colormap = None

@@ -233,7 +233,7 @@ class TokenReader:
         token = self.peek()
         if token is None:
             if required:
-                raise ParseError(None, "expected a surface", self.file)
+                raise self.end_of_file("a surface")
             return None
         if token.text == "cursurf":   # the current surface (Rayshade's CopyCurSurf)
             self.position += 1

@@ -44,3 +44,12 @@ def test_the_package_data_globs_take_every_shader_scene_and_page_file():
     shipped = {os.path.relpath(path, web) for pattern in data["wgshade.serve"]
                for path in glob.glob(os.path.join(web, pattern))}
     assert pages and pages == shipped, pages ^ shipped
+
+
+def test_no_two_test_modules_share_a_name():
+    """pytest imports test modules by their file names (the test folders are not packages):
+    two of one name stop the whole collection, and CI runs no test."""
+    names = [os.path.basename(path)
+             for path in glob.glob(os.path.join(ROOT, "tests", "**", "test_*.py"), recursive=True)]
+    assert len(names) == len(set(names)), sorted({name for name in names
+                                                  if names.count(name) > 1})
